@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.25)
+project(hil_bench VERSION 0.1.0 LANGUAGES C CXX ASM)
+
+# One source tree, two kinds of build:
+#  - host (Linux): libraries, hil-sim, hil-firmware, hil-plant, tests, benchmarks
+#  - mcu (arm-none-eabi, toolchain/arm-none-eabi.cmake): the STM32F405 images
+# MCU flags live in the toolchain file and the MCU targets only; the libraries
+# in common/ are built with whatever the toolchain gives them.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(CMAKE_CROSSCOMPILING)
+  set(HIL_MCU ON)
+else()
+  set(HIL_MCU OFF)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# Warnings as errors for project code (not for third-party headers).
+add_library(hil_warnings INTERFACE)
+target_compile_options(hil_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Werror -Wshadow -Wdouble-promotion -Wnon-virtual-dtor)
+
+add_subdirectory(common)
+add_subdirectory(firmware)
+if(NOT HIL_MCU)
+  add_subdirectory(hil_plant)
+  include(CTest)
+  if(BUILD_TESTING)
+    add_subdirectory(tests)
+  endif()
+endif()
