@@ -1,58 +1,113 @@
 // Scalar math for generic control code: one spelling for double, float and
-// (in common/fixed/fixed_scalar_math.hpp) the Q-format fixed-point type.
+// the Q-format fixed-point type (common/fixed/fixed_scalar_math.hpp).
 //
-// Generic code calls hil::math::Tanh(s), Sin, Cos, Abs, IsFinite, Clamp,
-// FromDouble<S>(double) and ToDouble(s). This header covers the IEEE types
-// only and never includes common/fixed/, so common/math/ has no dependency on
-// the fixed-point library; the fixed overloads live next to the fixed type and
-// are found by overload resolution once that header is included.
+// Generic code calls hil::math::Tanh(s), Sin, Cos, Abs, Sqrt, IsFinite, Clamp,
+// FromDouble<S>(double) and ToDouble(s).
+//
+// Why templates that forward to ScalarTraits<S> rather than plain overloads:
+// a qualified call such as `math::Tanh(s)` inside a template only sees the
+// overloads declared before the template's definition (no ADL for qualified
+// names). Forwarding to a class template lets a later header (the fixed-point
+// one) add a specialization, found at instantiation, whatever the include
+// order. This header never includes common/fixed/, so common/math/ does not
+// depend on the fixed-point library.
+//
+// ScalarTraits<S>::Accumulator is the type an integrator state should use when
+// the per-step increments are far below the resolution of S (fixed point:
+// wider format; double/float: S itself). MulAdd(acc, a, b) = acc + a·b with
+// the product formed at the accumulator's resolution.
 //
 // Header-only, allocation-free, no exceptions; usable on Cortex-M4F (float
-// maps to the single-precision std:: overloads, so no double promotion).
+// maps to the single-precision std:: overloads, no promotion to double).
 #pragma once
 
 #include <cmath>
-#include <type_traits>
 
 namespace hil::math {
 
-// ---- double --------------------------------------------------------------
-[[nodiscard]] inline double Tanh(double x) { return std::tanh(x); }
-[[nodiscard]] inline double Sin(double x) { return std::sin(x); }
-[[nodiscard]] inline double Cos(double x) { return std::cos(x); }
-[[nodiscard]] inline double Abs(double x) { return std::fabs(x); }
-[[nodiscard]] inline double Sqrt(double x) { return std::sqrt(x); }
-[[nodiscard]] inline bool IsFinite(double x) { return std::isfinite(x); }
-[[nodiscard]] constexpr double ToDouble(double x) { return x; }
-
-// ---- float (single-precision overloads: no promotion to double) ----------
-[[nodiscard]] inline float Tanh(float x) { return std::tanh(x); }
-[[nodiscard]] inline float Sin(float x) { return std::sin(x); }
-[[nodiscard]] inline float Cos(float x) { return std::cos(x); }
-[[nodiscard]] inline float Abs(float x) { return std::fabs(x); }
-[[nodiscard]] inline float Sqrt(float x) { return std::sqrt(x); }
-[[nodiscard]] inline bool IsFinite(float x) { return std::isfinite(x); }
-[[nodiscard]] constexpr double ToDouble(float x) { return static_cast<double>(x); }
-
-// FromDouble<S>(v): convert a double constant (gains, limits, dt) to scalar S.
-// Primary template handles the IEEE types; the fixed type specializes it in
+// Primary template: deliberately undefined. A missing specialization is a
+// compile error naming ScalarTraits<S>; for the fixed-point type include
 // common/fixed/fixed_scalar_math.hpp.
 template <typename S>
-struct FromDoubleImpl {
-  static_assert(std::is_floating_point_v<S>,
-                "FromDouble<S>: include common/fixed/fixed_scalar_math.hpp for "
-                "the fixed-point type");
-  [[nodiscard]] static constexpr S Convert(double v) { return static_cast<S>(v); }
+struct ScalarTraits;
+
+template <typename F>
+struct IeeeScalarTraits {
+  using Accumulator = F;
+  [[nodiscard]] static F Tanh(F x) { return std::tanh(x); }
+  [[nodiscard]] static F Sin(F x) { return std::sin(x); }
+  [[nodiscard]] static F Cos(F x) { return std::cos(x); }
+  [[nodiscard]] static F Abs(F x) { return std::fabs(x); }
+  [[nodiscard]] static F Sqrt(F x) { return std::sqrt(x); }
+  [[nodiscard]] static bool IsFinite(F x) { return std::isfinite(x); }
+  [[nodiscard]] static constexpr double ToDouble(F x) { return static_cast<double>(x); }
+  [[nodiscard]] static constexpr F FromDouble(double v) { return static_cast<F>(v); }
+  [[nodiscard]] static constexpr Accumulator MulAdd(Accumulator acc, F a, F b) {
+    return acc + a * b;
+  }
+  [[nodiscard]] static constexpr F Narrow(Accumulator acc) { return acc; }
 };
 
+template <>
+struct ScalarTraits<double> : IeeeScalarTraits<double> {};
+template <>
+struct ScalarTraits<float> : IeeeScalarTraits<float> {};
+
+template <typename S>
+[[nodiscard]] inline S Tanh(const S& x) {
+  return ScalarTraits<S>::Tanh(x);
+}
+template <typename S>
+[[nodiscard]] inline S Sin(const S& x) {
+  return ScalarTraits<S>::Sin(x);
+}
+template <typename S>
+[[nodiscard]] inline S Cos(const S& x) {
+  return ScalarTraits<S>::Cos(x);
+}
+template <typename S>
+[[nodiscard]] inline S Abs(const S& x) {
+  return ScalarTraits<S>::Abs(x);
+}
+template <typename S>
+[[nodiscard]] inline S Sqrt(const S& x) {
+  return ScalarTraits<S>::Sqrt(x);
+}
+// Always true for fixed point (every bit pattern is a number).
+template <typename S>
+[[nodiscard]] inline bool IsFinite(const S& x) {
+  return ScalarTraits<S>::IsFinite(x);
+}
+template <typename S>
+[[nodiscard]] constexpr double ToDouble(const S& x) {
+  return ScalarTraits<S>::ToDouble(x);
+}
+// Convert a double constant (gain, limit, dt) to S. For fixed point: round to
+// nearest, saturate, NaN -> 0. On the MCU call it at configuration time: on a
+// single-precision FPU double arithmetic is software.
 template <typename S>
 [[nodiscard]] constexpr S FromDouble(double v) {
-  return FromDoubleImpl<S>::Convert(v);
+  return ScalarTraits<S>::FromDouble(v);
+}
+
+template <typename S>
+using Accumulator = typename ScalarTraits<S>::Accumulator;
+
+// acc + a·b, the product kept at the accumulator's resolution.
+template <typename S>
+[[nodiscard]] constexpr Accumulator<S> MulAdd(const Accumulator<S>& acc, const S& a,
+                                              const S& b) {
+  return ScalarTraits<S>::MulAdd(acc, a, b);
+}
+// Accumulator -> S (round to nearest, saturate for fixed point).
+template <typename S>
+[[nodiscard]] constexpr S Narrow(const Accumulator<S>& acc) {
+  return ScalarTraits<S>::Narrow(acc);
 }
 
 // Clamp(x, lo, hi): lo <= hi is the caller's contract. Works for any scalar
 // with operator< (double, float, Fixed). A NaN x is returned unchanged for the
-// IEEE types (comparisons are false) - check IsFinite first where it matters.
+// IEEE types (comparisons are false): check IsFinite first where it matters.
 template <typename S>
 [[nodiscard]] constexpr S Clamp(const S& x, const S& lo, const S& hi) {
   return (x < lo) ? lo : ((hi < x) ? hi : x);
