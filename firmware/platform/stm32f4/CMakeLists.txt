@@ -1,0 +1,46 @@
+# STM32F405 (Cortex-M4F) platform: run-time, drivers and the images.
+# Built only in the mcu preset; CPU flags come from toolchain/arm-none-eabi.cmake,
+# image-only link options (linker script, map, -nostartfiles) from
+# hil_stm32f4_image() below, never from the libraries.
+
+set(HIL_STM32F4_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld)
+
+# Start-up, vector table, exit/fault path, semihosting, SysTick. An OBJECT
+# library so the vector table (referenced by nobody) is always linked.
+add_library(hil_stm32f4_runtime OBJECT
+  startup.S
+  runtime.cpp
+  vector_table.cpp
+  semihosting.cpp
+  stack_usage.cpp
+  systick.cpp
+  instruction_counter.cpp)
+target_link_libraries(hil_stm32f4_runtime PUBLIC hil_firmware_app PRIVATE hil_warnings)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bxcan.cpp)
+  add_library(hil_stm32f4_bxcan STATIC bxcan.cpp)
+  target_link_libraries(hil_stm32f4_bxcan PUBLIC hil_firmware_app PRIVATE hil_warnings)
+endif()
+
+# hil_stm32f4_image(NAME SOURCES... [LIBS...] [STACK_SIZE bytes])
+# An .elf image with the platform's linker script, a map file and the no-heap
+# check (tools/check-no-heap) run after every link.
+function(hil_stm32f4_image name)
+  cmake_parse_arguments(I "" "STACK_SIZE" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${I_SOURCES})
+  set_target_properties(${name} PROPERTIES SUFFIX .elf LINK_DEPENDS ${HIL_STM32F4_LINKER_SCRIPT})
+  target_link_libraries(${name} PRIVATE hil_stm32f4_runtime ${I_LIBS} hil_warnings)
+  target_link_options(${name} PRIVATE
+    -nostartfiles
+    -T${HIL_STM32F4_LINKER_SCRIPT}
+    -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map
+    -Wl,--no-warn-rwx-segments)
+  if(I_STACK_SIZE)
+    target_link_options(${name} PRIVATE -Wl,--defsym=HIL_STACK_SIZE=${I_STACK_SIZE})
+  endif()
+  add_custom_command(TARGET ${name} POST_BUILD
+    COMMAND ${PROJECT_SOURCE_DIR}/tools/check-no-heap $<TARGET_FILE:${name}>
+    VERBATIM)
+endfunction()
+
+add_subdirectory(images)
