@@ -1,0 +1,445 @@
+// TOML scenario loader. toml++ is used header-only with exceptions off, so a
+// syntax error comes back as a value like every other error.
+#define TOML_HEADER_ONLY 1
+#define TOML_EXCEPTIONS 0
+#include "common/config/scenario.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+#include <vector>
+
+namespace hil::config {
+
+std::string ConfigError::Message() const {
+  std::ostringstream o;
+  o << file << ": ";
+  if (!key.empty()) o << key << ": ";
+  o << reason;
+  return o.str();
+}
+
+namespace {
+
+struct Failure {
+  ConfigError error;
+};
+
+// Reads one TOML table, remembering which keys were consumed so that unknown
+// (misspelt) keys are reported instead of silently ignored.
+class Table {
+ public:
+  Table(const std::string& file, std::string prefix, const toml::table* t)
+      : file_(file), prefix_(std::move(prefix)), t_(t) {}
+
+  bool present() const { return t_ != nullptr; }
+
+  std::string Key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
+
+  [[noreturn]] void Fail(const std::string& k, const std::string& reason) const {
+    throw Failure{{file_, Key(k), reason}};
+  }
+
+  bool Has(const std::string& k) const { return t_ && t_->contains(k); }
+
+  const toml::node* Node(const std::string& k) {
+    used_.insert(k);
+    return t_ ? t_->get(k) : nullptr;
+  }
+
+  double Number(const std::string& k) {
+    const toml::node* n = Node(k);
+    if (!n) Fail(k, "missing (required)");
+    return AsNumber(k, *n);
+  }
+
+  double Number(const std::string& k, double fallback) {
+    return Has(k) ? Number(k) : (used_.insert(k), fallback);
+  }
+
+  double Positive(const std::string& k) {
+    const double v = Number(k);
+    if (!(v > 0.0)) Fail(k, "must be > 0 (got " + Str(v) + ")");
+    return v;
+  }
+  double Positive(const std::string& k, double fallback) {
+    return Has(k) ? Positive(k) : (used_.insert(k), fallback);
+  }
+  double NonNegative(const std::string& k) {
+    const double v = Number(k);
+    if (!(v >= 0.0)) Fail(k, "must be >= 0 (got " + Str(v) + ")");
+    return v;
+  }
+  double NonNegative(const std::string& k, double fallback) {
+    return Has(k) ? NonNegative(k) : (used_.insert(k), fallback);
+  }
+
+  std::string String(const std::string& k, const std::vector<std::string>& allowed,
+                     const std::string& fallback = "") {
+    const toml::node* n = Node(k);
+    if (!n) {
+      if (!fallback.empty()) return fallback;
+      Fail(k, "missing (required)");
+    }
+    const auto s = n->value<std::string>();
+    if (!s) Fail(k, "must be a string");
+    for (const auto& a : allowed) {
+      if (*s == a) return *s;
+    }
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    Fail(k, "unknown value \"" + *s + "\" (expected one of: " + list + ")");
+  }
+
+  std::vector<double> Numbers(const std::string& k, std::size_t size) {
+    const toml::node* n = Node(k);
+    if (!n) Fail(k, "missing (required)");
+    const toml::array* a = n->as_array();
+    if (!a) Fail(k, "must be an array of " + std::to_string(size) + " numbers");
+    if (a->size() != size) {
+      Fail(k, "must have " + std::to_string(size) + " entries (got " + std::to_string(a->size()) +
+                  ")");
+    }
+    std::vector<double> out;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      out.push_back(AsNumber(k + "[" + std::to_string(i) + "]", *a->get(i)));
+    }
+    return out;
+  }
+
+  Table Sub(const std::string& k, bool required) {
+    const toml::node* n = Node(k);
+    if (!n) {
+      if (required) Fail(k, "missing table (required)");
+      return Table(file_, Key(k), nullptr);
+    }
+    const toml::table* t = n->as_table();
+    if (!t) Fail(k, "must be a table");
+    return Table(file_, Key(k), t);
+  }
+
+  const toml::array* Array(const std::string& k) {
+    const toml::node* n = Node(k);
+    if (!n) return nullptr;
+    const toml::array* a = n->as_array();
+    if (!a) Fail(k, "must be an array");
+    return a;
+  }
+
+  // Call when done with a table: any key not consumed is an error.
+  void RejectUnknown() const {
+    if (!t_) return;
+    for (const auto& [key, node] : *t_) {
+      const std::string k(key.str());
+      if (!used_.count(k)) Fail(k, "unknown key");
+    }
+  }
+
+  const std::string& file() const { return file_; }
+
+  static std::string Str(double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  }
+
+ private:
+  double AsNumber(const std::string& k, const toml::node& n) const {
+    if (auto d = n.value_exact<double>()) {
+      if (!std::isfinite(*d)) Fail(k, "must be finite");
+      return *d;
+    }
+    if (auto i = n.value_exact<int64_t>()) return static_cast<double>(*i);
+    Fail(k, "must be a number");
+  }
+
+  std::string file_;
+  std::string prefix_;
+  const toml::table* t_;
+  std::set<std::string> used_;
+};
+
+control::Saturation<double> ParseSaturation(Table& t, bool allow_zero) {
+  control::Saturation<double> s;
+  const std::string shape = t.String("shape", {"tanh", "linear_tanh"}, "tanh");
+  s.shape = shape == "tanh" ? control::SaturationShape::kTanh
+                            : control::SaturationShape::kLinearTanh;
+  s.bound = allow_zero ? t.NonNegative("bound") : t.Positive("bound");
+  if (s.shape == control::SaturationShape::kLinearTanh) {
+    s.knee = t.Number("knee", 0.5);
+    if (!(s.knee > 0.0 && s.knee < 1.0)) t.Fail("knee", "must be in (0, 1)");
+  } else if (t.Has("knee")) {
+    t.Fail("knee", "only meaningful for shape = \"linear_tanh\"");
+  }
+  t.RejectUnknown();
+  return s;
+}
+
+control::Saturation<double> ReadSaturation(Table& parent, const std::string& key) {
+  Table t = parent.Sub(key, true);
+  return ParseSaturation(t, false);
+}
+
+model::RestoringForce<double> ReadRestoring(Table& t) {
+  model::RestoringForce<double> g;
+  const std::string shape = t.String("restoring", {"none", "linear", "sin", "saturating"}, "none");
+  if (shape == "none") g.shape = model::RestoringShape::kNone;
+  if (shape == "linear") g.shape = model::RestoringShape::kLinear;
+  if (shape == "sin") g.shape = model::RestoringShape::kSine;
+  if (shape == "saturating") {
+    g.shape = model::RestoringShape::kSaturating;
+    g.x_scale_rad = t.Positive("restoring_scale_rad");
+  } else if (t.Has("restoring_scale_rad")) {
+    t.Fail("restoring_scale_rad", "only meaningful for restoring = \"saturating\"");
+  }
+  return g;
+}
+
+control::Vec4<double> ToVec4(const std::vector<double>& v) {
+  control::Vec4<double> out;
+  for (int j = 0; j < 4; ++j) out(j) = v[static_cast<std::size_t>(j)];
+  return out;
+}
+
+void ReadController(Table& root, ControllerSide& c) {
+  Table t = root.Sub("controller", true);
+  const std::string kind = t.String("kind", {"spsd", "z00", "pd"});
+  c.kind = kind == "spsd" ? control::ControllerKind::kSpsd
+           : kind == "z00" ? control::ControllerKind::kZ00
+                           : control::ControllerKind::kPd;
+  // β and the shape of g are known to the controller (they enter X).
+  const double beta = t.NonNegative("beta_s_rad");
+  const model::RestoringForce<double> g = ReadRestoring(t);
+
+  if (c.kind == control::ControllerKind::kSpsd) {
+    Table s = t.Sub("spsd", true);
+    c.spsd.k1 = s.Positive("k1");
+    c.spsd.k2 = s.Positive("k2");
+    c.spsd.epsilon = s.Positive("epsilon");
+    c.spsd.sigma1 = ReadSaturation(s, "sigma1");
+    c.spsd.sigma2 = ReadSaturation(s, "sigma2");
+    const toml::array* sa = s.Array("sigma_a");
+    if (!sa) s.Fail("sigma_a", "missing (required): array of 4 saturation tables");
+    if (sa->size() != 4) s.Fail("sigma_a", "must have 4 entries (one per estimate)");
+    for (std::size_t j = 0; j < 4; ++j) {
+      // A bound of 0 switches estimate j off (Example 1: no restoring term).
+      const std::string key = "sigma_a[" + std::to_string(j) + "]";
+      const toml::table* e = sa->get(j)->as_table();
+      if (!e) s.Fail(key, "must be a table {shape, bound}");
+      Table entry(s.file(), s.Key(key), e);
+      c.spsd.sigma_a[j] = ParseSaturation(entry, true);
+    }
+    c.spsd.k_a = ToVec4(s.Numbers("k_a", 4));
+    for (int j = 0; j < 4; ++j) {
+      if (c.spsd.k_a(j) < 0.0) s.Fail("k_a", "entries must be >= 0");
+    }
+    c.spsd.phi0 = s.Has("phi0") ? ToVec4(s.Numbers("phi0", 4)) : control::Vec4<double>::Zero();
+    c.spsd.beta = beta;
+    c.spsd.g = g;
+    s.RejectUnknown();
+  } else if (c.kind == control::ControllerKind::kZ00) {
+    Table z = t.Sub("z00", true);
+    c.z00.k1 = z.Positive("k1");
+    c.z00.k2 = z.Positive("k2");
+    c.z00.k_a = z.Positive("k_a");
+    c.z00.epsilon = z.Positive("epsilon");
+    c.z00.phi_max = z.Positive("phi_max");
+    c.z00.phi0 = z.Number("phi0", 0.0);
+    if (c.z00.phi0 < 0.0 || c.z00.phi0 > c.z00.phi_max) z.Fail("phi0", "must be in [0, phi_max]");
+    c.z00.beta = beta;
+    z.RejectUnknown();
+  } else {
+    Table p = t.Sub("pd", true);
+    c.pd.k1 = p.Positive("k1");
+    c.pd.k2 = p.Positive("k2");
+    c.pd.sigma1 = ReadSaturation(p, "sigma1");
+    c.pd.sigma2 = ReadSaturation(p, "sigma2");
+    c.pd.theta_nominal = p.Has("theta_nominal") ? ToVec4(p.Numbers("theta_nominal", 4))
+                                                : control::Vec4<double>::Zero();
+    c.pd.beta = beta;
+    c.pd.g = g;
+    p.RejectUnknown();
+  }
+  // Only the selected controller's table may be present: a stray table is
+  // more likely a mistake than an intent.
+  for (const char* other : {"spsd", "z00", "pd"}) {
+    if (std::string(other) != kind && t.Has(other)) {
+      t.Fail(other, std::string("table present but controller.kind = \"") + kind + "\"");
+    }
+  }
+  t.RejectUnknown();
+}
+
+void ReadReference(Table& root, ControllerSide& c) {
+  Table t = root.Sub("reference", true);
+  const std::string shape = t.String("shape", {"sinusoid", "minimum_jerk"});
+  auto& r = c.reference;
+  if (shape == "sinusoid") {
+    r.shape = model::ReferenceShape::kSinusoid;
+    r.offset_rad = t.Number("offset_rad", 0.0);
+    r.amplitude_rad = t.NonNegative("amplitude_rad");
+    const bool hz = t.Has("frequency_hz");
+    const bool rad = t.Has("angular_frequency_rad_s");
+    if (hz == rad) {
+      t.Fail("frequency_hz", "give exactly one of frequency_hz, angular_frequency_rad_s");
+    }
+    r.angular_frequency_rad_s =
+        hz ? 2.0 * M_PI * t.NonNegative("frequency_hz") : t.NonNegative("angular_frequency_rad_s");
+    r.phase_rad = t.Number("phase_rad", 0.0);
+  } else {
+    r.shape = model::ReferenceShape::kMinimumJerk;
+    r.start_rad = t.Number("start_rad");
+    r.goal_rad = t.Number("goal_rad");
+    r.t_start_s = t.NonNegative("t_start_s", 0.0);
+    r.duration_s = t.Positive("duration_s");
+  }
+  t.RejectUnknown();
+}
+
+void ReadRun(Table& root, RunSettings& run) {
+  Table t = root.Sub("run", true);
+  run.duration_s = t.Positive("duration_s");
+  run.control_rate_hz = t.Positive("control_rate_hz");
+  if (1.0 / run.control_rate_hz < control::kMinPeriodS ||
+      1.0 / run.control_rate_hz > control::kMaxPeriodS) {
+    t.Fail("control_rate_hz", "must give a period between 1 us and 50 ms");
+  }
+  run.command_latency_s = t.NonNegative("command_latency_s", 0.0);
+  if (run.command_latency_s > 0.1) t.Fail("command_latency_s", "must be <= 0.1 s");
+  run.max_substep_s = t.Positive("max_substep_s", 2.5e-4);
+  run.log_rate_hz = t.Positive("log_rate_hz", std::min(1000.0, run.control_rate_hz));
+  if (run.log_rate_hz > run.control_rate_hz) {
+    t.Fail("log_rate_hz", "must not exceed control_rate_hz");
+  }
+  const double node = t.Number("node_id", 1.0);
+  if (node != std::floor(node) || node < 0 || node > 15) {
+    t.Fail("node_id", "must be an integer in 0..15");
+  }
+  run.node_id = static_cast<int>(node);
+  t.RejectUnknown();
+}
+
+void ReadPlant(Table& root, PlantSide& p) {
+  Table t = root.Sub("plant", true);
+  p.params.inertia_kg_m2 = t.Positive("inertia_kg_m2");
+  p.params.viscous_Nm_s_rad = t.Positive("viscous_Nm_s_rad");
+  p.params.coulomb_Nm = t.NonNegative("coulomb_Nm");
+  p.params.beta_s_rad = t.NonNegative("beta_s_rad");
+  p.params.alpha_Nm = t.NonNegative("alpha_Nm", 0.0);
+  p.params.g = ReadRestoring(t);
+  p.params.torque_limit_Nm = t.Positive("torque_limit_Nm");
+  p.initial.position_rad = t.Number("initial_position_rad", 0.0);
+  p.initial.velocity_rad_s = t.Number("initial_velocity_rad_s", 0.0);
+  t.RejectUnknown();
+}
+
+void ReadFault(Table& root, PlantSide& p) {
+  Table t = root.Sub("fault", false);
+  if (!t.present()) {
+    p.schedule = model::FaultSchedule::Healthy();
+    return;
+  }
+  model::FaultSchedule s;
+  const toml::array* a = t.Array("schedule");
+  if (!a || a->empty()) t.Fail("schedule", "missing: array of {t_s, delta} tables");
+  double min_value = 1.0;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const std::string key = "schedule[" + std::to_string(i) + "]";
+    const toml::table* e = a->get(i)->as_table();
+    if (!e) t.Fail(key, "must be a table {t_s, delta}");
+    Table seg(t.file(), t.Key(key), e);
+    const double ts = seg.NonNegative("t_s");
+    const double d = seg.Number("delta");
+    seg.RejectUnknown();
+    min_value = std::min(min_value, d);
+    if (!s.Add(ts, d)) t.Fail("schedule", "more than 32 segments");
+  }
+  s.set_delta_min(t.Number("delta_min", min_value));
+  s.set_min_dwell_s(t.NonNegative("min_dwell_s", 0.0));
+  s.set_max_jump(t.Positive("max_jump", 1.0));
+  std::size_t bad = 0;
+  const model::ScheduleError e = s.Validate(&bad);
+  if (e != model::ScheduleError::kOk) {
+    if (e == model::ScheduleError::kDeltaMinOutOfRange) t.Fail("delta_min", ToString(e));
+    t.Fail("schedule[" + std::to_string(bad) + "]", ToString(e));
+  }
+  t.RejectUnknown();
+  p.schedule = s;
+}
+
+template <typename T, typename Fill>
+Loaded<T> Load(const std::string& path, Fill fill) {
+  Loaded<T> out;
+  if (!std::filesystem::exists(path)) {
+    out.error = {path, "", "no such file"};
+    return out;
+  }
+  toml::parse_result parsed = toml::parse_file(path);
+  if (!parsed) {
+    const auto& err = parsed.error();
+    std::ostringstream reason;
+    reason << "TOML syntax error at line " << err.source().begin.line << ", column "
+           << err.source().begin.column << ": " << err.description();
+    out.error = {path, "", reason.str()};
+    return out;
+  }
+  try {
+    T value{};
+    Table root(path, "", &parsed.table());
+    fill(root, value);
+    out.value = std::move(value);
+  } catch (const Failure& f) {
+    out.error = f.error;
+  }
+  return out;
+}
+
+std::string ScenarioName(Table& root, const std::string& path) {
+  Table s = root.Sub("scenario", false);
+  std::string name = std::filesystem::path(path).stem().string();
+  if (s.present()) {
+    if (const toml::node* n = s.Node("name")) {
+      if (auto v = n->value<std::string>()) name = *v;
+      else s.Fail("name", "must be a string");
+    }
+    s.Node("description");
+    s.RejectUnknown();
+  }
+  return name;
+}
+
+void FillControllerSide(Table& root, ControllerSide& c, const std::string& path) {
+  c.name = ScenarioName(root, path);
+  ReadController(root, c);
+  ReadReference(root, c);
+  ReadRun(root, c.run);
+}
+
+}  // namespace
+
+// Note on exceptions: the loader runs once at start-up on the host; a private
+// exception type unwinds the nested table readers and is caught right here,
+// so callers only ever see a value. Nothing in the periodic task uses it.
+Loaded<ControllerSide> LoadControllerSide(const std::string& path) {
+  return Load<ControllerSide>(path, [&](Table& root, ControllerSide& c) {
+    FillControllerSide(root, c, path);
+    // [plant] and [fault] belong to the emulator: mark them consumed unread.
+    root.Node("plant");
+    root.Node("fault");
+    root.RejectUnknown();
+  });
+}
+
+Loaded<Scenario> LoadScenario(const std::string& path) {
+  return Load<Scenario>(path, [&](Table& root, Scenario& s) {
+    s.file = path;
+    FillControllerSide(root, s.controller, path);
+    ReadPlant(root, s.plant);
+    ReadFault(root, s.plant);
+    root.RejectUnknown();
+  });
+}
+
+}  // namespace hil::config

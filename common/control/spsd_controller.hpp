@@ -1,0 +1,144 @@
+// SP-SD adaptive controller, paper eqs. (4)–(6), read as in
+// shared/paper-notes.md:
+//
+//   X     = [ẍ_d, ẋ_d, tanh(β ẋ_d), g(x)]                    regressor
+//   θ̂     = s_a(φ̂) = [σ_a1(φ̂_1) … σ_a4(φ̂_4)]                  bounded estimate
+//   u     = −σ_1(K_1 x̄) − σ_2(K_2 ẋ̄) + X·θ̂                    computed input [N·m]
+//   dφ̂/dt = −K_a Xᵀ (ẋ̄ + ε σ_1(K_1 x̄))                      adaptation (6b)
+//
+// Sampled-data implementation: u is computed from φ̂ at the start of the
+// period, then φ̂ is advanced by one forward-Euler step of (6b) over dt. The
+// bound |u| ≤ M_1 + M_2 + ‖X‖·‖M_a‖ holds for every φ̂, so a wild φ̂ can never
+// produce an unbounded command.
+//
+// Allocation-free, exception-free; S is double, float or the fixed-point type.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+
+#include "common/control/saturation.hpp"
+#include "common/control/types.hpp"
+#include "common/math/scalar_math.hpp"
+#include "common/model/restoring_force.hpp"
+
+namespace hil::control {
+
+template <typename S>
+using Vec4 = Eigen::Matrix<S, 4, 1>;
+
+template <typename S>
+struct SpsdConfig {
+  S k1;                               // K_1 [1/rad]: σ_1 argument gain
+  S k2;                               // K_2 [s/rad]: σ_2 argument gain
+  Saturation<S> sigma1;               // position term, bound M_1 [N·m]
+  Saturation<S> sigma2;               // velocity term, bound M_2 [N·m]
+  std::array<Saturation<S>, 4> sigma_a;  // θ̂_j = σ_aj(φ̂_j), bounds of the estimates
+  Vec4<S> k_a;                        // diag(K_a): adaptation gains
+  S epsilon;                          // ε of (6b)
+  S beta;                             // β of the Coulomb model [s/rad], known
+  model::RestoringForce<S> g;         // shape of g(x), known
+  Vec4<S> phi0 = Vec4<S>::Zero();     // φ̂(0)
+
+  template <typename To>
+  [[nodiscard]] SpsdConfig<To> Cast() const {
+    SpsdConfig<To> c;
+    auto cv = [](S v) { return math::FromDouble<To>(math::ToDouble(v)); };
+    c.k1 = cv(k1);
+    c.k2 = cv(k2);
+    c.sigma1 = sigma1.template Cast<To>();
+    c.sigma2 = sigma2.template Cast<To>();
+    for (int j = 0; j < 4; ++j) {
+      c.sigma_a[j] = sigma_a[j].template Cast<To>();
+      c.k_a(j) = cv(k_a(j));
+      c.phi0(j) = cv(phi0(j));
+    }
+    c.epsilon = cv(epsilon);
+    c.beta = cv(beta);
+    c.g = g.template Cast<To>();
+    return c;
+  }
+};
+
+template <typename S>
+struct SpsdOutput {
+  S u_Nm;                      // computed input u
+  Vec4<S> theta_hat;           // θ̂ used for u (before this period's update)
+  Vec4<S> regressor;           // X
+  S position_error_rad;        // x̄
+  S velocity_error_rad_s;      // ẋ̄
+  S position_term_Nm;          // σ_1(K_1 x̄)
+  S velocity_term_Nm;          // σ_2(K_2 ẋ̄)
+  StepStatus status;
+};
+
+// The regressor X(x, ẋ_d, ẍ_d) of eq. (5).
+template <typename S>
+[[nodiscard]] Vec4<S> Regressor(const model::RestoringForce<S>& g, S beta, S position_rad,
+                                const ReferenceSample<S>& ref) {
+  Vec4<S> x;
+  x << ref.acceleration_rad_s2, ref.velocity_rad_s, math::Tanh(beta * ref.velocity_rad_s),
+      g(position_rad);
+  return x;
+}
+
+template <typename S>
+class SpsdController {
+ public:
+  using Config = SpsdConfig<S>;
+  struct State {
+    Vec4<S> phi_hat;  // φ̂: unbounded internal estimate; θ̂ = s_a(φ̂)
+  };
+
+  explicit SpsdController(const Config& config) : config_(config) { Reset(); }
+
+  void Reset() { state_.phi_hat = config_.phi0; }
+
+  [[nodiscard]] SpsdOutput<S> Step(const Measurement<S>& meas, const ReferenceSample<S>& ref,
+                                   S dt_s) {
+    SpsdOutput<S> out{};
+    if (!InputsValid(meas, ref, dt_s)) {
+      out.u_Nm = math::FromDouble<S>(0.0);
+      out.theta_hat = ThetaHat();
+      out.regressor = Vec4<S>::Zero();
+      out.status = StepStatus::kRejectedInput;
+      return out;
+    }
+    out.position_error_rad = meas.position_rad - ref.position_rad;
+    out.velocity_error_rad_s = meas.velocity_rad_s - ref.velocity_rad_s;
+    out.regressor = Regressor(config_.g, config_.beta, meas.position_rad, ref);
+    out.theta_hat = ThetaHat();
+    out.position_term_Nm = config_.sigma1(config_.k1 * out.position_error_rad);
+    out.velocity_term_Nm = config_.sigma2(config_.k2 * out.velocity_error_rad_s);
+    out.u_Nm = -out.position_term_Nm - out.velocity_term_Nm + out.regressor.dot(out.theta_hat);
+
+    // (6b), forward Euler over this period.
+    const S drive = out.velocity_error_rad_s + config_.epsilon * out.position_term_Nm;
+    state_.phi_hat -= (dt_s * drive) * config_.k_a.cwiseProduct(out.regressor);
+    out.status = StepStatus::kOk;
+    return out;
+  }
+
+  [[nodiscard]] Vec4<S> ThetaHat() const {
+    Vec4<S> t;
+    for (int j = 0; j < 4; ++j) t(j) = config_.sigma_a[j](state_.phi_hat(j));
+    return t;
+  }
+
+  [[nodiscard]] const State& state() const { return state_; }
+  [[nodiscard]] const Config& config() const { return config_; }
+
+ private:
+  static bool InputsValid(const Measurement<S>& m, const ReferenceSample<S>& r, S dt_s) {
+    const bool finite = math::IsFinite(m.position_rad) && math::IsFinite(m.velocity_rad_s) &&
+                        math::IsFinite(r.position_rad) && math::IsFinite(r.velocity_rad_s) &&
+                        math::IsFinite(r.acceleration_rad_s2) && math::IsFinite(dt_s);
+    return finite && !(dt_s < math::FromDouble<S>(kMinPeriodS)) &&
+           !(math::FromDouble<S>(kMaxPeriodS) < dt_s);
+  }
+
+  Config config_;
+  State state_;
+};
+
+}  // namespace hil::control

@@ -1,0 +1,46 @@
+// Inputs and status shared by every controller in common/control/.
+#pragma once
+
+#include <cstdint>
+
+namespace hil::control {
+
+// What the controller is told about the plant each period (from the bus).
+template <typename S>
+struct Measurement {
+  S position_rad;
+  S velocity_rad_s;
+};
+
+// Desired trajectory at the sampling instant (Assumption 4).
+template <typename S>
+struct ReferenceSample {
+  S position_rad;
+  S velocity_rad_s;
+  S acceleration_rad_s2;
+};
+
+enum class StepStatus : uint8_t {
+  kOk = 0,
+  // An input was NaN/Inf or dt was outside the accepted range: no state was
+  // touched and u is 0. The task decides what to send (hold / safe state).
+  kRejectedInput = 1,
+};
+
+// dt accepted by every Step(): 1 µs .. 50 ms. Wider than any rate the bench
+// runs, narrow enough that a corrupted period never reaches the integrator.
+inline constexpr double kMinPeriodS = 1e-6;
+inline constexpr double kMaxPeriodS = 0.05;
+
+enum class ControllerKind : uint8_t { kSpsd = 0, kZ00 = 1, kPd = 2 };
+
+[[nodiscard]] inline const char* ToString(ControllerKind k) {
+  switch (k) {
+    case ControllerKind::kSpsd: return "spsd";
+    case ControllerKind::kZ00: return "z00";
+    case ControllerKind::kPd: return "pd";
+  }
+  return "?";
+}
+
+}  // namespace hil::control

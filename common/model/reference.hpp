@@ -1,0 +1,93 @@
+// Reference trajectories x_d(t) with analytic ẋ_d, ẍ_d and the bounds
+// B_dp, B_dv, B_da of Assumption 4.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "common/control/types.hpp"
+#include "common/math/scalar_math.hpp"
+
+namespace hil::model {
+
+enum class ReferenceShape : uint8_t {
+  // x_d = offset + amplitude·sin(ω t + phase)
+  kSinusoid = 0,
+  // Minimum-jerk move from `start` to `goal` over [t_start, t_start + duration],
+  // held before and after: x_d = x0 + (x1 − x0)(10s³ − 15s⁴ + 6s⁵), s = (t − t0)/D.
+  kMinimumJerk = 1,
+};
+
+struct ReferenceBounds {
+  double position_rad;      // B_dp
+  double velocity_rad_s;    // B_dv
+  double acceleration_rad_s2;  // B_da
+};
+
+template <typename R>
+struct ReferenceTrajectory {
+  ReferenceShape shape = ReferenceShape::kSinusoid;
+  // Sinusoid
+  R offset_rad = R(0);
+  R amplitude_rad = R(0);
+  R angular_frequency_rad_s = R(0);
+  R phase_rad = R(0);
+  // Minimum jerk
+  R start_rad = R(0);
+  R goal_rad = R(0);
+  R t_start_s = R(0);
+  R duration_s = R(1);
+
+  [[nodiscard]] control::ReferenceSample<R> At(R t_s) const {
+    if (shape == ReferenceShape::kSinusoid) {
+      const R w = angular_frequency_rad_s;
+      const R arg = w * t_s + phase_rad;
+      const R s = math::Sin(arg);
+      const R c = math::Cos(arg);
+      return {offset_rad + amplitude_rad * s, amplitude_rad * w * c, -amplitude_rad * w * w * s};
+    }
+    const R d = goal_rad - start_rad;
+    if (t_s <= t_start_s) return {start_rad, R(0), R(0)};
+    if (t_s >= t_start_s + duration_s) return {goal_rad, R(0), R(0)};
+    const R s = (t_s - t_start_s) / duration_s;
+    const R s2 = s * s, s3 = s2 * s;
+    const R p = s3 * (R(10) - R(15) * s + R(6) * s2);
+    const R v = R(30) * s2 * (R(1) - R(2) * s + s2) / duration_s;
+    const R a = R(60) * s * (R(1) - R(3) * s + R(2) * s2) / (duration_s * duration_s);
+    return {start_rad + d * p, d * v, d * a};
+  }
+
+  // Tight bounds of Assumption 4 (analytic).
+  [[nodiscard]] ReferenceBounds Bounds() const {
+    if (shape == ReferenceShape::kSinusoid) {
+      const double a = std::fabs(static_cast<double>(amplitude_rad));
+      const double w = std::fabs(static_cast<double>(angular_frequency_rad_s));
+      return {std::fabs(static_cast<double>(offset_rad)) + a, a * w, a * w * w};
+    }
+    const double d = std::fabs(static_cast<double>(goal_rad - start_rad));
+    const double dur = static_cast<double>(duration_s);
+    const double p = std::fmax(std::fabs(static_cast<double>(start_rad)),
+                               std::fabs(static_cast<double>(goal_rad)));
+    // max of 30 s²(1−s)² is 30/16 at s = 1/2; max |60 s(1−3s+2s²)| is
+    // 10/sqrt(3) at s = (3 ∓ sqrt 3)/6.
+    return {p, d * 30.0 / 16.0 / dur, d * 10.0 / std::sqrt(3.0) / (dur * dur)};
+  }
+
+  template <typename To>
+  [[nodiscard]] ReferenceTrajectory<To> Cast() const {
+    auto c = [](R v) { return static_cast<To>(v); };
+    ReferenceTrajectory<To> r;
+    r.shape = shape;
+    r.offset_rad = c(offset_rad);
+    r.amplitude_rad = c(amplitude_rad);
+    r.angular_frequency_rad_s = c(angular_frequency_rad_s);
+    r.phase_rad = c(phase_rad);
+    r.start_rad = c(start_rad);
+    r.goal_rad = c(goal_rad);
+    r.t_start_s = c(t_start_s);
+    r.duration_s = c(duration_s);
+    return r;
+  }
+};
+
+}  // namespace hil::model

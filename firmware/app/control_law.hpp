@@ -1,0 +1,110 @@
+// The control law the firmware task runs each period: one of SP-SD, Z00 or PD,
+// evaluated against the reference trajectory at t = k·T_s. Selected at run
+// time from the scenario's [controller] table, without heap or virtual calls.
+//
+// S is the controller's scalar (double, float, fixed point). The reference
+// and time are computed in R = ReferenceScalar<S> (double on the host, float
+// for float and fixed builds so the MCU never needs software double math in
+// the loop), then converted to S.
+#pragma once
+
+#include <cstdint>
+#include <type_traits>
+
+#include "common/control/pd_controller.hpp"
+#include "common/control/spsd_controller.hpp"
+#include "common/control/z00_controller.hpp"
+#include "common/model/reference.hpp"
+
+namespace hil::app {
+
+template <typename S>
+using ReferenceScalar = std::conditional_t<std::is_same_v<S, double>, double, float>;
+
+// Everything the firmware knows: no plant parameters.
+struct ControlLawConfig {
+  control::ControllerKind kind = control::ControllerKind::kSpsd;
+  control::SpsdConfig<double> spsd{};
+  control::Z00Config<double> z00{};
+  control::PdConfig<double> pd{};
+  model::ReferenceTrajectory<double> reference{};
+  double period_s = 1e-3;
+};
+
+struct ControlLawOutput {
+  double u_Nm;
+  double theta_hat[4];         // SP-SD θ̂ (Z00: [φ̂, 0, 0, 0]; PD: θ_nominal)
+  double reference_rad;        // x_d(t_k)
+  double reference_rad_s;      // ẋ_d(t_k)
+  control::StepStatus status;
+};
+
+template <typename S>
+class ControlLaw {
+ public:
+  using R = ReferenceScalar<S>;
+
+  explicit ControlLaw(const ControlLawConfig& c)
+      : kind_(c.kind),
+        spsd_(c.spsd.Cast<S>()),
+        z00_(c.z00.Cast<S>()),
+        pd_(c.pd.Cast<S>()),
+        reference_(c.reference.Cast<R>()),
+        period_r_(static_cast<R>(c.period_s)),
+        period_s_(math::FromDouble<S>(c.period_s)) {}
+
+  void Reset() {
+    spsd_.Reset();
+    z00_.Reset();
+  }
+
+  // One control period: the measurement sampled at t_k = step·T_s.
+  [[nodiscard]] ControlLawOutput Compute(uint32_t step, double position_rad,
+                                         double velocity_rad_s) {
+    const R t = static_cast<R>(step) * period_r_;
+    const control::ReferenceSample<R> ref_r = reference_.At(t);
+    const control::ReferenceSample<S> ref{math::FromDouble<S>(ref_r.position_rad),
+                                          math::FromDouble<S>(ref_r.velocity_rad_s),
+                                          math::FromDouble<S>(ref_r.acceleration_rad_s2)};
+    const control::Measurement<S> meas{math::FromDouble<S>(position_rad),
+                                       math::FromDouble<S>(velocity_rad_s)};
+    ControlLawOutput out{};
+    out.reference_rad = static_cast<double>(ref_r.position_rad);
+    out.reference_rad_s = static_cast<double>(ref_r.velocity_rad_s);
+    switch (kind_) {
+      case control::ControllerKind::kSpsd:
+        Fill(spsd_.Step(meas, ref, period_s_), out);
+        break;
+      case control::ControllerKind::kPd:
+        Fill(pd_.Step(meas, ref, period_s_), out);
+        break;
+      case control::ControllerKind::kZ00: {
+        const auto z = z00_.Step(meas, ref, period_s_);
+        out.u_Nm = math::ToDouble(z.u_Nm);
+        out.theta_hat[0] = math::ToDouble(z.phi_hat);
+        out.status = z.status;
+        break;
+      }
+    }
+    return out;
+  }
+
+  [[nodiscard]] control::ControllerKind kind() const { return kind_; }
+
+ private:
+  static void Fill(const control::SpsdOutput<S>& o, ControlLawOutput& out) {
+    out.u_Nm = math::ToDouble(o.u_Nm);
+    for (int j = 0; j < 4; ++j) out.theta_hat[j] = math::ToDouble(o.theta_hat(j));
+    out.status = o.status;
+  }
+
+  control::ControllerKind kind_;
+  control::SpsdController<S> spsd_;
+  control::Z00Controller<S> z00_;
+  control::PdController<S> pd_;
+  model::ReferenceTrajectory<R> reference_;
+  R period_r_;
+  S period_s_;
+};
+
+}  // namespace hil::app

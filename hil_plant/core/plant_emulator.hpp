@@ -1,0 +1,147 @@
+// The plant emulator: ground truth of what the actuator did.
+//
+// Integrates eq. (1) over each control period with RK4 substeps. Commands are
+// zero-order held and take effect at the time they are scheduled for (the
+// sampling instant plus the command latency, or the measured arrival time in
+// real-time mode); Δ switches exactly at the schedule's times (or as set by a
+// live fault-injection override). A period is split at every such instant, so
+// τ is constant over each integration segment.
+//
+// No heap: the pending-command queue has a fixed capacity.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "common/model/actuator_model.hpp"
+#include "common/model/fault_schedule.hpp"
+
+namespace hil::plant {
+
+struct PlantEmulatorConfig {
+  model::PlantParams params{};
+  model::PlantState initial{};
+  model::FaultSchedule schedule = model::FaultSchedule::Healthy();
+  double period_s = 1e-3;
+  double max_substep_s = 2.5e-4;
+};
+
+// What happened over one period [t_k, t_{k+1}).
+struct PeriodRecord {
+  uint64_t step;          // k
+  double t_s;             // t_k
+  model::PlantState start;  // state at t_k (what was sampled)
+  double u_Nm;            // command in effect at the end of the period
+  double tau_Nm;          // actuator output for it, eq. (3)
+  double delta;           // Δ at the end of the period
+  bool saturated;         // |Δ u| ≥ T for that command
+};
+
+class PlantEmulator {
+ public:
+  static constexpr std::size_t kMaxPending = 64;
+
+  explicit PlantEmulator(const PlantEmulatorConfig& config)
+      : config_(config), state_(config.initial) {}
+
+  // t_k = k·T_s (a product, never an accumulated sum, so every process that
+  // runs the same scenario computes the same instants).
+  [[nodiscard]] double time_s() const { return TimeOf(step_); }
+  [[nodiscard]] double TimeOf(uint64_t step) const {
+    return static_cast<double>(step) * config_.period_s;
+  }
+  [[nodiscard]] uint64_t step() const { return step_; }
+  [[nodiscard]] const model::PlantState& state() const { return state_; }
+  [[nodiscard]] const PlantEmulatorConfig& config() const { return config_; }
+  [[nodiscard]] double command_Nm() const { return u_Nm_; }
+
+  // The command u takes effect at apply_at_s (ZOH until the next one).
+  // Returns false (and drops it) if the queue is full.
+  [[nodiscard]] bool ScheduleCommand(double u_Nm, double apply_at_s) {
+    if (pending_count_ == kMaxPending) return false;
+    // Keep the queue sorted by time; equal times keep arrival order.
+    std::size_t i = pending_count_;
+    while (i > 0 && pending_[i - 1].at_s > apply_at_s) {
+      pending_[i] = pending_[i - 1];
+      --i;
+    }
+    pending_[i] = {u_Nm, apply_at_s};
+    ++pending_count_;
+    return true;
+  }
+
+  // Live fault injection: Δ = delta from the next segment on, until cleared.
+  void SetDeltaOverride(double delta) {
+    override_active_ = true;
+    override_delta_ = delta;
+  }
+  void ClearDeltaOverride() { override_active_ = false; }
+  [[nodiscard]] bool delta_override_active() const { return override_active_; }
+
+  [[nodiscard]] double DeltaAt(double t_s) const {
+    return override_active_ ? override_delta_ : config_.schedule.ValueAt(t_s);
+  }
+
+  // Integrates [t_k, t_{k+1}) and moves to k + 1.
+  PeriodRecord AdvancePeriod() {
+    const double t0 = time_s();
+    const double t1 = TimeOf(step_ + 1);
+    PeriodRecord rec{};
+    rec.step = step_;
+    rec.t_s = t0;
+    rec.start = state_;
+    double t = t0;
+    double delta = DeltaAt(t0);
+    while (t < t1) {
+      ApplyDue(t);
+      double next = override_active_ ? t1 : config_.schedule.NextSwitchIn(t, t1);
+      if (pending_count_ > 0 && pending_[0].at_s > t && pending_[0].at_s < next) {
+        next = pending_[0].at_s;
+      }
+      // A breakpoint within 1 ns of the period's end is the period's end.
+      if (t1 - next < 1e-9) next = t1;
+      delta = DeltaAt(t);
+      const double tau = model::ActuatorOutput(delta, u_Nm_, config_.params.torque_limit_Nm);
+      state_ = model::IntegrateSegment(config_.params, state_, tau, next - t,
+                                       config_.max_substep_s);
+      t = next;
+    }
+    ++step_;
+    // Report the command and Δ of the period's last segment.
+    rec.u_Nm = u_Nm_;
+    rec.delta = delta;
+    rec.tau_Nm = model::ActuatorOutput(delta, u_Nm_, config_.params.torque_limit_Nm);
+    rec.saturated = model::IsSaturated(delta, u_Nm_, config_.params.torque_limit_Nm);
+    return rec;
+  }
+
+ private:
+  struct Pending {
+    double u_Nm;
+    double at_s;
+  };
+
+  // Applies every queued command due at or before t (+1 ns).
+  void ApplyDue(double t_s) {
+    std::size_t n = 0;
+    while (n < pending_count_ && pending_[n].at_s <= t_s + 1e-9) {
+      u_Nm_ = pending_[n].u_Nm;
+      ++n;
+    }
+    if (n == 0) return;
+    for (std::size_t i = n; i < pending_count_; ++i) pending_[i - n] = pending_[i];
+    pending_count_ -= n;
+  }
+
+  PlantEmulatorConfig config_;
+  model::PlantState state_;
+  uint64_t step_ = 0;
+  double u_Nm_ = 0.0;
+  std::array<Pending, kMaxPending> pending_{};
+  std::size_t pending_count_ = 0;
+  bool override_active_ = false;
+  double override_delta_ = 1.0;
+};
+
+}  // namespace hil::plant

@@ -1,0 +1,74 @@
+// Figures of a closed-loop run, accumulated over every control period (not
+// only the logged ones). Constant memory; Add() never allocates.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+namespace hil::plant {
+
+struct MetricsSummary {
+  uint64_t periods = 0;
+  double rms_error_rad = 0.0;
+  double rms_error_after_5s_rad = 0.0;
+  double max_abs_error_after_5s_rad = 0.0;
+  double peak_abs_u_Nm = 0.0;
+  double peak_abs_tau_Nm = 0.0;
+  double saturated_fraction = 0.0;   // share of periods with |Δ u| ≥ T
+  double final_abs_error_rad = 0.0;
+  double mean_abs_u_healthy_Nm = 0.0;  // mean |u| while Δ = 1
+  double mean_abs_u_faulty_Nm = 0.0;   // mean |u| while Δ < 1 (0 if never)
+};
+
+class RunMetrics {
+ public:
+  static constexpr double kSettleTimeS = 5.0;
+
+  void Add(double t_s, double error_rad, double u_Nm, double tau_Nm, double delta,
+           bool saturated) {
+    ++n_;
+    sum_sq_ += error_rad * error_rad;
+    if (t_s >= kSettleTimeS) {
+      ++n_after_;
+      sum_sq_after_ += error_rad * error_rad;
+      max_after_ = std::fmax(max_after_, std::fabs(error_rad));
+    }
+    peak_u_ = std::fmax(peak_u_, std::fabs(u_Nm));
+    peak_tau_ = std::fmax(peak_tau_, std::fabs(tau_Nm));
+    if (saturated) ++n_saturated_;
+    if (delta < 1.0) {
+      ++n_faulty_;
+      sum_abs_u_faulty_ += std::fabs(u_Nm);
+    } else {
+      ++n_healthy_;
+      sum_abs_u_healthy_ += std::fabs(u_Nm);
+    }
+    last_error_ = error_rad;
+  }
+
+  [[nodiscard]] MetricsSummary Summary() const {
+    MetricsSummary s;
+    s.periods = n_;
+    if (n_ == 0) return s;
+    s.rms_error_rad = std::sqrt(sum_sq_ / static_cast<double>(n_));
+    s.rms_error_after_5s_rad =
+        n_after_ ? std::sqrt(sum_sq_after_ / static_cast<double>(n_after_)) : 0.0;
+    s.max_abs_error_after_5s_rad = max_after_;
+    s.peak_abs_u_Nm = peak_u_;
+    s.peak_abs_tau_Nm = peak_tau_;
+    s.saturated_fraction = static_cast<double>(n_saturated_) / static_cast<double>(n_);
+    s.final_abs_error_rad = std::fabs(last_error_);
+    s.mean_abs_u_healthy_Nm =
+        n_healthy_ ? sum_abs_u_healthy_ / static_cast<double>(n_healthy_) : 0.0;
+    s.mean_abs_u_faulty_Nm = n_faulty_ ? sum_abs_u_faulty_ / static_cast<double>(n_faulty_) : 0.0;
+    return s;
+  }
+
+ private:
+  uint64_t n_ = 0, n_after_ = 0, n_saturated_ = 0, n_faulty_ = 0, n_healthy_ = 0;
+  double sum_sq_ = 0.0, sum_sq_after_ = 0.0, max_after_ = 0.0;
+  double peak_u_ = 0.0, peak_tau_ = 0.0, last_error_ = 0.0;
+  double sum_abs_u_faulty_ = 0.0, sum_abs_u_healthy_ = 0.0;
+};
+
+}  // namespace hil::plant

@@ -1,0 +1,40 @@
+// Writing a run directory (log.csv + metrics.json) and the design report, in
+// the one format shared by hil-sim and hil-plant.
+#pragma once
+
+#include <string>
+
+#include "common/config/scenario.hpp"
+#include "common/control/design_check.hpp"
+#include "hil_plant/core/run_log.hpp"
+#include "hil_plant/core/run_metrics.hpp"
+
+namespace hil::plant {
+
+struct RunDescription {
+  std::string mode;            // "sim", "lockstep", "realtime"
+  std::string scalar;          // controller scalar type: "double", "float", "fixed"
+  double control_rate_hz = 0;
+  double command_latency_s = 0;
+  double duration_s = 0;
+};
+
+// The design checker's inputs for a scenario at a rate and latency. Only
+// meaningful for SP-SD (the bounds of (7) are about eqs. (4)–(6)).
+[[nodiscard]] control::DesignInputs DesignInputsFor(const config::Scenario& s,
+                                                    double control_rate_hz, double latency_s);
+
+[[nodiscard]] JsonObject DesignJson(const control::DesignReport& r);
+// Human-readable report (several lines), for hil-sim's --check and summary.
+[[nodiscard]] std::string DesignText(const control::DesignReport& r);
+
+// Creates `dir` if needed and writes log.csv and metrics.json (with a
+// "timing" block if given). False + reason on error.
+[[nodiscard]] bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
+                                     const RunDescription& run, const MetricsSummary& m,
+                                     const RunLog& log, const JsonObject* timing,
+                                     std::string* error);
+
+[[nodiscard]] std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm);
+
+}  // namespace hil::plant

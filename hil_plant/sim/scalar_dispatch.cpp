@@ -1,0 +1,17 @@
+#include "hil_plant/sim/scalar_dispatch.hpp"
+
+namespace hil::plant {
+
+bool IsKnownScalar(const std::string& name) { return name == "double" || name == "float"; }
+
+void RunWithScalar(const std::string& scalar, const config::Scenario& s, const SimOptions& opt,
+                   RunMetrics& metrics, RunLog* log,
+                   const std::function<void(uint64_t, uint64_t)>& progress) {
+  if (scalar == "float") {
+    RunClosedLoop<float>(s, opt, metrics, log, progress);
+  } else {
+    RunClosedLoop<double>(s, opt, metrics, log, progress);
+  }
+}
+
+}  // namespace hil::plant
