@@ -1,0 +1,225 @@
+// Copyright the hil_bench authors.
+//
+// End-to-end protection of the bench's frames, in the manner of AUTOSAR E2E
+// profile 1 (AUTOSAR_PRS_E2EProtocol, "Profile 1", data id mode BOTH):
+//
+//   byte 0        CRC-8 SAE J1850 over [data_id & 0xFF, data_id >> 8, bytes 1..dlc-1]
+//   bits 8..11    4-bit rolling counter, +1 (mod 16) per new frame of that message
+//
+// The 16-bit data id is implicit: both ends know it per message (messages.hpp),
+// it is never sent. A frame that lands under the wrong message definition, or
+// a frame from an older protocol, fails the CRC.
+//
+// The receiver side is split in two: the message decoder (messages.hpp) checks
+// id, length, CRC and value ranges and returns a DecodeStatus; E2eChecker adds
+// the counter check for one stream of frames and keeps counts per result.
+// Only kOk and kOkSomeLost frames may be applied; every other result is counted
+// and the frame dropped.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+
+#include "common/protocol/can_frame.hpp"
+#include "common/protocol/crc8.hpp"
+
+namespace hil::protocol {
+
+/// Counter field: bits 8..11 of every frame (low nibble of byte 1).
+inline constexpr uint8_t kCounterModulo = 16;
+
+/// What a message decoder found, before any counter check.
+enum class DecodeStatus : uint8_t {
+  kOk = 0,
+  kBadLength = 1,   ///< DLC is not the message's DLC
+  kBadCrc = 2,      ///< byte 0 is not the CRC over data id + payload
+  kUnknownId = 3,   ///< the frame's id is not this message (or not an 11-bit id)
+  kOutOfRange = 4,  ///< CRC good, but a field holds a value the protocol forbids
+};
+
+/// The result of receiving one frame of a protected stream.
+enum class E2eResult : uint8_t {
+  kOk = 0,             ///< new frame, counter = last + 1 (or the first frame after Reset)
+  kOkSomeLost = 1,     ///< new frame, 1..max_delta_counter-1 frames were lost in between
+  kRepeated = 2,       ///< same counter as the last accepted frame: not new, not applied
+  kWrongSequence = 3,  ///< counter jumped by more than max_delta_counter: rejected
+  kBadCrc = 4,         ///< rejected
+  kBadLength = 5,      ///< rejected
+  kUnknownId = 6,      ///< rejected
+  kOutOfRange = 7,     ///< rejected
+};
+
+inline constexpr std::size_t kE2eResultCount = 8;
+
+/// Whether a frame with this result carries new data that may be applied.
+constexpr bool IsNewData(E2eResult result) {
+  return result == E2eResult::kOk || result == E2eResult::kOkSomeLost;
+}
+
+/// Whether this result counts as a rejected frame (bad frame on the bus). A
+/// repeated frame is not rejected: lockstep re-sends are repeats by design.
+constexpr bool IsRejected(E2eResult result) {
+  return !IsNewData(result) && result != E2eResult::kRepeated;
+}
+
+constexpr E2eResult ToE2eResult(DecodeStatus status) {
+  switch (status) {
+    case DecodeStatus::kOk:
+      return E2eResult::kOk;
+    case DecodeStatus::kBadLength:
+      return E2eResult::kBadLength;
+    case DecodeStatus::kBadCrc:
+      return E2eResult::kBadCrc;
+    case DecodeStatus::kUnknownId:
+      return E2eResult::kUnknownId;
+    case DecodeStatus::kOutOfRange:
+      return E2eResult::kOutOfRange;
+  }
+  return E2eResult::kUnknownId;
+}
+
+constexpr const char* ToString(E2eResult result) {
+  switch (result) {
+    case E2eResult::kOk:
+      return "ok";
+    case E2eResult::kOkSomeLost:
+      return "ok_some_lost";
+    case E2eResult::kRepeated:
+      return "repeated";
+    case E2eResult::kWrongSequence:
+      return "wrong_sequence";
+    case E2eResult::kBadCrc:
+      return "bad_crc";
+    case E2eResult::kBadLength:
+      return "bad_length";
+    case E2eResult::kUnknownId:
+      return "unknown_id";
+    case E2eResult::kOutOfRange:
+      return "out_of_range";
+  }
+  return "?";
+}
+
+constexpr const char* ToString(DecodeStatus status) { return ToString(ToE2eResult(status)); }
+
+/// Counts of frames per result (one stream, or a whole bus).
+struct E2eCounters {
+  std::array<uint32_t, kE2eResultCount> by_result = {};
+  uint32_t lost_frames = 0;  ///< frames skipped over, summed over kOkSomeLost results
+
+  constexpr void Add(E2eResult result) {
+    uint32_t& n = by_result[static_cast<std::size_t>(result)];
+    if (n != UINT32_MAX) ++n;
+  }
+  constexpr uint32_t Of(E2eResult result) const {
+    return by_result[static_cast<std::size_t>(result)];
+  }
+  /// Frames that were dropped as bad (wrong sequence, CRC, length, id, range).
+  constexpr uint32_t Rejected() const {
+    uint32_t sum = 0;
+    for (std::size_t i = 0; i < kE2eResultCount; ++i) {
+      if (IsRejected(static_cast<E2eResult>(i))) sum += by_result[i];
+    }
+    return sum;
+  }
+};
+
+/// CRC of a frame's payload under a data id: over [id low, id high, bytes 1..dlc-1].
+constexpr uint8_t E2eCrc(uint16_t data_id, const CanFrame& frame) {
+  const uint8_t id_bytes[2] = {static_cast<uint8_t>(data_id & 0xFFU),
+                               static_cast<uint8_t>(data_id >> 8)};
+  uint8_t reg = Crc8Update(kCrc8Init, id_bytes, 2);
+  if (frame.dlc > 1) {
+    const std::size_t n = (frame.dlc > kMaxDlc ? kMaxDlc : frame.dlc) - 1U;
+    reg = Crc8Update(reg, frame.data.data() + 1, n);
+  }
+  return Crc8Finish(reg);
+}
+
+/// Writes the counter (mod 16) into bits 8..11 and then the CRC into byte 0.
+/// Call it last, after every other field of the frame is in place.
+constexpr void E2eProtect(uint16_t data_id, uint8_t counter, CanFrame& frame) {
+  frame.data[1] = static_cast<uint8_t>((frame.data[1] & 0xF0U) | (counter & 0x0FU));
+  frame.data[0] = E2eCrc(data_id, frame);
+}
+
+constexpr uint8_t E2eCounterOf(const CanFrame& frame) {
+  return static_cast<uint8_t>(frame.data[1] & 0x0FU);
+}
+
+constexpr bool E2eCrcMatches(uint16_t data_id, const CanFrame& frame) {
+  return frame.dlc >= 2 && frame.data[0] == E2eCrc(data_id, frame);
+}
+
+/// Receiver-side counter check for one stream of frames (one message id from
+/// one sender), with counts per result.
+///
+/// Counter rule (profile 1): delta = (counter - last_accepted) mod 16.
+///   delta 0                        -> kRepeated
+///   delta 1                        -> kOk
+///   1 < delta <= max_delta_counter -> kOkSomeLost (delta - 1 frames lost)
+///   delta > max_delta_counter      -> kWrongSequence; the frame is dropped and
+///                                     its counter becomes the reference, so a
+///                                     sender that restarted costs one frame.
+/// The first frame after construction or Reset() is accepted as kOk.
+class E2eChecker {
+ public:
+  struct Config {
+    /// Largest accepted counter step; 1 accepts no loss at all. 1..15.
+    uint8_t max_delta_counter = 3;
+  };
+
+  constexpr E2eChecker() = default;
+  explicit constexpr E2eChecker(Config config) : config_(config) {
+    if (config_.max_delta_counter < 1) config_.max_delta_counter = 1;
+    if (config_.max_delta_counter > kCounterModulo - 1) {
+      config_.max_delta_counter = kCounterModulo - 1;
+    }
+  }
+
+  /// Classifies one received frame from its decode status and its counter,
+  /// counts the result and, for new data, remembers the counter.
+  [[nodiscard]] constexpr E2eResult Check(DecodeStatus status, uint8_t counter) {
+    E2eResult result = ToE2eResult(status);
+    if (status == DecodeStatus::kOk) {
+      result = CheckCounter(static_cast<uint8_t>(counter & 0x0FU));
+    }
+    counters_.Add(result);
+    return result;
+  }
+
+  /// Forgets the last counter (e.g. at a RunControl start): the next good
+  /// frame is accepted whatever its counter. Counts are kept.
+  constexpr void Reset() { have_last_ = false; }
+  constexpr void ResetCounters() { counters_ = E2eCounters{}; }
+
+  constexpr const E2eCounters& counters() const { return counters_; }
+  constexpr bool has_last_counter() const { return have_last_; }
+  constexpr uint8_t last_counter() const { return last_counter_; }
+
+ private:
+  constexpr E2eResult CheckCounter(uint8_t counter) {
+    if (!have_last_) {
+      have_last_ = true;
+      last_counter_ = counter;
+      return E2eResult::kOk;
+    }
+    const uint8_t delta = static_cast<uint8_t>((counter - last_counter_) & 0x0FU);
+    if (delta == 0) return E2eResult::kRepeated;
+    last_counter_ = counter;  // new reference, also after a wrong sequence (resync)
+    if (delta == 1) return E2eResult::kOk;
+    if (delta <= config_.max_delta_counter) {
+      counters_.lost_frames += static_cast<uint32_t>(delta - 1U);
+      return E2eResult::kOkSomeLost;
+    }
+    return E2eResult::kWrongSequence;
+  }
+
+  Config config_{};
+  E2eCounters counters_{};
+  uint8_t last_counter_ = 0;
+  bool have_last_ = false;
+};
+
+}  // namespace hil::protocol

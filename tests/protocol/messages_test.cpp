@@ -1,0 +1,392 @@
+// Encode/decode of every message: layout, quantization, saturation, rejects.
+#include "common/protocol/messages.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
+
+namespace hil::protocol {
+namespace {
+
+constexpr double kPosLsb = 1e-6;     // [rad]
+constexpr double kVelLsb = 1e-4;     // [rad/s]
+constexpr double kTorqueLsb = 1e-6;  // [N·m]
+
+uint64_t Bits(double x) {
+  uint64_t u = 0;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+
+TEST(MessageIdTest, IdIsMessageIdShiftedByFourOrNode) {
+  EXPECT_EQ(MakeCanId(MessageId::kState, 0), 0x010U);
+  EXPECT_EQ(MakeCanId(MessageId::kCommand, 1), 0x021U);
+  EXPECT_EQ(MakeCanId(MessageId::kFirmwareStatus, 15), 0x11FU);
+  EXPECT_EQ(MessageIdOf(0x021), 0x02);
+  EXPECT_EQ(NodeIdOf(0x021), 1);
+  ASSERT_NE(FindMessage(0x10F), nullptr);
+  EXPECT_STREQ(FindMessage(0x10F)->name, "PlantStatus");
+  EXPECT_EQ(FindMessage(0x050), nullptr);
+  EXPECT_EQ(FindMessage(0x810), nullptr);  // not an 11-bit id
+}
+
+TEST(MessageIdTest, ControlPathHasTheLowestIds) {
+  for (const MessageInfo& info : kMessages) {
+    if (info.id == MessageId::kState || info.id == MessageId::kCommand) continue;
+    EXPECT_GT(MakeCanId(info.id, 0), MakeCanId(MessageId::kCommand, 15)) << info.name;
+  }
+}
+
+TEST(MessageIdTest, DataIdsAreDistinct) {
+  for (std::size_t i = 0; i < kMessages.size(); ++i) {
+    for (std::size_t j = i + 1; j < kMessages.size(); ++j) {
+      EXPECT_NE(kMessages[i].data_id, kMessages[j].data_id);
+      EXPECT_NE(kMessages[i].id, kMessages[j].id);
+    }
+  }
+}
+
+TEST(StateMsgTest, EncodesTheDocumentedLayout) {
+  // position 1e-6 rad * 0x0123456 = raw 0x0123456, velocity raw -2 = 0xFFFFFE.
+  const StateMsg msg{0x0123456 * kPosLsb, -2 * kVelLsb, 5};
+  CanFrame frame;
+  ASSERT_EQ(Encode(msg, 3, frame), EncodeStatus::kOk);
+  EXPECT_EQ(frame.id, 0x013U);
+  EXPECT_EQ(frame.dlc, 8);
+  // bits 8..11 counter 5, bits 12..39 = 0x0123456, bits 40..63 = 0xFFFFFE
+  EXPECT_EQ(frame.data[1], 0x65);  // low nibble counter, high nibble = position bits 0..3 (6)
+  EXPECT_EQ(frame.data[2], 0x45);
+  EXPECT_EQ(frame.data[3], 0x23);
+  EXPECT_EQ(frame.data[4], 0x01);
+  EXPECT_EQ(frame.data[5], 0xFE);
+  EXPECT_EQ(frame.data[6], 0xFF);
+  EXPECT_EQ(frame.data[7], 0xFF);
+  EXPECT_EQ(frame.data[0], E2eCrc(kStateDataId, frame));
+}
+
+TEST(StateMsgTest, RoundTripErrorIsAtMostHalfAnLsb) {
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> pos(-134.0, 134.0);
+  std::uniform_real_distribution<double> vel(-838.0, 838.0);
+  for (int i = 0; i < 20000; ++i) {
+    const StateMsg in{pos(rng), vel(rng), static_cast<uint8_t>(i & 15)};
+    CanFrame frame;
+    ASSERT_EQ(Encode(in, 0, frame), EncodeStatus::kOk);
+    StateMsg out;
+    ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+    EXPECT_LE(std::fabs(out.position_rad - in.position_rad), kPosLsb / 2 * (1 + 1e-9));
+    EXPECT_LE(std::fabs(out.velocity_rad_s - in.velocity_rad_s), kVelLsb / 2 * (1 + 1e-9));
+    EXPECT_EQ(out.counter, in.counter);
+  }
+}
+
+TEST(StateMsgTest, QuantizeIsBitIdenticalToEncodeThenDecode) {
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> pos(-140.0, 140.0);  // includes saturation
+  std::uniform_real_distribution<double> vel(-900.0, 900.0);
+  for (int i = 0; i < 20000; ++i) {
+    const StateMsg in{pos(rng), vel(rng), static_cast<uint8_t>(i)};
+    CanFrame frame;
+    const EncodeStatus encoded = Encode(in, 0, frame);
+    StateMsg via_bus;
+    ASSERT_EQ(Decode(frame, via_bus), DecodeStatus::kOk);
+    EncodeStatus quantized_status = EncodeStatus::kOk;
+    const StateMsg q = Quantize(in, &quantized_status);
+    EXPECT_EQ(Bits(q.position_rad), Bits(via_bus.position_rad));
+    EXPECT_EQ(Bits(q.velocity_rad_s), Bits(via_bus.velocity_rad_s));
+    EXPECT_EQ(q.counter, via_bus.counter);
+    EXPECT_EQ(quantized_status, encoded);
+  }
+}
+
+TEST(StateMsgTest, DecodeIsExactDivisionOfTheRawValue) {
+  CanFrame frame;
+  ASSERT_EQ(Encode(StateMsg{0.1, 0.3, 0}, 0, frame), EncodeStatus::kOk);
+  StateMsg out;
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(Bits(out.position_rad), Bits(100000.0 / 1e6));
+  EXPECT_EQ(Bits(out.velocity_rad_s), Bits(3000.0 / 1e4));
+}
+
+TEST(StateMsgTest, RoundsToNearest) {
+  EXPECT_EQ(Quantize(StateMsg{2.4e-6, 0, 0}).position_rad, 2e-6);
+  EXPECT_EQ(Quantize(StateMsg{2.6e-6, 0, 0}).position_rad, 3e-6);
+  EXPECT_EQ(Quantize(StateMsg{-2.6e-6, 0, 0}).position_rad, -3e-6);
+  EXPECT_EQ(Quantize(StateMsg{0, -1.6e-4, 0}).velocity_rad_s, -2e-4);
+  EXPECT_EQ(Quantize(StateMsg{0, 1.4e-4, 0}).velocity_rad_s, 1e-4);
+}
+
+TEST(StateMsgTest, OutOfRangeSaturatesAndSaysSo) {
+  CanFrame frame;
+  EXPECT_EQ(Encode(StateMsg{200.0, 0.0, 0}, 0, frame), EncodeStatus::kSaturated);
+  StateMsg out;
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.position_rad, 134217727 / 1e6);
+
+  EXPECT_EQ(Encode(StateMsg{0.0, -1e4, 0}, 0, frame), EncodeStatus::kSaturated);
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.velocity_rad_s, -8388608 / 1e4);
+
+  // The largest representable values themselves are not saturated.
+  EXPECT_EQ(Encode(StateMsg{134.217727, -838.8608, 0}, 0, frame), EncodeStatus::kOk);
+}
+
+TEST(StateMsgTest, NonFiniteIsSentAsZeroAndFlagged) {
+  CanFrame frame;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(Encode(StateMsg{nan, 1.0, 0}, 0, frame), EncodeStatus::kNotFinite);
+  StateMsg out;
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.position_rad, 0.0);
+  EXPECT_EQ(out.velocity_rad_s, 1.0);
+  EXPECT_EQ(Encode(StateMsg{0, std::numeric_limits<double>::infinity(), 0}, 0, frame),
+            EncodeStatus::kNotFinite);
+}
+
+TEST(StateMsgTest, NodeAbove15IsRefused) {
+  CanFrame frame;
+  EXPECT_EQ(Encode(StateMsg{}, 16, frame), EncodeStatus::kBadNode);
+}
+
+TEST(StateMsgTest, RejectsWrongCrcWrongDlcAndOtherIds) {
+  CanFrame good;
+  ASSERT_EQ(Encode(StateMsg{1.0, 2.0, 3}, 0, good), EncodeStatus::kOk);
+  StateMsg out{7.0, 7.0, 7};
+
+  CanFrame bad_crc = good;
+  bad_crc.data[0] ^= 0x01;
+  EXPECT_EQ(Decode(bad_crc, out), DecodeStatus::kBadCrc);
+
+  CanFrame bad_payload = good;
+  bad_payload.data[4] ^= 0x80;
+  EXPECT_EQ(Decode(bad_payload, out), DecodeStatus::kBadCrc);
+
+  CanFrame short_frame = good;
+  short_frame.dlc = 7;
+  EXPECT_EQ(Decode(short_frame, out), DecodeStatus::kBadLength);
+
+  CanFrame other_id = good;
+  other_id.id = MakeCanId(MessageId::kCommand, 0);
+  EXPECT_EQ(Decode(other_id, out), DecodeStatus::kUnknownId);
+
+  CanFrame extended = good;
+  extended.id = 0x1010;
+  EXPECT_EQ(Decode(extended, out), DecodeStatus::kUnknownId);
+
+  // Nothing was written on any reject.
+  EXPECT_EQ(out.position_rad, 7.0);
+  EXPECT_EQ(out.counter, 7);
+}
+
+TEST(StateMsgTest, AnyNodeDecodes) {
+  CanFrame frame;
+  ASSERT_EQ(Encode(StateMsg{1.0, 2.0, 3}, 9, frame), EncodeStatus::kOk);
+  StateMsg out;
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(NodeIdOf(frame.id), 9);
+}
+
+TEST(CommandMsgTest, RoundTripKeepsEchoFlagsAndQuantizesU) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-2000.0, 2000.0);
+  for (int i = 0; i < 10000; ++i) {
+    const CommandMsg in{u(rng), static_cast<uint8_t>(i & 15), static_cast<uint8_t>((i * 7) & 15),
+                        static_cast<uint8_t>(i & 0x0F)};
+    CanFrame frame;
+    ASSERT_EQ(Encode(in, 0, frame), EncodeStatus::kOk);
+    EXPECT_EQ(frame.data[7], 0);
+    CommandMsg out;
+    ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+    EXPECT_LE(std::fabs(out.u_Nm - in.u_Nm), kTorqueLsb / 2 * (1 + 1e-9));
+    EXPECT_EQ(out.counter, in.counter);
+    EXPECT_EQ(out.echo_counter, in.echo_counter);
+    EXPECT_EQ(out.flags, in.flags);
+    const CommandMsg q = Quantize(in);
+    EXPECT_EQ(Bits(q.u_Nm), Bits(out.u_Nm));
+  }
+}
+
+TEST(CommandMsgTest, SaturatesAtInt32Limits) {
+  CanFrame frame;
+  EXPECT_EQ(Encode(CommandMsg{1e9, 0, 0, 0}, 0, frame), EncodeStatus::kSaturated);
+  CommandMsg out;
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.u_Nm, 2147483647 / 1e6);
+  EXPECT_EQ(Encode(CommandMsg{-1e9, 0, 0, 0}, 0, frame), EncodeStatus::kSaturated);
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.u_Nm, -2147483648.0 / 1e6);
+}
+
+TEST(CommandMsgTest, ReservedByteIsIgnoredOnReceive) {
+  CanFrame frame;
+  ASSERT_EQ(Encode(CommandMsg{1.5, 2, 1, kFwFlagOverrun}, 0, frame), EncodeStatus::kOk);
+  frame.data[7] = 0x5A;
+  frame.data[0] = E2eCrc(kCommandDataId, frame);  // a sender that sets it, CRC still right
+  CommandMsg out;
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.u_Nm, 1.5);
+  EXPECT_EQ(out.flags, kFwFlagOverrun);
+}
+
+TEST(FaultInjectMsgTest, OverrideRoundTripsWithFourBytes) {
+  CanFrame frame;
+  ASSERT_EQ(Encode(FaultInjectMsg{FaultMode::kOverrideDelta, 0.25, 6}, 0, frame),
+            EncodeStatus::kOk);
+  EXPECT_EQ(frame.id, 0x030U);
+  EXPECT_EQ(frame.dlc, 4);
+  EXPECT_EQ(frame.data[1], 0x16);  // mode 1 in high nibble, counter 6
+  EXPECT_EQ(frame.data[2] | (frame.data[3] << 8), 2500);
+  FaultInjectMsg out;
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.mode, FaultMode::kOverrideDelta);
+  EXPECT_EQ(out.delta, 0.25);
+  EXPECT_EQ(out.counter, 6);
+  // bytes past the DLC are don't-care
+  frame.data[4] = 0xFF;
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOk);
+}
+
+TEST(FaultInjectMsgTest, ClearModeDecodesWithDeltaOne) {
+  CanFrame frame;
+  ASSERT_EQ(Encode(FaultInjectMsg{FaultMode::kFollowSchedule, 0.3, 0}, 0, frame),
+            EncodeStatus::kOk);
+  FaultInjectMsg out;
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.mode, FaultMode::kFollowSchedule);
+  EXPECT_EQ(out.delta, 1.0);
+  EXPECT_EQ(Quantize(FaultInjectMsg{FaultMode::kFollowSchedule, 0.3, 0}).delta, 1.0);
+}
+
+TEST(FaultInjectMsgTest, EncoderClampsDeltaIntoZeroOne) {
+  CanFrame frame;
+  FaultInjectMsg out;
+  EXPECT_EQ(Encode(FaultInjectMsg{FaultMode::kOverrideDelta, 0.0, 0}, 0, frame),
+            EncodeStatus::kSaturated);
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.delta, 1e-4);
+  EXPECT_EQ(Encode(FaultInjectMsg{FaultMode::kOverrideDelta, 1.7, 0}, 0, frame),
+            EncodeStatus::kSaturated);
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.delta, 1.0);
+}
+
+CanFrame RawFaultFrame(uint8_t mode, uint16_t raw_delta) {
+  CanFrame frame;
+  frame.id = 0x030;
+  frame.dlc = 4;
+  frame.data[1] = static_cast<uint8_t>(mode << 4);
+  frame.data[2] = static_cast<uint8_t>(raw_delta & 0xFF);
+  frame.data[3] = static_cast<uint8_t>(raw_delta >> 8);
+  E2eProtect(kFaultInjectDataId, 0, frame);
+  return frame;
+}
+
+TEST(FaultInjectMsgTest, DeltaOutsideZeroOneIsOutOfRange) {
+  FaultInjectMsg out;
+  EXPECT_EQ(Decode(RawFaultFrame(1, 0), out), DecodeStatus::kOutOfRange);
+  EXPECT_EQ(Decode(RawFaultFrame(1, 10001), out), DecodeStatus::kOutOfRange);
+  EXPECT_EQ(Decode(RawFaultFrame(1, 65535), out), DecodeStatus::kOutOfRange);
+  EXPECT_EQ(Decode(RawFaultFrame(1, 10000), out), DecodeStatus::kOk);
+  EXPECT_EQ(Decode(RawFaultFrame(1, 1), out), DecodeStatus::kOk);
+  EXPECT_EQ(Decode(RawFaultFrame(2, 5000), out), DecodeStatus::kOutOfRange);  // unknown mode
+  EXPECT_EQ(Decode(RawFaultFrame(0, 65535), out), DecodeStatus::kOk);  // delta unused in mode 0
+}
+
+TEST(FaultInjectMsgTest, EightByteFaultFrameIsBadLength) {
+  CanFrame frame = RawFaultFrame(1, 5000);
+  frame.dlc = 8;
+  FaultInjectMsg out;
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kBadLength);
+}
+
+TEST(RunControlMsgTest, RoundTripsAndRejectsBadCommands) {
+  CanFrame frame;
+  ASSERT_EQ(Encode(RunControlMsg{RunCommand::kStartLockstep, 100000, 1}, 0, frame),
+            EncodeStatus::kOk);
+  RunControlMsg out;
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.command, RunCommand::kStartLockstep);
+  EXPECT_EQ(out.period_ns, 100000U);
+  EXPECT_EQ(out.counter, 1);
+
+  ASSERT_EQ(Encode(RunControlMsg{RunCommand::kStop, 0, 2}, 0, frame), EncodeStatus::kOk);
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.command, RunCommand::kStop);
+
+  ASSERT_EQ(Encode(RunControlMsg{RunCommand::kStartRealTime, 0, 3}, 0, frame), EncodeStatus::kOk);
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOutOfRange);  // start needs a period
+
+  ASSERT_EQ(Encode(RunControlMsg{static_cast<RunCommand>(0), 1000, 3}, 0, frame),
+            EncodeStatus::kOk);
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOutOfRange);
+  ASSERT_EQ(Encode(RunControlMsg{static_cast<RunCommand>(9), 1000, 3}, 0, frame),
+            EncodeStatus::kOk);
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOutOfRange);
+}
+
+TEST(PlantStatusMsgTest, RoundTripsAndCarriesTheProtocolVersion) {
+  CanFrame frame;
+  const PlantStatusMsg in{PlantMode::kRealTime, 123456789U,
+                          kPlantFlagActuatorSaturated | kPlantFlagE2eErrors, 99, 12};
+  ASSERT_EQ(Encode(in, 0, frame), EncodeStatus::kOk);
+  EXPECT_EQ(frame.data[7], kProtocolVersion);
+  PlantStatusMsg out;
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.mode, PlantMode::kRealTime);
+  EXPECT_EQ(out.step, 123456789U);
+  EXPECT_EQ(out.flags, in.flags);
+  EXPECT_EQ(out.protocol_version, kProtocolVersion);  // the encoder always sends its own
+  EXPECT_EQ(out.counter, 12);
+
+  ASSERT_EQ(Encode(PlantStatusMsg{static_cast<PlantMode>(4), 0, 0, 1, 0}, 0, frame),
+            EncodeStatus::kOk);
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOutOfRange);
+}
+
+TEST(FirmwareStatusMsgTest, RoundTripsAndRejectsUnknownTaskState) {
+  CanFrame frame;
+  const FirmwareStatusMsg in{TaskState::kSafe, 65535, 42, kFwFlagSafeState, 1, 15};
+  ASSERT_EQ(Encode(in, 2, frame), EncodeStatus::kOk);
+  EXPECT_EQ(frame.id, 0x112U);
+  FirmwareStatusMsg out;
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.task_state, TaskState::kSafe);
+  EXPECT_EQ(out.rejected_frames, 65535);
+  EXPECT_EQ(out.overruns, 42);
+  EXPECT_EQ(out.flags, kFwFlagSafeState);
+  EXPECT_EQ(out.protocol_version, kProtocolVersion);
+  EXPECT_EQ(out.counter, 15);
+
+  ASSERT_EQ(Encode(FirmwareStatusMsg{static_cast<TaskState>(3), 0, 0, 0, 1, 0}, 0, frame),
+            EncodeStatus::kOk);
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOutOfRange);
+}
+
+TEST(ReceiveTest, AppliesOnlyNewDataAndCountsTheRest) {
+  E2eChecker checker;
+  StateMsg applied{};
+  CanFrame frame;
+  ASSERT_EQ(Encode(StateMsg{1.0, 0.0, 15}, 0, frame), EncodeStatus::kOk);
+  EXPECT_EQ(Receive(frame, checker, applied), E2eResult::kOk);
+  EXPECT_EQ(applied.position_rad, 1.0);
+
+  ASSERT_EQ(Encode(StateMsg{2.0, 0.0, 15}, 0, frame), EncodeStatus::kOk);
+  EXPECT_EQ(Receive(frame, checker, applied), E2eResult::kRepeated);
+  EXPECT_EQ(applied.position_rad, 1.0);
+
+  ASSERT_EQ(Encode(StateMsg{3.0, 0.0, 0}, 0, frame), EncodeStatus::kOk);  // wrap 15 -> 0
+  frame.data[0] ^= 0x40;
+  EXPECT_EQ(Receive(frame, checker, applied), E2eResult::kBadCrc);
+  EXPECT_EQ(applied.position_rad, 1.0);
+  frame.data[0] ^= 0x40;
+  EXPECT_EQ(Receive(frame, checker, applied), E2eResult::kOk);
+  EXPECT_EQ(applied.position_rad, 3.0);
+  EXPECT_EQ(checker.counters().Rejected(), 1U);
+}
+
+}  // namespace
+}  // namespace hil::protocol
