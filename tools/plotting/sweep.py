@@ -1,0 +1,126 @@
+"""sweep.png: heat maps over a grid of control rates × command latencies."""
+import os
+
+import numpy as np
+from matplotlib.colors import LogNorm, Normalize
+from matplotlib.patches import Rectangle
+
+from . import style
+from .data import (CONTROLLER_NAMES, SWEEP_COLUMNS, BadInput, metric, read_columns,
+                   read_metrics, warn)
+from .style import plt
+
+
+def _grid(path, columns):
+    """Rates, latencies and one (latency × rate) array per value column."""
+    rates = np.unique(columns["rate_hz"][np.isfinite(columns["rate_hz"])])
+    latencies = np.unique(columns["latency_s"][np.isfinite(columns["latency_s"])])
+    if rates.size == 0 or latencies.size == 0:
+        raise BadInput(path, "no finite rate_hz / latency_s values")
+    values = {}
+    seen = set()
+    for name in SWEEP_COLUMNS[2:]:
+        values[name] = np.full((latencies.size, rates.size), np.nan)
+    for row in range(len(columns["rate_hz"])):
+        rate, latency = columns["rate_hz"][row], columns["latency_s"][row]
+        if not (np.isfinite(rate) and np.isfinite(latency)):
+            warn(f"{path}: row {row + 2} has no rate/latency; skipped")
+            continue
+        i, j = np.searchsorted(latencies, latency), np.searchsorted(rates, rate)
+        if (i, j) in seen:
+            warn(f"{path}: rate {rate:g} Hz, latency {latency:g} s appears twice; "
+                 "the later row is shown")
+        seen.add((i, j))
+        for name in values:
+            values[name][i, j] = columns[name][row]
+    return rates, latencies, values
+
+
+def _text_colour(rgba):
+    r, g, b = rgba[:3]
+    return "black" if 0.299 * r + 0.587 * g + 0.114 * b > 0.5 else "white"
+
+
+def _heat_map(fig, ax, grid, norm, cmap, fmt, title, rates, latencies, colour_label):
+    cmap = plt.get_cmap(cmap).copy()
+    cmap.set_bad("0.85")
+    image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto",
+                      cmap=cmap, norm=norm, interpolation="nearest")
+    n_cells = grid.size
+    font = 8 if n_cells <= 40 else 6 if n_cells <= 120 else 5
+    for (i, j), value in np.ndenumerate(grid):
+        if np.isfinite(value):
+            text, colour = fmt(value), _text_colour(cmap(norm(value)))
+        else:
+            text, colour = "n/a", "0.3"
+        ax.text(j, i, text, ha="center", va="center", fontsize=font, color=colour)
+    ax.set_xticks(range(len(rates)), [f"{r:g}" for r in rates],
+                  rotation=45 if len(rates) > 6 else 0)
+    ax.set_yticks(range(len(latencies)), [f"{1e3 * lat:g}" for lat in latencies])
+    ax.set_xlabel("control rate (Hz)")
+    ax.set_ylabel("command latency (ms)")
+    ax.set_title(title, fontsize=9)
+    ax.grid(False)
+    bar = fig.colorbar(image, ax=ax, shrink=0.9)
+    bar.set_label(colour_label, fontsize=8)
+    return bar
+
+
+def _rms_norm(grid):
+    positive = grid[np.isfinite(grid) & (grid > 0)]
+    if positive.size == 0:
+        return Normalize(0, 1)
+    lo, hi = positive.min(), positive.max()
+    if hi <= lo * 1.0001:
+        lo, hi = lo / 2, hi * 2
+    return LogNorm(lo, hi, clip=True)
+
+
+def sweep_figure(sweep_dir):
+    path = os.path.join(sweep_dir, "sweep.csv")
+    if not os.path.isdir(sweep_dir):
+        raise BadInput(sweep_dir, "not a directory")
+    columns = read_columns(path, SWEEP_COLUMNS)
+    rates, latencies, values = _grid(path, columns)
+    metrics = read_metrics(sweep_dir) if os.path.isfile(
+        os.path.join(sweep_dir, "metrics.json")) else {}
+    T_Nm = metric(metrics, "T_Nm")
+
+    panel_width = 2.0 + 0.6 * len(rates)  # inches per heat map, room for the cell labels
+    fig, axes = plt.subplots(1, 3, figsize=(min(3 * panel_width, 30),
+                                            min(2.4 + 0.45 * len(latencies), 16)),
+                             layout="constrained")
+    rms = values["rms_error_after_5s_rad"]
+    _heat_map(fig, axes[0], rms, _rms_norm(rms), "viridis", lambda v: f"{v:.2g}",
+              r"RMS $\bar{x}$ after 5 s (rad, log colour)", rates, latencies, "rad")
+
+    peak = values["peak_abs_tau_Nm"]
+    finite = peak[np.isfinite(peak)]
+    hi = max(finite.max() if finite.size else 1.0, T_Nm or 0.0)
+    lo = min(finite.min() if finite.size else 0.0, hi)
+    peak_norm = Normalize(lo, hi if hi > lo else lo + 1.0)
+    bar = _heat_map(fig, axes[1], peak, peak_norm, "magma",
+                    lambda v: f"{v:.3g}" + (" = T" if T_Nm and v >= T_Nm * (1 - 1e-3) else ""),
+                    "peak |τ| (N·m)" + (f", T = {T_Nm:g} N·m (outlined: at T)" if T_Nm else ""),
+                    rates, latencies, "N·m")
+    if T_Nm is not None:
+        bar.ax.axhline(T_Nm, color=style.LIMIT_COLOUR, linewidth=2)
+        bar.ax.text(1.05, T_Nm, " T", transform=bar.ax.get_yaxis_transform(),
+                    color=style.LIMIT_COLOUR, va="center", fontsize=8)
+        at_limit = np.isfinite(peak) & (peak >= T_Nm * (1 - 1e-3))
+        for i, j in zip(*np.nonzero(at_limit)):
+            axes[1].add_patch(Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False,
+                                        edgecolor=style.LIMIT_COLOUR, linewidth=1.5))
+
+    share = values["saturated_fraction"]
+    finite = share[np.isfinite(share)]
+    share_max = max(finite.max() if finite.size else 0.0, 0.01)
+    _heat_map(fig, axes[2], 100 * share, Normalize(0, 100 * share_max), "Reds",
+              lambda v: "0" if v == 0 else f"{v:.2g} %", "time saturated (%)", rates,
+              latencies, "% of the run")
+
+    about = [metrics.get("scenario"),
+             CONTROLLER_NAMES.get(metrics.get("controller"), metrics.get("controller"))]
+    about = ", ".join(a for a in about if a) or os.path.basename(os.path.abspath(sweep_dir))
+    fig.suptitle(f"Control rate × command latency — {about}", fontsize=10)
+    return [style.save(fig, sweep_dir, "sweep.png")]
