@@ -17,8 +17,8 @@ constexpr int kFaultExitBase = 128;
 constexpr int kAbortExitCode = 134;  // 128 + SIGABRT
 
 struct ScbRegisters {
-  volatile std::uint32_t icsr;   // 0xE000ED04
-  volatile std::uint32_t vtor;   // 0xE000ED08
+  volatile std::uint32_t icsr;  // 0xE000ED04
+  volatile std::uint32_t vtor;  // 0xE000ED08
 };
 ScbRegisters& Scb() { return *reinterpret_cast<ScbRegisters*>(0xE000ED04); }
 volatile std::uint32_t& Cfsr() { return *reinterpret_cast<volatile std::uint32_t*>(0xE000ED28); }

@@ -33,8 +33,8 @@ std::int32_t StdoutHandle() {
   static std::int32_t handle = -1;
   if (handle < 0) {
     static const char kName[] = ":tt";
-    const std::uint32_t block[3] = {reinterpret_cast<std::uintptr_t>(kName),
-                                    kOpenModeWrite, sizeof(kName) - 1};
+    const std::uint32_t block[3] = {reinterpret_cast<std::uintptr_t>(kName), kOpenModeWrite,
+                                    sizeof(kName) - 1};
     handle = Call(kSysOpen, block);
   }
   return handle;
@@ -65,14 +65,12 @@ bool CommandLine(char* buffer, std::size_t size) {
 }
 
 void Exit(int code) {
-  const std::uint32_t block[2] = {kAdpStoppedApplicationExit,
-                                  static_cast<std::uint32_t>(code)};
+  const std::uint32_t block[2] = {kAdpStoppedApplicationExit, static_cast<std::uint32_t>(code)};
   Call(kSysExitExtended, block);
   // A host without SYS_EXIT_EXTENDED: the 32-bit SYS_EXIT carries only
   // success or failure.
   Call(kSysExit, reinterpret_cast<const void*>(static_cast<std::uintptr_t>(
-                     code == 0 ? kAdpStoppedApplicationExit
-                               : kAdpStoppedRunTimeErrorUnknown)));
+                     code == 0 ? kAdpStoppedApplicationExit : kAdpStoppedRunTimeErrorUnknown)));
   for (;;) {
     asm volatile("bkpt 0");
   }

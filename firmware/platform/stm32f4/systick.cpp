@@ -59,6 +59,4 @@ std::uint32_t ControlTick::Count() { return g_tick_count; }
 }  // namespace hil::stm32f4
 
 // Interrupt context: count only (see systick.hpp).
-extern "C" void SysTick_Handler() {
-  hil::stm32f4::g_tick_count = hil::stm32f4::g_tick_count + 1;
-}
+extern "C" void SysTick_Handler() { hil::stm32f4::g_tick_count = hil::stm32f4::g_tick_count + 1; }

@@ -64,8 +64,7 @@ class TextBuffer {
     if (std::signbit(value)) Put('-');
     // |value| · 10^decimals can exceed 2^64: scale the fraction alone.
     const double whole_part = std::floor(std::fabs(value));
-    const double frac_scaled =
-        (std::fabs(value) - whole_part) * static_cast<double>(scale) + 0.5;
+    const double frac_scaled = (std::fabs(value) - whole_part) * static_cast<double>(scale) + 0.5;
     std::uint64_t whole = static_cast<std::uint64_t>(whole_part);
     std::uint64_t frac = static_cast<std::uint64_t>(frac_scaled);
     if (frac >= scale) {  // rounding carried into the integer part
@@ -97,8 +96,8 @@ class TextBuffer {
       for (double m = magnitude; m < 1.0; m *= 10.0) --exponent;
       // Scale in two halves so 10^n cannot overflow near the denormals.
       const int n = significant - 1 - exponent;
-      mantissa = static_cast<std::uint64_t>(
-          magnitude * Pow10Double(n / 2) * Pow10Double(n - n / 2) + 0.5);
+      mantissa =
+          static_cast<std::uint64_t>(magnitude * Pow10Double(n / 2) * Pow10Double(n - n / 2) + 0.5);
       // Rounding can carry into the next decade (9.9996 -> 10.00): renormalise.
       if (mantissa >= low * 10U) {
         mantissa = (mantissa + 5U) / 10U;
@@ -112,8 +111,8 @@ class TextBuffer {
     }
     Put('e');
     Put(exponent < 0 ? '-' : '+');
-    AppendPadded(static_cast<std::uint64_t>(exponent < 0 ? -exponent : exponent),
-                 2);
+    const int decade = exponent < 0 ? -exponent : exponent;
+    AppendPadded(static_cast<std::uint64_t>(decade), decade >= 100 ? 3 : 2);
     return *this;
   }
 

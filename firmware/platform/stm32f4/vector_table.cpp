@@ -44,8 +44,8 @@ HIL_WEAK_HANDLER(FPU_IRQHandler);
 namespace {
 
 using Handler = void (*)();
-constexpr std::size_t kCoreVectors = 16;       // including the initial SP slot
-constexpr std::size_t kPeripheralIrqs = 82;    // IRQ0 WWDG .. IRQ81 FPU
+constexpr std::size_t kCoreVectors = 16;     // including the initial SP slot
+constexpr std::size_t kPeripheralIrqs = 82;  // IRQ0 WWDG .. IRQ81 FPU
 constexpr std::size_t kHandlers = kCoreVectors - 1 + kPeripheralIrqs;
 
 // Index into the handler array of exception `number` (slot 0 is the SP).

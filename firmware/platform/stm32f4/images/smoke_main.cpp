@@ -48,8 +48,11 @@ int CheckTick() {
   for (int i = 0; i < kTicksToWait; ++i) releases += hil::stm32f4::ControlTick::WaitForRelease();
   hil::stm32f4::ControlTick::Stop();
   ConsoleLine line;
-  line.Append("systick: ").AppendUnsigned(releases).Append(" ticks in ")
-      .AppendInt(kTicksToWait).Append(" releases");
+  line.Append("systick: ")
+      .AppendUnsigned(releases)
+      .Append(" ticks in ")
+      .AppendInt(kTicksToWait)
+      .Append(" releases");
   PrintLine(line);
   return releases >= static_cast<std::uint32_t>(kTicksToWait) ? 0 : 1;
 }
@@ -60,7 +63,8 @@ __attribute__((noinline)) void HundredNops() {
   asm volatile(
       ".rept 100\n\t"
       "nop\n\t"
-      ".endr" ::: "memory");
+      ".endr" ::
+          : "memory");
 }
 
 void ReportInstructionCounter() {
@@ -70,7 +74,9 @@ void ReportInstructionCounter() {
   HundredNops();
   const std::uint32_t t2 = hil::stm32f4::InstructionCounter::Now();
   ConsoleLine line;
-  line.Append("counter: empty ").AppendUnsigned(t1 - t0).Append(", call of 100 nops ")
+  line.Append("counter: empty ")
+      .AppendUnsigned(t1 - t0)
+      .Append(", call of 100 nops ")
       .AppendUnsigned(t2 - t1);
   PrintLine(line);
 }
