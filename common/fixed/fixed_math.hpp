@@ -7,14 +7,14 @@
 //
 //  Tanh: table of tanh on [0, 8] at step h = 1/32 (257 x int32, 1028 B);
 //        |x| >= 8 gives ±1 (1 - tanh(8) = 2.3e-7); odd symmetry.
-//        Interpolation error <= h^4/384 * max|tanh''''| = 5.1e-9 (max|tanh''''|
-//        = 2.07 at x = 0.32... bound computed in docs/fixed_point.md).
+//        Interpolation error <= h^4/384 * max|tanh''''| = 1.01e-8
+//        (max|tanh''''| = 4.086 at x = 0.421).
 //  Sin/Cos: argument reduced to turns with a 64-bit constant 2^64/(2*pi)
 //        (exact to 2^-32 turn for every representable argument), quadrant
 //        symmetry, quarter-wave table at step pi/128 (65 x int32, 260 B).
 //        Interpolation error <= h^4/384 = 9.5e-10.
 // Total error against the exact function of the represented argument:
-// interpolation + ~2e-9 of Q30 table/arithmetic rounding + 1/2 LSB of the
+// interpolation + ~1e-9 of Q30 table/arithmetic rounding + 1/2 LSB of the
 // output format (Q16: 7.6e-6). tests/fixed/fixed_math_test.cpp measures it on
 // dense sweeps; docs/fixed_point.md lists the measured figures.
 #pragma once

@@ -1,0 +1,186 @@
+// Closed loop with the SP-SD controller in fixed point on the paper's two
+// examples: the plant (eq. (1), RK4, zero-order hold, Δ(t), actuator
+// saturation T) stays double; only the controller runs in S. Reports RMS x̄
+// after 5 s against the double controller (acceptance: fixed <= 2x double,
+// never saturating).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "common/control/spsd_controller.hpp"
+#include "common/fixed/fixed_scalar_math.hpp"
+#include "common/model/reference.hpp"
+
+namespace hil::fixed {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Plant {
+  double m, f_v, f_c, beta, alpha, torque_limit;
+  bool sine;  // g(x) = sin x, else 0
+  double Accel(double x, double v, double tau) const {
+    const double g = sine ? std::sin(x) : 0.0;
+    return (tau - f_v * v - f_c * std::tanh(beta * v) - alpha * g) / m;
+  }
+};
+
+struct Example {
+  const char* name;
+  Plant plant;
+  control::SpsdConfig<double> config;
+  model::ReferenceTrajectory<double> ref;
+  double dt_s, duration_s;
+  double (*delta)(double t);
+};
+
+control::Saturation<double> Tanh(double bound) {
+  return control::Saturation<double>{control::SaturationShape::kTanh, bound, 0.5};
+}
+
+Example Example1() {
+  Example e{};
+  e.name = "Example 1";
+  e.plant = {13e-4, 17e-4, 0.478, 10.78e-4, 0.0, 9.5, false};
+  auto& c = e.config;
+  c.k1 = 75;
+  c.k2 = 0.1;
+  c.sigma1 = Tanh(5);
+  c.sigma2 = Tanh(2);
+  c.sigma_a = {Tanh(2), Tanh(2), Tanh(2), Tanh(0)};
+  c.k_a = Eigen::Vector4d(20, 15, 20, 0);
+  c.epsilon = 0.25;
+  c.beta = 10.78e-4;
+  c.g = model::RestoringForce<double>{model::RestoringShape::kNone, 1.0};
+  e.ref.shape = model::ReferenceShape::kSinusoid;
+  e.ref.offset_rad = kPi / 4;
+  e.ref.amplitude_rad = 1.0;
+  e.ref.angular_frequency_rad_s = kPi / 4;
+  e.dt_s = 1e-4;
+  e.duration_s = 100.0;
+  e.delta = [](double t) { return (t >= 30.0 && t < 70.0) ? 0.7 : 1.0; };
+  return e;
+}
+
+Example Example2() {
+  Example e{};
+  e.name = "Example 2";
+  const double m = 0.55, l = 0.3;
+  e.plant = {m * l * l, 0.093, 0.01, 1.0, m * 9.81 * l, 12.0, true};
+  auto& c = e.config;
+  c.k1 = 15;
+  c.k2 = 5;
+  c.sigma1 = Tanh(5);
+  c.sigma2 = Tanh(2);
+  c.sigma_a = {Tanh(2), Tanh(2), Tanh(2), Tanh(2)};
+  c.k_a = Eigen::Vector4d(6.5, 10, 8, 5);
+  c.epsilon = 0.38;
+  c.beta = 1.0;
+  c.g = model::RestoringForce<double>{model::RestoringShape::kSine, 1.0};
+  e.ref.shape = model::ReferenceShape::kSinusoid;
+  e.ref.offset_rad = kPi / 2;
+  e.ref.amplitude_rad = 1.0;
+  e.ref.angular_frequency_rad_s = 2 * kPi / 3;
+  e.dt_s = 1e-3;
+  e.duration_s = 60.0;
+  e.delta = [](double t) {
+    if (t >= 10.0 && t < 30.0) return 0.5;
+    if (t >= 30.0 && t < 40.0) return 0.8;
+    return 1.0;
+  };
+  return e;
+}
+
+struct Result {
+  double rms_after_5s = 0.0;
+  double max_after_5s = 0.0;
+  double peak_u = 0.0;
+  double saturated_share = 0.0;
+  double peak_theta_dev = 0.0;  // unused for double
+};
+
+template <typename S>
+Result RunLoop(const Example& e) {
+  control::SpsdController<S> ctl(e.config.template Cast<S>());
+  const S dt = math::FromDouble<S>(e.dt_s);
+  const Plant& p = e.plant;
+  double x = 0.0, v = 0.0;
+  const long steps = std::lround(e.duration_s / e.dt_s);
+  constexpr int kSub = 4;
+  double sum_sq = 0.0;
+  long n_after = 0, n_sat = 0;
+  Result r;
+  for (long k = 0; k < steps; ++k) {
+    const double t = static_cast<double>(k) * e.dt_s;
+    const auto rd = e.ref.At(t);
+    const control::Measurement<S> meas{math::FromDouble<S>(x), math::FromDouble<S>(v)};
+    const control::ReferenceSample<S> ref{math::FromDouble<S>(rd.position_rad),
+                                          math::FromDouble<S>(rd.velocity_rad_s),
+                                          math::FromDouble<S>(rd.acceleration_rad_s2)};
+    const auto out = ctl.Step(meas, ref, dt);
+    const double u = math::ToDouble(out.u_Nm);
+    const double xbar = x - rd.position_rad;
+    if (t >= 5.0) {
+      sum_sq += xbar * xbar;
+      r.max_after_5s = std::fmax(r.max_after_5s, std::fabs(xbar));
+      ++n_after;
+    }
+    double tau = e.delta(t) * u;
+    if (std::fabs(tau) >= p.torque_limit) ++n_sat;
+    tau = std::fmax(-p.torque_limit, std::fmin(p.torque_limit, tau));
+    r.peak_u = std::fmax(r.peak_u, std::fabs(u));
+    const double h = e.dt_s / kSub;
+    for (int s = 0; s < kSub; ++s) {  // RK4, u held over the period
+      const double k1x = v, k1v = p.Accel(x, v, tau);
+      const double k2x = v + 0.5 * h * k1v, k2v = p.Accel(x + 0.5 * h * k1x, k2x, tau);
+      const double k3x = v + 0.5 * h * k2v, k3v = p.Accel(x + 0.5 * h * k2x, k3x, tau);
+      const double k4x = v + h * k3v, k4v = p.Accel(x + h * k3x, k4x, tau);
+      x += h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+      v += h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    }
+  }
+  r.rms_after_5s = std::sqrt(sum_sq / static_cast<double>(n_after));
+  r.saturated_share = static_cast<double>(n_sat) / static_cast<double>(steps);
+  return r;
+}
+
+void Report(const char* ex, const char* type, const Result& r, const Result& ref) {
+  std::printf("%-9s %-6s RMS x̄(t>5s) %.3e rad (%.2fx double)  max %.3e  peak |u| %.2f  sat %.2f%%\n",
+              ex, type, r.rms_after_5s, r.rms_after_5s / ref.rms_after_5s, r.max_after_5s,
+              r.peak_u, 100.0 * r.saturated_share);
+}
+
+TEST(FixedClosedLoopTest, Example1FixedControllerTracksLikeDouble) {
+  const Example e = Example1();
+  const Result d = RunLoop<double>(e);
+  const Result f = RunLoop<float>(e);
+  const Result q32 = RunLoop<Q32>(e);
+  const Result q16 = RunLoop<Q16>(e);
+  Report(e.name, "double", d, d);
+  Report(e.name, "float", f, d);
+  Report(e.name, "Q32", q32, d);
+  Report(e.name, "Q16", q16, d);
+  EXPECT_LT(d.rms_after_5s, 2e-4);
+  EXPECT_LE(q32.rms_after_5s, 2.0 * d.rms_after_5s);
+  EXPECT_EQ(q32.saturated_share, 0.0);
+}
+
+TEST(FixedClosedLoopTest, Example2FixedControllerTracksLikeDouble) {
+  const Example e = Example2();
+  const Result d = RunLoop<double>(e);
+  const Result f = RunLoop<float>(e);
+  const Result q32 = RunLoop<Q32>(e);
+  const Result q16 = RunLoop<Q16>(e);
+  Report(e.name, "double", d, d);
+  Report(e.name, "float", f, d);
+  Report(e.name, "Q32", q32, d);
+  Report(e.name, "Q16", q16, d);
+  EXPECT_LT(d.rms_after_5s, 1e-2);
+  EXPECT_LE(q32.rms_after_5s, 2.0 * d.rms_after_5s);
+  EXPECT_EQ(q32.saturated_share, 0.0);
+}
+
+}  // namespace
+}  // namespace hil::fixed

@@ -1,0 +1,123 @@
+// Error bounds of the fixed-point tanh / sin / cos, measured on dense sweeps
+// against libm evaluated at the *represented* argument. The bounds asserted
+// here are the ones documented in docs/fixed_point.md.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+
+#include "common/fixed/fixed_scalar_math.hpp"
+
+namespace hil::fixed {
+namespace {
+
+template <typename T, typename F, typename G>
+double MaxError(F fixed_fn, G ref_fn, double lo, double hi, double step) {
+  double worst = 0.0;
+  for (double x = lo; x <= hi; x += step) {
+    const T q(x);
+    worst = std::fmax(worst, std::fabs(fixed_fn(q).ToDouble() - ref_fn(q.ToDouble())));
+  }
+  return worst;
+}
+
+template <typename T>
+double HalfLsb() {
+  return 0.5 * std::ldexp(1.0, -T::kFracBits);
+}
+
+// Documented bounds: interpolation + Q30 arithmetic, on top of 1/2 LSB output.
+constexpr double kTanhCoreError = 1.2e-8;  // |x| < 8: 1.01e-8 interpolation + rounding
+constexpr double kTanhTailError = 2.3e-7; // |x| >= 8 returns ±1: 1 - tanh(8)
+constexpr double kSinCoreError = 3e-9;    // 9.4e-10 interpolation + rounding
+
+TEST(FixedTanhTest, Q16ErrorIsBelowHalfLsbPlusCoreBound) {
+  const auto f = [](Q16 x) { return Tanh(x); };
+  const auto r = [](double x) { return std::tanh(x); };
+  // Every Q16 value in [-10, 10]: 1.3 M points.
+  double worst = 0.0;
+  for (int32_t raw = -10 * 65536; raw <= 10 * 65536; ++raw) {
+    const Q16 q = Q16::FromRaw(raw);
+    worst = std::fmax(worst, std::fabs(f(q).ToDouble() - r(q.ToDouble())));
+  }
+  EXPECT_LE(worst, HalfLsb<Q16>() + kTanhCoreError) << worst;
+  EXPECT_EQ(Tanh(Q16(100.0)), Q16(1));
+  EXPECT_EQ(Tanh(Q16::Min()), Q16(-1));
+  EXPECT_EQ(Tanh(Q16()), Q16());
+}
+
+TEST(FixedTanhTest, Q32ErrorInsideTableAndInTail) {
+  const auto f = [](Q32 x) { return Tanh(x); };
+  const auto r = [](double x) { return std::tanh(x); };
+  const double core = MaxError<Q32>(f, r, -7.999, 7.999, 1.3e-5);
+  EXPECT_LE(core, HalfLsb<Q32>() + kTanhCoreError) << core;
+  const double tail = MaxError<Q32>(f, r, 8.0, 40.0, 1e-3);
+  EXPECT_LE(tail, kTanhTailError) << tail;
+  RecordProperty("tanh_q32_core_max_error", std::to_string(core));
+}
+
+TEST(FixedTanhTest, IsOddAndMonotone) {
+  Q16 prev = Tanh(Q16(-9.0));
+  for (int32_t raw = -9 * 65536; raw <= 9 * 65536; raw += 7) {
+    const Q16 x = Q16::FromRaw(raw);
+    const Q16 y = Tanh(x);
+    EXPECT_EQ(Tanh(-x), -y);
+    EXPECT_GE(y, prev) << x.ToDouble();
+    prev = y;
+  }
+}
+
+TEST(FixedSinCosTest, Q16ErrorOverTheWholeRange) {
+  const auto s = [](Q16 x) { return Sin(x); };
+  const auto c = [](Q16 x) { return Cos(x); };
+  const auto rs = [](double x) { return std::sin(x); };
+  const auto rc = [](double x) { return std::cos(x); };
+  // Dense near the origin, sparse out to the format's limit (range reduction).
+  EXPECT_LE(MaxError<Q16>(s, rs, -20.0, 20.0, 1.1e-4), HalfLsb<Q16>() + kSinCoreError);
+  EXPECT_LE(MaxError<Q16>(c, rc, -20.0, 20.0, 1.1e-4), HalfLsb<Q16>() + kSinCoreError);
+  EXPECT_LE(MaxError<Q16>(s, rs, -32767.0, 32767.0, 0.37), HalfLsb<Q16>() + kSinCoreError);
+  EXPECT_LE(MaxError<Q16>(c, rc, -32767.0, 32767.0, 0.37), HalfLsb<Q16>() + kSinCoreError);
+}
+
+TEST(FixedSinCosTest, Q32ErrorOverAWideRange) {
+  const auto s = [](Q32 x) { return Sin(x); };
+  const auto c = [](Q32 x) { return Cos(x); };
+  const auto rs = [](double x) { return std::sin(x); };
+  const auto rc = [](double x) { return std::cos(x); };
+  EXPECT_LE(MaxError<Q32>(s, rs, -10.0, 10.0, 1.7e-5), HalfLsb<Q32>() + kSinCoreError);
+  EXPECT_LE(MaxError<Q32>(c, rc, -10.0, 10.0, 1.7e-5), HalfLsb<Q32>() + kSinCoreError);
+  // Large arguments: libm at the represented value is still the reference.
+  EXPECT_LE(MaxError<Q32>(s, rs, -1e6, 1e6, 97.3), HalfLsb<Q32>() + kSinCoreError);
+}
+
+TEST(FixedSinCosTest, ExactAtQuadrantPoints) {
+  EXPECT_EQ(Sin(Q16()), Q16());
+  EXPECT_EQ(Cos(Q16()), Q16(1));
+  EXPECT_NEAR(Sin(Q32(1.5707963267948966)).ToDouble(), 1.0, 1e-9);
+  EXPECT_NEAR(Cos(Q32(3.141592653589793)).ToDouble(), -1.0, 1e-9);
+}
+
+TEST(FixedScalarMathTest, GenericNamesDispatchToFixed) {
+  EXPECT_EQ(math::Tanh(Q16(0.5)), Tanh(Q16(0.5)));
+  EXPECT_EQ(math::Sin(Q16(0.5)), Sin(Q16(0.5)));
+  EXPECT_EQ(math::Cos(Q16(0.5)), Cos(Q16(0.5)));
+  EXPECT_EQ(math::Abs(Q16(-0.5)), Q16(0.5));
+  EXPECT_TRUE(math::IsFinite(Q16::Max()));
+  EXPECT_EQ(math::FromDouble<Q16>(2.5), Q16(2.5));
+  EXPECT_EQ(math::ToDouble(Q16(2.5)), 2.5);
+  EXPECT_EQ(math::Clamp(Q16(7.0), Q16(-1.0), Q16(1.0)), Q16(1.0));
+  EXPECT_EQ(math::Sqrt(Q32(9.0)), Q32(3.0));
+  // Accumulator: Q16 -> Q32, exact products.
+  static_assert(std::is_same_v<math::Accumulator<Q16>, Q32>);
+  static_assert(std::is_same_v<math::Accumulator<Q32>, Q32>);
+  static_assert(std::is_same_v<math::Accumulator<float>, float>);
+  const Q32 acc = math::MulAdd<Q16>(Q32(), Q16(1e-4), Q16(1e-3));
+  EXPECT_GT(acc.raw(), 0);
+  EXPECT_EQ(math::Narrow<Q16>(Q32(1.25)), Q16(1.25));
+  // double/float still work through the same names.
+  EXPECT_EQ(math::Tanh(0.5), std::tanh(0.5));
+  EXPECT_EQ(math::Sin(0.5f), std::sin(0.5f));
+}
+
+}  // namespace
+}  // namespace hil::fixed
