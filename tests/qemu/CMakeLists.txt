@@ -1,0 +1,50 @@
+# tests/qemu/: the STM32F405 images of the mcu build tree run under QEMU, and
+# the checks that need that tree (label "qemu"). The host and mcu builds are
+# separate trees; tools/test builds the mcu preset first. A missing image or
+# tree fails the test with a message saying how to build it.
+set(HIL_MCU_BUILD_DIR ${PROJECT_SOURCE_DIR}/build/mcu CACHE PATH
+    "Build tree of the mcu preset whose images the qemu tests run")
+set(_images ${HIL_MCU_BUILD_DIR}/firmware/platform/stm32f4/images)
+
+# hil_add_qemu_test(NAME STATUS IMAGE [ICOUNT] [ARGS image-args...] [EXPECT regex...])
+# Runs IMAGE with tools/run-qemu; passes when it exits with STATUS and every
+# extended regex matches a line of its output.
+function(hil_add_qemu_test name status image)
+  cmake_parse_arguments(Q "ICOUNT" "" "ARGS;EXPECT" ${ARGN})
+  set(_options)
+  if(Q_ICOUNT)
+    set(_options --icount)
+  endif()
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/expect_run.sh ${status}
+            ${_options} ${_images}/${image} ${Q_ARGS} -- ${Q_EXPECT})
+  set_tests_properties(${name} PROPERTIES LABELS qemu TIMEOUT 300)
+endfunction()
+
+hil_add_qemu_test(qemu_smoke_image_solves_eigen_system_and_exits_zero 0 hil-mcu-smoke.elf
+  EXPECT "^eigen: x = 0\\.162679 0\\.349282 0\\.440191 0\\.889952"
+         "^tanh\\(0\\.5f\\) = 0\\.46211"
+         "^\\[hil\\] stack high-water: [0-9]+ of 8192 bytes; exit 0$")
+hil_add_qemu_test(qemu_smoke_image_systick_releases_task_every_tick 0 hil-mcu-smoke.elf
+  EXPECT "^systick: 5 ticks in 5 releases$")
+hil_add_qemu_test(qemu_exit_status_of_image_reaches_host 42 hil-mcu-smoke.elf
+  ARGS exit=42 EXPECT "exit 42$")
+# 100 nops + call/return + one counter read: the counter counts instructions.
+hil_add_qemu_test(qemu_tim2_counts_instructions_under_icount 0 hil-mcu-smoke.elf ICOUNT
+  EXPECT "^counter: empty [0-9], call of 100 nops 10[2-9]$")
+
+# No heap: every image's symbols are checked, and images that call malloc
+# fail to build (without _sbrk at link time, with one at the nm check).
+add_test(NAME mcu_images_link_no_heap
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/check-no-heap ${HIL_MCU_BUILD_DIR})
+add_test(NAME mcu_build_fails_when_image_calls_malloc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/expect_build_failure.sh ${HIL_MCU_BUILD_DIR}
+          hil-mcu-heap-probe "undefined reference to `_sbrk'")
+add_test(NAME mcu_build_fails_when_image_links_heap_through_own_sbrk
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/expect_build_failure.sh ${HIL_MCU_BUILD_DIR}
+          hil-mcu-heap-probe-sbrk "check-no-heap: .* links heap symbols")
+set_tests_properties(mcu_images_link_no_heap mcu_build_fails_when_image_calls_malloc
+  mcu_build_fails_when_image_links_heap_through_own_sbrk PROPERTIES LABELS qemu)
+# Two builds in one tree must not run at once.
+set_tests_properties(mcu_build_fails_when_image_calls_malloc
+  mcu_build_fails_when_image_links_heap_through_own_sbrk PROPERTIES RESOURCE_LOCK hil_mcu_build_tree)
