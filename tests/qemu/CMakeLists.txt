@@ -48,3 +48,9 @@ set_tests_properties(mcu_images_link_no_heap mcu_build_fails_when_image_calls_ma
 # Two builds in one tree must not run at once.
 set_tests_properties(mcu_build_fails_when_image_calls_malloc
   mcu_build_fails_when_image_links_heap_through_own_sbrk PROPERTIES RESOURCE_LOCK hil_mcu_build_tree)
+
+# Size budgets (flash ≤ 64 KiB, static RAM ≤ 16 KiB per image) and the
+# measured stack high-water mark within its region.
+add_test(NAME mcu_images_fit_flash_ram_and_stack_budgets
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/size-report ${HIL_MCU_BUILD_DIR})
+set_tests_properties(mcu_images_fit_flash_ram_and_stack_budgets PROPERTIES LABELS qemu TIMEOUT 900)
