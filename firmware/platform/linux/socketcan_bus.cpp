@@ -1,0 +1,316 @@
+// Copyright the hil_bench authors.
+#include "firmware/platform/linux/socketcan_bus.hpp"
+
+#include <fcntl.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <net/if_arp.h>
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+
+namespace hil::platform {
+namespace {
+
+// Bounded work per Receive(): error frames and ignored frames are skipped, but
+// a storm of them must not keep the control task in here.
+constexpr int kMaxSkippedPerReceive = 64;
+
+// Only 11-bit data frames match: the EFF and RTR flag bits are part of every
+// filter's mask and clear in its id.
+constexpr canid_t kStandardDataOnly = CAN_EFF_FLAG | CAN_RTR_FLAG;
+
+[[gnu::format(printf, 3, 4)]] SocketCanError MakeError(SocketCanErrc code, int sys_errno,
+                                                       const char* fmt, ...) {
+  SocketCanError error;
+  error.code = code;
+  error.sys_errno = sys_errno;
+  va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(error.message.data(), error.message.size(), fmt, args);
+  va_end(args);
+  return error;
+}
+
+bool IsNoCanErrno(int e) {
+  return e == EAFNOSUPPORT || e == EPROTONOSUPPORT || e == ESOCKTNOSUPPORT;
+}
+
+uint64_t ToNs(const timespec& ts) {
+  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ULL + static_cast<uint64_t>(ts.tv_nsec);
+}
+
+}  // namespace
+
+const char* ToString(SocketCanErrc code) {
+  switch (code) {
+    case SocketCanErrc::kOk:
+      return "ok";
+    case SocketCanErrc::kAlreadyOpen:
+      return "already open";
+    case SocketCanErrc::kBadArgument:
+      return "bad argument";
+    case SocketCanErrc::kNoCanSupport:
+      return "no CAN support in this kernel";
+    case SocketCanErrc::kPermission:
+      return "permission denied";
+    case SocketCanErrc::kNoSuchInterface:
+      return "no such interface";
+    case SocketCanErrc::kNotCanInterface:
+      return "not a CAN interface";
+    case SocketCanErrc::kInterfaceDown:
+      return "interface down";
+    case SocketCanErrc::kSocketFailed:
+      return "socket failed";
+    case SocketCanErrc::kSetOptionFailed:
+      return "setsockopt failed";
+    case SocketCanErrc::kBindFailed:
+      return "bind failed";
+  }
+  return "?";
+}
+
+SocketCanBus::~SocketCanBus() { Close(); }
+
+void SocketCanBus::Close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
+  if (fd_ >= 0) {
+    return MakeError(SocketCanErrc::kAlreadyOpen, 0, "SocketCAN bus is already open");
+  }
+  const char* name = options.interface != nullptr ? options.interface : "";
+  const std::size_t name_length = std::strlen(name);
+  if (name_length == 0 || name_length >= IFNAMSIZ) {
+    return MakeError(SocketCanErrc::kBadArgument, 0,
+                     "CAN interface name '%s' is empty or longer than %d characters", name,
+                     IFNAMSIZ - 1);
+  }
+  if (options.filter_count > kMaxFilters ||
+      (options.filter_count > 0 && options.filters == nullptr)) {
+    return MakeError(SocketCanErrc::kBadArgument, 0, "%zu receive filters (at most %zu)",
+                     options.filter_count, kMaxFilters);
+  }
+
+  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd < 0) {
+    const int e = errno;
+    if (IsNoCanErrno(e)) {
+      return MakeError(SocketCanErrc::kNoCanSupport, e,
+                       "this kernel has no CAN (socket(PF_CAN, SOCK_RAW, CAN_RAW): %s); "
+                       "run through tools/vcan, e.g. tools/vcan exec -- COMMAND",
+                       std::strerror(e));
+    }
+    if (e == EPERM || e == EACCES) {
+      return MakeError(SocketCanErrc::kPermission, e,
+                       "not allowed to open a raw CAN socket (%s); run as root or with "
+                       "CAP_NET_RAW",
+                       std::strerror(e));
+    }
+    return MakeError(SocketCanErrc::kSocketFailed, e, "socket(PF_CAN): %s", std::strerror(e));
+  }
+  // Any failure below closes the socket before returning.
+  auto fail = [fd](SocketCanError error) {
+    ::close(fd);
+    return error;
+  };
+
+  ifreq ifr{};
+  std::memcpy(ifr.ifr_name, name, name_length + 1);
+  if (::ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
+    const int e = errno;
+    return fail(MakeError(SocketCanErrc::kNoSuchInterface, e,
+                          "no network interface '%s' (%s); create it with 'tools/vcan up' or "
+                          "run through 'tools/vcan exec -- COMMAND'",
+                          name, std::strerror(e)));
+  }
+  const int ifindex = ifr.ifr_ifindex;
+
+  ifreq hw{};
+  std::memcpy(hw.ifr_name, name, name_length + 1);
+  if (::ioctl(fd, SIOCGIFHWADDR, &hw) == 0 && hw.ifr_hwaddr.sa_family != ARPHRD_CAN) {
+    return fail(MakeError(SocketCanErrc::kNotCanInterface, ENODEV,
+                          "'%s' is not a CAN interface (link type %d)", name,
+                          hw.ifr_hwaddr.sa_family));
+  }
+  ifreq flags{};
+  std::memcpy(flags.ifr_name, name, name_length + 1);
+  if (::ioctl(fd, SIOCGIFFLAGS, &flags) == 0 && (flags.ifr_flags & IFF_UP) == 0) {
+    return fail(MakeError(SocketCanErrc::kInterfaceDown, ENETDOWN,
+                          "CAN interface '%s' is down; bring it up with 'ip link set %s up'", name,
+                          name));
+  }
+
+  std::array<can_filter, kMaxFilters> filters{};
+  std::size_t filter_count = options.filter_count;
+  for (std::size_t i = 0; i < filter_count; ++i) {
+    filters[i].can_id = options.filters[i].id & CAN_SFF_MASK;
+    filters[i].can_mask = (options.filters[i].mask & CAN_SFF_MASK) | kStandardDataOnly;
+  }
+  if (filter_count == 0) {  // everything, as long as it is an 11-bit data frame
+    filters[0].can_id = 0;
+    filters[0].can_mask = kStandardDataOnly;
+    filter_count = 1;
+  }
+  auto set_option = [fd, name](int level, int option, const void* value, socklen_t size,
+                               const char* what) {
+    if (::setsockopt(fd, level, option, value, size) == 0) return SocketCanError{};
+    const int e = errno;
+    return MakeError(SocketCanErrc::kSetOptionFailed, e, "setsockopt(%s) on '%s': %s", what, name,
+                     std::strerror(e));
+  };
+  SocketCanError error =
+      set_option(SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
+                 static_cast<socklen_t>(filter_count * sizeof(can_filter)), "CAN_RAW_FILTER");
+  if (!error.ok()) return fail(error);
+
+  const can_err_mask_t err_mask = options.receive_error_frames ? CAN_ERR_MASK : 0;
+  error =
+      set_option(SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask, "CAN_RAW_ERR_FILTER");
+  if (!error.ok()) return fail(error);
+
+  const int on = 1;
+  error = set_option(SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on, "SO_TIMESTAMPNS");
+  if (!error.ok()) return fail(error);
+  error = set_option(SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on, "SO_RXQ_OVFL");
+  if (!error.ok()) return fail(error);
+  if (options.receive_buffer_bytes > 0) {
+    error =
+        set_option(SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes, sizeof(int), "SO_RCVBUF");
+    if (!error.ok()) return fail(error);
+  }
+  if (options.send_buffer_bytes > 0) {
+    error = set_option(SOL_SOCKET, SO_SNDBUF, &options.send_buffer_bytes, sizeof(int), "SO_SNDBUF");
+    if (!error.ok()) return fail(error);
+  }
+
+  sockaddr_can address{};
+  address.can_family = AF_CAN;
+  address.can_ifindex = ifindex;
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) < 0) {
+    const int e = errno;
+    return fail(MakeError(SocketCanErrc::kBindFailed, e, "bind to CAN interface '%s': %s", name,
+                          std::strerror(e)));
+  }
+
+  fd_ = fd;
+  stats_ = app::BusStats{};
+  socket_drops_ = 0;
+  controller_overflows_ = 0;
+  last_send_errno_ = 0;
+  last_receive_errno_ = 0;
+  return SocketCanError{};
+}
+
+bool SocketCanBus::DoReceive(protocol::CanFrame& frame) {
+  if (fd_ < 0) return false;
+  for (int attempt = 0; attempt < kMaxSkippedPerReceive; ++attempt) {
+    can_frame raw{};
+    iovec iov{&raw, sizeof raw};
+    // Room for SCM_TIMESTAMPNS (timespec) and SO_RXQ_OVFL (uint32_t).
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(uint32_t))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) last_receive_errno_ = errno;
+      return false;
+    }
+
+    uint64_t timestamp_ns = 0;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level != SOL_SOCKET) continue;
+      if (c->cmsg_type == SCM_TIMESTAMPNS) {
+        timespec ts{};
+        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+        timestamp_ns = ToNs(ts);
+      } else if (c->cmsg_type == SO_RXQ_OVFL) {
+        std::memcpy(&socket_drops_, CMSG_DATA(c), sizeof socket_drops_);
+      }
+    }
+    stats_.rx_overruns = socket_drops_ + controller_overflows_;
+
+    if (n != static_cast<ssize_t>(CAN_MTU)) {  // CAN FD/XL or truncated: not ours
+      ++stats_.rx_ignored;
+      continue;
+    }
+    if ((raw.can_id & CAN_ERR_FLAG) != 0) {
+      ++stats_.rx_error_frames;
+      stats_.last_error_class = raw.can_id & CAN_ERR_MASK;
+      if ((raw.can_id & CAN_ERR_CRTL) != 0 && (raw.data[1] & (CAN_ERR_CRTL_RX_OVERFLOW)) != 0) {
+        ++controller_overflows_;
+        stats_.rx_overruns = socket_drops_ + controller_overflows_;
+      }
+      continue;
+    }
+    if ((raw.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) != 0 || raw.len > CAN_MAX_DLEN) {
+      ++stats_.rx_ignored;
+      continue;
+    }
+    frame.id = raw.can_id & CAN_SFF_MASK;
+    frame.dlc = raw.len;
+    frame.data = {};
+    std::memcpy(frame.data.data(), raw.data, raw.len);
+    frame.rx_timestamp_ns = timestamp_ns;
+    ++stats_.rx;
+    return true;
+  }
+  return false;
+}
+
+bool SocketCanBus::DoSend(const protocol::CanFrame& frame) {
+  if (fd_ < 0 || !app::IsValidClassicFrame(frame)) {
+    ++stats_.tx_errors;
+    last_send_errno_ = fd_ < 0 ? EBADF : EINVAL;
+    return false;
+  }
+  can_frame raw{};
+  raw.can_id = frame.id;
+  raw.len = frame.dlc;
+  std::memcpy(raw.data, frame.data.data(), frame.dlc);
+  const ssize_t n = ::send(fd_, &raw, sizeof raw, MSG_DONTWAIT);
+  if (n == static_cast<ssize_t>(sizeof raw)) {
+    ++stats_.tx;
+    return true;
+  }
+  const int e = n < 0 ? errno : EIO;
+  last_send_errno_ = e;
+  if (e == ENOBUFS || e == EAGAIN || e == EWOULDBLOCK) {
+    ++stats_.tx_dropped_enobufs;
+  } else {
+    ++stats_.tx_errors;
+  }
+  return false;
+}
+
+bool SocketCanBus::DoWaitReadable(int64_t timeout_ns) {
+  if (fd_ < 0) return false;
+  pollfd pfd{fd_, POLLIN, 0};
+  timespec timeout{};
+  const timespec* timeout_ptr = nullptr;
+  if (timeout_ns >= 0) {
+    timeout.tv_sec = static_cast<time_t>(timeout_ns / 1000000000LL);
+    timeout.tv_nsec = static_cast<long>(timeout_ns % 1000000000LL);
+    timeout_ptr = &timeout;
+  }
+  const int ready = ::ppoll(&pfd, 1, timeout_ptr, nullptr);
+  return ready > 0 && (pfd.revents & POLLIN) != 0;
+}
+
+app::BusStats SocketCanBus::DoStats() const { return stats_; }
+
+}  // namespace hil::platform

@@ -1,0 +1,102 @@
+// Copyright the hil_bench authors.
+//
+// app::CanBus on a Linux SocketCAN raw socket (vcan0, can0, ...).
+//
+//  - kernel receive filters (CAN_RAW_FILTER) for the ids this end consumes;
+//    only 11-bit data frames pass (extended and remote frames never wake us)
+//  - error frames (CAN_RAW_ERR_FILTER = all classes) are counted in
+//    BusStats::rx_error_frames / last_error_class, never handed out as data
+//  - O_NONBLOCK: Receive and Send never block; ENOBUFS/EAGAIN on send are
+//    counted (tx_dropped_enobufs) and the frame is dropped, as a full
+//    transmit mailbox would
+//  - SO_TIMESTAMPNS: CanFrame::rx_timestamp_ns is the kernel's receive time,
+//    CLOCK_REALTIME [ns]
+//  - SO_RXQ_OVFL: frames the kernel dropped because our socket queue was full
+//    are counted in rx_overruns
+//  - WaitReadable via ppoll()
+//
+// Open() reports errors as values with errno and a message that says what to
+// do. Nothing allocates after Open() (nor in it).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/app/can_bus.hpp"
+
+namespace hil::platform {
+
+enum class SocketCanErrc : uint8_t {
+  kOk = 0,
+  kAlreadyOpen = 1,
+  kBadArgument = 2,      ///< interface name empty/too long, too many filters
+  kNoCanSupport = 3,     ///< the kernel has no PF_CAN / CAN_RAW
+  kPermission = 4,       ///< not allowed to open a raw CAN socket
+  kNoSuchInterface = 5,  ///< no interface of that name
+  kNotCanInterface = 6,  ///< the interface exists but is not CAN
+  kInterfaceDown = 7,    ///< the interface is not up
+  kSocketFailed = 8,     ///< socket() failed otherwise
+  kSetOptionFailed = 9,  ///< a setsockopt() failed
+  kBindFailed = 10,
+};
+
+/// Result of Open(): a code, the errno behind it and a one-line message.
+struct SocketCanError {
+  SocketCanErrc code = SocketCanErrc::kOk;
+  int sys_errno = 0;
+  std::array<char, 224> message{};
+
+  [[nodiscard]] bool ok() const { return code == SocketCanErrc::kOk; }
+  [[nodiscard]] const char* what() const { return message.data(); }
+};
+
+struct SocketCanOptions {
+  const char* interface = "vcan0";
+  /// Ids to receive. None (count 0) receives every 11-bit data frame.
+  const app::IdFilter* filters = nullptr;
+  std::size_t filter_count = 0;
+  /// Receive (and count) error frames of every class.
+  bool receive_error_frames = true;
+  /// SO_RCVBUF / SO_SNDBUF [bytes]; 0 keeps the kernel's default.
+  int receive_buffer_bytes = 0;
+  int send_buffer_bytes = 0;
+};
+
+class SocketCanBus final : public app::CanBus {
+ public:
+  static constexpr std::size_t kMaxFilters = 16;
+
+  SocketCanBus() = default;
+  ~SocketCanBus();
+
+  /// Opens and binds the socket. On failure the bus stays closed.
+  [[nodiscard]] SocketCanError Open(const SocketCanOptions& options);
+  void Close();
+
+  [[nodiscard]] bool is_open() const { return fd_ >= 0; }
+  /// The socket, for an epoll set; owned by the bus.
+  [[nodiscard]] int fd() const { return fd_; }
+  /// errno of the last failed Send() (0 if none failed).
+  [[nodiscard]] int last_send_errno() const { return last_send_errno_; }
+  /// errno of the last failed receive other than EAGAIN (0 if none).
+  [[nodiscard]] int last_receive_errno() const { return last_receive_errno_; }
+
+ private:
+  bool DoReceive(protocol::CanFrame& frame) override;
+  bool DoSend(const protocol::CanFrame& frame) override;
+  bool DoWaitReadable(int64_t timeout_ns) override;
+  app::BusStats DoStats() const override;
+
+  int fd_ = -1;
+  int last_send_errno_ = 0;
+  int last_receive_errno_ = 0;
+  uint32_t socket_drops_ = 0;          // SO_RXQ_OVFL: cumulative, from the kernel
+  uint64_t controller_overflows_ = 0;  // error frames reporting an RX overflow
+  app::BusStats stats_{};
+};
+
+/// Human-readable name of an error code.
+const char* ToString(SocketCanErrc code);
+
+}  // namespace hil::platform

@@ -1,0 +1,7 @@
+# The control task's bus interface (firmware/app/can_bus.hpp) and its
+# in-process implementation (firmware/app/memory_bus.hpp).
+find_package(Threads REQUIRED)
+hil_add_gtest(memory_bus_test
+  SOURCES memory_bus_test.cpp
+  LABELS unit
+  LIBS hil_firmware_app Threads::Threads)
