@@ -16,7 +16,7 @@ import tempfile
 import unittest
 
 try:
-    import matplotlib  # noqa: F401
+    import matplotlib  # noqa: F401 - tools/plot needs it; skip here if absent
     import numpy as np
 except ImportError as e:  # pragma: no cover - environment without the Debian packages
     print(f"skipped: {e}")
@@ -57,7 +57,7 @@ def make_run(run_dir, controller="spsd", scenario="synthetic", T_Nm=9.5, rate_hz
         del names[k], columns[k]
     np.savetxt(os.path.join(run_dir, "log.csv"), np.column_stack(columns), delimiter=",",
                header=",".join(names), comments="", fmt="%.9g")
-    after = t >= 5
+    after = t >= min(5.0, t[-1])  # "after 5 s", or the last sample of a shorter run
     metrics = {"scenario": scenario, "controller": controller, "T_Nm": T_Nm,
                "rms_error_rad": float(np.sqrt(np.mean(x_err ** 2))),
                "rms_error_after_5s_rad": float(np.sqrt(np.mean(x_err[after] ** 2))),
@@ -181,6 +181,29 @@ class PlotToolTest(unittest.TestCase):
         self.assertEqual(result.returncode, 2, result.stderr)
         self.assertIn("tau_Nm", result.stderr)
         self.assertIn(os.path.join(run, "log.csv"), result.stderr)
+
+    def test_non_numeric_field_exits_2_naming_line_and_column(self):
+        run = make_run(os.path.join(self.dir, "garbled"), duration_s=10)
+        log = os.path.join(run, "log.csv")
+        with open(log) as f:
+            lines = f.read().split("\n")
+        fields = lines[4].split(",")
+        fields[6] = "oops"  # u_Nm
+        lines[4] = ",".join(fields)
+        with open(log, "w") as f:
+            f.write("\n".join(lines))
+        result = run_plot(run)
+        self.assertEqual(result.returncode, 2, result.stderr)
+        self.assertIn("line 5", result.stderr)
+        self.assertIn("u_Nm", result.stderr)
+
+    def test_cut_off_last_line_is_ignored_with_a_warning(self):
+        run = make_run(os.path.join(self.dir, "cut"), duration_s=10)
+        with open(os.path.join(run, "log.csv"), "a") as f:
+            f.write("9.99,1.2,")
+        result = run_plot(run)
+        self.assert_ok(result)
+        self.assertIn("incomplete", result.stderr)
 
     def test_missing_log_exits_2_naming_the_file(self):
         empty = os.path.join(self.dir, "empty")

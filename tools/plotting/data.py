@@ -8,6 +8,7 @@ import json
 import math
 import os
 import sys
+import warnings
 
 import numpy as np
 
@@ -65,16 +66,55 @@ def read_columns(path, required, optional=()):
                        + f" (header has: {', '.join(header)})")
     wanted = list(required) + [c for c in optional if c in header]
     indices = [header.index(c) for c in wanted]
-    try:
-        table = np.loadtxt(path, delimiter=",", skiprows=1, usecols=indices, ndmin=2,
-                           dtype=float)
-    except ValueError as e:
-        raise BadInput(path, f"cannot read the data rows: {e}") from e
+    table = _load_table(path, header, indices)
     if table.shape[0] == 0:
         raise BadInput(path, "no data rows after the header")
     # Diverged runs may log inf; NaN leaves a gap in a line instead of breaking autoscale.
     table[~np.isfinite(table)] = np.nan
     return {name: table[:, i] for i, name in enumerate(wanted)}
+
+
+def _first_bad_field(path, header, indices):
+    """(line number, column, text) of the first wanted field that is not a number, whether
+    that line is the file's last non-empty one, and the number of data rows."""
+    bad, last_line, rows = None, None, 0
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        next(reader)
+        for line_no, fields in enumerate(reader, start=2):
+            if not fields:
+                continue
+            rows, last_line = rows + 1, line_no
+            for i in indices if bad is None else ():
+                text = fields[i].strip() if i < len(fields) else ""
+                try:
+                    float(text)
+                except ValueError:
+                    bad = (line_no, header[i], text)
+                    break
+    return bad, bad is not None and bad[0] == last_line, rows
+
+
+def _load_table(path, header, indices):
+    """The wanted columns as a 2-D array; a cut-off last line is dropped with a warning."""
+    def load(max_rows=None):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "input contained no data": reported by caller
+            return np.loadtxt(path, delimiter=",", skiprows=1, usecols=indices, ndmin=2,
+                              dtype=float, max_rows=max_rows)
+    try:
+        return load()
+    except ValueError as e:
+        error = e
+    # Slow path, only on failure: find the line and column to name.
+    bad, is_last, rows = _first_bad_field(path, header, indices)
+    if bad is None:
+        raise BadInput(path, f"cannot read the data rows: {error}")
+    line_no, column, text = bad
+    if is_last:  # a run cut off while writing its log
+        warn(f"{path}: last line ({line_no}) is incomplete ({column!r} = {text!r}); ignored")
+        return load(rows - 1)
+    raise BadInput(path, f"line {line_no}, column '{column}': {text!r} is not a number")
 
 
 def read_metrics(run_dir):

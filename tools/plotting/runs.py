@@ -18,10 +18,16 @@ INSET_BOXES = ((0.40, 0.07, 0.57, 0.40), (0.40, 0.53, 0.57, 0.40),
 ERROR_METRICS = ((r"RMS $\bar{x}$ after 5 s", "rms_error_after_5s_rad"),
                  (r"max $|\bar{x}|$ after 5 s", "max_abs_error_after_5s_rad"),
                  (r"final $|\bar{x}|$", "final_abs_error_rad"))
-# What the SP-SD estimates stand for (regressor X = [ẍ_d, ẋ_d, tanh(βẋ_d), g(x)]) and
-# their units; other controllers log their own estimates in these columns.
-THETA_MEANING = {"SP-SD": ("m", "f_v", "f_c", "α")}
-THETA_UNITS = {"SP-SD": ("kg·m²", "N·m·s/rad", "N·m", "N·m")}
+# What the logged estimates stand for, per controller. SP-SD: the weights of the regressor
+# X = [ẍ_d, ẋ_d, tanh(βẋ_d), g(x)], ideally θ*/Δ (paper-notes, eq. (5)); Z00 logs its
+# scalar φ̂ (f_c estimate) in the first column; PD logs its fixed nominal θ.
+THETA_MEANING = {
+    "SP-SD": (r"weight of $\ddot{x}_d$, ideally m/Δ", r"weight of $\dot{x}_d$, ideally f_v/Δ",
+              r"weight of tanh(β$\dot{x}_d$), ideally f_c/Δ", "weight of g(x), ideally α/Δ"),
+    "Z00": (r"$\hat{\phi}$, estimate of f_c", "unused", "unused", "unused"),
+    "PD": ("fixed nominal",) * 4,
+}
+THETA_UNITS = {"SP-SD": ("kg·m²", "N·m·s/rad", "N·m", "N·m"), "Z00": ("N·m", "", "", "")}
 
 
 def references_for(run, references):
@@ -79,7 +85,7 @@ def _draw(ax, series, t0=None, t1=None, labels=True):
 def _steady_state_is_small(series):
     """True when a zoom on t ≥ 5 s shows something the full scale hides."""
     t_end = max(np.nanmax(t) for t, _, _ in series)
-    if t_end < 4 * STEADY_STATE_S:
+    if t_end < 3 * STEADY_STATE_S:
         return False
     overall = max(np.nanmax(np.abs(y)) for _, y, _ in series)
     late = max(np.nanmax(np.abs(y[t >= STEADY_STATE_S]), initial=0.0) for t, y, _ in series)
@@ -249,7 +255,7 @@ def input_figure(runs, references_of, out_dir, name, title, first_s):
         ax.set_ylabel("torque (N·m)")
         row_title = (run.label + ": " if rows > 1 else "") + _input_summary(run)
         ax.set_title(row_title, fontsize=8, loc="left")
-        ax_first.set_title(f"first {t1 - t0:g} s", fontsize=8)
+        ax_first.set_title(f"first {t1 - t0:.3g} s", fontsize=8)
     _fit_limits([a for row in axes for a in row], runs)
     for (ax, _), run, series in zip(axes, runs, row_series):
         # Steady-state torques can be orders of magnitude below the start (Example 1):
@@ -289,7 +295,7 @@ def theta_figure(run, out_dir, title):
         style.shade_delta(ax, log["t_s"], log["delta"], annotate=False, legend=(j == 1))
         style.line(ax, log["t_s"], values, color=f"C{j - 1}", linewidth=1.0)
         symbol = rf"$\hat{{\theta}}_{j}$"  # mathtext: the combining hat renders unreliably
-        name = symbol + (f": estimate of {meaning[j - 1]}/Δ" if meaning else "")
+        name = symbol + (f": {meaning[j - 1]}" if meaning else "")
         if np.nanmax(np.abs(values), initial=0.0) == 0.0:
             name += " (≡ 0)"
         ax.set_title(name, fontsize=9)
@@ -298,7 +304,7 @@ def theta_figure(run, out_dir, title):
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
     if axes[0][0].get_legend_handles_labels()[0]:
-        axes[0][0].legend(loc="lower right", fontsize=7)
+        axes[0][0].legend(loc="best", fontsize=7)
     fig.suptitle(title, fontsize=10)
     return style.save(fig, out_dir, "theta.png")
 
