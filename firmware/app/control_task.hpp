@@ -1,0 +1,263 @@
+// The firmware's periodic control task, the same code on Linux (hil-firmware)
+// and on the STM32F405. Each period: read every frame waiting on the bus,
+// validate it (decode: id, length, CRC over the data id, ranges; E2E rolling
+// counter), keep the newest valid State, supervise it, step the control law
+// and send the Command. Frames that fail validation are counted and never
+// used. The task reaches the bus only through CanBus and never sees time
+// except as the period index it is given: the platform owns the clock.
+//
+// Two ways to drive it:
+//  - Lockstep (the plant owns time): ServiceLockstep() answers each new State
+//    with exactly one controller step, and answers a repeated State (the
+//    plant re-sending because our Command was lost) with the same Command,
+//    without stepping again. The step index follows the State's counter, so
+//    the run is deterministic and bit-identical to hil-sim.
+//  - Real time (both on their own clocks): TickRealTime() once per period of
+//    the platform's timer, on the newest State. With no new State the last
+//    Command is held and flagged stale; after `stale_limit` such periods the
+//    task enters its safe state (u = 0) until fresh States return.
+//
+// No heap, no exceptions, no blocking: every call returns within one pass
+// over the frames already queued.
+#pragma once
+
+#include <cstdint>
+
+#include "common/protocol/e2e.hpp"
+#include "common/protocol/messages.hpp"
+#include "firmware/app/can_bus.hpp"
+#include "firmware/app/control_law.hpp"
+
+namespace hil::app {
+
+struct ControlTaskConfig {
+  ControlLawConfig law{};
+  uint8_t node_id = 1;
+  // Real time: periods without a fresh State before the safe state.
+  uint32_t stale_limit = 5;
+  // Send a FirmwareStatus heartbeat every this many periods (0: never).
+  uint32_t status_every = 100;
+};
+
+struct TaskCounters {
+  uint64_t steps = 0;             // controller steps taken
+  uint64_t commands_sent = 0;
+  uint64_t send_failures = 0;     // Send() refused (queue full): counted, never retried
+  uint64_t states_repeated = 0;   // lockstep re-sends answered with the held command
+  uint64_t stale_periods = 0;     // real time: periods with no fresh State
+  uint64_t safe_periods = 0;      // periods spent in the safe state
+  uint64_t rejected_by_controller = 0;
+  uint64_t frames_ignored = 0;    // valid frames not meant for us (other ids)
+  protocol::E2eCounters state_e2e{};  // per-result counts for State frames
+  protocol::E2eCounters control_e2e{};  // RunControl frames
+};
+
+// Optional per-step hook for the host (logging into a preallocated buffer).
+class StepObserver {
+ public:
+  virtual void OnStep(uint32_t step, const ControlLawOutput& out) = 0;
+
+ protected:
+  ~StepObserver() = default;
+};
+
+template <typename S>
+class ControlTask {
+ public:
+  ControlTask(const ControlTaskConfig& config, CanBus& bus)
+      : config_(config), bus_(bus), law_(config.law) {}
+
+  void set_observer(StepObserver* o) { observer_ = o; }
+
+  // Reads and validates every queued frame. Non-blocking.
+  void Poll() {
+    protocol::CanFrame f{};
+    while (bus_.Receive(f)) Dispatch(f);
+  }
+
+  // Lockstep: answer the newest State (if any) with one step. True if a
+  // Command was sent this call.
+  bool ServiceLockstep() {
+    if (have_new_state_) {
+      have_new_state_ = false;
+      StepOn(latest_);
+      return SendCommand();
+    }
+    if (repeat_pending_) {
+      repeat_pending_ = false;
+      ++counters_.states_repeated;
+      return SendCommand();  // same counter, same u: the plant's E2E sees a repeat
+    }
+    return false;
+  }
+
+  // Real time: one period of the platform's timer.
+  void TickRealTime(bool overran_last_period) {
+    overrun_flag_ = overran_last_period;
+    if (have_new_state_) {
+      have_new_state_ = false;
+      stale_count_ = 0;
+      StepOn(latest_);
+    } else {
+      ++counters_.stale_periods;
+      if (stale_count_ < config_.stale_limit) ++stale_count_;
+      // Keep the reference clock moving with real time.
+      ++step_;
+      if (stale_count_ >= config_.stale_limit) EnterSafeState();
+    }
+    (void)SendCommand();
+    if (safe_) ++counters_.safe_periods;
+    MaybeSendStatus();
+  }
+
+  // Before the run starts: tell the plant we are listening (FirmwareStatus,
+  // task state init). The platform calls it every ~100 ms while waiting.
+  void AnnounceWaiting() { SendStatus(protocol::TaskState::kInit); }
+
+  // Forces the safe state (u = 0) from the platform (e.g. k overruns).
+  void EnterSafeState() {
+    safe_ = true;
+    command_.u_Nm = 0.0;
+  }
+
+  [[nodiscard]] bool started() const { return started_; }
+  [[nodiscard]] bool stop_requested() const { return stop_; }
+  [[nodiscard]] protocol::RunCommand start_command() const { return start_command_; }
+  [[nodiscard]] uint32_t announced_period_ns() const { return period_ns_; }
+  [[nodiscard]] bool safe() const { return safe_; }
+  [[nodiscard]] uint32_t step() const { return step_; }
+  [[nodiscard]] const TaskCounters& counters() const { return counters_; }
+  [[nodiscard]] double last_command_Nm() const { return command_.u_Nm; }
+  [[nodiscard]] uint32_t rejected_frames() const {
+    return counters_.state_e2e.Rejected() + counters_.control_e2e.Rejected();
+  }
+
+ private:
+  void Dispatch(const protocol::CanFrame& f) {
+    if (protocol::NodeIdOf(f.id) != config_.node_id) {
+      ++counters_.frames_ignored;
+      return;
+    }
+    const uint8_t msg = protocol::MessageIdOf(f.id);
+    if (msg == static_cast<uint8_t>(protocol::MessageId::kState)) {
+      protocol::StateMsg s{};
+      const protocol::DecodeStatus st = protocol::Decode(f, s);
+      const uint8_t previous = state_checker_.last_counter();
+      const bool had_previous = state_checker_.has_last_counter();
+      const protocol::E2eResult r = state_checker_.Check(st, s.counter);
+      counters_.state_e2e = state_checker_.counters();
+      if (protocol::IsNewData(r)) {
+        // Index of the period this State samples: advance by the counter's
+        // step (frames lost in between still count as periods).
+        if (had_previous) {
+          state_step_ += static_cast<uint32_t>((s.counter - previous) & 0x0F);
+        }
+        latest_ = s;
+        have_new_state_ = true;
+        repeat_pending_ = false;
+      } else if (r == protocol::E2eResult::kRepeated && steps_taken_ && !have_new_state_) {
+        repeat_pending_ = true;
+      }
+    } else if (msg == static_cast<uint8_t>(protocol::MessageId::kRunControl)) {
+      protocol::RunControlMsg rc{};
+      const protocol::DecodeStatus st = protocol::Decode(f, rc);
+      const protocol::E2eResult r = control_checker_.Check(st, rc.counter);
+      counters_.control_e2e = control_checker_.counters();
+      if (protocol::IsRejected(r)) return;
+      if (rc.command == protocol::RunCommand::kStop) {
+        stop_ = true;
+      } else if (!started_) {
+        started_ = true;
+        start_command_ = rc.command;
+        period_ns_ = rc.period_ns;
+      }
+    } else {
+      ++counters_.frames_ignored;
+    }
+  }
+
+  void StepOn(const protocol::StateMsg& s) {
+    const bool lockstep = start_command_ == protocol::RunCommand::kStartLockstep;
+    if (lockstep) step_ = state_step_;
+    const ControlLawOutput out = law_.Compute(step_, s.position_rad, s.velocity_rad_s);
+    if (!lockstep) ++step_;
+    steps_taken_ = true;
+    ++counters_.steps;
+    input_rejected_ = out.status != control::StepStatus::kOk;
+    if (input_rejected_) {
+      ++counters_.rejected_by_controller;
+      EnterSafeState();
+    } else {
+      safe_ = false;
+      command_.u_Nm = out.u_Nm;
+    }
+    command_.echo_counter = s.counter;
+    command_.counter = static_cast<uint8_t>((command_.counter + 1) & 0x0F);
+    if (observer_) observer_->OnStep(lockstep ? step_ : step_ - 1, out);
+  }
+
+  bool SendCommand() {
+    command_.flags = static_cast<uint8_t>(
+        (safe_ ? protocol::kFwFlagSafeState : 0) |
+        (stale_count_ > 0 ? protocol::kFwFlagStateStale : 0) |
+        (input_rejected_ ? protocol::kFwFlagInputRejected : 0) |
+        (overrun_flag_ ? protocol::kFwFlagOverrun : 0));
+    protocol::CanFrame f{};
+    if (protocol::Encode(command_, config_.node_id, f) == protocol::EncodeStatus::kBadNode) {
+      return false;
+    }
+    if (!bus_.Send(f)) {
+      ++counters_.send_failures;
+      return false;
+    }
+    ++counters_.commands_sent;
+    return true;
+  }
+
+  void MaybeSendStatus() {
+    if (config_.status_every == 0 || ++status_tick_ < config_.status_every) return;
+    status_tick_ = 0;
+    SendStatus(safe_ ? protocol::TaskState::kSafe : protocol::TaskState::kRunning);
+  }
+
+  void SendStatus(protocol::TaskState state) {
+    protocol::FirmwareStatusMsg st{};
+    st.task_state = state;
+    const uint32_t rej = rejected_frames();
+    st.rejected_frames = static_cast<uint16_t>(rej > 0xFFFF ? 0xFFFF : rej);
+    st.flags = command_.flags;
+    st.counter = status_counter_;
+    status_counter_ = static_cast<uint8_t>((status_counter_ + 1) & 0x0F);
+    protocol::CanFrame f{};
+    if (protocol::Encode(st, config_.node_id, f) == protocol::EncodeStatus::kOk) {
+      if (!bus_.Send(f)) ++counters_.send_failures;
+    }
+  }
+
+  ControlTaskConfig config_;
+  CanBus& bus_;
+  ControlLaw<S> law_;
+  StepObserver* observer_ = nullptr;
+  protocol::E2eChecker state_checker_{};
+  protocol::E2eChecker control_checker_{protocol::E2eChecker::Config{15}};
+  protocol::StateMsg latest_{};
+  protocol::CommandMsg command_{};
+  TaskCounters counters_{};
+  uint32_t step_ = 0;        // period index of the next controller step
+  uint32_t state_step_ = 0;  // lockstep: period index of the newest State
+  uint32_t stale_count_ = 0;
+  uint32_t status_tick_ = 0;
+  uint32_t period_ns_ = 0;
+  uint8_t status_counter_ = 0;
+  protocol::RunCommand start_command_ = protocol::RunCommand::kStartLockstep;
+  bool have_new_state_ = false;
+  bool repeat_pending_ = false;
+  bool steps_taken_ = false;
+  bool started_ = false;
+  bool stop_ = false;
+  bool safe_ = false;
+  bool input_rejected_ = false;
+  bool overrun_flag_ = false;
+};
+
+}  // namespace hil::app

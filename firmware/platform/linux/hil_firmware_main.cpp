@@ -1,0 +1,381 @@
+// hil-firmware: the Linux build of the firmware. Runs the control task on a
+// SocketCAN interface against hil-plant, in lockstep (the plant owns time) or
+// real time (clock_nanosleep on CLOCK_MONOTONIC, TIMER_ABSTIME).
+//
+//   hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep | --realtime] [--rt]
+//                [--priority N] [--scalar double|float] [--rate HZ] [--out DIR]
+//                [--start-timeout S] [--peer-timeout S] [--quiet]
+//
+// It reads only the controller side of the scenario ([controller],
+// [reference], [run]); the plant's true values are never loaded.
+// Exit codes: 0 ok, 2 bad arguments/scenario, 3 bus error, 4 peer timeout or
+// protocol mismatch, 1 I/O error writing outputs.
+#include <cinttypes>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/config/scenario.hpp"
+#include "firmware/app/control_task.hpp"
+#include "firmware/app/loop_timing.hpp"
+#include "firmware/platform/linux/alloc_counter.hpp"
+#include "firmware/platform/linux/linux_clock.hpp"
+#include "firmware/platform/linux/rt_setup.hpp"
+#include "firmware/platform/linux/socketcan_bus.hpp"
+#include "hil_plant/core/run_log.hpp"
+
+namespace {
+
+using hil::plant::JsonObject;
+
+struct Args {
+  std::string scenario, iface = "vcan0", out, scalar = "double";
+  bool lockstep = true, rt = false, quiet = false;
+  int priority = 80;
+  double rate = 0, start_timeout_s = 30, peer_timeout_s = 10;
+};
+
+void Usage() {
+  std::fprintf(stderr,
+               "usage: hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep|--realtime] [--rt]\n"
+               "                    [--priority N] [--scalar double|float] [--rate HZ]\n"
+               "                    [--out DIR] [--start-timeout S] [--peer-timeout S] [--quiet]\n");
+}
+
+bool Parse(int argc, char** argv, Args& a) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    const bool has = i + 1 < argc;
+    auto num = [&](double& d) {
+      char* end = nullptr;
+      d = std::strtod(argv[++i], &end);
+      return *end == '\0' && d > 0;
+    };
+    if (f == "--iface" && has) {
+      a.iface = argv[++i];
+    } else if (f == "--lockstep") {
+      a.lockstep = true;
+    } else if (f == "--realtime") {
+      a.lockstep = false;
+    } else if (f == "--rt") {
+      a.rt = true;
+    } else if (f == "--quiet") {
+      a.quiet = true;
+    } else if (f == "--priority" && has) {
+      a.priority = std::atoi(argv[++i]);
+      if (a.priority < 1 || a.priority > 99) return false;
+    } else if (f == "--scalar" && has) {
+      a.scalar = argv[++i];
+      if (a.scalar != "double" && a.scalar != "float") return false;
+    } else if (f == "--rate" && has) {
+      if (!num(a.rate)) return false;
+    } else if (f == "--out" && has) {
+      a.out = argv[++i];
+    } else if (f == "--start-timeout" && has) {
+      if (!num(a.start_timeout_s)) return false;
+    } else if (f == "--peer-timeout" && has) {
+      if (!num(a.peer_timeout_s)) return false;
+    } else if (!f.empty() && f[0] != '-' && a.scenario.empty()) {
+      a.scenario = f;
+    } else {
+      std::fprintf(stderr, "hil-firmware: unknown or incomplete argument '%s'\n", f.c_str());
+      return false;
+    }
+  }
+  return !a.scenario.empty();
+}
+
+// Per-step record for the host log, in a buffer reserved before the loop.
+struct StepRow {
+  uint32_t step;
+  double u_Nm;
+  double theta_hat[4];
+};
+
+class StepRecorder final : public hil::app::StepObserver {
+ public:
+  explicit StepRecorder(std::size_t capacity) { rows_.reserve(capacity); }
+  void OnStep(uint32_t step, const hil::app::ControlLawOutput& out) override {
+    if (rows_.size() == rows_.capacity()) {
+      ++dropped_;
+      return;
+    }
+    rows_.push_back({step, out.u_Nm, {out.theta_hat[0], out.theta_hat[1], out.theta_hat[2],
+                                       out.theta_hat[3]}});
+  }
+  const std::vector<StepRow>& rows() const { return rows_; }
+  uint64_t dropped() const { return dropped_; }
+
+ private:
+  std::vector<StepRow> rows_;
+  uint64_t dropped_ = 0;
+};
+
+struct PeriodTrace {
+  uint64_t period;
+  int64_t wake_latency_ns, compute_ns, period_ns;
+  uint32_t skipped;
+};
+
+using HostTiming = hil::app::LoopTiming<>;
+
+JsonObject HistogramJson(const hil::app::DurationHistogram<20000, 1000>& h) {
+  JsonObject j;
+  j.Integer("count", static_cast<int64_t>(h.count()))
+      .Number("p50_us", h.Quantile(0.5) / 1e3)
+      .Number("p99_us", h.Quantile(0.99) / 1e3)
+      .Number("p999_us", h.Quantile(0.999) / 1e3)
+      .Number("max_us", h.max() / 1e3)
+      .Number("mean_us", h.mean() / 1e3);
+  return j;
+}
+
+template <typename S>
+int Run(const Args& a, const hil::config::ControllerSide& c) {
+  const double rate = a.rate > 0 ? a.rate : c.run.control_rate_hz;
+  const double period_s = 1.0 / rate;
+  const int64_t period_ns = static_cast<int64_t>(std::llround(period_s * 1e9));
+
+  hil::app::ControlTaskConfig tc;
+  tc.law.kind = c.kind;
+  tc.law.spsd = c.spsd;
+  tc.law.z00 = c.z00;
+  tc.law.pd = c.pd;
+  tc.law.reference = c.reference;
+  tc.law.period_s = period_s;
+  tc.node_id = static_cast<uint8_t>(c.run.node_id);
+
+  hil::platform::SocketCanBus bus;
+  const hil::app::IdFilter filters[] = {
+      hil::app::MessageFilter(hil::protocol::MessageId::kState, c.run.node_id),
+      hil::app::MessageFilter(hil::protocol::MessageId::kRunControl, c.run.node_id)};
+  hil::platform::SocketCanOptions opt;
+  opt.interface = a.iface.c_str();
+  opt.filters = filters;
+  opt.filter_count = 2;
+  opt.receive_buffer_bytes = 1 << 20;
+  const hil::platform::SocketCanError err = bus.Open(opt);
+  if (!err.ok()) {
+    std::fprintf(stderr, "hil-firmware: %s\n", err.what());
+    return 3;
+  }
+
+  hil::app::ControlTask<S> task(tc, bus);
+  const std::size_t expected =
+      static_cast<std::size_t>(c.run.duration_s * rate * 1.05) + 1024;  // margin for stalls
+  StepRecorder recorder(expected);
+  task.set_observer(&recorder);
+  std::vector<PeriodTrace> trace;
+  if (!a.lockstep) trace.reserve(expected);
+  static HostTiming timing;  // 240 KB of histograms: static, not on the stack
+
+  hil::platform::RtReport rt;
+  if (a.rt) {
+    rt = hil::platform::SetUpRealTime(a.priority, 256 * 1024);
+    if (!a.quiet) {
+      std::fprintf(stderr, "hil-firmware: rt: mlockall %s, SCHED_FIFO %s%s%s\n",
+                   rt.memory_locked ? "ok" : "no", rt.fifo ? "ok" : "no",
+                   rt.notes.empty() ? "" : " - ", rt.notes.c_str());
+    }
+  }
+
+  // Wait for the plant's RunControl start.
+  const int64_t t_begin = hil::platform::MonotonicNs();
+  while (!task.started()) {
+    if (hil::platform::MonotonicNs() - t_begin > static_cast<int64_t>(a.start_timeout_s * 1e9)) {
+      std::fprintf(stderr,
+                   "hil-firmware: no RunControl start from the plant on %s (node %d) within "
+                   "%.0f s: is hil-plant running?\n",
+                   a.iface.c_str(), c.run.node_id, a.start_timeout_s);
+      return 4;
+    }
+    task.AnnounceWaiting();
+    if (bus.WaitReadable(100000000)) task.Poll();
+  }
+  const bool plant_lockstep = task.start_command() == hil::protocol::RunCommand::kStartLockstep;
+  if (plant_lockstep != a.lockstep) {
+    std::fprintf(stderr, "hil-firmware: the plant runs %s but this firmware was started %s\n",
+                 plant_lockstep ? "lockstep" : "real time", a.lockstep ? "--lockstep" : "--realtime");
+    return 4;
+  }
+  if (std::llabs(static_cast<long long>(task.announced_period_ns()) - period_ns) > 1) {
+    std::fprintf(stderr, "hil-firmware: the plant's period is %u ns, ours %lld ns\n",
+                 task.announced_period_ns(), static_cast<long long>(period_ns));
+    return 4;
+  }
+  if (!a.quiet) {
+    std::fprintf(stderr, "hil-firmware: %s, %s, %.0f Hz, controller %s (%s)\n", a.iface.c_str(),
+                 a.lockstep ? "lockstep" : "real time", rate, hil::control::ToString(c.kind),
+                 a.scalar.c_str());
+  }
+
+  // ---- the loop: no allocation, no blocking call but the wait -------------
+  const uint64_t allocs_before = hil::platform::AllocationCount();
+  const long faults_before = hil::platform::PageFaults();
+  int status = 0;
+  uint64_t periods = 0;
+  uint64_t overrun_periods = 0, skipped_periods = 0;
+  if (a.lockstep) {
+    int64_t silent_since = hil::platform::MonotonicNs();
+    while (!task.stop_requested()) {
+      if (!bus.WaitReadable(100000000)) {
+        if (hil::platform::MonotonicNs() - silent_since >
+            static_cast<int64_t>(a.peer_timeout_s * 1e9)) {
+          status = 4;
+          break;
+        }
+        continue;
+      }
+      silent_since = hil::platform::MonotonicNs();
+      task.Poll();
+      if (task.ServiceLockstep()) ++periods;
+    }
+  } else {
+    hil::app::PeriodScheduler sched(hil::platform::MonotonicNs(), period_ns);
+    bool overran = false;
+    int64_t last_state_ns = hil::platform::MonotonicNs();
+    uint64_t last_steps = 0;
+    while (!task.stop_requested()) {
+      const int64_t planned = sched.next_wake_ns();
+      hil::platform::SleepUntilNs(planned);
+      const int64_t woke = hil::platform::MonotonicNs();
+      task.Poll();
+      task.TickRealTime(overran);
+      const int64_t done = hil::platform::MonotonicNs();
+      const int64_t p = timing.Record(planned, woke, done);
+      const uint32_t skipped = sched.Finish(done);
+      overran = skipped > 0;
+      if (sched.safe_state_due()) task.EnterSafeState();
+      if (trace.size() < trace.capacity()) {
+        trace.push_back({periods, woke - planned, done - woke, p, skipped});
+      }
+      ++periods;
+      if (task.counters().steps != last_steps) {
+        last_steps = task.counters().steps;
+        last_state_ns = done;
+      } else if (done - last_state_ns > static_cast<int64_t>(a.peer_timeout_s * 1e9)) {
+        status = 4;
+        break;
+      }
+    }
+    overrun_periods = sched.overrun_periods();
+    skipped_periods = sched.total_skipped();
+  }
+  const uint64_t loop_allocs = hil::platform::AllocationCount() - allocs_before;
+  const long loop_faults = hil::platform::PageFaults() - faults_before;
+  // --------------------------------------------------------------------------
+
+  if (status == 4) {
+    std::fprintf(stderr, "hil-firmware: no frame from the plant for %.0f s: giving up\n",
+                 a.peer_timeout_s);
+  }
+  const auto& k = task.counters();
+  const hil::app::BusStats bs = bus.Stats();
+  if (!a.quiet) {
+    std::fprintf(stderr,
+                 "hil-firmware: %" PRIu64 " steps, %" PRIu64 " commands, %" PRIu64
+                 " repeats answered, %u frames rejected, %" PRIu64 " stale periods, %" PRIu64
+                 " safe periods, heap allocations in loop %" PRIu64 ", page faults %ld\n",
+                 k.steps, k.commands_sent, k.states_repeated, task.rejected_frames(),
+                 k.stale_periods, k.safe_periods, loop_allocs, loop_faults);
+    if (!a.lockstep) {
+      std::fprintf(stderr,
+                   "hil-firmware: wake latency p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f "
+                   "us; overrun periods %" PRIu64 " (skipped %" PRIu64 ")\n",
+                   timing.wake_latency.Quantile(0.5) / 1e3, timing.wake_latency.Quantile(0.99) / 1e3,
+                   timing.wake_latency.Quantile(0.999) / 1e3, timing.wake_latency.max() / 1e3,
+                   overrun_periods, skipped_periods);
+    }
+  }
+  if (a.out.empty()) return status;
+
+  std::error_code ec;
+  std::filesystem::create_directories(a.out, ec);
+  std::string csv = "step,u_Nm,theta_hat1,theta_hat2,theta_hat3,theta_hat4\n";
+  char line[256];
+  for (const StepRow& r : recorder.rows()) {
+    std::snprintf(line, sizeof line, "%u,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.step, r.u_Nm,
+                  r.theta_hat[0], r.theta_hat[1], r.theta_hat[2], r.theta_hat[3]);
+    csv += line;
+  }
+  JsonObject e2e;
+  for (std::size_t i = 0; i < hil::protocol::kE2eResultCount; ++i) {
+    e2e.Integer(hil::protocol::ToString(static_cast<hil::protocol::E2eResult>(i)),
+                k.state_e2e.by_result[i]);
+  }
+  JsonObject j;
+  j.String("mode", a.lockstep ? "lockstep" : "realtime")
+      .String("scalar", a.scalar)
+      .Number("control_rate_hz", rate)
+      .Integer("steps", static_cast<int64_t>(k.steps))
+      .Integer("commands_sent", static_cast<int64_t>(k.commands_sent))
+      .Integer("send_failures", static_cast<int64_t>(k.send_failures))
+      .Integer("states_repeated", static_cast<int64_t>(k.states_repeated))
+      .Integer("stale_periods", static_cast<int64_t>(k.stale_periods))
+      .Integer("safe_periods", static_cast<int64_t>(k.safe_periods))
+      .Integer("rejected_frames", task.rejected_frames())
+      .Integer("frames_ignored", static_cast<int64_t>(k.frames_ignored))
+      .Object("state_e2e", e2e)
+      .Integer("heap_allocations_in_loop", static_cast<int64_t>(loop_allocs))
+      .Integer("page_faults_in_loop", loop_faults)
+      .Integer("loop_periods", static_cast<int64_t>(periods))
+      .Integer("log_rows_dropped", static_cast<int64_t>(recorder.dropped()))
+      .Bool("rt_memory_locked", rt.memory_locked)
+      .Bool("rt_sched_fifo", rt.fifo)
+      .Integer("bus_rx", static_cast<int64_t>(bs.rx))
+      .Integer("bus_tx", static_cast<int64_t>(bs.tx))
+      .Integer("bus_tx_dropped_enobufs", static_cast<int64_t>(bs.tx_dropped_enobufs))
+      .Integer("bus_rx_error_frames", static_cast<int64_t>(bs.rx_error_frames))
+      .Integer("bus_rx_overruns", static_cast<int64_t>(bs.rx_overruns));
+  std::string timing_csv;
+  if (!a.lockstep) {
+    JsonObject t;
+    t.Object("wake_latency", HistogramJson(timing.wake_latency))
+        .Object("compute", HistogramJson(timing.compute))
+        .Object("period", HistogramJson(timing.period))
+        .Number("period_target_us", period_ns / 1e3)
+        .Integer("periods", static_cast<int64_t>(periods))
+        .Integer("overrun_periods", static_cast<int64_t>(overrun_periods))
+        .Integer("skipped_periods", static_cast<int64_t>(skipped_periods))
+        .Integer("safe_state_after_overruns", hil::app::kSafeStateAfterOverruns);
+    j.Object("timing", t);
+    timing_csv = "period,wake_latency_ns,compute_ns,period_ns,overrun\n";
+    for (const PeriodTrace& r : trace) {
+      std::snprintf(line, sizeof line, "%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%u\n",
+                    r.period, r.wake_latency_ns, r.compute_ns, r.period_ns, r.skipped);
+      timing_csv += line;
+    }
+  }
+  std::string werr;
+  bool ok = hil::plant::WriteTextFile(a.out + "/firmware.csv", csv.substr(0, csv.size() - 1), &werr) &&
+            hil::plant::WriteTextFile(a.out + "/firmware.json", j.Dump(), &werr);
+  if (ok && !timing_csv.empty()) {
+    ok = hil::plant::WriteTextFile(a.out + "/timing.csv",
+                                   timing_csv.substr(0, timing_csv.size() - 1), &werr);
+  }
+  if (!ok) {
+    std::fprintf(stderr, "hil-firmware: %s\n", werr.c_str());
+    return 1;
+  }
+  return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  if (!Parse(argc, argv, a)) {
+    Usage();
+    return 2;
+  }
+  auto loaded = hil::config::LoadControllerSide(a.scenario);
+  if (!loaded) {
+    std::fprintf(stderr, "hil-firmware: %s\n", loaded.error.Message().c_str());
+    return 2;
+  }
+  if (a.scalar == "float") return Run<float>(a, *loaded.value);
+  return Run<double>(a, *loaded.value);
+}

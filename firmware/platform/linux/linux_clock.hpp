@@ -1,0 +1,27 @@
+// CLOCK_MONOTONIC for the Linux build of the task: read it and sleep until
+// an absolute instant (clock_nanosleep, TIMER_ABSTIME, so wake times never
+// drift with the time spent working).
+#pragma once
+
+#include <cerrno>
+#include <cstdint>
+#include <ctime>
+
+namespace hil::platform {
+
+[[nodiscard]] inline int64_t MonotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+// Sleeps until the absolute CLOCK_MONOTONIC instant `t_ns`; restarts on EINTR.
+inline void SleepUntilNs(int64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t_ns / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(t_ns % 1000000000LL);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace hil::platform
