@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "common/control/spsd_controller.hpp"
 #include "common/fixed/fixed_scalar_math.hpp"
@@ -98,11 +99,13 @@ struct Result {
   double max_after_5s = 0.0;
   double peak_u = 0.0;
   double saturated_share = 0.0;
-  double peak_theta_dev = 0.0;  // unused for double
+  double max_diff_vs_double = 0.0;  // max |x̄ − x̄_double| over the run [rad]
+  std::vector<double> xbar;         // x̄ every period
 };
 
 template <typename S>
 Result RunLoop(const Example& e) {
+  // Host-only test: the trajectory buffer is the one allocation here.
   control::SpsdController<S> ctl(e.config.template Cast<S>());
   const S dt = math::FromDouble<S>(e.dt_s);
   const Plant& p = e.plant;
@@ -122,6 +125,7 @@ Result RunLoop(const Example& e) {
     const auto out = ctl.Step(meas, ref, dt);
     const double u = math::ToDouble(out.u_Nm);
     const double xbar = x - rd.position_rad;
+    r.xbar.push_back(xbar);
     if (t >= 5.0) {
       sum_sq += xbar * xbar;
       r.max_after_5s = std::fmax(r.max_after_5s, std::fabs(xbar));
@@ -146,40 +150,40 @@ Result RunLoop(const Example& e) {
   return r;
 }
 
-void Report(const char* ex, const char* type, const Result& r, const Result& ref) {
-  std::printf("%-9s %-6s RMS x̄(t>5s) %.3e rad (%.2fx double)  max %.3e  peak |u| %.2f  sat %.2f%%\n",
-              ex, type, r.rms_after_5s, r.rms_after_5s / ref.rms_after_5s, r.max_after_5s,
-              r.peak_u, 100.0 * r.saturated_share);
+void Report(const char* ex, const char* type, Result& r, const Result& ref) {
+  for (size_t i = 0; i < r.xbar.size() && i < ref.xbar.size(); ++i) {
+    r.max_diff_vs_double = std::fmax(r.max_diff_vs_double, std::fabs(r.xbar[i] - ref.xbar[i]));
+  }
+  std::printf(
+      "%-9s %-6s RMS x̄(t>5s) %.4e rad (%.4fx double)  max %.3e  max|Δx̄ vs double| %.2e  "
+      "peak |u| %.2f  sat %.2f%%\n",
+      ex, type, r.rms_after_5s, r.rms_after_5s / ref.rms_after_5s, r.max_after_5s,
+      r.max_diff_vs_double, r.peak_u, 100.0 * r.saturated_share);
+}
+
+// Runs the example with each controller scalar and compares with double.
+void ExpectFixedTracksLikeDouble(const Example& e, double double_rms_bound) {
+  Result d = RunLoop<double>(e);
+  Result f = RunLoop<float>(e);
+  Result q32 = RunLoop<Q32>(e);
+  Result q16 = RunLoop<Q16>(e);
+  Report(e.name, "double", d, d);
+  Report(e.name, "float", f, d);
+  Report(e.name, "Q32", q32, d);
+  Report(e.name, "Q16", q16, d);
+  EXPECT_LT(d.rms_after_5s, double_rms_bound);
+  EXPECT_LE(q32.rms_after_5s, 2.0 * d.rms_after_5s);
+  EXPECT_EQ(q32.saturated_share, 0.0);
+  EXPECT_LE(q32.peak_u, e.plant.torque_limit);
+  EXPECT_LE(q32.max_diff_vs_double, 1e-6);
 }
 
 TEST(FixedClosedLoopTest, Example1FixedControllerTracksLikeDouble) {
-  const Example e = Example1();
-  const Result d = RunLoop<double>(e);
-  const Result f = RunLoop<float>(e);
-  const Result q32 = RunLoop<Q32>(e);
-  const Result q16 = RunLoop<Q16>(e);
-  Report(e.name, "double", d, d);
-  Report(e.name, "float", f, d);
-  Report(e.name, "Q32", q32, d);
-  Report(e.name, "Q16", q16, d);
-  EXPECT_LT(d.rms_after_5s, 2e-4);
-  EXPECT_LE(q32.rms_after_5s, 2.0 * d.rms_after_5s);
-  EXPECT_EQ(q32.saturated_share, 0.0);
+  ExpectFixedTracksLikeDouble(Example1(), 2e-4);
 }
 
 TEST(FixedClosedLoopTest, Example2FixedControllerTracksLikeDouble) {
-  const Example e = Example2();
-  const Result d = RunLoop<double>(e);
-  const Result f = RunLoop<float>(e);
-  const Result q32 = RunLoop<Q32>(e);
-  const Result q16 = RunLoop<Q16>(e);
-  Report(e.name, "double", d, d);
-  Report(e.name, "float", f, d);
-  Report(e.name, "Q32", q32, d);
-  Report(e.name, "Q16", q16, d);
-  EXPECT_LT(d.rms_after_5s, 1e-2);
-  EXPECT_LE(q32.rms_after_5s, 2.0 * d.rms_after_5s);
-  EXPECT_EQ(q32.saturated_share, 0.0);
+  ExpectFixedTracksLikeDouble(Example2(), 1e-2);
 }
 
 }  // namespace
