@@ -53,10 +53,11 @@ def read_header(path):
     return [name.strip() for name in header]
 
 
-def read_columns(path, required, optional=()):
+def read_columns(path, required, optional=(), keep_inf=False):
     """Columns of a CSV file with a header row, by name: {name: float array}.
 
     Extra columns are ignored; a missing required column raises BadInput naming it.
+    ±inf becomes NaN (a gap in a line) unless keep_inf.
     """
     header = read_header(path)
     missing = [c for c in required if c not in header]
@@ -70,7 +71,8 @@ def read_columns(path, required, optional=()):
     if table.shape[0] == 0:
         raise BadInput(path, "no data rows after the header")
     # Diverged runs may log inf; NaN leaves a gap in a line instead of breaking autoscale.
-    table[~np.isfinite(table)] = np.nan
+    if not keep_inf:
+        table[~np.isfinite(table)] = np.nan
     return {name: table[:, i] for i, name in enumerate(wanted)}
 
 

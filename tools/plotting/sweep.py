@@ -12,13 +12,15 @@ from .style import plt
 
 
 def _grid(path, columns):
-    """Rates, latencies and one (latency × rate) array per value column."""
+    """Rates, latencies, one (latency × rate) array per value column, and which cells the
+    file gives (a given cell may hold inf/NaN: a diverged run)."""
     rates = np.unique(columns["rate_hz"][np.isfinite(columns["rate_hz"])])
     latencies = np.unique(columns["latency_s"][np.isfinite(columns["latency_s"])])
     if rates.size == 0 or latencies.size == 0:
         raise BadInput(path, "no finite rate_hz / latency_s values")
     values = {}
     seen = set()
+    given = np.zeros((latencies.size, rates.size), dtype=bool)
     for name in SWEEP_COLUMNS[2:]:
         values[name] = np.full((latencies.size, rates.size), np.nan)
     for row in range(len(columns["rate_hz"])):
@@ -31,9 +33,10 @@ def _grid(path, columns):
             warn(f"{path}: rate {rate:g} Hz, latency {latency:g} s appears twice; "
                  "the later row is shown")
         seen.add((i, j))
+        given[i, j] = True
         for name in values:
             values[name][i, j] = columns[name][row]
-    return rates, latencies, values
+    return rates, latencies, values, given
 
 
 def _text_colour(rgba):
@@ -41,7 +44,7 @@ def _text_colour(rgba):
     return "black" if 0.299 * r + 0.587 * g + 0.114 * b > 0.5 else "white"
 
 
-def _heat_map(fig, ax, grid, norm, cmap, fmt, title, rates, latencies, colour_label):
+def _heat_map(fig, ax, grid, given, norm, cmap, fmt, title, rates, latencies, colour_label):
     cmap = plt.get_cmap(cmap).copy()
     cmap.set_bad("0.85")
     image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto",
@@ -51,6 +54,8 @@ def _heat_map(fig, ax, grid, norm, cmap, fmt, title, rates, latencies, colour_la
     for (i, j), value in np.ndenumerate(grid):
         if np.isfinite(value):
             text, colour = fmt(value), _text_colour(cmap(norm(value)))
+        elif given[i, j]:  # inf or NaN in the file: the run diverged
+            text, colour = "diverged", style.LIMIT_COLOUR
         else:
             text, colour = "n/a", "0.3"
         ax.text(j, i, text, ha="center", va="center", fontsize=font, color=colour)
@@ -80,8 +85,8 @@ def sweep_figure(sweep_dir):
     path = os.path.join(sweep_dir, "sweep.csv")
     if not os.path.isdir(sweep_dir):
         raise BadInput(sweep_dir, "not a directory")
-    columns = read_columns(path, SWEEP_COLUMNS)
-    rates, latencies, values = _grid(path, columns)
+    columns = read_columns(path, SWEEP_COLUMNS, keep_inf=True)
+    rates, latencies, values, given = _grid(path, columns)
     metrics = read_metrics(sweep_dir) if os.path.isfile(
         os.path.join(sweep_dir, "metrics.json")) else {}
     T_Nm = metric(metrics, "T_Nm")
@@ -91,7 +96,7 @@ def sweep_figure(sweep_dir):
                                             min(2.4 + 0.45 * len(latencies), 16)),
                              layout="constrained")
     rms = values["rms_error_after_5s_rad"]
-    _heat_map(fig, axes[0], rms, _rms_norm(rms), "viridis", lambda v: f"{v:.2g}",
+    _heat_map(fig, axes[0], rms, given, _rms_norm(rms), "viridis", lambda v: f"{v:.2g}",
               r"RMS $\bar{x}$ after 5 s (rad, log colour)", rates, latencies, "rad")
 
     peak = values["peak_abs_tau_Nm"]
@@ -99,7 +104,7 @@ def sweep_figure(sweep_dir):
     hi = max(finite.max() if finite.size else 1.0, T_Nm or 0.0)
     lo = min(finite.min() if finite.size else 0.0, hi)
     peak_norm = Normalize(lo, hi if hi > lo else lo + 1.0)
-    bar = _heat_map(fig, axes[1], peak, peak_norm, "magma",
+    bar = _heat_map(fig, axes[1], peak, given, peak_norm, "magma",
                     lambda v: f"{v:.3g}" + (" = T" if T_Nm and v >= T_Nm * (1 - 1e-3) else ""),
                     "peak |τ| (N·m)" + (f", T = {T_Nm:g} N·m (outlined: at T)" if T_Nm else ""),
                     rates, latencies, "N·m")
@@ -115,7 +120,7 @@ def sweep_figure(sweep_dir):
     share = values["saturated_fraction"]
     finite = share[np.isfinite(share)]
     share_max = max(finite.max() if finite.size else 0.0, 0.01)
-    _heat_map(fig, axes[2], 100 * share, Normalize(0, 100 * share_max), "Reds",
+    _heat_map(fig, axes[2], 100 * share, given, Normalize(0, 100 * share_max), "Reds",
               lambda v: "0" if v == 0 else f"{v:.2g} %", "time saturated (%)", rates,
               latencies, "% of the run")
 
