@@ -304,8 +304,10 @@ inline CommandMsg Quantize(const CommandMsg& msg, EncodeStatus* status = nullptr
 // ---------------------------------------------------------------------------
 // FaultInject (tool -> plant), id 0x03, DLC 4
 //   0..7 CRC | 8..11 counter | 12..15 mode | 16..31 delta uint16 [1e-4]
-// mode 0: clear the override, follow the scenario's delta schedule (delta ignored)
-// mode 1: override delta with the given value, valid in (0, 1]
+// mode 0: clear the override, follow the scenario's delta schedule (delta sent
+//         as 1.0, decoded as 1.0 whatever it was)
+// mode 1: override delta with the given value
+// delta must be in (0, 1] (raw 1..10000) in both modes, else kOutOfRange.
 
 enum class FaultMode : uint8_t {
   kFollowSchedule = 0,
@@ -329,14 +331,14 @@ inline FaultInjectMsg Quantize(const FaultInjectMsg& msg, EncodeStatus* status =
           static_cast<uint8_t>(msg.counter & 0x0FU)};
 }
 
-/// In mode kFollowSchedule the delta field is sent as 0 whatever msg.delta is,
-/// and decodes as 1.0 (unused).
+/// In mode kFollowSchedule the delta field is sent as 1.0 (no fault) whatever
+/// msg.delta is, so every valid frame has delta in (0, 1].
 [[nodiscard]] inline EncodeStatus Encode(const FaultInjectMsg& msg, uint8_t node_id,
                                          CanFrame& frame) {
   if (!internal::Begin(MessageId::kFaultInject, node_id, 4, frame)) {
     return EncodeStatus::kBadNode;
   }
-  internal::Raw d{0, EncodeStatus::kOk};
+  internal::Raw d{kDeltaRawMax, EncodeStatus::kOk};
   if (msg.mode == FaultMode::kOverrideDelta) {
     d = internal::ToRaw(msg.delta, kDeltaScale, kDeltaRawMin, kDeltaRawMax);
   }
@@ -355,10 +357,7 @@ inline FaultInjectMsg Quantize(const FaultInjectMsg& msg, EncodeStatus* status =
   const uint64_t mode = internal::GetUnsigned(word, 12, 4);
   const int64_t raw = static_cast<int64_t>(internal::GetUnsigned(word, 16, 16));
   if (mode > static_cast<uint8_t>(FaultMode::kOverrideDelta)) return DecodeStatus::kOutOfRange;
-  if (mode == static_cast<uint8_t>(FaultMode::kOverrideDelta) &&
-      (raw < kDeltaRawMin || raw > kDeltaRawMax)) {
-    return DecodeStatus::kOutOfRange;
-  }
+  if (raw < kDeltaRawMin || raw > kDeltaRawMax) return DecodeStatus::kOutOfRange;
   msg.counter = static_cast<uint8_t>(internal::GetUnsigned(word, 8, 4));
   msg.mode = static_cast<FaultMode>(mode);
   msg.delta = mode == 0 ? 1.0 : internal::FromRaw(raw, kDeltaScale);
@@ -369,6 +368,7 @@ inline FaultInjectMsg Quantize(const FaultInjectMsg& msg, EncodeStatus* status =
 // RunControl (plant -> firmware), id 0x04, DLC 8
 //   0..7 CRC | 8..11 counter | 12..15 command | 16..47 control period uint32 [ns]
 //   48..63 reserved (sent 0, ignored)
+// The period must be > 0 for every command (stop carries the run's period).
 
 enum class RunCommand : uint8_t {
   kStartLockstep = 1,  ///< plant owns time; one period per answered State
@@ -378,7 +378,7 @@ enum class RunCommand : uint8_t {
 
 struct RunControlMsg {
   RunCommand command = RunCommand::kStop;
-  uint32_t period_ns = 0;  // [ns], > 0 for the start commands
+  uint32_t period_ns = 0;  // [ns], > 0 (the receiver rejects 0)
   uint8_t counter = 0;     // 0..15
 };
 
@@ -405,9 +405,7 @@ struct RunControlMsg {
       command > static_cast<uint8_t>(RunCommand::kStop)) {
     return DecodeStatus::kOutOfRange;
   }
-  if (command != static_cast<uint8_t>(RunCommand::kStop) && period == 0) {
-    return DecodeStatus::kOutOfRange;
-  }
+  if (period == 0) return DecodeStatus::kOutOfRange;
   msg.counter = static_cast<uint8_t>(internal::GetUnsigned(word, 8, 4));
   msg.command = static_cast<RunCommand>(command);
   msg.period_ns = period;

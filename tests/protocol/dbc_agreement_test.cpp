@@ -134,11 +134,10 @@ Signals Expected(const CanFrame& f, const CommandMsg& m) {
           {"Overrun", Bit(m.flags, 3)}};
 }
 Signals Expected(const CanFrame& f, const FaultInjectMsg& m) {
-  const bool override_on = m.mode == FaultMode::kOverrideDelta;
   return {{"Crc", f.data[0]},
           {"Counter", m.counter},
           {"Mode", static_cast<double>(m.mode)},
-          {"Delta", override_on ? m.delta : 0.0}};  // mode 0 sends 0 (unused)
+          {"Delta", m.delta}};  // mode 0 sends and decodes 1.0
 }
 Signals Expected(const CanFrame& f, const RunControlMsg& m) {
   return {{"Crc", f.data[0]},
@@ -281,7 +280,9 @@ TEST(DbcAgreementTest, LimitsOfTheScaledSignalsMatchTheFieldRanges) {
   const DbcSignal u = signal(0x020, "U");
   EXPECT_DOUBLE_EQ(u.min, kTorqueRawMin / kTorqueScale);
   EXPECT_DOUBLE_EQ(u.max, kTorqueRawMax / kTorqueScale);
+  EXPECT_DOUBLE_EQ(signal(0x030, "Delta").min, kDeltaRawMin / kDeltaScale);
   EXPECT_DOUBLE_EQ(signal(0x030, "Delta").max, kDeltaRawMax / kDeltaScale);
+  EXPECT_DOUBLE_EQ(signal(0x040, "PeriodNs").min, 1.0);
 }
 
 }  // namespace

@@ -285,6 +285,13 @@ CanFrame RawFaultFrame(uint8_t mode, uint16_t raw_delta) {
   return frame;
 }
 
+TEST(FaultInjectMsgTest, ClearModeSendsDeltaOne) {
+  CanFrame frame;
+  ASSERT_EQ(Encode(FaultInjectMsg{FaultMode::kFollowSchedule, 0.3, 0}, 0, frame),
+            EncodeStatus::kOk);
+  EXPECT_EQ(frame.data[2] | (frame.data[3] << 8), 10000);
+}
+
 TEST(FaultInjectMsgTest, DeltaOutsideZeroOneIsOutOfRange) {
   FaultInjectMsg out;
   EXPECT_EQ(Decode(RawFaultFrame(1, 0), out), DecodeStatus::kOutOfRange);
@@ -293,7 +300,9 @@ TEST(FaultInjectMsgTest, DeltaOutsideZeroOneIsOutOfRange) {
   EXPECT_EQ(Decode(RawFaultFrame(1, 10000), out), DecodeStatus::kOk);
   EXPECT_EQ(Decode(RawFaultFrame(1, 1), out), DecodeStatus::kOk);
   EXPECT_EQ(Decode(RawFaultFrame(2, 5000), out), DecodeStatus::kOutOfRange);  // unknown mode
-  EXPECT_EQ(Decode(RawFaultFrame(0, 65535), out), DecodeStatus::kOk);  // delta unused in mode 0
+  EXPECT_EQ(Decode(RawFaultFrame(0, 0), out), DecodeStatus::kOutOfRange);     // also in mode 0
+  EXPECT_EQ(Decode(RawFaultFrame(0, 3000), out), DecodeStatus::kOk);
+  EXPECT_EQ(out.delta, 1.0) << "mode 0 decodes as no fault";
 }
 
 TEST(FaultInjectMsgTest, EightByteFaultFrameIsBadLength) {
@@ -313,12 +322,14 @@ TEST(RunControlMsgTest, RoundTripsAndRejectsBadCommands) {
   EXPECT_EQ(out.period_ns, 100000U);
   EXPECT_EQ(out.counter, 1);
 
-  ASSERT_EQ(Encode(RunControlMsg{RunCommand::kStop, 0, 2}, 0, frame), EncodeStatus::kOk);
+  ASSERT_EQ(Encode(RunControlMsg{RunCommand::kStop, 100000, 2}, 0, frame), EncodeStatus::kOk);
   EXPECT_EQ(Decode(frame, out), DecodeStatus::kOk);
   EXPECT_EQ(out.command, RunCommand::kStop);
+  ASSERT_EQ(Encode(RunControlMsg{RunCommand::kStop, 0, 2}, 0, frame), EncodeStatus::kOk);
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOutOfRange);
 
   ASSERT_EQ(Encode(RunControlMsg{RunCommand::kStartRealTime, 0, 3}, 0, frame), EncodeStatus::kOk);
-  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOutOfRange);  // start needs a period
+  EXPECT_EQ(Decode(frame, out), DecodeStatus::kOutOfRange);  // a period is required
 
   ASSERT_EQ(Encode(RunControlMsg{static_cast<RunCommand>(0), 1000, 3}, 0, frame),
             EncodeStatus::kOk);
