@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "firmware/platform/stm32f4/command_line.hpp"
 #include "firmware/platform/stm32f4/console.hpp"
 #include "firmware/platform/stm32f4/instruction_counter.hpp"
 #include "firmware/platform/stm32f4/semihosting.hpp"
@@ -85,15 +86,12 @@ void ReportInstructionCounter() {
 // QEMU test can check that an image's status reaches the host.
 int RequestedExitCode() {
   char command_line[96];
-  if (!hil::stm32f4::semihosting::CommandLine(command_line, sizeof(command_line))) return 0;
-  for (const char* p = command_line; *p != '\0'; ++p) {
-    if (p[0] == 'e' && p[1] == 'x' && p[2] == 'i' && p[3] == 't' && p[4] == '=') {
-      int code = 0;
-      for (p += 5; *p >= '0' && *p <= '9'; ++p) code = code * 10 + (*p - '0');
-      return code;
-    }
+  double code = 0.0;
+  if (!hil::stm32f4::semihosting::CommandLine(command_line, sizeof(command_line)) ||
+      !hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "exit"), code)) {
+    return 0;
   }
-  return 0;
+  return static_cast<int>(code);
 }
 
 }  // namespace

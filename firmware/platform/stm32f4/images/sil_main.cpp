@@ -1,0 +1,177 @@
+// Software-in-the-loop on the MCU: the firmware's control law closes the loop
+// on the plant emulator compiled into the image, exactly as hil-sim's engine
+// (hil_plant/core/closed_loop.hpp) does on the host: the state sampled at
+// t_k and the command pass through the bus's quantisation (protocol::Quantize,
+// the arithmetic of Encode + Decode), the plant holds u over the period and
+// integrates eq. (1) with RK4 in double.
+//
+// The controller runs in HIL_SIL_SCALAR (float, or the Q32 fixed-point type);
+// the scenario is compiled in (tools/scenario-header). Output by semihosting:
+// a trajectory row every 10 ms, the run's figures and the instruction count
+// of each control step (TIM2 under QEMU -icount shift=0, see
+// instruction_counter.hpp). Command line (tools/run-qemu IMAGE ARG...):
+// duration=S shortens the run (tools/size-report's stack probe uses it),
+// rows=0 leaves out the trajectory. Exit status 0 when the run completed without a
+// rejected step and without actuator saturation.
+#include <cmath>
+#include <cstdint>
+
+#include "common/protocol/messages.hpp"
+#include "firmware/app/control_law.hpp"
+#include "firmware/platform/stm32f4/command_line.hpp"
+#include "firmware/platform/stm32f4/console.hpp"
+#include "firmware/platform/stm32f4/instruction_counter.hpp"
+#include "firmware/platform/stm32f4/semihosting.hpp"
+#include "hil_plant/core/plant_emulator.hpp"
+#include "hil_plant/core/run_metrics.hpp"
+#include "sil_scenario.hpp"  // generated: hil::sil_scenario
+
+#if defined(HIL_SIL_SCALAR_FIXED)
+#include "common/fixed/fixed_scalar_math.hpp"
+using Scalar = hil::fixed::Q32;
+constexpr char kScalarName[] = "fixed-q32";
+#else
+using Scalar = float;
+constexpr char kScalarName[] = "float";
+#endif
+
+namespace {
+
+using hil::stm32f4::ConsoleLine;
+using hil::stm32f4::InstructionCounter;
+using hil::stm32f4::PrintLine;
+namespace scenario = hil::sil_scenario;
+
+constexpr double kRowIntervalS = 0.01;  // trajectory decimation [s]
+
+// Instructions per step: min, max, mean over the run.
+struct CostStats {
+  std::uint32_t min = ~0U;
+  std::uint32_t max = 0;
+  std::uint64_t sum = 0;
+  std::uint64_t n = 0;
+  void Add(std::uint32_t c) {
+    min = c < min ? c : min;
+    max = c > max ? c : max;
+    sum += c;
+    ++n;
+  }
+};
+
+// The counter read itself, subtracted from every measurement.
+std::uint32_t CounterOverhead() {
+  const std::uint32_t a = InstructionCounter::Now();
+  const std::uint32_t b = InstructionCounter::Now();
+  return b - a;
+}
+
+void PrintFigure(const char* name, double value, const char* unit) {
+  ConsoleLine line;
+  line.Append("figure ").Append(name).Append(' ').AppendScientific(value, 6).Append(' ').Append(
+      unit);
+  PrintLine(line);
+}
+
+void PrintCost(const char* name, const CostStats& c) {
+  ConsoleLine line;
+  line.Append("cost ")
+      .Append(name)
+      .Append(" scalar=")
+      .Append(kScalarName)
+      .Append(" instructions min=")
+      .AppendUnsigned(c.min)
+      .Append(" mean=")
+      .AppendUnsigned(c.n ? c.sum / c.n : 0)
+      .Append(" max=")
+      .AppendUnsigned(c.max)
+      .Append(" steps=")
+      .AppendUnsigned(c.n);
+  PrintLine(line);
+}
+
+}  // namespace
+
+int main() {
+  char command_line[128];
+  double duration_s = scenario::kDurationS;
+  double rows = 1.0;
+  if (hil::stm32f4::semihosting::CommandLine(command_line, sizeof(command_line))) {
+    (void)hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "duration"),
+                                     duration_s);
+    (void)hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "rows"), rows);
+  }
+  const double period_s = 1.0 / scenario::kControlRateHz;
+  const auto periods =
+      static_cast<std::uint64_t>(std::llround(duration_s * scenario::kControlRateHz));
+  const auto row_stride =
+      static_cast<std::uint64_t>(std::llround(kRowIntervalS * scenario::kControlRateHz));
+
+  static hil::plant::PlantEmulator plant(scenario::MakePlantConfig(period_s));
+  static const hil::app::ControlLawConfig law_config = scenario::MakeLawConfig(period_s);
+  static hil::app::ControlLaw<Scalar> law(law_config);
+  static hil::plant::RunMetrics metrics;
+
+  {
+    ConsoleLine line;
+    line.Append("# hil-mcu-sil scenario=")
+        .Append(scenario::kName)
+        .Append(" scalar=")
+        .Append(kScalarName)
+        .Append(" rate_hz=")
+        .AppendFixed(scenario::kControlRateHz, 1)
+        .Append(" periods=")
+        .AppendUnsigned(periods);
+    PrintLine(line);
+    PrintLine("# columns: t_s x_rad xbar_rad u_Nm tau_Nm");
+  }
+
+  InstructionCounter::Start();
+  const std::uint32_t overhead = CounterOverhead();
+  CostStats step_cost;
+  std::uint64_t rejected = 0;
+  for (std::uint64_t k = 0; k < periods; ++k) {
+    const hil::model::PlantState sampled = plant.state();
+    const double t_k = plant.time_s();
+    const hil::protocol::StateMsg meas = hil::protocol::Quantize(hil::protocol::StateMsg{
+        sampled.position_rad, sampled.velocity_rad_s, static_cast<std::uint8_t>(k & 0x0F)});
+
+    const std::uint32_t c0 = InstructionCounter::Now();
+    const hil::app::ControlLawOutput out =
+        law.Compute(static_cast<std::uint32_t>(k), meas.position_rad, meas.velocity_rad_s);
+    const std::uint32_t c1 = InstructionCounter::Now();
+    step_cost.Add(c1 - c0 - overhead);
+    if (out.status != hil::control::StepStatus::kOk) ++rejected;
+
+    const double u = hil::protocol::Quantize(hil::protocol::CommandMsg{out.u_Nm, 0, 0, 0}).u_Nm;
+    (void)plant.ScheduleCommand(u, t_k + scenario::kCommandLatencyS);
+    const hil::plant::PeriodRecord rec = plant.AdvancePeriod();
+
+    const double xbar = sampled.position_rad - law_config.reference.At(t_k).position_rad;
+    metrics.Add(t_k, xbar, u, rec.tau_Nm, rec.delta, rec.saturated);
+    if (rows != 0.0 && k % row_stride == 0) {
+      ConsoleLine line;
+      line.AppendFixed(t_k, 3)
+          .Append(' ')
+          .AppendFixed(sampled.position_rad, 7)
+          .Append(' ')
+          .AppendScientific(xbar, 6)
+          .Append(' ')
+          .AppendFixed(u, 6)
+          .Append(' ')
+          .AppendFixed(rec.tau_Nm, 6);
+      PrintLine(line);
+    }
+  }
+
+  const hil::plant::MetricsSummary s = metrics.Summary();
+  PrintFigure("peak_abs_u", s.peak_abs_u_Nm, "Nm");
+  PrintFigure("peak_abs_tau", s.peak_abs_tau_Nm, "Nm");
+  PrintFigure("saturated_fraction", s.saturated_fraction, "1");
+  PrintFigure("rms_xbar_after_5s", s.rms_error_after_5s_rad, "rad");
+  PrintFigure("max_abs_xbar_after_5s", s.max_abs_error_after_5s_rad, "rad");
+  PrintFigure("mean_abs_u_healthy", s.mean_abs_u_healthy_Nm, "Nm");
+  PrintFigure("mean_abs_u_faulty", s.mean_abs_u_faulty_Nm, "Nm");
+  PrintFigure("rejected_steps", static_cast<double>(rejected), "1");
+  PrintCost("control_step", step_cost);
+  return (rejected == 0 && s.saturated_fraction == 0.0) ? 0 : 1;
+}
