@@ -160,10 +160,11 @@ TEST(SpsdController, StepMakesNoHeapAllocation) {
   for (int k = 0; k < kSteps; ++k) {
     const auto r = ref.At(1e-3 * k);
     const auto od = d.Step({r.position_rad + 0.01, r.velocity_rad_s}, r, 1e-3);
-    const auto of = f.Step({static_cast<float>(r.position_rad), 0.1F},
-                           {static_cast<float>(r.position_rad), static_cast<float>(r.velocity_rad_s),
-                            static_cast<float>(r.acceleration_rad_s2)},
-                           1e-3F);
+    const auto of =
+        f.Step({static_cast<float>(r.position_rad), 0.1F},
+               {static_cast<float>(r.position_rad), static_cast<float>(r.velocity_rad_s),
+                static_cast<float>(r.acceleration_rad_s2)},
+               1e-3F);
     acc += od.u_Nm + static_cast<double>(of.u_Nm);
   }
   const Window c = w.Close();
@@ -181,8 +182,8 @@ TEST(Z00Controller, StepMakesNoHeapAllocation) {
   for (int k = 0; k < kSteps; ++k) {
     const double x = std::sin(1e-3 * k);
     acc += d.Step({x, 0.2}, {0.1, 0.0, 0.0}, 1e-3).u_Nm;
-    acc += static_cast<double>(
-        f.Step({static_cast<float>(x), 0.2F}, {0.1F, 0.0F, 0.0F}, 1e-3F).u_Nm);
+    acc +=
+        static_cast<double>(f.Step({static_cast<float>(x), 0.2F}, {0.1F, 0.0F, 0.0F}, 1e-3F).u_Nm);
   }
   const Window c = w.Close();
   g_sink = acc;
@@ -197,8 +198,8 @@ TEST(PdController, StepMakesNoHeapAllocation) {
   for (int k = 0; k < kSteps; ++k) {
     const double x = std::sin(1e-3 * k);
     acc += d.Step({x, 0.2}, {0.1, 0.3, 0.4}, 1e-3).u_Nm;
-    acc += static_cast<double>(
-        f.Step({static_cast<float>(x), 0.2F}, {0.1F, 0.3F, 0.4F}, 1e-3F).u_Nm);
+    acc +=
+        static_cast<double>(f.Step({static_cast<float>(x), 0.2F}, {0.1F, 0.3F, 0.4F}, 1e-3F).u_Nm);
   }
   const Window c = w.Close();
   g_sink = acc;

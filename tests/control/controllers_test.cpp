@@ -34,10 +34,10 @@ TEST(Regressor, HoldsAccelerationVelocityCoulombShapeAndRestoringShape) {
   const model::RestoringForce<double> sat{model::RestoringShape::kSaturating, 0.3};
   for (const auto& g : {none, lin, sine, sat}) {
     const Vec4<double> r = Regressor(g, beta, x, ref);
-    EXPECT_EQ(r(0), 3.4);                      // ẍ_d
-    EXPECT_EQ(r(1), -0.7);                     // ẋ_d
-    EXPECT_EQ(r(2), std::tanh(beta * -0.7));   // tanh(β ẋ_d)
-    EXPECT_EQ(r(3), g(x));                     // g(x), of the measured x
+    EXPECT_EQ(r(0), 3.4);                     // ẍ_d
+    EXPECT_EQ(r(1), -0.7);                    // ẋ_d
+    EXPECT_EQ(r(2), std::tanh(beta * -0.7));  // tanh(β ẋ_d)
+    EXPECT_EQ(r(3), g(x));                    // g(x), of the measured x
   }
   EXPECT_EQ(Regressor(none, beta, x, ref)(3), 0.0);
   EXPECT_EQ(Regressor(lin, beta, x, ref)(3), x);
@@ -177,8 +177,9 @@ TEST(SpsdController, CommandStaysWithinInputBoundForAnyEstimate) {
   for (int i = 0; i < 1000; ++i) {
     const ReferenceSample<double> r{d(rng), d(rng) / 10, d(rng) / 10};
     const auto out = ctl.Step({d(rng), d(rng)}, r, 1e-3);
-    const double bound = 5 + 2 + 2 * (std::fabs(out.regressor(0)) + std::fabs(out.regressor(1)) +
-                                      std::fabs(out.regressor(2)) + std::fabs(out.regressor(3)));
+    const double bound = 5 + 2 +
+                         2 * (std::fabs(out.regressor(0)) + std::fabs(out.regressor(1)) +
+                              std::fabs(out.regressor(2)) + std::fabs(out.regressor(3)));
     ASSERT_LE(std::fabs(out.u_Nm), bound * (1 + 1e-12));
   }
 }
@@ -301,9 +302,9 @@ TEST(SpsdController, FloatInstantiationMatchesDoubleStep) {
   for (int i = 0; i < 2000; ++i) {
     const double x = u(rng), v = u(rng), xd = u(rng), vd = u(rng), ad = u(rng);
     const auto od = d.Step({x, v}, {xd, vd, ad}, 1e-3);
-    const auto of = f.Step({static_cast<float>(x), static_cast<float>(v)},
-                           {static_cast<float>(xd), static_cast<float>(vd), static_cast<float>(ad)},
-                           1e-3F);
+    const auto of =
+        f.Step({static_cast<float>(x), static_cast<float>(v)},
+               {static_cast<float>(xd), static_cast<float>(vd), static_cast<float>(ad)}, 1e-3F);
     ASSERT_EQ(of.status, StepStatus::kOk);
     ASSERT_NEAR(static_cast<double>(of.u_Nm), od.u_Nm, 1e-4) << i;
     for (int j = 0; j < 4; ++j) {
@@ -321,8 +322,8 @@ TEST(Z00Controller, FloatInstantiationMatchesDoubleStep) {
   for (int i = 0; i < 2000; ++i) {
     const double x = std::sin(0.01 * i), v = std::cos(0.013 * i);
     const auto od = d.Step({x, v}, {0.3, 0.0, 0.0}, 1e-3);
-    const auto of = f.Step({static_cast<float>(x), static_cast<float>(v)}, {0.3F, 0.0F, 0.0F},
-                           1e-3F);
+    const auto of =
+        f.Step({static_cast<float>(x), static_cast<float>(v)}, {0.3F, 0.0F, 0.0F}, 1e-3F);
     ASSERT_NEAR(static_cast<double>(of.u_Nm), od.u_Nm, 1e-4) << i;
   }
 }

@@ -2,6 +2,8 @@
 // Section III-A): σ(0) = 0, odd, strictly increasing, |σ| ≤ M, globally
 // Lipschitz with constant MaxSlope(); for linear_tanh, exactly linear below
 // the knee and C¹ at it; SaturationIntegral = ∫₀^s σ(r) dr.
+#include "common/control/saturation.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,8 +11,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include "common/control/saturation.hpp"
 
 namespace hil::control {
 namespace {
@@ -58,8 +58,8 @@ TEST(Saturation, IsStrictlyIncreasingOnDenseGrid) {
         s.sat.shape == SaturationShape::kTanh ? 6.0 : s.sat.knee + 6.0 * (1.0 - s.sat.knee);
     const auto g = Grid(-reach, reach, 1e-3);
     for (std::size_t i = 1; i < g.size(); ++i) {
-      ASSERT_LT(s.sat(g[i - 1]), s.sat(g[i])) << s.name << " between " << g[i - 1] << " and "
-                                              << g[i];
+      ASSERT_LT(s.sat(g[i - 1]), s.sat(g[i]))
+          << s.name << " between " << g[i - 1] << " and " << g[i];
     }
     // Far out, double resolution makes it flat but never decreasing.
     const auto wide = Grid(-200.0, 200.0, 0.05);
@@ -160,8 +160,8 @@ double Simpson(const Saturation<double>& sat, double s, int n) {
 
 TEST(Saturation, IntegralMatchesNumericalQuadrature) {
   for (const auto& s : Shapes()) {
-    for (double x : {-40.0, -7.3, -1.0, -0.49, -0.1, 0.0, 0.05, 0.2, 0.5, 0.9, 1.3, 3.0, 12.5,
-                     40.0}) {
+    for (double x :
+         {-40.0, -7.3, -1.0, -0.49, -0.1, 0.0, 0.05, 0.2, 0.5, 0.9, 1.3, 3.0, 12.5, 40.0}) {
       const double q = (x == 0.0) ? 0.0 : Simpson(s.sat, x, 200000);
       EXPECT_NEAR(SaturationIntegral(s.sat, x), q, 1e-9 * (1.0 + std::fabs(q)))
           << s.name << " s=" << x;

@@ -1,12 +1,12 @@
 // Δ(t) schedule, Assumption 3: each Validate() error, and the look-ups the
 // plant emulator uses (ValueAt, NextSwitchIn).
+#include "common/model/fault_schedule.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstddef>
 #include <limits>
-
-#include "common/model/fault_schedule.hpp"
 
 namespace hil::model {
 namespace {

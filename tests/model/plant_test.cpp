@@ -18,8 +18,9 @@ using model::PlantState;
 
 // m ẍ + f_v ẋ + α x = τ (f_c = 0, g linear): closed-form solution.
 PlantParams Oscillator() {
-  return PlantParams{1.0, 0.5, 0.0, 1.0, 4.0,
-                     model::RestoringForce<double>{model::RestoringShape::kLinear, 1.0}, 100.0};
+  return PlantParams{1.0,  0.5, 0.0,
+                     1.0,  4.0, model::RestoringForce<double>{model::RestoringShape::kLinear, 1.0},
+                     100.0};
 }
 
 PlantState OscillatorExact(double tau, double t) {

@@ -1,11 +1,11 @@
 // Reference trajectories (Assumption 4): analytic ẋ_d, ẍ_d against finite
 // differences, and Bounds() against dense sampling.
+#include "common/model/reference.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
-
-#include "common/model/reference.hpp"
 
 namespace hil::model {
 namespace {
@@ -43,7 +43,8 @@ TEST(ReferenceTrajectory, AnalyticDerivativesMatchFiniteDifferences) {
     for (double t = 0.013; t < 5.0; t += 0.0371) {
       // Skip the minimum-jerk corners (ẍ_d is continuous there but x⃛ is not).
       if (r.shape == ReferenceShape::kMinimumJerk &&
-          (std::fabs(t - r.t_start_s) < 2 * h || std::fabs(t - r.t_start_s - r.duration_s) < 2 * h)) {
+          (std::fabs(t - r.t_start_s) < 2 * h ||
+           std::fabs(t - r.t_start_s - r.duration_s) < 2 * h)) {
         continue;
       }
       const auto c = r.At(t), lo = r.At(t - h), hi = r.At(t + h);

@@ -21,8 +21,10 @@ inline control::Saturation<double> TanhSat(double bound) {
 
 // Example 1: gearbox (Table I).
 inline model::PlantParams Example1Plant() {
-  return model::PlantParams{13e-4, 17e-4, 0.478, 10.78e-4, 0.0,
-                            model::RestoringForce<double>{model::RestoringShape::kNone, 1.0}, 9.5};
+  return model::PlantParams{13e-4, 17e-4,
+                            0.478, 10.78e-4,
+                            0.0,   model::RestoringForce<double>{model::RestoringShape::kNone, 1.0},
+                            9.5};
 }
 
 inline control::SpsdConfig<double> Example1Spsd() {
@@ -51,8 +53,10 @@ inline model::ReferenceTrajectory<double> Example1Reference() {
 // Example 2: pendulum, m L² ẍ + f_v ẋ + f_c tanh(β ẋ) + m g L sin x = τ.
 inline model::PlantParams Example2Plant() {
   const double m = 0.55, l = 0.3, g = 9.81;
-  return model::PlantParams{m * l * l, 0.093, 0.01, 1.0, m * g * l,
-                            model::RestoringForce<double>{model::RestoringShape::kSine, 1.0}, 12.0};
+  return model::PlantParams{
+      m * l * l, 0.093,     0.01,
+      1.0,       m * g * l, model::RestoringForce<double>{model::RestoringShape::kSine, 1.0},
+      12.0};
 }
 
 inline control::SpsdConfig<double> Example2Spsd() {

@@ -1,0 +1,344 @@
+// Scenario files: the paper's three load with the values of paper-notes.md;
+// every kind of bad file gives an error naming the file, the dotted key and
+// the reason; the controller-side loader never reads [plant]; hil-sim exits
+// with 2 on a bad file and writes nothing.
+#include "common/config/scenario.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#ifndef HIL_SOURCE_DIR
+#error "HIL_SOURCE_DIR must be defined by CMake"
+#endif
+#ifndef HIL_SIM_PATH
+#error "HIL_SIM_PATH must be defined by CMake"
+#endif
+
+namespace hil::config {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+
+std::string PaperScenario(const std::string& name) {
+  return std::string(HIL_SOURCE_DIR) + "/scenarios/paper/" + name + ".toml";
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class ScenarioFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = (fs::temp_directory_path() / "hil_config_test_XXXXXX").string();
+    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  // Writes `text` to DIR/name.toml and returns its path.
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = (fs::path(dir_) / (name + ".toml")).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  // Example 1 with the first occurrence of `from` replaced by `to` (which
+  // must exist: the test is about that edit).
+  std::string Edited(const std::string& name, const std::string& from, const std::string& to) {
+    std::string text = ReadText(PaperScenario("example1"));
+    const auto pos = text.find(from);
+    EXPECT_NE(pos, std::string::npos) << "edit anchor not found: " << from;
+    if (pos != std::string::npos) text.replace(pos, from.size(), to);
+    return Write(name, text);
+  }
+
+  // Loading `path` fails, and the message names the file, the key and the reason.
+  void ExpectError(const std::string& path, const std::string& key, const std::string& reason) {
+    const auto r = LoadScenario(path);
+    ASSERT_FALSE(r) << "loaded although bad: " << path;
+    const std::string msg = r.error.Message();
+    EXPECT_EQ(r.error.file, path);
+    EXPECT_EQ(r.error.key, key) << msg;
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    if (!key.empty()) {
+      EXPECT_NE(msg.find(key + ":"), std::string::npos) << msg;
+    }
+    EXPECT_NE(msg.find(reason), std::string::npos) << msg;
+  }
+
+  std::string dir_;
+};
+
+TEST(PaperScenarios, Example1LoadsWithPaperValues) {
+  const auto r = LoadScenario(PaperScenario("example1"));
+  ASSERT_TRUE(r) << r.error.Message();
+  const Scenario& s = *r.value;
+  const auto& p = s.plant.params;
+  EXPECT_DOUBLE_EQ(p.inertia_kg_m2, 13e-4);
+  EXPECT_DOUBLE_EQ(p.viscous_Nm_s_rad, 17e-4);
+  EXPECT_DOUBLE_EQ(p.coulomb_Nm, 0.478);
+  EXPECT_DOUBLE_EQ(p.beta_s_rad, 10.78e-4);
+  EXPECT_EQ(p.alpha_Nm, 0.0);
+  EXPECT_EQ(p.g.shape, model::RestoringShape::kNone);
+  EXPECT_EQ(p.torque_limit_Nm, 9.5);
+  EXPECT_EQ(s.plant.initial.position_rad, 0.0);
+  EXPECT_EQ(s.plant.initial.velocity_rad_s, 0.0);
+
+  const auto& c = s.controller;
+  ASSERT_EQ(c.kind, control::ControllerKind::kSpsd);
+  EXPECT_EQ(c.spsd.k1, 75.0);
+  EXPECT_EQ(c.spsd.k2, 0.1);
+  EXPECT_EQ(c.spsd.epsilon, 0.25);
+  EXPECT_EQ(c.spsd.sigma1.shape, control::SaturationShape::kTanh);
+  EXPECT_EQ(c.spsd.sigma1.bound, 5.0);
+  EXPECT_EQ(c.spsd.sigma2.bound, 2.0);
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(c.spsd.sigma_a[j].bound, 2.0);
+  EXPECT_EQ(c.spsd.sigma_a[3].bound, 0.0);
+  EXPECT_EQ(c.spsd.k_a, (control::Vec4<double>(20, 15, 20, 0)));
+  EXPECT_EQ(c.spsd.phi0, control::Vec4<double>::Zero());
+  EXPECT_DOUBLE_EQ(c.spsd.beta, 10.78e-4);
+  EXPECT_EQ(c.spsd.g.shape, model::RestoringShape::kNone);
+  EXPECT_EQ(c.reference.shape, model::ReferenceShape::kSinusoid);
+  EXPECT_DOUBLE_EQ(c.reference.offset_rad, kPi / 4);
+  EXPECT_DOUBLE_EQ(c.reference.amplitude_rad, 1.0);
+  EXPECT_DOUBLE_EQ(c.reference.angular_frequency_rad_s, kPi / 4);
+
+  const auto& f = s.plant.schedule;
+  ASSERT_EQ(f.size(), 3U);
+  EXPECT_EQ(f.delta_min(), 0.7);
+  EXPECT_EQ(f.ValueAt(29.99), 1.0);
+  EXPECT_EQ(f.ValueAt(30.0), 0.7);
+  EXPECT_EQ(f.ValueAt(70.0), 1.0);
+  EXPECT_EQ(c.run.control_rate_hz, 10000.0);
+  EXPECT_EQ(c.run.duration_s, 100.0);
+  EXPECT_EQ(c.run.command_latency_s, 0.0);
+  EXPECT_EQ(c.name, "example1");
+}
+
+TEST(PaperScenarios, Example2SpsdLoadsWithPaperValues) {
+  const auto r = LoadScenario(PaperScenario("example2_spsd"));
+  ASSERT_TRUE(r) << r.error.Message();
+  const auto& p = r.value->plant.params;
+  EXPECT_NEAR(p.inertia_kg_m2, 0.55 * 0.3 * 0.3, 1e-12);
+  EXPECT_EQ(p.viscous_Nm_s_rad, 0.093);
+  EXPECT_EQ(p.coulomb_Nm, 0.01);
+  EXPECT_EQ(p.beta_s_rad, 1.0);
+  EXPECT_NEAR(p.alpha_Nm, 0.55 * 9.81 * 0.3, 1e-5);
+  EXPECT_EQ(p.g.shape, model::RestoringShape::kSine);
+  EXPECT_EQ(p.torque_limit_Nm, 12.0);
+  const auto& c = r.value->controller;
+  ASSERT_EQ(c.kind, control::ControllerKind::kSpsd);
+  EXPECT_EQ(c.spsd.k1, 15.0);
+  EXPECT_EQ(c.spsd.k2, 5.0);
+  EXPECT_EQ(c.spsd.epsilon, 0.38);
+  EXPECT_EQ(c.spsd.k_a, (control::Vec4<double>(6.5, 10, 8, 5)));
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(c.spsd.sigma_a[j].bound, 2.0);
+  EXPECT_EQ(c.spsd.g.shape, model::RestoringShape::kSine);
+  EXPECT_DOUBLE_EQ(c.reference.offset_rad, kPi / 2);
+  EXPECT_DOUBLE_EQ(c.reference.angular_frequency_rad_s, 2 * kPi / 3);
+  const auto& f = r.value->plant.schedule;
+  ASSERT_EQ(f.size(), 4U);
+  EXPECT_EQ(f.ValueAt(10.0), 0.5);
+  EXPECT_EQ(f.ValueAt(30.0), 0.8);
+  EXPECT_EQ(f.ValueAt(40.0), 1.0);
+  EXPECT_EQ(c.run.control_rate_hz, 1000.0);
+  EXPECT_EQ(c.run.duration_s, 60.0);
+}
+
+TEST(PaperScenarios, Example2Z00LoadsWithPaperValues) {
+  const auto r = LoadScenario(PaperScenario("example2_z00"));
+  ASSERT_TRUE(r) << r.error.Message();
+  const auto& c = r.value->controller;
+  ASSERT_EQ(c.kind, control::ControllerKind::kZ00);
+  EXPECT_EQ(c.z00.k1, 30.0);
+  EXPECT_EQ(c.z00.k2, 3.0);
+  EXPECT_EQ(c.z00.k_a, 20.0);
+  EXPECT_EQ(c.z00.epsilon, 0.5);
+  EXPECT_EQ(c.z00.phi_max, 1.0);
+  EXPECT_EQ(c.z00.phi0, 0.0);
+  EXPECT_EQ(c.z00.beta, 1.0);
+  EXPECT_EQ(r.value->plant.params.torque_limit_Nm, 12.0);
+  EXPECT_EQ(c.run.control_rate_hz, 1000.0);
+}
+
+TEST_F(ScenarioFiles, SyntaxErrorNamesFileAndLine) {
+  std::string text = ReadText(PaperScenario("example1"));
+  const auto pos = text.find("k2 = 0.1");
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, 8, "k2 = = 0.1");
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + pos, '\n'));
+  ExpectError(Write("syntax", text), "", "line " + std::to_string(line));
+  EXPECT_NE(LoadScenario(Write("syntax2", text)).error.reason.find("syntax"), std::string::npos);
+}
+
+TEST_F(ScenarioFiles, MissingRequiredKeyIsNamed) {
+  ExpectError(Edited("missing_k1", "k1 = 75.0\n", ""), "controller.spsd.k1", "missing");
+  ExpectError(Edited("missing_T", "torque_limit_Nm = 9.5", ""), "plant.torque_limit_Nm", "missing");
+  ExpectError(Edited("missing_run", "[run]\nduration_s = 100.0", "[runs]\nduration_s = 100.0"),
+              "run", "missing");
+}
+
+TEST_F(ScenarioFiles, NegativeGainIsRejected) {
+  ExpectError(Edited("neg_k1", "k1 = 75.0", "k1 = -75.0"), "controller.spsd.k1", "must be > 0");
+  ExpectError(Edited("neg_ka", "k_a = [20.0, 15.0", "k_a = [20.0, -15.0"), "controller.spsd.k_a",
+              "must be >= 0");
+  ExpectError(Edited("zero_eps", "epsilon = 0.25", "epsilon = 0.0"), "controller.spsd.epsilon",
+              "must be > 0");
+}
+
+TEST_F(ScenarioFiles, UnknownKeyIsRejectedNotIgnored) {
+  // phi0 is optional, so its misspelling would silently mean φ̂(0) = 0.
+  ExpectError(Edited("typo_phi0", "k_a = [", "phi_0 = [0.0, 0.0, 0.0, 0.0]\nk_a = ["),
+              "controller.spsd.phi_0", "unknown key");
+  ExpectError(Edited("typo_run", "log_rate_hz = 1000.0", "log_rate = 1000.0"), "run.log_rate",
+              "unknown key");
+  ExpectError(Edited("typo_table", "[fault]", "[faults]"), "faults", "unknown key");
+}
+
+TEST_F(ScenarioFiles, WrongTypeIsRejected) {
+  ExpectError(Edited("string_k1", "k1 = 75.0", "k1 = \"75\""), "controller.spsd.k1",
+              "must be a number");
+  ExpectError(Edited("table_sigma", "sigma1 = { shape = \"tanh\", bound = 5.0 }", "sigma1 = 5.0"),
+              "controller.spsd.sigma1", "must be a table");
+  ExpectError(Edited("bool_rate", "control_rate_hz = 10000.0", "control_rate_hz = true"),
+              "run.control_rate_hz", "must be a number");
+}
+
+TEST_F(ScenarioFiles, BadEnumStringListsAllowedValues) {
+  ExpectError(Edited("bad_kind", "kind = \"spsd\"", "kind = \"spds\""), "controller.kind",
+              "unknown value \"spds\"");
+  ExpectError(Edited("bad_shape", "sigma1 = { shape = \"tanh\"", "sigma1 = { shape = \"tahn\""),
+              "controller.spsd.sigma1.shape", "expected one of: tanh, linear_tanh");
+  ExpectError(Edited("bad_ref", "shape = \"sinusoid\"", "shape = \"sine\""), "reference.shape",
+              "unknown value");
+}
+
+TEST_F(ScenarioFiles, ScheduleViolatingAssumption3NamesTheSegment) {
+  ExpectError(Edited("delta_low", "{ t_s = 30.0, delta = 0.7 }", "{ t_s = 30.0, delta = 0.5 }"),
+              "fault.schedule[1]", "outside [delta_min, 1]");
+  ExpectError(Edited("dwell", "{ t_s = 70.0, delta = 1.0 }", "{ t_s = 30.5, delta = 1.0 }"),
+              "fault.schedule[2]", "dwell");
+  ExpectError(Edited("order", "{ t_s = 70.0, delta = 1.0 }", "{ t_s = 20.0, delta = 1.0 }"),
+              "fault.schedule[2]", "strictly increasing");
+  ExpectError(Edited("first", "{ t_s = 0.0, delta = 1.0 }", "{ t_s = 1.0, delta = 1.0 }"),
+              "fault.schedule[0]", "t = 0");
+  ExpectError(Edited("dmin", "delta_min = 0.7", "delta_min = 0.0"), "fault.delta_min", "(0, 1]");
+}
+
+TEST_F(ScenarioFiles, ControlRateOutOfRangeIsRejected) {
+  ExpectError(Edited("fast", "control_rate_hz = 10000.0", "control_rate_hz = 2e6"),
+              "run.control_rate_hz", "between 1 us and 50 ms");
+  ExpectError(Edited("slow", "control_rate_hz = 10000.0", "control_rate_hz = 10.0"),
+              "run.control_rate_hz", "between 1 us and 50 ms");
+  ExpectError(Edited("zero", "control_rate_hz = 10000.0", "control_rate_hz = 0.0"),
+              "run.control_rate_hz", "must be > 0");
+}
+
+TEST_F(ScenarioFiles, StrayTableForAnotherControllerIsRejected) {
+  ExpectError(Edited("stray_z00", "[reference]",
+                     "[controller.z00]\nk1 = 30.0\nk2 = 3.0\nk_a = 20.0\nepsilon = 0.5\n"
+                     "phi_max = 1.0\n\n[reference]"),
+              "controller.z00", "table present but controller.kind = \"spsd\"");
+}
+
+TEST_F(ScenarioFiles, MissingFileIsReported) {
+  const std::string path = dir_ + "/nope.toml";
+  const auto r = LoadScenario(path);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error.Message().find(path), std::string::npos);
+  EXPECT_NE(r.error.Message().find("no such file"), std::string::npos);
+}
+
+// [plant] replaced by garbage that is still valid TOML.
+std::string GarbagePlant(std::string text) {
+  const auto begin = text.find("[plant]");
+  const auto end = text.find("[controller]");
+  text.replace(begin, end - begin,
+               "[plant]\ninertia_kg_m2 = \"heavy\"\nviscous_Nm_s_rad = -1\nno_such_key = [1, 2]\n"
+               "[plant.nested]\nwhatever = true\n\n");
+  return text;
+}
+
+TEST_F(ScenarioFiles, ControllerSideNeverReadsPlantTable) {
+  const std::string path =
+      Write("garbage_plant", GarbagePlant(ReadText(PaperScenario("example1"))));
+  const auto c = LoadControllerSide(path);
+  ASSERT_TRUE(c) << c.error.Message();
+  EXPECT_EQ(c.value->spsd.k1, 75.0);
+  EXPECT_EQ(c.value->run.control_rate_hz, 10000.0);
+  // The full loader does read it, and says what is wrong.
+  ExpectError(path, "plant.inertia_kg_m2", "must be a number");
+}
+
+TEST_F(ScenarioFiles, ControllerSideStillValidatesItsOwnTables) {
+  const auto c = LoadControllerSide(Edited("neg_k2", "k2 = 0.1", "k2 = -0.1"));
+  ASSERT_FALSE(c);
+  EXPECT_EQ(c.error.key, "controller.spsd.k2");
+}
+
+// Runs a command, returns its exit status and (merged) output.
+int RunCommand(const std::string& cmd, std::string* output) {
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return -1;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p)) *output += buf;
+  const int status = pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST_F(ScenarioFiles, HilSimExitsWithTwoOnBadFileAndWritesNothing) {
+  const std::string bad = Edited("cli_bad", "k1 = 75.0", "k1 = -75.0");
+  const std::string out_dir = dir_ + "/out_run";
+  std::string output;
+  const int rc = RunCommand(
+      std::string("'") + HIL_SIM_PATH + "' '" + bad + "' --out '" + out_dir + "'", &output);
+  EXPECT_EQ(rc, 2) << output;
+  EXPECT_NE(output.find(bad), std::string::npos) << output;
+  EXPECT_NE(output.find("controller.spsd.k1"), std::string::npos) << output;
+  EXPECT_NE(output.find("must be > 0"), std::string::npos) << output;
+  EXPECT_FALSE(fs::exists(out_dir)) << "hil-sim created " << out_dir;
+
+  // Same for a sweep, and for the plant side of the file.
+  const std::string bad_plant =
+      Write("cli_bad_plant", GarbagePlant(ReadText(PaperScenario("example1"))));
+  output.clear();
+  EXPECT_EQ(RunCommand(std::string("'") + HIL_SIM_PATH + "' '" + bad_plant +
+                           "' --sweep --rates 1000 --latencies 0 --out '" + out_dir + "'",
+                       &output),
+            2)
+      << output;
+  EXPECT_NE(output.find("plant.inertia_kg_m2"), std::string::npos) << output;
+  EXPECT_FALSE(fs::exists(out_dir));
+}
+
+TEST_F(ScenarioFiles, HilSimExitsWithTwoOnMissingFile) {
+  const std::string out_dir = dir_ + "/out_missing";
+  std::string output;
+  EXPECT_EQ(RunCommand(std::string("'") + HIL_SIM_PATH + "' '" + dir_ + "/absent.toml' --out '" +
+                           out_dir + "'",
+                       &output),
+            2);
+  EXPECT_NE(output.find("absent.toml"), std::string::npos) << output;
+  EXPECT_FALSE(fs::exists(out_dir));
+}
+
+}  // namespace
+}  // namespace hil::config
