@@ -214,29 +214,29 @@ PlantRunStatus RunLockstep(const config::Scenario& s, const PlantNodeOptions& o,
     const uint8_t want = static_cast<uint8_t>(k & 0x0F);
     side.Send(StateFrame(plant, node));
     ++stats.states_sent;
-    const int64_t began = MonotonicNs();
-    int64_t last_send = began;
+    // No clock reads on the fast path (each is a system call under UML):
+    // time is counted in unanswered waits of resend_interval each.
     const double limit_s = k == 0 ? o.start_timeout_s : o.peer_timeout_s;
+    const int64_t max_waits = static_cast<int64_t>(limit_s / o.resend_interval_s) + 1;
+    int64_t waits = 0;
     bool answered = false;
     double u = 0.0;
     while (!answered) {
       if (stop && *stop) return PlantRunStatus::kInterrupted;
-      const int64_t now = MonotonicNs();
-      if (now - began > static_cast<int64_t>(limit_s * 1e9)) {
-        return k == 0 ? PlantRunStatus::kStartTimeout : PlantRunStatus::kPeerTimeout;
-      }
-      if (now - last_send >= resend_ns) {
-        // Our State or its Command was lost (or the firmware is not up yet):
-        // send the same State again; the firmware answers a repeat with the
-        // same Command. Until the first answer, repeat the start too.
+      if (!bus.WaitReadable(resend_ns)) {
+        if (++waits > max_waits) {
+          return k == 0 ? PlantRunStatus::kStartTimeout : PlantRunStatus::kPeerTimeout;
+        }
+        // Our State or its Command was lost (or the firmware is slow): send
+        // the same State again; the firmware answers a repeat with the same
+        // Command. Until the first answer, repeat the start too.
         if (k == 0) {
           SendRunControl(side, protocol::RunCommand::kStartLockstep, period_ns, rc_counter, node);
         }
         side.Send(StateFrame(plant, node));
         ++stats.states_resent;
-        last_send = now;
+        continue;
       }
-      if (!bus.WaitReadable(std::min<int64_t>(resend_ns, 20000000))) continue;
       side.Drain(0, [&](const PlantBusSide::Command& c) {
         if (c.msg.echo_counter != want) {
           ++stats.commands_stale;

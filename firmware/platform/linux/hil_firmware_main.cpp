@@ -4,7 +4,7 @@
 //
 //   hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep | --realtime] [--rt]
 //                [--priority N] [--scalar double|float] [--rate HZ] [--out DIR]
-//                [--start-timeout S] [--peer-timeout S] [--quiet]
+//                [--start-timeout S] [--peer-timeout S] [--phase-us US] [--quiet]
 //
 // It reads only the controller side of the scenario ([controller],
 // [reference], [run]); the plant's true values are never loaded.
@@ -36,13 +36,19 @@ struct Args {
   bool lockstep = true, rt = false, quiet = false;
   int priority = 80;
   double rate = 0, start_timeout_s = 30, peer_timeout_s = 10;
+  // Real time: first wake this long after the plant's start frame arrives.
+  // The plant sends State k at its tick k; waking a little later lets State k
+  // arrive first, so the command answers the newest sample (like a timer
+  // phase-locked to the plant's sampling; default 0.25 ms).
+  double phase_s = 250e-6;
 };
 
 void Usage() {
   std::fprintf(stderr,
                "usage: hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep|--realtime] [--rt]\n"
                "                    [--priority N] [--scalar double|float] [--rate HZ]\n"
-               "                    [--out DIR] [--start-timeout S] [--peer-timeout S] [--quiet]\n");
+               "                    [--out DIR] [--start-timeout S] [--peer-timeout S]\n"
+               "                    [--phase-us US] [--quiet]\n");
 }
 
 bool Parse(int argc, char** argv, Args& a) {
@@ -72,6 +78,9 @@ bool Parse(int argc, char** argv, Args& a) {
       if (a.scalar != "double" && a.scalar != "float") return false;
     } else if (f == "--rate" && has) {
       if (!num(a.rate)) return false;
+    } else if (f == "--phase-us" && has) {
+      if (!num(a.phase_s)) return false;
+      a.phase_s *= 1e-6;
     } else if (f == "--out" && has) {
       a.out = argv[++i];
     } else if (f == "--start-timeout" && has) {
@@ -219,22 +228,25 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
   uint64_t periods = 0;
   uint64_t overrun_periods = 0, skipped_periods = 0;
   if (a.lockstep) {
-    int64_t silent_since = hil::platform::MonotonicNs();
+    // Silence is counted in empty 100 ms waits: no clock read per period.
+    const int max_silent_waits = static_cast<int>(a.peer_timeout_s / 0.1) + 1;
+    int silent_waits = 0;
     while (!task.stop_requested()) {
       if (!bus.WaitReadable(100000000)) {
-        if (hil::platform::MonotonicNs() - silent_since >
-            static_cast<int64_t>(a.peer_timeout_s * 1e9)) {
+        if (++silent_waits > max_silent_waits) {
           status = 4;
           break;
         }
         continue;
       }
-      silent_since = hil::platform::MonotonicNs();
+      silent_waits = 0;
       task.Poll();
       if (task.ServiceLockstep()) ++periods;
     }
   } else {
-    hil::app::PeriodScheduler sched(hil::platform::MonotonicNs(), period_ns);
+    const int64_t phase_ns = static_cast<int64_t>(a.phase_s * 1e9) % period_ns;
+    hil::app::PeriodScheduler sched(hil::platform::MonotonicNs() + phase_ns - period_ns,
+                                    period_ns);
     bool overran = false;
     int64_t last_state_ns = hil::platform::MonotonicNs();
     uint64_t last_steps = 0;
