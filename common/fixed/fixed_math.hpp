@@ -64,8 +64,8 @@ constexpr int64_t kQ30One = int64_t{1} << 30;
 constexpr int32_t ToQ30(double v) { return static_cast<int32_t>(v * 1073741824.0 + 0.5); }
 
 // ---- tables -----------------------------------------------------------------
-constexpr int kTanhStepLog2 = 5;                     // h = 1/32
-constexpr int kTanhIntervals = 8 << kTanhStepLog2;   // [0, 8): 256 intervals
+constexpr int kTanhStepLog2 = 5;                    // h = 1/32
+constexpr int kTanhIntervals = 8 << kTanhStepLog2;  // [0, 8): 256 intervals
 
 constexpr std::array<int32_t, kTanhIntervals + 1> MakeTanhTable() {
   std::array<int32_t, kTanhIntervals + 1> t{};
@@ -135,7 +135,7 @@ constexpr int64_t TanhQ30FromQ35(uint64_t g) {
 // sin(2*pi*phase) in Q30, phase in Q32 turns (any uint32 value).
 constexpr int64_t SinQ30FromTurnsQ32(uint32_t phase) {
   const uint32_t quadrant = phase >> 30;
-  uint32_t r = phase & 0x3FFFFFFFu;  // position in the quadrant, Q30 of a quarter
+  uint32_t r = phase & 0x3FFFFFFFu;        // position in the quadrant, Q30 of a quarter
   if (quadrant & 1u) r = 0x40000000u - r;  // mirror: sin(pi/2 + q) = sin(pi/2 - q)
   int64_t s = 0;
   const size_t i = static_cast<size_t>(r >> 24);  // 64 intervals per quarter

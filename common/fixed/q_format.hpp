@@ -330,7 +330,7 @@ class Fixed {
 // (e.g. Q16 x Q16 -> Q32: per-step integrator increments of 1e-7 survive).
 template <int F1, int F2>
 [[nodiscard]] constexpr Fixed<F1 + F2, int64_t> MulWide(Fixed<F1, int32_t> a,
-                                                       Fixed<F2, int32_t> b) {
+                                                        Fixed<F2, int32_t> b) {
   return Fixed<F1 + F2, int64_t>::FromRaw(static_cast<int64_t>(a.raw()) *
                                           static_cast<int64_t>(b.raw()));
 }
@@ -398,7 +398,7 @@ struct NumTraits<hil::fixed::Fixed<F, S>> {
     IsSigned = 1,
     RequireInitialization = 1,
     ReadCost = 1,
-    AddCost = 2,  // add + overflow check
+    AddCost = 2,                         // add + overflow check
     MulCost = (sizeof(S) == 4) ? 4 : 16  // int64: four 32x32 products + carries
   };
   static constexpr Self epsilon() { return Self::Epsilon(); }

@@ -95,8 +95,7 @@ using Accumulator = typename ScalarTraits<S>::Accumulator;
 
 // acc + a·b, the product kept at the accumulator's resolution.
 template <typename S>
-[[nodiscard]] constexpr Accumulator<S> MulAdd(const Accumulator<S>& acc, const S& a,
-                                              const S& b) {
+[[nodiscard]] constexpr Accumulator<S> MulAdd(const Accumulator<S>& acc, const S& a, const S& b) {
   return ScalarTraits<S>::MulAdd(acc, a, b);
 }
 // Accumulator -> S (round to nearest, saturate for fixed point).

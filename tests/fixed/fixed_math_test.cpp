@@ -28,8 +28,8 @@ double HalfLsb() {
 
 // Documented bounds: interpolation + Q30 arithmetic, on top of 1/2 LSB output.
 constexpr double kTanhCoreError = 1.2e-8;  // |x| < 8: 1.01e-8 interpolation + rounding
-constexpr double kTanhTailError = 2.3e-7; // |x| >= 8 returns ±1: 1 - tanh(8)
-constexpr double kSinCoreError = 3e-9;    // 9.4e-10 interpolation + rounding
+constexpr double kTanhTailError = 2.3e-7;  // |x| >= 8 returns ±1: 1 - tanh(8)
+constexpr double kSinCoreError = 3e-9;     // 9.4e-10 interpolation + rounding
 
 TEST(FixedTanhTest, Q16ErrorIsBelowHalfLsbPlusCoreBound) {
   const auto f = [](Q16 x) { return Tanh(x); };

@@ -88,13 +88,15 @@ TYPED_TEST(FixedArithmeticTest, ConversionsSaturateAndMapNanToZero) {
   EXPECT_EQ(T(1e30f), T::Max());
   EXPECT_EQ(T(-1e30f), T::Min());
   EXPECT_EQ(T(std::numeric_limits<float>::quiet_NaN()), T());
-  EXPECT_EQ(T(std::numeric_limits<int>::max()), T::kIntBits >= 31 ? T::FromRaw(
-      static_cast<typename T::StorageType>(int64_t{std::numeric_limits<int>::max()} << T::kFracBits))
-                                                                   : T::Max());
-  EXPECT_EQ(T(std::numeric_limits<int>::min()), T::kIntBits >= 31 ? T::FromRaw(
-      static_cast<typename T::StorageType>(int64_t{std::numeric_limits<int>::min()} *
-                                           (int64_t{1} << T::kFracBits)))
-                                                                   : T::Min());
+  EXPECT_EQ(T(std::numeric_limits<int>::max()),
+            T::kIntBits >= 31 ? T::FromRaw(static_cast<typename T::StorageType>(
+                                    int64_t{std::numeric_limits<int>::max()} << T::kFracBits))
+                              : T::Max());
+  EXPECT_EQ(T(std::numeric_limits<int>::min()),
+            T::kIntBits >= 31
+                ? T::FromRaw(static_cast<typename T::StorageType>(
+                      int64_t{std::numeric_limits<int>::min()} * (int64_t{1} << T::kFracBits)))
+                : T::Min());
 }
 
 TEST(FixedRoundingTest, FromDoubleRoundsToNearestTiesAwayFromZero) {
@@ -149,8 +151,8 @@ TEST(FixedRoundingTest, WideMulAndDivAreCorrectlyRounded) {
     const long double exact = static_cast<long double>(a.raw()) *
                               static_cast<long double>(b.raw()) / 18446744073709551616.0L;
     const long double got = static_cast<long double>((a * b).raw()) / 4294967296.0L;
-    EXPECT_LE(std::fabs(static_cast<double>(got - exact)), 0.5000001 * std::ldexp(1.0, -32) +
-                                                               std::fabs(static_cast<double>(exact)) * 1e-18)
+    EXPECT_LE(std::fabs(static_cast<double>(got - exact)),
+              0.5000001 * std::ldexp(1.0, -32) + std::fabs(static_cast<double>(exact)) * 1e-18)
         << i;
     const long double q = static_cast<long double>(a.raw()) / static_cast<long double>(b.raw());
     if (std::fabs(static_cast<double>(q)) < 1e6) {
