@@ -1,0 +1,107 @@
+// Helpers for the closed-loop acceptance tests: load a paper scenario, run it
+// in-process with hil-sim's engine (RunClosedLoop: control law + plant
+// emulator through the bus quantization), read the shared reference CSVs.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/config/scenario.hpp"
+#include "hil_plant/core/closed_loop.hpp"
+
+#ifndef HIL_SOURCE_DIR
+#error "HIL_SOURCE_DIR must be defined by CMake"
+#endif
+#ifndef HIL_SHARED_DIR
+#error "HIL_SHARED_DIR must be defined by CMake (the shared/ directory beside the repo)"
+#endif
+
+namespace hil::testing {
+
+inline std::string ScenarioPath(const std::string& name) {
+  return std::string(HIL_SOURCE_DIR) + "/scenarios/paper/" + name + ".toml";
+}
+
+// shared/ beside the repository; the environment variable HIL_SHARED_DIR
+// overrides the path CMake compiled in.
+inline std::string SharedDir() {
+  if (const char* env = std::getenv("HIL_SHARED_DIR")) return env;
+  return HIL_SHARED_DIR;
+}
+
+inline config::Scenario Load(const std::string& name) {
+  auto r = config::LoadScenario(ScenarioPath(name));
+  if (!r) {
+    ADD_FAILURE() << r.error.Message();
+    return config::Scenario{};
+  }
+  return *r.value;
+}
+
+struct RunResult {
+  plant::MetricsSummary m;
+  plant::RunLog log;
+};
+
+// Runs `s` with the scenario's own settings, optionally overriding rate
+// and latency (≤ 0: keep the scenario's).
+template <typename S = double>
+RunResult RunScenario(const config::Scenario& s, double rate_hz = 0, double latency_s = -1,
+                      bool with_log = true) {
+  plant::SimOptions opt = plant::OptionsFrom(s.controller.run);
+  if (rate_hz > 0) opt.control_rate_hz = rate_hz;
+  if (latency_s >= 0) opt.command_latency_s = latency_s;
+  if (opt.log_rate_hz > opt.control_rate_hz) opt.log_rate_hz = opt.control_rate_hz;
+  RunResult r;
+  plant::RunMetrics metrics;
+  plant::RunClosedLoop<S>(s, opt, metrics, with_log ? &r.log : nullptr);
+  r.m = metrics.Summary();
+  return r;
+}
+
+// The reference trajectories (t_s, x_rad, x_d_rad, x_err_rad, u_Nm, tau_Nm
+// every 10 ms, continuous-time DOP853 integration).
+struct ReferenceRow {
+  double t, x, x_d, x_err, u, tau;
+};
+
+inline std::vector<ReferenceRow> ReadReference(const std::string& name) {
+  const std::string path = SharedDir() + "/reference/" + name + ".csv";
+  std::vector<ReferenceRow> rows;
+  std::ifstream in(path);
+  if (!in) {
+    ADD_FAILURE() << "reference trajectory not found: " << path
+                  << "\n  The shared/ directory (with reference/*.csv) must sit beside the "
+                     "repository, i.e. <repo>/../shared, or set HIL_SHARED_DIR.";
+    return rows;
+  }
+  std::string line;
+  std::getline(in, line);  // header
+  if (line.rfind("t_s,x_rad,x_d_rad,x_err_rad,u_Nm,tau_Nm", 0) != 0) {
+    ADD_FAILURE() << path << ": unexpected header '" << line << "'";
+    return rows;
+  }
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::istringstream ls(line);
+    ReferenceRow r{};
+    char comma = 0;
+    ls >> r.t >> comma >> r.x >> comma >> r.x_d >> comma >> r.x_err >> comma >> r.u >> comma >>
+        r.tau;
+    if (!ls) {
+      ADD_FAILURE() << path << ": bad row '" << line << "'";
+      break;
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace hil::testing
