@@ -154,7 +154,7 @@ int main() {
           .Append(' ')
           .AppendFixed(sampled.position_rad, 7)
           .Append(' ')
-          .AppendScientific(xbar, 6)
+          .AppendScientific(xbar, 8)
           .Append(' ')
           .AppendFixed(u, 6)
           .Append(' ')
