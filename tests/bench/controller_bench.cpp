@@ -1,0 +1,168 @@
+// controller_bench: step time of the SP-SD, Z00 and PD controllers (double and
+// float), of one firmware control period (ControlLaw::Compute) and one plant
+// period (PlantEmulator::AdvancePeriod), and hil-sim's simulated seconds per
+// wall second on Example 1 (10 kHz, RunClosedLoop for 1 simulated second).
+//
+//   build/host/tests/bench/controller_bench [--benchmark_filter=...]
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "common/config/scenario.hpp"
+#include "common/control/pd_controller.hpp"
+#include "common/control/spsd_controller.hpp"
+#include "common/control/z00_controller.hpp"
+#include "firmware/app/control_law.hpp"
+#include "hil_plant/core/closed_loop.hpp"
+#include "hil_plant/core/plant_emulator.hpp"
+#include "tests/support/paper_configs.hpp"
+
+namespace {
+
+using namespace hil;  // NOLINT: benchmark file
+
+constexpr std::size_t kInputs = 1024;
+
+// A cycle of realistic inputs (Example 2's reference plus a small error), so
+// that nothing can be hoisted out of the loop.
+template <typename S>
+struct Inputs {
+  std::array<control::Measurement<S>, kInputs> meas;
+  std::array<control::ReferenceSample<S>, kInputs> ref;
+  Inputs() {
+    const auto r = testing::Example2Reference();
+    for (std::size_t i = 0; i < kInputs; ++i) {
+      const double t = 1e-3 * static_cast<double>(i);
+      const auto s = r.At(t);
+      ref[i] = {static_cast<S>(s.position_rad), static_cast<S>(s.velocity_rad_s),
+                static_cast<S>(s.acceleration_rad_s2)};
+      meas[i] = {static_cast<S>(s.position_rad + 0.02 * std::sin(7 * t)),
+                 static_cast<S>(s.velocity_rad_s + 0.1 * std::cos(5 * t))};
+    }
+  }
+};
+
+template <typename Controller, typename S>
+void RunSteps(benchmark::State& state, Controller& c) {
+  const Inputs<S> in;
+  const S dt = static_cast<S>(1e-3);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    auto out = c.Step(in.meas[i], in.ref[i], dt);
+    benchmark::DoNotOptimize(out);
+    i = (i + 1) % kInputs;
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+
+template <typename S>
+void BM_SpsdStep(benchmark::State& state) {
+  control::SpsdController<S> c(testing::Example2Spsd().Cast<S>());
+  RunSteps<control::SpsdController<S>, S>(state, c);
+}
+BENCHMARK_TEMPLATE(BM_SpsdStep, double);
+BENCHMARK_TEMPLATE(BM_SpsdStep, float);
+
+template <typename S>
+void BM_Z00Step(benchmark::State& state) {
+  control::Z00Controller<S> c(testing::Example2Z00().Cast<S>());
+  RunSteps<control::Z00Controller<S>, S>(state, c);
+}
+BENCHMARK_TEMPLATE(BM_Z00Step, double);
+BENCHMARK_TEMPLATE(BM_Z00Step, float);
+
+template <typename S>
+void BM_PdStep(benchmark::State& state) {
+  control::PdController<S> c(testing::ExactPd(testing::Example2Plant(), 15, 5).Cast<S>());
+  RunSteps<control::PdController<S>, S>(state, c);
+}
+BENCHMARK_TEMPLATE(BM_PdStep, double);
+BENCHMARK_TEMPLATE(BM_PdStep, float);
+
+// One firmware period: reference at t_k, the selected controller's step.
+template <typename S>
+void BM_ControlLawCompute(benchmark::State& state) {
+  app::ControlLawConfig lc;
+  lc.kind = static_cast<control::ControllerKind>(state.range(0));
+  lc.spsd = testing::Example2Spsd();
+  lc.z00 = testing::Example2Z00();
+  lc.pd = testing::ExactPd(testing::Example2Plant(), 15, 5);
+  lc.reference = testing::Example2Reference();
+  lc.period_s = 1e-3;
+  app::ControlLaw<S> law(lc);
+  const Inputs<double> in;
+  uint32_t k = 0;
+  for (auto _ : state) {
+    const std::size_t i = k % kInputs;
+    auto out = law.Compute(k, in.meas[i].position_rad, in.meas[i].velocity_rad_s);
+    benchmark::DoNotOptimize(out);
+    ++k;
+  }
+  state.SetLabel(control::ToString(lc.kind));
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+BENCHMARK_TEMPLATE(BM_ControlLawCompute, double)
+    ->Arg(static_cast<int>(control::ControllerKind::kSpsd))
+    ->Arg(static_cast<int>(control::ControllerKind::kZ00))
+    ->Arg(static_cast<int>(control::ControllerKind::kPd));
+BENCHMARK_TEMPLATE(BM_ControlLawCompute, float)
+    ->Arg(static_cast<int>(control::ControllerKind::kSpsd));
+
+// One plant period: RK4 substeps over the period, u held. Arg: rate [Hz]
+// (10 kHz: Example 1, one substep; 1 kHz: Example 2, four substeps of 0.25 ms).
+void BM_PlantAdvancePeriod(benchmark::State& state) {
+  const bool ex1 = state.range(0) == 10000;
+  plant::PlantEmulatorConfig pc;
+  pc.params = ex1 ? testing::Example1Plant() : testing::Example2Plant();
+  pc.period_s = 1.0 / static_cast<double>(state.range(0));
+  plant::PlantEmulator p(pc);
+  double u = 0.5;
+  for (auto _ : state) {
+    // Keep it bounded: a little feedback on the state.
+    u = -2.0 * p.state().position_rad - 0.5 * p.state().velocity_rad_s + 0.1;
+    (void)p.ScheduleCommand(u, p.time_s());
+    auto rec = p.AdvancePeriod();
+    benchmark::DoNotOptimize(rec);
+  }
+  state.SetLabel(ex1 ? "example1 plant, 10 kHz" : "example2 plant, 1 kHz");
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+BENCHMARK(BM_PlantAdvancePeriod)->Arg(10000)->Arg(1000);
+
+// hil-sim's engine on Example 1 (10 kHz: 10^4 periods per simulated second,
+// through the bus quantization, metrics every period, no log). Counter
+// sim_s_per_wall_s: simulated seconds per wall-clock second.
+template <typename S>
+void BM_HilSimExample1(benchmark::State& state) {
+  const std::string path = std::string(HIL_SOURCE_DIR) + "/scenarios/paper/example1.toml";
+  const auto loaded = config::LoadScenario(path);
+  if (!loaded) {
+    state.SkipWithError(loaded.error.Message().c_str());
+    return;
+  }
+  plant::SimOptions opt = plant::OptionsFrom(loaded.value->controller.run);
+  opt.duration_s = 1.0;
+  double wall_s = 0.0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    plant::RunMetrics metrics;
+    plant::RunClosedLoop<S>(*loaded.value, opt, metrics, nullptr);
+    auto m = metrics.Summary();
+    benchmark::DoNotOptimize(m);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const double simulated_s = static_cast<double>(state.iterations()) * opt.duration_s;
+  state.counters["sim_s_per_wall_s"] = simulated_s / wall_s;
+  state.counters["periods_per_wall_s"] = simulated_s * opt.control_rate_hz / wall_s;
+}
+BENCHMARK_TEMPLATE(BM_HilSimExample1, double)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_TEMPLATE(BM_HilSimExample1, float)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
