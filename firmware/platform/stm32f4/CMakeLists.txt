@@ -17,10 +17,9 @@ add_library(hil_stm32f4_runtime OBJECT
   instruction_counter.cpp)
 target_link_libraries(hil_stm32f4_runtime PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bxcan.cpp)
-  add_library(hil_stm32f4_bxcan STATIC bxcan.cpp)
-  target_link_libraries(hil_stm32f4_bxcan PUBLIC hil_firmware_app PRIVATE hil_warnings)
-endif()
+# bxCAN driver and the control task's CanBus on it.
+add_library(hil_stm32f4_bxcan STATIC bxcan.cpp bxcan_bus.cpp)
+target_link_libraries(hil_stm32f4_bxcan PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
 # hil_stm32f4_image(NAME SOURCES... [LIBS...] [STACK_SIZE bytes])
 # An .elf image with the platform's linker script, a map file and the no-heap

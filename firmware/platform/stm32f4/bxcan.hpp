@@ -177,6 +177,14 @@ class BxCan {
 
   const BxCanCounters& counters() const { return counters_; }
 
+  /// Frames waiting in FIFO 0 (0..3).
+  std::uint32_t FramesPending() const { return regs_.rf0r & bxcan::kRfrFmpMask; }
+
+  /// CAN_ESR.LEC as last read (no side effect).
+  BxCanLastError last_error() const {
+    return static_cast<BxCanLastError>((regs_.esr & bxcan::kEsrLecMask) >> bxcan::kEsrLecShift);
+  }
+
  private:
   void HardwareStep() {
     if (hook_ != nullptr) hook_(hook_context_);
