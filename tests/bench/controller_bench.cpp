@@ -87,13 +87,8 @@ BENCHMARK_TEMPLATE(BM_PdStep, float);
 // One firmware period: reference at t_k, the selected controller's step.
 template <typename S>
 void BM_ControlLawCompute(benchmark::State& state) {
-  app::ControlLawConfig lc;
-  lc.kind = static_cast<control::ControllerKind>(state.range(0));
-  lc.spsd = testing::Example2Spsd();
-  lc.z00 = testing::Example2Z00();
-  lc.pd = testing::ExactPd(testing::Example2Plant(), 15, 5);
-  lc.reference = testing::Example2Reference();
-  lc.period_s = 1e-3;
+  const app::ControlLawConfig lc =
+      testing::Example2Law(static_cast<control::ControllerKind>(state.range(0)));
   app::ControlLaw<S> law(lc);
   const Inputs<double> in;
   uint32_t k = 0;

@@ -208,13 +208,7 @@ TEST(PdController, StepMakesNoHeapAllocation) {
 
 template <typename S>
 Window ClosedLoopPeriods(control::ControllerKind kind) {
-  app::ControlLawConfig lc;
-  lc.kind = kind;
-  lc.spsd = testing::Example2Spsd();
-  lc.z00 = testing::Example2Z00();
-  lc.pd = testing::ExactPd(testing::Example2Plant(), 15, 5);
-  lc.reference = testing::Example2Reference();
-  lc.period_s = 1e-3;
+  const app::ControlLawConfig lc = testing::Example2Law(kind);
   app::ControlLaw<S> law(lc);
   plant::PlantEmulatorConfig pc;
   pc.params = testing::Example2Plant();

@@ -10,6 +10,7 @@
 #include "common/model/actuator_model.hpp"
 #include "common/model/fault_schedule.hpp"
 #include "common/model/reference.hpp"
+#include "firmware/app/control_law.hpp"
 
 namespace hil::testing {
 
@@ -97,6 +98,18 @@ inline control::PdConfig<double> ExactPd(const model::PlantParams& p, double k1,
   c.beta = p.beta_s_rad;
   c.g = p.g;
   return c;
+}
+
+// The firmware control law on Example 2 at 1 kHz, with `kind` selected.
+inline app::ControlLawConfig Example2Law(control::ControllerKind kind) {
+  app::ControlLawConfig lc;
+  lc.kind = kind;
+  lc.spsd = Example2Spsd();
+  lc.z00 = Example2Z00();
+  lc.pd = ExactPd(Example2Plant(), 15.0, 5.0);
+  lc.reference = Example2Reference();
+  lc.period_s = 1e-3;
+  return lc;
 }
 
 }  // namespace hil::testing
