@@ -77,3 +77,9 @@ if(TARGET hil-sim)
       LABELS qemu TIMEOUT 1500)
   endforeach()
 endif()
+
+# The controller image boots, starts bxCAN and, QEMU having no CAN model,
+# reports the initialisation timeout (INAK never set) and exits with 3.
+hil_add_qemu_test(qemu_firmware_image_reports_missing_can_controller 3 hil-mcu-firmware.elf
+  EXPECT "^\\[hil\\] bxCAN init failed: status 1 "
+         "^\\[hil\\] stack high-water: [0-9]+ of 8192 bytes; exit 3$")

@@ -18,7 +18,7 @@ add_library(hil_stm32f4_runtime OBJECT
 target_link_libraries(hil_stm32f4_runtime PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
 # bxCAN driver and the control task's CanBus on it.
-add_library(hil_stm32f4_bxcan STATIC bxcan.cpp bxcan_bus.cpp)
+add_library(hil_stm32f4_bxcan STATIC bxcan.cpp bxcan_bus.cpp board.cpp)
 target_link_libraries(hil_stm32f4_bxcan PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
 # hil_stm32f4_image(NAME SOURCES... [LIBS...] [STACK_SIZE bytes])

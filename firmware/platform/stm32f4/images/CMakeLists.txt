@@ -31,3 +31,9 @@ foreach(_scalar float fixed)
   add_dependencies(hil-mcu-sil-${_scalar} hil_sil_scenario_header)
 endforeach()
 target_compile_definitions(hil-mcu-sil-fixed PRIVATE HIL_SIL_SCALAR_FIXED)
+
+# The controller image: the control task on CAN1 (bxCAN), float controller,
+# the scenario's controller side compiled in. The size budgets are for this one.
+hil_stm32f4_image(hil-mcu-firmware SOURCES firmware_main.cpp LIBS hil_stm32f4_bxcan)
+target_include_directories(hil-mcu-firmware PRIVATE ${_sil_header_dir})
+add_dependencies(hil-mcu-firmware hil_sil_scenario_header)
