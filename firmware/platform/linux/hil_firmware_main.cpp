@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -131,7 +132,65 @@ struct PeriodTrace {
 
 using HostTiming = hil::app::LoopTiming<>;
 
-JsonObject HistogramJson(const hil::app::DurationHistogram<20000, 1000>& h) {
+// Sits between the task and the SocketCAN bus in real time mode and feeds the
+// round-trip meter: the send time of each Command (CLOCK_MONOTONIC right
+// after the send call) and the kernel receive time stamp of each State
+// (SO_TIMESTAMPNS is CLOCK_REALTIME: shifted by an offset read before the
+// loop). No allocation, two extra clock reads per period at most.
+class RoundTripBus final : public hil::app::CanBus {
+ public:
+  RoundTripBus(hil::app::CanBus& inner, HostTiming& timing)
+      : inner_(inner), timing_(timing) {}
+  void Arm(int64_t realtime_minus_monotonic_ns) {
+    offset_ns_ = realtime_minus_monotonic_ns;
+    armed_ = true;
+  }
+
+ private:
+  bool DoReceive(hil::protocol::CanFrame& f) override {
+    if (!inner_.Receive(f)) return false;
+    if (armed_ && hil::protocol::MessageIdOf(f.id) ==
+                      static_cast<uint8_t>(hil::protocol::MessageId::kState)) {
+      hil::protocol::StateMsg s{};
+      if (hil::protocol::Decode(f, s) == hil::protocol::DecodeStatus::kOk) {
+        const int64_t rx = f.rx_timestamp_ns
+                               ? static_cast<int64_t>(f.rx_timestamp_ns) - offset_ns_
+                               : hil::platform::MonotonicNs();
+        const int64_t rt = meter_.OnStateReceived(s.counter, rx);
+        if (rt >= 0) timing_.round_trip.Add(rt);
+      }
+    }
+    return true;
+  }
+  bool DoSend(const hil::protocol::CanFrame& f) override {
+    if (!inner_.Send(f)) return false;
+    if (armed_ && hil::protocol::MessageIdOf(f.id) ==
+                      static_cast<uint8_t>(hil::protocol::MessageId::kCommand)) {
+      hil::protocol::CommandMsg c{};
+      if (hil::protocol::Decode(f, c) == hil::protocol::DecodeStatus::kOk) {
+        meter_.OnCommandSent(c.echo_counter, hil::platform::MonotonicNs());
+      }
+    }
+    return true;
+  }
+  bool DoWaitReadable(int64_t timeout_ns) override { return inner_.WaitReadable(timeout_ns); }
+  hil::app::BusStats DoStats() const override { return inner_.Stats(); }
+
+  hil::app::CanBus& inner_;
+  HostTiming& timing_;
+  hil::app::RoundTripMeter meter_{};
+  int64_t offset_ns_ = 0;
+  bool armed_ = false;
+};
+
+int64_t RealtimeMinusMonotonicNs() {
+  timespec rt{};
+  clock_gettime(CLOCK_REALTIME, &rt);
+  const int64_t mono = hil::platform::MonotonicNs();
+  return static_cast<int64_t>(rt.tv_sec) * 1000000000LL + rt.tv_nsec - mono;
+}
+
+JsonObject HistogramJson(const HostTiming::Histogram& h) {
   JsonObject j;
   j.Integer("count", static_cast<int64_t>(h.count()))
       .Number("p50_us", h.Quantile(0.5) / 1e3)
@@ -172,14 +231,16 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
     return 3;
   }
 
-  hil::app::ControlTask<S> task(tc, bus);
+  static HostTiming timing;  // 400 KB of histograms: static, not on the stack
+  timing.period_target_ns = period_ns;
+  RoundTripBus rt_bus(bus, timing);
+  hil::app::ControlTask<S> task(tc, rt_bus);
   const std::size_t expected =
       static_cast<std::size_t>(c.run.duration_s * rate * 1.05) + 1024;  // margin for stalls
   StepRecorder recorder(expected);
   task.set_observer(&recorder);
   std::vector<PeriodTrace> trace;
   if (!a.lockstep) trace.reserve(expected);
-  static HostTiming timing;  // 240 KB of histograms: static, not on the stack
 
   hil::platform::RtReport rt;
   if (a.rt) {
@@ -226,7 +287,9 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
   const long faults_before = hil::platform::PageFaults();
   int status = 0;
   uint64_t periods = 0;
-  uint64_t overrun_periods = 0, skipped_periods = 0;
+  uint64_t overrun_periods = 0, skipped_periods = 0, safe_state_entries = 0;
+  uint32_t longest_streak = 0;
+  int64_t first_wake_ns = 0, next_wake_ns = 0, last_done_ns = 0;
   if (a.lockstep) {
     // Silence is counted in empty 100 ms waits: no clock read per period.
     const int max_silent_waits = static_cast<int>(a.peer_timeout_s / 0.1) + 1;
@@ -245,6 +308,7 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
     }
   } else {
     const int64_t phase_ns = static_cast<int64_t>(a.phase_s * 1e9) % period_ns;
+    rt_bus.Arm(RealtimeMinusMonotonicNs());
     hil::app::PeriodScheduler sched(hil::platform::MonotonicNs() + phase_ns - period_ns,
                                     period_ns);
     bool overran = false;
@@ -260,7 +324,13 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
       const int64_t p = timing.Record(planned, woke, done);
       const uint32_t skipped = sched.Finish(done);
       overran = skipped > 0;
-      if (sched.safe_state_due()) task.EnterSafeState();
+      last_done_ns = done;
+      if (sched.safe_state_due()) {
+        if (sched.consecutive_overruns() == hil::app::kSafeStateAfterOverruns) {
+          ++safe_state_entries;
+        }
+        task.EnterSafeState();
+      }
       if (trace.size() < trace.capacity()) {
         trace.push_back({periods, woke - planned, done - woke, p, skipped});
       }
@@ -275,6 +345,9 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
     }
     overrun_periods = sched.overrun_periods();
     skipped_periods = sched.total_skipped();
+    longest_streak = sched.longest_overrun_streak();
+    first_wake_ns = sched.first_wake_ns();
+    next_wake_ns = sched.next_wake_ns();
   }
   const uint64_t loop_allocs = hil::platform::AllocationCount() - allocs_before;
   const long loop_faults = hil::platform::PageFaults() - faults_before;
@@ -300,6 +373,16 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
                    timing.wake_latency.Quantile(0.5) / 1e3, timing.wake_latency.Quantile(0.99) / 1e3,
                    timing.wake_latency.Quantile(0.999) / 1e3, timing.wake_latency.max() / 1e3,
                    overrun_periods, skipped_periods);
+      const auto line_of = [](const char* what, const HostTiming::Histogram& h) {
+        std::fprintf(stderr,
+                     "hil-firmware: %s p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us "
+                     "(%" PRIu64 " samples)\n",
+                     what, h.Quantile(0.5) / 1e3, h.Quantile(0.99) / 1e3,
+                     h.Quantile(0.999) / 1e3, h.max() / 1e3, h.count());
+      };
+      line_of("compute", timing.compute);
+      line_of("period jitter", timing.jitter);
+      line_of("round trip (command -> next state)", timing.round_trip);
     }
   }
   if (a.out.empty()) return status;
@@ -348,11 +431,21 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
     t.Object("wake_latency", HistogramJson(timing.wake_latency))
         .Object("compute", HistogramJson(timing.compute))
         .Object("period", HistogramJson(timing.period))
+        .Object("period_jitter", HistogramJson(timing.jitter))
+        .Object("round_trip", HistogramJson(timing.round_trip))
         .Number("period_target_us", period_ns / 1e3)
+        .Integer("period_target_ns", period_ns)
         .Integer("periods", static_cast<int64_t>(periods))
         .Integer("overrun_periods", static_cast<int64_t>(overrun_periods))
         .Integer("skipped_periods", static_cast<int64_t>(skipped_periods))
-        .Integer("safe_state_after_overruns", hil::app::kSafeStateAfterOverruns);
+        .Integer("longest_overrun_streak", longest_streak)
+        .Integer("safe_state_after_overruns", hil::app::kSafeStateAfterOverruns)
+        .Integer("safe_state_entries", static_cast<int64_t>(safe_state_entries))
+        // Grid accounting: next_planned = first_planned + (periods + skipped)·T
+        // and next_planned − T ≤ last_done < next_planned (no drift).
+        .Integer("first_planned_wake_ns", first_wake_ns)
+        .Integer("next_planned_wake_ns", next_wake_ns)
+        .Integer("last_done_ns", last_done_ns);
     j.Object("timing", t);
     timing_csv = "period,wake_latency_ns,compute_ns,period_ns,overrun\n";
     for (const PeriodTrace& r : trace) {
