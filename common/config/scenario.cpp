@@ -313,7 +313,7 @@ void ReadRun(Table& root, RunSettings& run) {
   if (run.log_rate_hz > run.control_rate_hz) {
     t.Fail("log_rate_hz", "must not exceed control_rate_hz");
   }
-  const double node = t.Number("node_id", 1.0);
+  const double node = t.Number("node_id", 0.0);
   if (node != std::floor(node) || node < 0 || node > 15) {
     t.Fail("node_id", "must be an integer in 0..15");
   }

@@ -34,7 +34,7 @@ struct RunSettings {
   double command_latency_s = 0.0;      // hil-sim: command applied this long after sampling
   double max_substep_s = 2.5e-4;       // plant RK4 step bound
   double log_rate_hz = 1000.0;         // log.csv decimation (metrics use every period)
-  int node_id = 1;                     // CAN node id (0..15)
+  int node_id = 0;                     // CAN node id (0..15); the DBC describes node 0
   [[nodiscard]] double period_s() const { return 1.0 / control_rate_hz; }
 };
 

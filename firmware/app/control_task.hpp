@@ -142,16 +142,14 @@ class ControlTask {
     if (msg == static_cast<uint8_t>(protocol::MessageId::kState)) {
       protocol::StateMsg s{};
       const protocol::DecodeStatus st = protocol::Decode(f, s);
-      const uint8_t previous = state_checker_.last_counter();
-      const bool had_previous = state_checker_.has_last_counter();
       const protocol::E2eResult r = state_checker_.Check(st, s.counter);
       counters_.state_e2e = state_checker_.counters();
       if (protocol::IsNewData(r)) {
-        // Index of the period this State samples: advance by the counter's
-        // step (frames lost in between still count as periods).
-        if (had_previous) {
-          state_step_ += static_cast<uint32_t>((s.counter - previous) & 0x0F);
-        }
+        // Lockstep: the period this State samples. The plant never skips a
+        // period in lockstep (it re-sends until answered), so each new State
+        // is the next period; the counter only tells new from repeated.
+        if (have_any_state_) ++state_step_;
+        have_any_state_ = true;
         latest_ = s;
         have_new_state_ = true;
         repeat_pending_ = false;
@@ -251,6 +249,7 @@ class ControlTask {
   uint8_t status_counter_ = 0;
   protocol::RunCommand start_command_ = protocol::RunCommand::kStartLockstep;
   bool have_new_state_ = false;
+  bool have_any_state_ = false;
   bool repeat_pending_ = false;
   bool steps_taken_ = false;
   bool started_ = false;

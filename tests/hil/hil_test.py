@@ -1,0 +1,276 @@
+#!/usr/bin/python3
+"""End-to-end tests of the HIL loop on vcan0 (CTest label `vcan`).
+
+Run inside an environment that has vcan0 (tools/ctest-vcan boots User-Mode
+Linux where the host kernel has no CAN). Each subcommand is one CTest test:
+
+  lockstep SCENARIO DURATION   firmware + plant over vcan0 in lockstep give a
+                               log bit-identical to hil-sim's; candump's
+                               record decodes to the plant's states/commands
+  realtime SCENARIO DURATION   both on their own clocks: latency measured and
+                               reported; the acceptance conditions checked
+  faults SCENARIO              cansend of FaultInject changes Δ live; frames
+                               with a wrong CRC, counter, length or unknown id
+                               are counted and never applied
+Exit: 0 pass, 1 fail (message says what), 77 skip.
+"""
+import argparse
+import csv
+import importlib.machinery
+import importlib.util
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+ARGS = None
+
+
+def fail(msg):
+    print(f"FAIL: {msg}", flush=True)
+    sys.exit(1)
+
+
+def check(cond, msg):
+    if not cond:
+        fail(msg)
+    print(f"ok: {msg}", flush=True)
+
+
+def tool(name):
+    return os.path.join(ARGS.root, "tools", name)
+
+
+def binary(name):
+    return os.path.join(ARGS.bin, name)
+
+
+def load_codec():
+    path = tool("decode-candump")
+    loader = importlib.machinery.SourceFileLoader("decode_candump", path)
+    spec = importlib.util.spec_from_loader("decode_candump", loader)
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    return mod
+
+
+def read_metrics(d):
+    with open(os.path.join(d, "metrics.json")) as f:
+        return json.load(f)
+
+
+def read_rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_extra=()):
+    """Starts hil-firmware then hil-plant on vcan0; returns (plant_rc, fw_rc)."""
+    os.makedirs(out, exist_ok=True)
+    cap = None
+    if candump:
+        cap_path = os.path.join(out, "candump.log")
+        cap_file = open(cap_path, "w")
+        cap = subprocess.Popen(["candump", "-L", "-r", "16777216", "vcan0"], stdout=cap_file,
+                               stderr=subprocess.DEVNULL)
+        time.sleep(0.3)
+    fw = subprocess.Popen([binary("hil-firmware"), scenario, "--iface", "vcan0", f"--{mode}",
+                           "--out", out, "--quiet"] + (["--rt"] if mode == "realtime" else []))
+    plant_cmd = [binary("hil-plant"), scenario, "--iface", "vcan0", f"--{mode}", "--out", out,
+                 "--duration", str(duration), "--quiet"] + list(plant_extra)
+    if mode == "realtime":
+        plant_cmd.append("--rt")
+    plant = subprocess.Popen(plant_cmd)
+    if during:
+        during()
+    plant_rc = plant.wait(timeout=3600)
+    try:
+        fw_rc = fw.wait(timeout=20)
+    except subprocess.TimeoutExpired:
+        fw.kill()
+        fw_rc = fw.wait()
+    if cap:
+        time.sleep(0.5)
+        cap.terminate()
+        cap.wait()
+        cap_file.close()
+    return plant_rc, fw_rc
+
+
+def hil_report(out):
+    subprocess.run(["/usr/bin/python3", tool("hil-report"), out], check=True)
+
+
+def compare_candump(out):
+    """Decodes candump's record with the DBC and checks it against the plant's log."""
+    codec = load_codec()
+    decoded = os.path.join(out, "decoded")
+    subprocess.run(["/usr/bin/python3", tool("decode-candump"), os.path.join(out, "candump.log"),
+                    "--split-dir", decoded, "-o", os.devnull, "--summary-json",
+                    os.path.join(out, "decode_summary.json"), "-q"], check=True)
+    with open(os.path.join(out, "decode_summary.json")) as f:
+        summary = json.load(f)
+    print(f"decode summary: {json.dumps(summary)[:400]}")
+    states = read_rows(os.path.join(decoded, "State.csv"))
+    commands = read_rows(os.path.join(decoded, "Command.csv"))
+    log = read_rows(os.path.join(out, "log.csv"))
+    # Lockstep sends each State once (no re-sends in a healthy run) and answers
+    # each with one Command, in period order.
+    n = len(log)
+    check(len(states) >= n and len(commands) >= n,
+          f"candump holds {len(states)} State and {len(commands)} Command frames for {n} periods")
+    pos_key = next(k for k in states[0] if k.lower().startswith("position"))
+    u_key = next(k for k in commands[0] if k.lower() in ("u", "u_nm") or k.lower().startswith("u"))
+    worst_x = max(abs(float(states[i][pos_key]) - float(log[i]["x_rad"])) for i in range(n))
+    worst_u = max(abs(float(commands[i][u_key]) - float(log[i]["u_Nm"])) for i in range(n))
+    # State position is quantized to 1e-6 rad on the bus; the log has the
+    # plant's unquantized x. The command the plant applied is the decoded one.
+    check(worst_x <= 0.5e-6 + 1e-9, f"candump states match the plant's x within the 1 urad "
+          f"quantum (worst {worst_x:.2e} rad)")
+    check(worst_u <= 1e-6, f"candump commands match the plant's u (worst {worst_u:.2e} N*m)")
+    _ = codec
+
+
+def cmd_lockstep(a):
+    work = tempfile.mkdtemp(prefix="hil-lockstep-")
+    sim = os.path.join(work, "sim")
+    hil = os.path.join(work, "hil")
+    subprocess.run([binary("hil-sim"), a.scenario, "--out", sim, "--duration", str(a.duration),
+                    "--quiet"], check=True, stdout=subprocess.DEVNULL)
+    t0 = time.time()
+    prc, frc = run_pair(a.scenario, hil, "lockstep", a.duration, candump=a.candump)
+    wall = time.time() - t0
+    check(prc == 0 and frc == 0, f"plant and firmware exit 0 (got {prc}, {frc})")
+    print(f"lockstep: {a.duration} s simulated in {wall:.1f} s wall "
+          f"({a.duration / wall:.2f} sim s per wall s)")
+    hil_report(hil)
+    with open(os.path.join(sim, "log.csv"), "rb") as f:
+        sim_log = f.read()
+    with open(os.path.join(hil, "log.csv"), "rb") as f:
+        hil_log = f.read()
+    if sim_log != hil_log:
+        for i, (x, y) in enumerate(zip(sim_log.splitlines(), hil_log.splitlines())):
+            if x != y:
+                print(f"first difference at line {i + 1}:\n  sim: {x[:200]}\n  hil: {y[:200]}")
+                break
+    check(sim_log == hil_log, f"log.csv over vcan0 is bit-identical to hil-sim's "
+          f"({len(sim_log.splitlines()) - 1} rows)")
+    ms, mh = read_metrics(sim), read_metrics(hil)
+    for key in ("rms_error_rad", "rms_error_after_5s_rad", "peak_abs_u_Nm", "peak_abs_tau_Nm",
+                "saturated_fraction", "periods"):
+        check(ms[key] == mh[key], f"metrics {key} identical ({mh[key]})")
+    with open(os.path.join(hil, "firmware.json")) as f:
+        fw = json.load(f)
+    check(fw["heap_allocations_in_loop"] == 0,
+          f"firmware: 0 heap allocations over {fw['loop_periods']} periods")
+    if a.candump:
+        compare_candump(hil)
+    shutil.rmtree(work, ignore_errors=True)
+
+
+def cmd_realtime(a):
+    work = tempfile.mkdtemp(prefix="hil-realtime-")
+    sim = os.path.join(work, "sim")
+    hil = os.path.join(work, "hil")
+    subprocess.run([binary("hil-sim"), a.scenario, "--out", sim, "--duration", str(a.duration),
+                    "--quiet"], check=True, stdout=subprocess.DEVNULL)
+    prc, frc = run_pair(a.scenario, hil, "realtime", a.duration)
+    check(prc == 0 and frc == 0, f"plant and firmware exit 0 (got {prc}, {frc})")
+    hil_report(hil)
+    m, ms = read_metrics(hil), read_metrics(sim)
+    t = m["timing"]
+    p99 = t["command_latency_p99_us"]
+    print(f"real time: command latency p50 {t['command_latency_p50_us']:.0f} us, p99 {p99:.0f} us, "
+          f"p99.9 {t['command_latency_p999_us']:.0f} us, max {t['command_latency_max_us']:.0f} us "
+          f"over {t['command_latency_samples']} commands")
+    print(f"real time: RMS after 5 s {m['rms_error_after_5s_rad']:.3e} rad (lockstep/hil-sim "
+          f"{ms['rms_error_after_5s_rad']:.3e}), peak |tau| {m['peak_abs_tau_Nm']:.3f}, saturated "
+          f"{100 * m['saturated_fraction']:.2f} %")
+    check(t["command_latency_samples"] > 0.9 * m["periods"],
+          f"latency measured for {t['command_latency_samples']} of {m['periods']} periods")
+    if p99 >= 600:
+        print(f"SKIP: p99 command latency {p99:.0f} us >= 600 us in this environment: the "
+              "acceptance (no saturation, RMS within 2x lockstep) applies below 0.6 ms "
+              "(paper-notes.md: Example 2 loses stability near 0.7 ms)")
+        sys.exit(77)
+    check(m["saturated_fraction"] == 0.0, "never saturates with p99 latency under 0.6 ms")
+    check(m["rms_error_after_5s_rad"] <= 2 * ms["rms_error_after_5s_rad"],
+          "RMS x_err after 5 s within 2x the lockstep figure")
+    shutil.rmtree(work, ignore_errors=True)
+
+
+def cmd_faults(a):
+    """Live fault injection with cansend, and bad frames that must be ignored."""
+    codec = load_codec()
+    work = tempfile.mkdtemp(prefix="hil-faults-")
+    out = os.path.join(work, "hil")
+
+    def frame(delta, counter, corrupt_crc=False, dlc=4, can_id=0x030):
+        data = bytearray(4)
+        data[1] = (counter & 0x0F) | (1 << 4)
+        raw = int(round(delta * 10000))
+        data[2], data[3] = raw & 0xFF, raw >> 8
+        data[0] = codec.e2e_crc(0xB103, data) ^ (0x5A if corrupt_crc else 0)
+        return f"{can_id:03X}#{bytes(data[:dlc]).hex().upper()}"
+
+    fault_line = subprocess.run([tool("fault-frame"), "0.5", "--counter", "1"], check=True,
+                                capture_output=True, text=True).stdout.strip()
+
+    def during():
+        time.sleep(4.0)  # lockstep runs at roughly real speed here: mid-run
+        bad = [
+            frame(0.3, 1, corrupt_crc=True),        # wrong CRC
+            frame(0.3, 1, dlc=3),                   # wrong length
+            "7F0#0011223344556677",                 # unknown id
+            "035#00",                               # FaultInject for node 5: not ours
+        ]
+        for b in bad:
+            subprocess.run(["cansend", "vcan0", b], check=True)
+        subprocess.run(["cansend", "vcan0", fault_line], check=True)   # Δ := 0.5
+        subprocess.run(["cansend", "vcan0", frame(0.2, 1)], check=True)  # repeated counter
+        # a State for the firmware with a wrong CRC: must be rejected there
+        subprocess.run(["cansend", "vcan0", "010#0000000000000000"], check=True)
+
+    prc, frc = run_pair(a.scenario, out, "lockstep", a.duration, during=during)
+    check(prc == 0 and frc == 0, f"plant and firmware exit 0 (got {prc}, {frc})")
+    log = read_rows(os.path.join(out, "log.csv"))
+    deltas = sorted({round(float(r["delta"]), 4) for r in log})
+    print(f"delta values seen in the plant's log: {deltas}")
+    check(0.5 in deltas, "cansend FaultInject (tools/fault-frame 0.5) changed delta to 0.5")
+    check(0.3 not in deltas and 0.2 not in deltas,
+          "bad-CRC, short and repeated-counter fault frames were not applied")
+    first = next(float(r["t_s"]) for r in log if round(float(r["delta"]), 4) == 0.5)
+    check(all(round(float(r["delta"]), 4) == 0.5 for r in log if float(r["t_s"]) > first + 0.01),
+          f"override holds from t = {first:.3f} s to the end")
+    bus = read_metrics(out)["timing"]["bus"]
+    print(f"plant bus counters: {json.dumps(bus)}")
+    check(bus["fault_frames_applied"] == 1, "exactly one fault frame applied")
+    check(bus["fault_frames_rejected"] >= 2, "bad CRC and bad length fault frames counted")
+    check(bus["unknown_ids"] >= 1, "unknown id counted")
+    with open(os.path.join(out, "firmware.json")) as f:
+        fw = json.load(f)
+    check(fw["state_e2e"]["bad_crc"] >= 1, "firmware counted the bad-CRC State frame")
+    check(fw["rejected_frames"] >= 1, "firmware reports rejected frames")
+    shutil.rmtree(work, ignore_errors=True)
+
+
+def main():
+    global ARGS
+    p = argparse.ArgumentParser()
+    p.add_argument("--bin", required=True)
+    p.add_argument("--root", required=True)
+    sub = p.add_subparsers(dest="cmd", required=True)
+    for name in ("lockstep", "realtime", "faults"):
+        s = sub.add_parser(name)
+        s.add_argument("scenario")
+        s.add_argument("duration", type=float)
+        s.add_argument("--candump", action="store_true")
+    ARGS = p.parse_args()
+    {"lockstep": cmd_lockstep, "realtime": cmd_realtime, "faults": cmd_faults}[ARGS.cmd](ARGS)
+
+
+if __name__ == "__main__":
+    main()
