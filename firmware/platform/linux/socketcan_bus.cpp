@@ -84,6 +84,8 @@ SocketCanBus::~SocketCanBus() { Close(); }
 void SocketCanBus::Close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
+  has_pending_ = false;
+  receive_timeout_ns_ = -2;
 }
 
 SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
@@ -103,7 +105,9 @@ SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
                      options.filter_count, kMaxFilters);
   }
 
-  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  // Blocking socket: Receive/Send pass MSG_DONTWAIT, WaitReadable blocks
+  // with SO_RCVTIMEO.
+  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
     const int e = errno;
     if (IsNoCanErrno(e)) {
@@ -215,6 +219,15 @@ SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
 
 bool SocketCanBus::DoReceive(protocol::CanFrame& frame) {
   if (fd_ < 0) return false;
+  if (has_pending_) {
+    frame = pending_;
+    has_pending_ = false;
+    return true;
+  }
+  return ReceiveOne(MSG_DONTWAIT, frame);
+}
+
+bool SocketCanBus::ReceiveOne(int flags, protocol::CanFrame& frame) {
   for (int attempt = 0; attempt < kMaxSkippedPerReceive; ++attempt) {
     can_frame raw{};
     iovec iov{&raw, sizeof raw};
@@ -225,7 +238,7 @@ bool SocketCanBus::DoReceive(protocol::CanFrame& frame) {
     msg.msg_iovlen = 1;
     msg.msg_control = control;
     msg.msg_controllen = sizeof control;
-    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    const ssize_t n = ::recvmsg(fd_, &msg, flags);
     if (n < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) last_receive_errno_ = errno;
       return false;
@@ -297,18 +310,29 @@ bool SocketCanBus::DoSend(const protocol::CanFrame& frame) {
   return false;
 }
 
+// Waits with a blocking recvmsg under SO_RCVTIMEO rather than poll() +
+// recvmsg: the frame that ends the wait is kept for the next Receive(). One
+// system call instead of two per frame matters where syscalls are expensive
+// (User-Mode Linux: ~0.1 ms each), and changes nothing else.
 bool SocketCanBus::DoWaitReadable(int64_t timeout_ns) {
   if (fd_ < 0) return false;
-  pollfd pfd{fd_, POLLIN, 0};
-  timespec timeout{};
-  const timespec* timeout_ptr = nullptr;
-  if (timeout_ns >= 0) {
-    timeout.tv_sec = static_cast<time_t>(timeout_ns / 1000000000LL);
-    timeout.tv_nsec = static_cast<long>(timeout_ns % 1000000000LL);
-    timeout_ptr = &timeout;
+  if (has_pending_) return true;
+  if (timeout_ns == 0) {
+    has_pending_ = ReceiveOne(MSG_DONTWAIT, pending_);
+    return has_pending_;
   }
-  const int ready = ::ppoll(&pfd, 1, timeout_ptr, nullptr);
-  return ready > 0 && (pfd.revents & POLLIN) != 0;
+  if (timeout_ns != receive_timeout_ns_) {
+    timeval tv{};  // {0, 0}: wait forever
+    if (timeout_ns > 0) {
+      tv.tv_sec = static_cast<time_t>(timeout_ns / 1000000000LL);
+      tv.tv_usec = static_cast<suseconds_t>((timeout_ns % 1000000000LL) / 1000);
+      if (tv.tv_sec == 0 && tv.tv_usec == 0) tv.tv_usec = 1;
+    }
+    if (::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) != 0) return false;
+    receive_timeout_ns_ = timeout_ns;
+  }
+  has_pending_ = ReceiveOne(0, pending_);
+  return has_pending_;
 }
 
 app::BusStats SocketCanBus::DoStats() const { return stats_; }

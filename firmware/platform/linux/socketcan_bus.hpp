@@ -6,14 +6,15 @@
 //    only 11-bit data frames pass (extended and remote frames never wake us)
 //  - error frames (CAN_RAW_ERR_FILTER = all classes) are counted in
 //    BusStats::rx_error_frames / last_error_class, never handed out as data
-//  - O_NONBLOCK: Receive and Send never block; ENOBUFS/EAGAIN on send are
+//  - MSG_DONTWAIT: Receive and Send never block; ENOBUFS/EAGAIN on send are
 //    counted (tx_dropped_enobufs) and the frame is dropped, as a full
 //    transmit mailbox would
 //  - SO_TIMESTAMPNS: CanFrame::rx_timestamp_ns is the kernel's receive time,
 //    CLOCK_REALTIME [ns]
 //  - SO_RXQ_OVFL: frames the kernel dropped because our socket queue was full
 //    are counted in rx_overruns
-//  - WaitReadable via ppoll()
+//  - WaitReadable: a blocking recvmsg under SO_RCVTIMEO; the frame that ends
+//    the wait is held for the next Receive() (one syscall per frame, not two)
 //
 // Open() reports errors as values with errno and a message that says what to
 // do. Nothing allocates after Open() (nor in it).
@@ -88,7 +89,12 @@ class SocketCanBus final : public app::CanBus {
   bool DoWaitReadable(int64_t timeout_ns) override;
   app::BusStats DoStats() const override;
 
+  bool ReceiveOne(int flags, protocol::CanFrame& frame);
+
   int fd_ = -1;
+  protocol::CanFrame pending_{};   // frame that ended a WaitReadable
+  bool has_pending_ = false;
+  int64_t receive_timeout_ns_ = -2;  // SO_RCVTIMEO currently set (-2: unknown)
   int last_send_errno_ = 0;
   int last_receive_errno_ = 0;
   uint32_t socket_drops_ = 0;          // SO_RXQ_OVFL: cumulative, from the kernel
