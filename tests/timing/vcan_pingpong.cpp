@@ -3,10 +3,11 @@
 // as soon as it reads it; N rounds, one every --interval-us (default 1000, the
 // control loop's pace; 0 = back to back). Reported per round:
 //   rtt_user  parent send → parent has read the echo (user space to user space)
-//   rtt_wire  parent send → kernel receive stamp of the echo, minus the child's
-//             residence (kernel receive stamp → after its send): the two
-//             one-way trips, user send → kernel receive, as the closed loop's
-//             transport estimate (tools/timing-check) is defined.
+//   rtt_wire  parent's send call returned → kernel receive stamp of the echo,
+//             minus the child's residence (kernel receive stamp → its send call
+//             returned): the two one-way trips, send returned → kernel receive,
+//             as the closed loop's transport estimate (tools/timing-check) is
+//             defined (hil-firmware and hil-plant stamp right after Send()).
 // Prints min/p50/p99/p99.9/max [µs] of both, optionally as JSON (--json FILE).
 //
 //   vcan-pingpong [--iface vcan0] [--rounds N] [--interval-us US] [--rt]
@@ -37,7 +38,10 @@
 
 namespace {
 
-constexpr canid_t kPingId = 0x7A0, kPongId = 0x7A1;
+// Ping, its echo, and the echo's report (the child's residence, sent after
+// the echo so that it can include the echo's own send call).
+constexpr canid_t kPingId = 0x7A0, kPongId = 0x7A2, kReportId = 0x7A3;
+constexpr uint32_t kStopSeq = 0xFFFFFFFFu;  // sequence number that ends the echo
 
 int64_t Now(clockid_t c = CLOCK_MONOTONIC) {
   timespec ts{};
@@ -45,13 +49,13 @@ int64_t Now(clockid_t c = CLOCK_MONOTONIC) {
   return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
-int OpenSocket(const char* iface, canid_t listen_id) {
+int OpenSocket(const char* iface, canid_t listen_id, canid_t listen_mask) {
   const int s = socket(PF_CAN, SOCK_RAW, CAN_RAW);
   if (s < 0) {
     std::fprintf(stderr, "vcan-pingpong: socket(PF_CAN): %s\n", std::strerror(errno));
     return -1;
   }
-  can_filter f{listen_id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG};
+  can_filter f{listen_id, listen_mask | CAN_EFF_FLAG | CAN_RTR_FLAG};
   setsockopt(s, SOL_CAN_RAW, CAN_RAW_FILTER, &f, sizeof f);
   const int on = 1;
   setsockopt(s, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
@@ -99,17 +103,21 @@ void RealTime(bool rt, int priority) {
 
 [[noreturn]] void Echo(const char* iface, bool rt, int priority) {
   RealTime(rt, priority);
-  const int s = OpenSocket(iface, kPingId);
+  const int s = OpenSocket(iface, kPingId, CAN_SFF_MASK);
   if (s < 0) _exit(3);
   const int64_t offset = Now(CLOCK_REALTIME) - Now();
   can_frame f{};
   int64_t stamp = 0;
   while (Read(s, f, &stamp, 10000)) {
-    if (f.data[0] == 0xFF) _exit(0);  // stop
-    f.can_id = kPongId;
-    // Residence: kernel receive stamp → just before the send [ns].
+    uint32_t seq = 0;
+    std::memcpy(&seq, &f.data[0], 4);
+    if (seq == kStopSeq) _exit(0);
     const int64_t rx = stamp ? stamp - offset : Now();
+    f.can_id = kPongId;
+    if (write(s, &f, sizeof f) != static_cast<ssize_t>(sizeof f)) _exit(3);
+    // Residence: kernel receive stamp → the echo's send call returned [ns].
     const uint32_t residence = static_cast<uint32_t>(std::max<int64_t>(0, Now() - rx));
+    f.can_id = kReportId;
     std::memcpy(&f.data[4], &residence, 4);
     if (write(s, &f, sizeof f) != static_cast<ssize_t>(sizeof f)) _exit(3);
   }
@@ -159,7 +167,7 @@ int main(int argc, char** argv) {
   }
   if (rounds < 1 || interval_us < 0 || priority < 1 || priority > 99) return 2;
 
-  const int s = OpenSocket(iface.c_str(), kPongId);
+  const int s = OpenSocket(iface.c_str(), kPongId, CAN_SFF_MASK & ~1u);  // pong + report
   if (s < 0) return 3;
   const pid_t child = fork();
   if (child == 0) Echo(iface.c_str(), rt, priority);
@@ -192,34 +200,37 @@ int main(int argc, char** argv) {
       status = 3;
       break;
     }
+    const int64_t sent_after = Now();  // the loop's round trip starts here too
     can_frame r{};
-    int64_t stamp = 0;
-    bool got = false;
-    while (Read(s, r, &stamp, 2000)) {
+    int64_t stamp = 0, back = 0, echo_stamp = 0;
+    bool got = false, reported = false;
+    uint32_t residence = 0;
+    while (!reported && Read(s, r, &stamp, 2000)) {
       uint32_t rseq = 0;
       std::memcpy(&rseq, &r.data[0], 4);
-      if (rseq == seq) {
+      if (rseq != seq) continue;
+      if (r.can_id == kPongId && !got) {
+        back = Now();
+        echo_stamp = stamp;
         got = true;
-        break;
+      } else if (r.can_id == kReportId && got) {
+        std::memcpy(&residence, &r.data[4], 4);
+        reported = true;
       }
     }
-    const int64_t back = Now();
-    if (!got) {
+    if (!reported) {
       std::fprintf(stderr, "vcan-pingpong: echo of round %ld lost (2 s)\n", k);
       status = 4;
       break;
     }
-    uint32_t residence = 0;
-    std::memcpy(&residence, &r.data[4], 4);
     user.push_back(back - sent);
-    const int64_t rx = stamp ? stamp - offset : back;
-    wire.push_back(rx - sent - static_cast<int64_t>(residence));
+    const int64_t rx = echo_stamp ? echo_stamp - offset : back;
+    wire.push_back(rx - sent_after - static_cast<int64_t>(residence));
   }
   can_frame stop{};
   stop.can_id = kPingId;
   stop.len = 8;
-  stop.data[0] = 0xFF;
-  std::memset(&stop.data[1], 0xFF, 3);
+  std::memcpy(&stop.data[0], &kStopSeq, 4);
   (void)!write(s, &stop, sizeof stop);
   int wstatus = 0;
   waitpid(child, &wstatus, 0);

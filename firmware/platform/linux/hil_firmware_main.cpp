@@ -133,10 +133,11 @@ struct PeriodTrace {
 using HostTiming = hil::app::LoopTiming<>;
 
 // Sits between the task and the SocketCAN bus in real time mode and feeds the
-// round-trip meter: the send time of each Command (CLOCK_MONOTONIC right
-// after the send call) and the kernel receive time stamp of each State
-// (SO_TIMESTAMPNS is CLOCK_REALTIME: shifted by an offset read before the
-// loop). No allocation, two extra clock reads per period at most.
+// round-trip meter: the send time of each Command and the kernel receive time
+// stamp of each State (SO_TIMESTAMPNS is CLOCK_REALTIME: shifted by an offset
+// read before the loop). The send time is the loop's own `done` clock read
+// right after TickRealTime() (CommitSend), so measuring adds no clock read
+// (each is a system call under UML). No allocation.
 class RoundTripBus final : public hil::app::CanBus {
  public:
   RoundTripBus(hil::app::CanBus& inner, HostTiming& timing)
@@ -144,6 +145,12 @@ class RoundTripBus final : public hil::app::CanBus {
   void Arm(int64_t realtime_minus_monotonic_ns) {
     offset_ns_ = realtime_minus_monotonic_ns;
     armed_ = true;
+  }
+  // The Command sent this period (if any) left at `sent_ns`.
+  void CommitSend(int64_t sent_ns) {
+    if (!send_pending_) return;
+    send_pending_ = false;
+    meter_.OnCommandSent(sent_echo_, sent_ns);
   }
 
  private:
@@ -168,7 +175,8 @@ class RoundTripBus final : public hil::app::CanBus {
                       static_cast<uint8_t>(hil::protocol::MessageId::kCommand)) {
       hil::protocol::CommandMsg c{};
       if (hil::protocol::Decode(f, c) == hil::protocol::DecodeStatus::kOk) {
-        meter_.OnCommandSent(c.echo_counter, hil::platform::MonotonicNs());
+        sent_echo_ = c.echo_counter;
+        send_pending_ = true;
       }
     }
     return true;
@@ -180,6 +188,8 @@ class RoundTripBus final : public hil::app::CanBus {
   HostTiming& timing_;
   hil::app::RoundTripMeter meter_{};
   int64_t offset_ns_ = 0;
+  uint8_t sent_echo_ = 0;
+  bool send_pending_ = false;
   bool armed_ = false;
 };
 
@@ -321,6 +331,7 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
       task.Poll();
       task.TickRealTime(overran);
       const int64_t done = hil::platform::MonotonicNs();
+      rt_bus.CommitSend(done);
       const int64_t p = timing.Record(planned, woke, done);
       const uint32_t skipped = sched.Finish(done);
       overran = skipped > 0;
