@@ -7,7 +7,12 @@
 //   dφ̂/dt = −K_a Xᵀ (ẋ̄ + ε σ_1(K_1 x̄))                      adaptation (6b)
 //
 // Sampled-data implementation: u is computed from φ̂ at the start of the
-// period, then φ̂ is advanced by one forward-Euler step of (6b) over dt. The
+// period, then φ̂ is advanced by one forward-Euler step of (6b) over dt.
+// φ̂ is kept in math::Accumulator<S> (S itself for double/float; for a 32-bit
+// fixed-point S, the 64-bit format with twice the fraction bits), because the
+// per-period increments dt·k_a·X·(ẋ̄ + εσ_1) can be far below one LSB of S
+// (Example 1 at 10 kHz: ~1e-7). The gains dt·k_a are formed in double once,
+// for the period given to SetPeriod(), rather than from a rounded dt. The
 // bound |u| ≤ M_1 + M_2 + ‖X‖·‖M_a‖ holds for every φ̂, so a wild φ̂ can never
 // produce an unbounded command.
 //
@@ -86,13 +91,31 @@ template <typename S>
 class SpsdController {
  public:
   using Config = SpsdConfig<S>;
+  using Acc = math::Accumulator<S>;
   struct State {
-    Vec4<S> phi_hat;  // φ̂: unbounded internal estimate; θ̂ = s_a(φ̂)
+    Eigen::Matrix<Acc, 4, 1> phi_hat;  // φ̂: unbounded internal estimate; θ̂ = s_a(φ̂)
   };
 
-  explicit SpsdController(const Config& config) : config_(config) { Reset(); }
+  explicit SpsdController(const Config& config) : config_(config) {
+    Reset();
+    SetPeriod(math::ToDouble(math::FromDouble<S>(1e-3)));
+  }
 
-  void Reset() { state_.phi_hat = config_.phi0; }
+  void Reset() {
+    for (int j = 0; j < 4; ++j) {
+      state_.phi_hat(j) = math::MulAdd<S>(Acc{}, config_.phi0(j), math::FromDouble<S>(1.0));
+    }
+  }
+
+  // Precomputes dt·k_a for the task's period [s] (call at configuration time:
+  // on the MCU this is the only double arithmetic). Step() uses these gains
+  // when its dt is this period, and forms dt·k_a in S otherwise.
+  void SetPeriod(double period_s) {
+    period_ = math::FromDouble<S>(period_s);
+    for (int j = 0; j < 4; ++j) {
+      dt_ka_(j) = math::FromDouble<S>(period_s * math::ToDouble(config_.k_a(j)));
+    }
+  }
 
   [[nodiscard]] SpsdOutput<S> Step(const Measurement<S>& meas, const ReferenceSample<S>& ref,
                                    S dt_s) {
@@ -114,14 +137,18 @@ class SpsdController {
 
     // (6b), forward Euler over this period.
     const S drive = out.velocity_error_rad_s + config_.epsilon * out.position_term_Nm;
-    state_.phi_hat -= (dt_s * drive) * config_.k_a.cwiseProduct(out.regressor);
+    const bool nominal = !(dt_s < period_) && !(period_ < dt_s);
+    for (int j = 0; j < 4; ++j) {
+      const S gain = nominal ? dt_ka_(j) : dt_s * config_.k_a(j);
+      state_.phi_hat(j) = math::MulAdd<S>(state_.phi_hat(j), -(gain * out.regressor(j)), drive);
+    }
     out.status = StepStatus::kOk;
     return out;
   }
 
   [[nodiscard]] Vec4<S> ThetaHat() const {
     Vec4<S> t;
-    for (int j = 0; j < 4; ++j) t(j) = config_.sigma_a[j](state_.phi_hat(j));
+    for (int j = 0; j < 4; ++j) t(j) = config_.sigma_a[j](math::Narrow<S>(state_.phi_hat(j)));
     return t;
   }
 
@@ -139,6 +166,8 @@ class SpsdController {
 
   Config config_;
   State state_;
+  S period_{};
+  Vec4<S> dt_ka_ = Vec4<S>::Zero();
 };
 
 }  // namespace hil::control

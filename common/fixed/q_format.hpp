@@ -381,6 +381,12 @@ template <int F, typename S>
 using Q16 = Fixed<16, int32_t>;  // Q15.16 signals: ±32768, resolution 1.53e-5
 using Q32 = Fixed<32, int64_t>;  // Q31.32 wide: ±2.15e9, resolution 2.33e-10
 
+// The controller's fixed-point scalar on the MCU and in hil-firmware/hil-sim
+// "--scalar fixed": Q15.16 signals (32-bit multiplies), with the SP-SD
+// integrator φ̂ kept in the Q32 accumulator (math::Accumulator<Q16>), see
+// docs/fixed_point.md.
+using ControlFixed = Q16;
+
 }  // namespace hil::fixed
 
 namespace Eigen {

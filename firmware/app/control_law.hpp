@@ -51,7 +51,9 @@ class ControlLaw {
         pd_(c.pd.Cast<S>()),
         reference_(c.reference.Cast<R>()),
         period_r_(static_cast<R>(c.period_s)),
-        period_s_(math::FromDouble<S>(c.period_s)) {}
+        period_s_(math::FromDouble<S>(c.period_s)) {
+    spsd_.SetPeriod(c.period_s);
+  }
 
   void Reset() {
     spsd_.Reset();

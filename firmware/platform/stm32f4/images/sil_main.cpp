@@ -5,7 +5,7 @@
 // the arithmetic of Encode + Decode), the plant holds u over the period and
 // integrates eq. (1) with RK4 in double.
 //
-// The controller runs in HIL_SIL_SCALAR (float, or the Q32 fixed-point type);
+// The controller runs in HIL_SIL_SCALAR (float, or the Q16 fixed-point type with a Q32 integrator);
 // the scenario is compiled in (tools/scenario-header). Output by semihosting:
 // a trajectory row every 10 ms, the run's figures and the instruction count
 // of each control step (TIM2 under QEMU -icount shift=0, see
@@ -28,8 +28,8 @@
 
 #if defined(HIL_SIL_SCALAR_FIXED)
 #include "common/fixed/fixed_scalar_math.hpp"
-using Scalar = hil::fixed::Q32;
-constexpr char kScalarName[] = "fixed-q32";
+using Scalar = hil::fixed::ControlFixed;  // Q16 signals, Q32 integrator
+constexpr char kScalarName[] = "fixed-q16";
 #else
 using Scalar = float;
 constexpr char kScalarName[] = "float";
