@@ -3,7 +3,7 @@
 // real time (clock_nanosleep on CLOCK_MONOTONIC, TIMER_ABSTIME).
 //
 //   hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep | --realtime] [--rt]
-//                [--priority N] [--scalar double|float] [--rate HZ] [--out DIR]
+//                [--priority N] [--scalar double|float|fixed] [--rate HZ] [--out DIR]
 //                [--start-timeout S] [--peer-timeout S] [--phase-us US] [--quiet]
 //
 // It reads only the controller side of the scenario ([controller],
@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common/config/scenario.hpp"
+#include "common/fixed/fixed_scalar_math.hpp"
 #include "firmware/app/control_task.hpp"
 #include "firmware/app/loop_timing.hpp"
 #include "firmware/platform/linux/alloc_counter.hpp"
@@ -47,7 +48,7 @@ struct Args {
 void Usage() {
   std::fprintf(stderr,
                "usage: hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep|--realtime] [--rt]\n"
-               "                    [--priority N] [--scalar double|float] [--rate HZ]\n"
+               "                    [--priority N] [--scalar double|float|fixed] [--rate HZ]\n"
                "                    [--out DIR] [--start-timeout S] [--peer-timeout S]\n"
                "                    [--phase-us US] [--quiet]\n");
 }
@@ -76,7 +77,7 @@ bool Parse(int argc, char** argv, Args& a) {
       if (a.priority < 1 || a.priority > 99) return false;
     } else if (f == "--scalar" && has) {
       a.scalar = argv[++i];
-      if (a.scalar != "double" && a.scalar != "float") return false;
+      if (a.scalar != "double" && a.scalar != "float" && a.scalar != "fixed") return false;
     } else if (f == "--rate" && has) {
       if (!num(a.rate)) return false;
     } else if (f == "--phase-us" && has) {
@@ -493,5 +494,6 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (a.scalar == "float") return Run<float>(a, *loaded.value);
+  if (a.scalar == "fixed") return Run<hil::fixed::ControlFixed>(a, *loaded.value);
   return Run<double>(a, *loaded.value);
 }
