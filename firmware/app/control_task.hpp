@@ -15,7 +15,13 @@
 //  - Real time (both on their own clocks): TickRealTime() once per period of
 //    the platform's timer, on the newest State. With no new State the last
 //    Command is held and flagged stale; after `stale_limit` such periods the
-//    task enters its safe state (u = 0) until fresh States return.
+//    task enters its safe state. The platform also forces it after k
+//    consecutive overruns (loop_timing.hpp).
+//
+// Safe state (real time): u = 0 is sent, flagged, and the controller is not
+// stepped (its integrator would wind up against an actuator that is off). It
+// is latched: the task leaves it only after `safe_recovery` consecutive
+// periods that were on time and had a fresh State, then resumes stepping.
 //
 // No heap, no exceptions, no blocking: every call returns within one pass
 // over the frames already queued.
@@ -35,6 +41,9 @@ struct ControlTaskConfig {
   uint8_t node_id = 1;
   // Real time: periods without a fresh State before the safe state.
   uint32_t stale_limit = 5;
+  // Real time: consecutive healthy periods (on time, fresh State) before the
+  // safe state is left.
+  uint32_t safe_recovery = 10;
   // Send a FirmwareStatus heartbeat every this many periods (0: never).
   uint32_t status_every = 100;
 };
@@ -46,6 +55,8 @@ struct TaskCounters {
   uint64_t states_repeated = 0;   // lockstep re-sends answered with the held command
   uint64_t stale_periods = 0;     // real time: periods with no fresh State
   uint64_t safe_periods = 0;      // periods spent in the safe state
+  uint64_t safe_entries = 0;      // times the safe state was entered
+  uint64_t safe_exits = 0;        // times it was left after safe_recovery healthy periods
   uint64_t rejected_by_controller = 0;
   uint64_t frames_ignored = 0;    // valid frames not meant for us (other ids)
   protocol::E2eCounters state_e2e{};  // per-result counts for State frames
@@ -94,10 +105,22 @@ class ControlTask {
   // Real time: one period of the platform's timer.
   void TickRealTime(bool overran_last_period) {
     overrun_flag_ = overran_last_period;
-    if (have_new_state_) {
+    const bool fresh = have_new_state_;
+    if (safe_) {
+      healthy_periods_ = (fresh && !overran_last_period) ? healthy_periods_ + 1 : 0;
+      if (healthy_periods_ >= config_.safe_recovery) {
+        safe_ = false;
+        ++counters_.safe_exits;
+      }
+    }
+    if (fresh) {
       have_new_state_ = false;
       stale_count_ = 0;
-      StepOn(latest_);
+      if (safe_) {
+        HoldSafe(latest_);
+      } else {
+        StepOn(latest_);
+      }
     } else {
       ++counters_.stale_periods;
       if (stale_count_ < config_.stale_limit) ++stale_count_;
@@ -116,7 +139,9 @@ class ControlTask {
 
   // Forces the safe state (u = 0) from the platform (e.g. k overruns).
   void EnterSafeState() {
+    if (!safe_) ++counters_.safe_entries;
     safe_ = true;
+    healthy_periods_ = 0;
     command_.u_Nm = 0.0;
   }
 
@@ -186,12 +211,22 @@ class ControlTask {
       ++counters_.rejected_by_controller;
       EnterSafeState();
     } else {
-      safe_ = false;
+      // Lockstep has no timing faults: a valid step ends the safe state.
+      if (lockstep) safe_ = false;
       command_.u_Nm = out.u_Nm;
     }
     command_.echo_counter = s.counter;
     command_.counter = static_cast<uint8_t>((command_.counter + 1) & 0x0F);
     if (observer_) observer_->OnStep(lockstep ? step_ : step_ - 1, out);
+  }
+
+  // Safe state, real time: answer the State with u = 0 without stepping the
+  // controller; the reference clock keeps moving with real time.
+  void HoldSafe(const protocol::StateMsg& s) {
+    ++step_;
+    command_.u_Nm = 0.0;
+    command_.echo_counter = s.counter;
+    command_.counter = static_cast<uint8_t>((command_.counter + 1) & 0x0F);
   }
 
   bool SendCommand() {
@@ -244,6 +279,7 @@ class ControlTask {
   uint32_t step_ = 0;        // period index of the next controller step
   uint32_t state_step_ = 0;  // lockstep: period index of the newest State
   uint32_t stale_count_ = 0;
+  uint32_t healthy_periods_ = 0;
   uint32_t status_tick_ = 0;
   uint32_t period_ns_ = 0;
   uint8_t status_counter_ = 0;

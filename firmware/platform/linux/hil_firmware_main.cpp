@@ -423,6 +423,8 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
       .Integer("states_repeated", static_cast<int64_t>(k.states_repeated))
       .Integer("stale_periods", static_cast<int64_t>(k.stale_periods))
       .Integer("safe_periods", static_cast<int64_t>(k.safe_periods))
+      .Integer("safe_entries", static_cast<int64_t>(k.safe_entries))
+      .Integer("safe_exits", static_cast<int64_t>(k.safe_exits))
       .Integer("rejected_frames", task.rejected_frames())
       .Integer("frames_ignored", static_cast<int64_t>(k.frames_ignored))
       .Object("state_e2e", e2e)
