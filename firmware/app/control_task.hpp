@@ -50,6 +50,7 @@ struct ControlTaskConfig {
 
 struct TaskCounters {
   uint64_t steps = 0;             // controller steps taken
+  uint64_t states_received = 0;   // new, valid States (also while safe)
   uint64_t commands_sent = 0;
   uint64_t send_failures = 0;     // Send() refused (queue full): counted, never retried
   uint64_t states_repeated = 0;   // lockstep re-sends answered with the held command
@@ -173,6 +174,7 @@ class ControlTask {
         // Lockstep: the period this State samples. The plant never skips a
         // period in lockstep (it re-sends until answered), so each new State
         // is the next period; the counter only tells new from repeated.
+        ++counters_.states_received;
         if (have_any_state_) ++state_step_;
         have_any_state_ = true;
         latest_ = s;

@@ -125,10 +125,14 @@ bool WaitForFirmware(PlantBusSide& side, app::CanBus& bus, const PlantNodeOption
   return true;
 }
 
-protocol::CanFrame StateFrame(const PlantEmulator& plant, uint8_t node) {
+// Lockstep: counter = step mod 16 (the plant never skips a period there, and a
+// re-send repeats the counter). Real time: pass the frame count, +1 per State
+// sent, so that periods the plant integrated without publishing (it woke
+// late) do not look like lost frames to the firmware's E2E check.
+protocol::CanFrame StateFrame(const PlantEmulator& plant, uint8_t node, int counter = -1) {
   protocol::CanFrame f{};
-  const protocol::StateMsg s{plant.state().position_rad, plant.state().velocity_rad_s,
-                             static_cast<uint8_t>(plant.step() & 0x0F)};
+  const uint8_t c = static_cast<uint8_t>((counter < 0 ? plant.step() : counter) & 0x0F);
+  const protocol::StateMsg s{plant.state().position_rad, plant.state().velocity_rad_s, c};
   (void)protocol::Encode(s, node, f);
   return f;
 }
@@ -290,8 +294,10 @@ PlantRunStatus RunRealTime(const config::Scenario& s, const PlantNodeOptions& o,
   SendRunControl(side, protocol::RunCommand::kStartRealTime, static_cast<uint32_t>(period_ns),
                  rc_counter, node);
   const int64_t t0 = MonotonicNs();
-  side.Send(StateFrame(plant, node));
+  uint32_t state_frames = 0;
+  side.Send(StateFrame(plant, node, 0));
   state_sent_ns[0] = t0;
+  ++state_frames;
   ++stats.states_sent;
   int64_t last_command_ns = t0;
   double period_latency = std::nan("");
@@ -329,8 +335,10 @@ PlantRunStatus RunRealTime(const config::Scenario& s, const PlantNodeOptions& o,
       }
     }
     if (plant.step() < n) {
-      side.Send(StateFrame(plant, node));
-      state_sent_ns[plant.step() & 0x0F] = MonotonicNs();
+      const int c = static_cast<int>(state_frames & 0x0F);
+      side.Send(StateFrame(plant, node, c));
+      state_sent_ns[c] = MonotonicNs();
+      ++state_frames;
       ++stats.states_sent;
     }
     if (MonotonicNs() - last_command_ns > static_cast<int64_t>(o.peer_timeout_s * 1e9)) {

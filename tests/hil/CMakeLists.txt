@@ -13,10 +13,22 @@ add_test(NAME hil_lockstep_example1_first_35s_bit_identical_to_sim
          COMMAND /usr/bin/python3 ${_hil} lockstep ${_paper}/example1.toml 35)
 add_test(NAME hil_realtime_example2_spsd_20s
          COMMAND /usr/bin/python3 ${_hil} realtime ${_paper}/example2_spsd.toml 20)
+add_test(NAME hil_lockstep_example2_spsd_fixed_point_bit_identical_to_sim
+         COMMAND /usr/bin/python3 ${_hil} lockstep ${_paper}/example2_spsd.toml 15 --scalar fixed)
+# Example 1 needs 10 kHz, which neither a real CAN bus (270 % load) nor UML's
+# real time sustains: run it at 1 kHz, report error, latency, deadline misses
+# and the bus load; no acceptance gate. The overrun safe state is off here so
+# the report shows the controller under this host's jitter (the misses are
+# still counted and reported).
+add_test(NAME hil_realtime_example1_report_at_sustained_rate
+         COMMAND /usr/bin/python3 ${_hil} realtime ${_paper}/example1.toml 10 --rate 1000 --report
+                 --no-overrun-safe-state)
 add_test(NAME hil_faults_cansend_changes_delta_bad_frames_ignored
          COMMAND /usr/bin/python3 ${_hil} faults ${_paper}/example2_spsd.toml 10)
 set_tests_properties(
   hil_lockstep_example2_spsd_bit_identical_to_sim hil_lockstep_example2_z00_bit_identical_to_sim
   hil_lockstep_example1_first_35s_bit_identical_to_sim hil_realtime_example2_spsd_20s
   hil_faults_cansend_changes_delta_bad_frames_ignored
+  hil_lockstep_example2_spsd_fixed_point_bit_identical_to_sim
+  hil_realtime_example1_report_at_sustained_rate
   PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)

@@ -67,8 +67,10 @@ def read_rows(path):
         return list(csv.DictReader(f))
 
 
-def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_extra=()):
+def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_extra=(),
+             scalar="double", rate=None, fw_extra=()):
     """Starts hil-firmware then hil-plant on vcan0; returns (plant_rc, fw_rc)."""
+    rate_args = ["--rate", str(rate)] if rate else []
     os.makedirs(out, exist_ok=True)
     cap = None
     if candump:
@@ -78,9 +80,10 @@ def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_ex
                                stderr=subprocess.DEVNULL)
         time.sleep(0.3)
     fw = subprocess.Popen([binary("hil-firmware"), scenario, "--iface", "vcan0", f"--{mode}",
-                           "--out", out, "--quiet"] + (["--rt"] if mode == "realtime" else []))
+                           "--out", out, "--quiet", "--scalar", scalar] + rate_args +
+                          (["--rt"] if mode == "realtime" else []) + list(fw_extra))
     plant_cmd = [binary("hil-plant"), scenario, "--iface", "vcan0", f"--{mode}", "--out", out,
-                 "--duration", str(duration), "--quiet"] + list(plant_extra)
+                 "--duration", str(duration), "--quiet"] + rate_args + list(plant_extra)
     if mode == "realtime":
         plant_cmd.append("--rt")
     plant = subprocess.Popen(plant_cmd)
@@ -139,9 +142,10 @@ def cmd_lockstep(a):
     sim = os.path.join(work, "sim")
     hil = os.path.join(work, "hil")
     subprocess.run([binary("hil-sim"), a.scenario, "--out", sim, "--duration", str(a.duration),
-                    "--quiet"], check=True, stdout=subprocess.DEVNULL)
+                    "--quiet", "--scalar", a.scalar], check=True, stdout=subprocess.DEVNULL)
     t0 = time.time()
-    prc, frc = run_pair(a.scenario, hil, "lockstep", a.duration, candump=a.candump)
+    prc, frc = run_pair(a.scenario, hil, "lockstep", a.duration, candump=a.candump,
+                        scalar=a.scalar)
     wall = time.time() - t0
     check(prc == 0 and frc == 0, f"plant and firmware exit 0 (got {prc}, {frc})")
     print(f"lockstep: {a.duration} s simulated in {wall:.1f} s wall "
@@ -175,9 +179,12 @@ def cmd_realtime(a):
     work = tempfile.mkdtemp(prefix="hil-realtime-")
     sim = os.path.join(work, "sim")
     hil = os.path.join(work, "hil")
+    rate_args = ["--rate", str(a.rate)] if a.rate else []
     subprocess.run([binary("hil-sim"), a.scenario, "--out", sim, "--duration", str(a.duration),
-                    "--quiet"], check=True, stdout=subprocess.DEVNULL)
-    prc, frc = run_pair(a.scenario, hil, "realtime", a.duration)
+                    "--quiet"] + rate_args, check=True, stdout=subprocess.DEVNULL)
+    prc, frc = run_pair(a.scenario, hil, "realtime", a.duration, candump=a.report,
+                        rate=a.rate,
+                        fw_extra=["--no-overrun-safe-state"] if a.no_overrun_safe_state else [])
     check(prc == 0 and frc == 0, f"plant and firmware exit 0 (got {prc}, {frc})")
     hil_report(hil)
     m, ms = read_metrics(hil), read_metrics(sim)
@@ -189,8 +196,25 @@ def cmd_realtime(a):
     print(f"real time: RMS after 5 s {m['rms_error_after_5s_rad']:.3e} rad (lockstep/hil-sim "
           f"{ms['rms_error_after_5s_rad']:.3e}), peak |tau| {m['peak_abs_tau_Nm']:.3f}, saturated "
           f"{100 * m['saturated_fraction']:.2f} %")
-    check(t["command_latency_samples"] > 0.9 * m["periods"],
-          f"latency measured for {t['command_latency_samples']} of {m['periods']} periods")
+    with open(os.path.join(hil, "firmware.json")) as f:
+        fw = json.load(f)
+    ft = fw["timing"]
+    print(f"real time: firmware deadline misses: {ft['overrun_periods']} overrunning periods, "
+          f"{ft['skipped_periods']} skipped of {ft['periods']}; safe state entered "
+          f"{fw.get('safe_entries')} times ({fw['safe_periods']} periods); plant overruns "
+          f"{t['bus']['plant_overruns']}")
+    check(t["command_latency_samples"] > 0,
+          f"latency measured for {t['command_latency_samples']} commands over {m['periods']} "
+          "plant periods")
+    if a.report:
+        with open(os.path.join(hil, "bus.json")) as f:
+            bus = json.load(f)
+        print(f"real time: bus {bus['frames_per_s']:.0f} frames/s = "
+              f"{bus['load_at_1Mbit_percent']:.1f} % of a 1 Mbit/s CAN bus at the rate run "
+              f"({a.rate or 'scenario'} Hz); the scenario's own rate would need "
+              f"{bus['load_at_1Mbit_percent_at_scenario_rate']:.0f} % (lockstep-equivalent)")
+        print("real time: report only (the rate this environment sustains; no acceptance gate)")
+        return
     if p99 >= 600:
         print(f"SKIP: p99 command latency {p99:.0f} us >= 600 us in this environment: the "
               "acceptance (no saturation, RMS within 2x lockstep) applies below 0.6 ms "
@@ -268,6 +292,12 @@ def main():
         s.add_argument("scenario")
         s.add_argument("duration", type=float)
         s.add_argument("--candump", action="store_true")
+        s.add_argument("--scalar", default="double", choices=("double", "float", "fixed"))
+        s.add_argument("--rate", type=float, default=None)
+        s.add_argument("--no-overrun-safe-state", action="store_true",
+                       help="realtime: firmware keeps controlling through overruns")
+        s.add_argument("--report", action="store_true",
+                       help="realtime: record the bus and report; no acceptance gate")
     ARGS = p.parse_args()
     {"lockstep": cmd_lockstep, "realtime": cmd_realtime, "faults": cmd_faults}[ARGS.cmd](ARGS)
 

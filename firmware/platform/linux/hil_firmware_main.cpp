@@ -4,7 +4,8 @@
 //
 //   hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep | --realtime] [--rt]
 //                [--priority N] [--scalar double|float|fixed] [--rate HZ] [--out DIR]
-//                [--start-timeout S] [--peer-timeout S] [--phase-us US] [--quiet]
+//                [--start-timeout S] [--peer-timeout S] [--phase-us US]
+//                [--no-overrun-safe-state] [--quiet]
 //
 // It reads only the controller side of the scenario ([controller],
 // [reference], [run]); the plant's true values are never loaded.
@@ -43,6 +44,10 @@ struct Args {
   // arrive first, so the command answers the newest sample (like a timer
   // phase-locked to the plant's sampling; default 0.25 ms).
   double phase_s = 250e-6;
+  // Enter the safe state after k consecutive overruns (loop_timing.hpp). A
+  // bench on a host that cannot keep the period (User-Mode Linux) may turn it
+  // off to study the controller under jitter instead: --no-overrun-safe-state.
+  bool overrun_safe_state = true;
 };
 
 void Usage() {
@@ -50,7 +55,7 @@ void Usage() {
                "usage: hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep|--realtime] [--rt]\n"
                "                    [--priority N] [--scalar double|float|fixed] [--rate HZ]\n"
                "                    [--out DIR] [--start-timeout S] [--peer-timeout S]\n"
-               "                    [--phase-us US] [--quiet]\n");
+               "                    [--phase-us US] [--no-overrun-safe-state] [--quiet]\n");
 }
 
 bool Parse(int argc, char** argv, Args& a) {
@@ -80,6 +85,8 @@ bool Parse(int argc, char** argv, Args& a) {
       if (a.scalar != "double" && a.scalar != "float" && a.scalar != "fixed") return false;
     } else if (f == "--rate" && has) {
       if (!num(a.rate)) return false;
+    } else if (f == "--no-overrun-safe-state") {
+      a.overrun_safe_state = false;
     } else if (f == "--phase-us" && has) {
       if (!num(a.phase_s)) return false;
       a.phase_s *= 1e-6;
@@ -337,7 +344,7 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
       const uint32_t skipped = sched.Finish(done);
       overran = skipped > 0;
       last_done_ns = done;
-      if (sched.safe_state_due()) {
+      if (a.overrun_safe_state && sched.safe_state_due()) {
         if (sched.consecutive_overruns() == hil::app::kSafeStateAfterOverruns) {
           ++safe_state_entries;
         }
@@ -347,8 +354,10 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
         trace.push_back({periods, woke - planned, done - woke, p, skipped});
       }
       ++periods;
-      if (task.counters().steps != last_steps) {
-        last_steps = task.counters().steps;
+      // Peer watchdog on States received (the controller does not step
+      // while in the safe state, the plant may still be talking).
+      if (task.counters().states_received != last_steps) {
+        last_steps = task.counters().states_received;
         last_state_ns = done;
       } else if (done - last_state_ns > static_cast<int64_t>(a.peer_timeout_s * 1e9)) {
         status = 4;
