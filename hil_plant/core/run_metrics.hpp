@@ -16,8 +16,10 @@ struct MetricsSummary {
   double peak_abs_tau_Nm = 0.0;
   double saturated_fraction = 0.0;   // share of periods with |Δ u| ≥ T
   double final_abs_error_rad = 0.0;
-  double mean_abs_u_healthy_Nm = 0.0;  // mean |u| while Δ = 1
-  double mean_abs_u_faulty_Nm = 0.0;   // mean |u| while Δ < 1 (0 if never)
+  // Mean |u| after the settling time, while Δ = 1 and while Δ < 1 (0 if
+  // never): the paper's Fig. 2 remark, u grows during the fault.
+  double mean_abs_u_healthy_Nm = 0.0;
+  double mean_abs_u_faulty_Nm = 0.0;
 };
 
 class RunMetrics {
@@ -36,7 +38,9 @@ class RunMetrics {
     peak_u_ = std::fmax(peak_u_, std::fabs(u_Nm));
     peak_tau_ = std::fmax(peak_tau_, std::fabs(tau_Nm));
     if (saturated) ++n_saturated_;
-    if (delta < 1.0) {
+    if (t_s < kSettleTimeS) {
+      // the start-up transient says nothing about the fault
+    } else if (delta < 1.0) {
       ++n_faulty_;
       sum_abs_u_faulty_ += std::fabs(u_Nm);
     } else {
