@@ -1,14 +1,16 @@
-// Software-in-the-loop on the MCU: the firmware's control law closes the loop
-// on the plant emulator compiled into the image, exactly as hil-sim's engine
-// (hil_plant/core/closed_loop.hpp) does on the host: the state sampled at
-// t_k and the command pass through the bus's quantisation (protocol::Quantize,
-// the arithmetic of Encode + Decode), the plant holds u over the period and
-// integrates eq. (1) with RK4 in double.
+// Software-in-the-loop on the MCU: the firmware's control task (app::
+// ControlTask, as hil-mcu-firmware runs it on CAN1) closes the loop on the
+// plant emulator compiled into the image, over the in-memory bus in lockstep:
+// every State and Command is a real frame through the codec and E2E checks,
+// which gives exactly hil-sim's engine (hil_plant/core/closed_loop.hpp): the
+// bus's quantisation, u held over the period, eq. (1) with RK4 in double.
 //
 // The controller runs in HIL_SIL_SCALAR (float, or the Q16 fixed-point type with a Q32 integrator);
 // the scenario is compiled in (tools/scenario-header). Output by semihosting:
-// a trajectory row every 10 ms, the run's figures and the instruction count
-// of each control step (TIM2 under QEMU -icount shift=0, see
+// a trajectory row every 10 ms, the run's figures and instruction counts:
+// "control_step" (the control law alone, over the first 20 000 periods) and
+// "task_period" (Poll + ServiceLockstep: decode, E2E, law, encode), via TIM2
+// under QEMU -icount shift=0, see
 // instruction_counter.hpp). Command line (tools/run-qemu IMAGE ARG...):
 // duration=S shortens the run (tools/size-report's stack probe uses it),
 // rows=0 leaves out the trajectory. Exit status 0 when the run completed without a
@@ -18,6 +20,8 @@
 
 #include "common/protocol/messages.hpp"
 #include "firmware/app/control_law.hpp"
+#include "firmware/app/control_task.hpp"
+#include "firmware/app/memory_bus.hpp"
 #include "firmware/platform/stm32f4/command_line.hpp"
 #include "firmware/platform/stm32f4/console.hpp"
 #include "firmware/platform/stm32f4/instruction_counter.hpp"
@@ -72,6 +76,21 @@ void PrintFigure(const char* name, double value, const char* unit) {
   PrintLine(line);
 }
 
+// The controller-side node id of the in-memory bus (as on CAN).
+constexpr std::uint8_t kNode = 0;
+
+// Next Command frame the task sent, decoded (status frames skipped).
+bool NextCommand(hil::app::CanBus& plant_side, hil::protocol::CommandMsg& c) {
+  hil::protocol::CanFrame f{};
+  while (plant_side.Receive(f)) {
+    if (hil::protocol::MessageIdOf(f.id) ==
+        static_cast<std::uint8_t>(hil::protocol::MessageId::kCommand)) {
+      return hil::protocol::Decode(f, c) == hil::protocol::DecodeStatus::kOk;
+    }
+  }
+  return false;
+}
+
 void PrintCost(const char* name, const CostStats& c) {
   ConsoleLine line;
   line.Append("cost ")
@@ -108,7 +127,20 @@ int main() {
 
   static hil::plant::PlantEmulator plant(scenario::MakePlantConfig(period_s));
   static const hil::app::ControlLawConfig law_config = scenario::MakeLawConfig(period_s);
-  static hil::app::ControlLaw<Scalar> law(law_config);
+  // The firmware's control task, exactly as hil-mcu-firmware runs it on CAN1,
+  // here on the in-memory bus: every State and Command goes through the
+  // protocol codec and E2E checks, in lockstep with the plant compiled in.
+  static hil::app::MemoryBus<8> bus;
+  static hil::app::ControlTaskConfig task_config;
+  task_config.law = law_config;
+  task_config.node_id = kNode;
+  task_config.status_every = 0;
+  static hil::app::ControlTask<Scalar> task(task_config, bus.a());
+  // A twin of the task's control law, fed the same inputs for the first
+  // kLawCostPeriods periods, only to count the instructions of the control
+  // law alone (the task's figure includes decoding, E2E and encoding).
+  static hil::app::ControlLaw<Scalar> law_twin(law_config);
+  constexpr std::uint64_t kLawCostPeriods = 20000;
   static hil::plant::RunMetrics metrics;
 
   {
@@ -125,24 +157,53 @@ int main() {
     PrintLine("# columns: t_s x_rad xbar_rad u_Nm tau_Nm");
   }
 
+  {
+    hil::protocol::CanFrame start{};
+    (void)hil::protocol::Encode(
+        hil::protocol::RunControlMsg{hil::protocol::RunCommand::kStartLockstep,
+                                     static_cast<std::uint32_t>(std::llround(period_s * 1e9)), 0},
+        kNode, start);
+    (void)bus.b().Send(start);
+    task.Poll();
+  }
+
   InstructionCounter::Start();
   const std::uint32_t overhead = CounterOverhead();
-  CostStats step_cost;
+  CostStats step_cost, task_cost;
   std::uint64_t rejected = 0;
   for (std::uint64_t k = 0; k < periods; ++k) {
     const hil::model::PlantState sampled = plant.state();
     const double t_k = plant.time_s();
-    const hil::protocol::StateMsg meas = hil::protocol::Quantize(hil::protocol::StateMsg{
-        sampled.position_rad, sampled.velocity_rad_s, static_cast<std::uint8_t>(k & 0x0F)});
+    hil::protocol::CanFrame state_frame{};
+    (void)hil::protocol::Encode(
+        hil::protocol::StateMsg{sampled.position_rad, sampled.velocity_rad_s,
+                                static_cast<std::uint8_t>(k & 0x0F)},
+        kNode, state_frame);
+    (void)bus.b().Send(state_frame);
 
     const std::uint32_t c0 = InstructionCounter::Now();
-    const hil::app::ControlLawOutput out =
-        law.Compute(static_cast<std::uint32_t>(k), meas.position_rad, meas.velocity_rad_s);
+    task.Poll();
+    const bool answered = task.ServiceLockstep();
     const std::uint32_t c1 = InstructionCounter::Now();
-    step_cost.Add(c1 - c0 - overhead);
-    if (out.status != hil::control::StepStatus::kOk) ++rejected;
+    task_cost.Add(c1 - c0 - overhead);
 
-    const double u = hil::protocol::Quantize(hil::protocol::CommandMsg{out.u_Nm, 0, 0, 0}).u_Nm;
+    if (k < kLawCostPeriods) {
+      hil::protocol::StateMsg meas{};
+      (void)hil::protocol::Decode(state_frame, meas);
+      const std::uint32_t l0 = InstructionCounter::Now();
+      const hil::app::ControlLawOutput out =
+          law_twin.Compute(static_cast<std::uint32_t>(k), meas.position_rad, meas.velocity_rad_s);
+      const std::uint32_t l1 = InstructionCounter::Now();
+      step_cost.Add(l1 - l0 - overhead);
+      (void)out;
+    }
+
+    hil::protocol::CommandMsg cmd{};
+    if (!answered || !NextCommand(bus.b(), cmd) ||
+        (cmd.flags & hil::protocol::kFwFlagInputRejected) != 0) {
+      ++rejected;
+    }
+    const double u = cmd.u_Nm;
     (void)plant.ScheduleCommand(u, t_k + scenario::kCommandLatencyS);
     const hil::plant::PeriodRecord rec = plant.AdvancePeriod();
 
@@ -173,5 +234,6 @@ int main() {
   PrintFigure("mean_abs_u_faulty", s.mean_abs_u_faulty_Nm, "Nm");
   PrintFigure("rejected_steps", static_cast<double>(rejected), "1");
   PrintCost("control_step", step_cost);
+  PrintCost("task_period", task_cost);
   return (rejected == 0 && s.saturated_fraction == 0.0) ? 0 : 1;
 }
