@@ -243,8 +243,32 @@ def cmd_faults(a):
     fault_line = subprocess.run([tool("fault-frame"), "0.5", "--counter", "1"], check=True,
                                 capture_output=True, text=True).stdout.strip()
 
+    def wait_for_plant_step(step, timeout_s=60.0):
+        """Blocks until the plant's PlantStatus heartbeat reports `step`."""
+        import socket
+        import struct
+        sock = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+        sock.bind(("vcan0",))
+        sock.settimeout(1.0)
+        deadline = time.time() + timeout_s
+        try:
+            while time.time() < deadline:
+                try:
+                    frame = sock.recv(16)
+                except socket.timeout:
+                    continue
+                can_id, dlc = struct.unpack_from("<IB", frame)
+                if can_id == 0x100 and dlc == 8:  # PlantStatus, node 0
+                    if struct.unpack_from("<I", frame, 8 + 2)[0] >= step:
+                        return
+        finally:
+            sock.close()
+        fail(f"the plant never reported step {step} (PlantStatus) within {timeout_s} s")
+
     def during():
-        time.sleep(4.0)  # lockstep runs at roughly real speed here: mid-run
+        # Inject at a known simulated time (2 s) rather than a wall time:
+        # lockstep runs as fast as the bus allows.
+        wait_for_plant_step(2000)
         bad = [
             frame(0.3, 1, corrupt_crc=True),        # wrong CRC
             frame(0.3, 1, dlc=3),                   # wrong length
@@ -269,6 +293,7 @@ def cmd_faults(a):
     first = next(float(r["t_s"]) for r in log if round(float(r["delta"]), 4) == 0.5)
     check(all(round(float(r["delta"]), 4) == 0.5 for r in log if float(r["t_s"]) > first + 0.01),
           f"override holds from t = {first:.3f} s to the end")
+    check(first >= 2.0, "and not before the injection (plant step 2000)")
     bus = read_metrics(out)["timing"]["bus"]
     print(f"plant bus counters: {json.dumps(bus)}")
     check(bus["fault_frames_applied"] == 1, "exactly one fault frame applied")
