@@ -159,9 +159,10 @@ constexpr bool E2eCrcMatches(uint16_t data_id, const CanFrame& frame) {
 ///   delta 0                        -> kRepeated
 ///   delta 1                        -> kOk
 ///   1 < delta <= max_delta_counter -> kOkSomeLost (delta - 1 frames lost)
-///   delta > max_delta_counter      -> kWrongSequence; the frame is dropped and
-///                                     its counter becomes the reference, so a
-///                                     sender that restarted costs one frame.
+///   delta > max_delta_counter      -> kWrongSequence; the frame is dropped. The
+///                                     reference moves only if the next frame
+///                                     continues from it (a sender that restarted
+///                                     costs one frame; a stray frame, none).
 /// The first frame after construction or Reset() is accepted as kOk.
 class E2eChecker {
  public:
@@ -191,7 +192,10 @@ class E2eChecker {
 
   /// Forgets the last counter (e.g. at a RunControl start): the next good
   /// frame is accepted whatever its counter. Counts are kept.
-  constexpr void Reset() { have_last_ = false; }
+  constexpr void Reset() {
+    have_last_ = false;
+    have_candidate_ = false;
+  }
   constexpr void ResetCounters() { counters_ = E2eCounters{}; }
 
   constexpr const E2eCounters& counters() const { return counters_; }
@@ -207,12 +211,24 @@ class E2eChecker {
     }
     const uint8_t delta = static_cast<uint8_t>((counter - last_counter_) & 0x0FU);
     if (delta == 0) return E2eResult::kRepeated;
-    last_counter_ = counter;  // new reference, also after a wrong sequence (resync)
-    if (delta == 1) return E2eResult::kOk;
     if (delta <= config_.max_delta_counter) {
+      // In sequence with the reference (a stray frame in between is ignored).
+      last_counter_ = counter;
+      have_candidate_ = false;
+      if (delta == 1) return E2eResult::kOk;
       counters_.lost_frames += static_cast<uint32_t>(delta - 1U);
       return E2eResult::kOkSomeLost;
     }
+    // Out of sequence. Resynchronise only when the next frame continues the
+    // new count (a sender that restarted, or a long gap): a single stray frame
+    // with a valid CRC cannot move the reference of the real stream.
+    if (have_candidate_ && counter == ((candidate_ + 1U) & 0x0FU)) {
+      last_counter_ = counter;
+      have_candidate_ = false;
+      return E2eResult::kOk;
+    }
+    candidate_ = counter;
+    have_candidate_ = true;
     return E2eResult::kWrongSequence;
   }
 
@@ -220,6 +236,8 @@ class E2eChecker {
   E2eCounters counters_{};
   uint8_t last_counter_ = 0;
   bool have_last_ = false;
+  uint8_t candidate_ = 0;        // counter of the last out-of-sequence frame
+  bool have_candidate_ = false;
 };
 
 }  // namespace hil::protocol

@@ -92,6 +92,17 @@ TEST(E2eCheckerTest, LargeJumpIsWrongSequenceThenResyncs) {
   EXPECT_EQ(checker.counters().Rejected(), 1U);
 }
 
+TEST(E2eCheckerTest, StrayOutOfSequenceFrameDoesNotMoveTheReference) {
+  E2eChecker checker(E2eChecker::Config{3});
+  ASSERT_EQ(checker.Check(DecodeStatus::kOk, 0), E2eResult::kOk);
+  ASSERT_EQ(checker.Check(DecodeStatus::kOk, 1), E2eResult::kOk);
+  EXPECT_EQ(checker.Check(DecodeStatus::kOk, 9), E2eResult::kWrongSequence);  // stray
+  EXPECT_EQ(checker.Check(DecodeStatus::kOk, 2), E2eResult::kOk);  // the real stream goes on
+  EXPECT_EQ(checker.Check(DecodeStatus::kOk, 3), E2eResult::kOk);
+  EXPECT_EQ(checker.last_counter(), 3);
+  EXPECT_EQ(checker.counters().Rejected(), 1U);
+}
+
 TEST(E2eCheckerTest, MaxDeltaOneAcceptsNoLoss) {
   E2eChecker checker(E2eChecker::Config{1});
   ASSERT_EQ(checker.Check(DecodeStatus::kOk, 0), E2eResult::kOk);
