@@ -29,8 +29,17 @@ import time
 ARGS = None
 
 
+def report(line):
+    """Prints a figure and appends it to the build tree's HIL report, which
+    tools/test prints at the end (CTest shows no output of passing tests)."""
+    print(line, flush=True)
+    path = os.path.join(os.path.dirname(os.path.abspath(ARGS.bin)), "hil_test_report.txt")
+    with open(path, "a") as f:
+        f.write(f"[{ARGS.cmd} {os.path.basename(ARGS.scenario)}] {line}\n")
+
+
 def fail(msg):
-    print(f"FAIL: {msg}", flush=True)
+    report(f"FAIL: {msg}")
     sys.exit(1)
 
 
@@ -148,8 +157,8 @@ def cmd_lockstep(a):
                         scalar=a.scalar)
     wall = time.time() - t0
     check(prc == 0 and frc == 0, f"plant and firmware exit 0 (got {prc}, {frc})")
-    print(f"lockstep: {a.duration} s simulated in {wall:.1f} s wall "
-          f"({a.duration / wall:.2f} sim s per wall s)")
+    report(f"lockstep ({a.scalar}): {a.duration} s simulated in {wall:.1f} s wall "
+           f"({a.duration / wall:.2f} sim s per wall s)")
     hil_report(hil)
     with open(os.path.join(sim, "log.csv"), "rb") as f:
         sim_log = f.read()
@@ -162,6 +171,7 @@ def cmd_lockstep(a):
                 break
     check(sim_log == hil_log, f"log.csv over vcan0 is bit-identical to hil-sim's "
           f"({len(sim_log.splitlines()) - 1} rows)")
+    report(f"lockstep: log.csv bit-identical to hil-sim's ({len(sim_log.splitlines()) - 1} rows)")
     ms, mh = read_metrics(sim), read_metrics(hil)
     for key in ("rms_error_rad", "rms_error_after_5s_rad", "peak_abs_u_Nm", "peak_abs_tau_Nm",
                 "saturated_fraction", "periods"):
@@ -190,16 +200,16 @@ def cmd_realtime(a):
     m, ms = read_metrics(hil), read_metrics(sim)
     t = m["timing"]
     p99 = t["command_latency_p99_us"]
-    print(f"real time: command latency p50 {t['command_latency_p50_us']:.0f} us, p99 {p99:.0f} us, "
+    report(f"real time: command latency p50 {t['command_latency_p50_us']:.0f} us, p99 {p99:.0f} us, "
           f"p99.9 {t['command_latency_p999_us']:.0f} us, max {t['command_latency_max_us']:.0f} us "
           f"over {t['command_latency_samples']} commands")
-    print(f"real time: RMS after 5 s {m['rms_error_after_5s_rad']:.3e} rad (lockstep/hil-sim "
+    report(f"real time: RMS after 5 s {m['rms_error_after_5s_rad']:.3e} rad (lockstep/hil-sim "
           f"{ms['rms_error_after_5s_rad']:.3e}), peak |tau| {m['peak_abs_tau_Nm']:.3f}, saturated "
           f"{100 * m['saturated_fraction']:.2f} %")
     with open(os.path.join(hil, "firmware.json")) as f:
         fw = json.load(f)
     ft = fw["timing"]
-    print(f"real time: firmware deadline misses: {ft['overrun_periods']} overrunning periods, "
+    report(f"real time: firmware deadline misses: {ft['overrun_periods']} overrunning periods, "
           f"{ft['skipped_periods']} skipped of {ft['periods']}; safe state entered "
           f"{fw.get('safe_entries')} times ({fw['safe_periods']} periods); plant overruns "
           f"{t['bus']['plant_overruns']}")
@@ -209,14 +219,14 @@ def cmd_realtime(a):
     if a.report:
         with open(os.path.join(hil, "bus.json")) as f:
             bus = json.load(f)
-        print(f"real time: bus {bus['frames_per_s']:.0f} frames/s = "
+        report(f"real time: bus {bus['frames_per_s']:.0f} frames/s = "
               f"{bus['load_at_1Mbit_percent']:.1f} % of a 1 Mbit/s CAN bus at the rate run "
               f"({a.rate or 'scenario'} Hz); the scenario's own rate would need "
               f"{bus['load_at_1Mbit_percent_at_scenario_rate']:.0f} % (lockstep-equivalent)")
         print("real time: report only (the rate this environment sustains; no acceptance gate)")
         return
     if p99 >= 600:
-        print(f"SKIP: p99 command latency {p99:.0f} us >= 600 us in this environment: the "
+        report(f"SKIP: p99 command latency {p99:.0f} us >= 600 us in this environment: the "
               "acceptance (no saturation, RMS within 2x lockstep) applies below 0.6 ms "
               "(paper-notes.md: Example 2 loses stability near 0.7 ms)")
         sys.exit(77)
@@ -286,7 +296,7 @@ def cmd_faults(a):
     check(prc == 0 and frc == 0, f"plant and firmware exit 0 (got {prc}, {frc})")
     log = read_rows(os.path.join(out, "log.csv"))
     deltas = sorted({round(float(r["delta"]), 4) for r in log})
-    print(f"delta values seen in the plant's log: {deltas}")
+    report(f"faults: delta values seen in the plant's log: {deltas}")
     check(0.5 in deltas, "cansend FaultInject (tools/fault-frame 0.5) changed delta to 0.5")
     check(0.3 not in deltas and 0.2 not in deltas,
           "bad-CRC, short and repeated-counter fault frames were not applied")
