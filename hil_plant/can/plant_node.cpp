@@ -19,6 +19,8 @@ const char* ToString(PlantRunStatus s) {
     case PlantRunStatus::kStartTimeout: return "firmware never answered (start timeout)";
     case PlantRunStatus::kPeerTimeout: return "firmware went silent (peer timeout)";
     case PlantRunStatus::kInterrupted: return "interrupted";
+    case PlantRunStatus::kVersionMismatch:
+      return "the firmware speaks another protocol version (see FirmwareStatus)";
   }
   return "?";
 }
@@ -87,7 +89,10 @@ class PlantBusSide {
         ++stats_.fault_frames_applied;
       } else if (msg == static_cast<uint8_t>(protocol::MessageId::kFirmwareStatus)) {
         protocol::FirmwareStatusMsg fs{};
-        if (protocol::Decode(f, fs) == protocol::DecodeStatus::kOk) firmware_seen_ = true;
+        if (protocol::Decode(f, fs) == protocol::DecodeStatus::kOk) {
+          firmware_seen_ = true;
+          stats_.firmware_protocol_version = fs.protocol_version;
+        }
       } else {
         ++stats_.frames_other;
       }
@@ -114,15 +119,24 @@ class PlantBusSide {
 
 // Waits until the firmware announces itself (FirmwareStatus), so that the
 // start frame is not sent into the void.
-bool WaitForFirmware(PlantBusSide& side, app::CanBus& bus, const PlantNodeOptions& o,
-                     volatile const int* stop) {
+PlantRunStatus WaitForFirmware(PlantBusSide& side, app::CanBus& bus, const PlantNodeOptions& o,
+                               const PlantNodeStats& stats, volatile const int* stop) {
   const int64_t began = MonotonicNs();
   while (!side.firmware_seen()) {
-    if (stop && *stop) return false;
-    if (MonotonicNs() - began > static_cast<int64_t>(o.start_timeout_s * 1e9)) return false;
+    if (stop && *stop) return PlantRunStatus::kInterrupted;
+    if (MonotonicNs() - began > static_cast<int64_t>(o.start_timeout_s * 1e9)) {
+      return PlantRunStatus::kStartTimeout;
+    }
     if (bus.WaitReadable(100000000)) side.Drain(0, [](const PlantBusSide::Command&) {});
   }
-  return true;
+  if (stats.firmware_protocol_version != protocol::kProtocolVersion) {
+    if (!o.quiet) {
+      std::fprintf(stderr, "hil-plant: the firmware speaks protocol version %u, this plant %u\n",
+                   stats.firmware_protocol_version, protocol::kProtocolVersion);
+    }
+    return PlantRunStatus::kVersionMismatch;
+  }
+  return PlantRunStatus::kOk;
 }
 
 // Lockstep: counter = step mod 16 (the plant never skips a period there, and a
@@ -210,8 +224,9 @@ PlantRunStatus RunLockstep(const config::Scenario& s, const PlantNodeOptions& o,
   Progress progress(o.quiet);
   const int64_t resend_ns = static_cast<int64_t>(o.resend_interval_s * 1e9);
 
-  if (!WaitForFirmware(side, bus, o, stop)) {
-    return stop && *stop ? PlantRunStatus::kInterrupted : PlantRunStatus::kStartTimeout;
+  if (const PlantRunStatus w = WaitForFirmware(side, bus, o, stats, stop);
+      w != PlantRunStatus::kOk) {
+    return w;
   }
   SendRunControl(side, protocol::RunCommand::kStartLockstep, period_ns, rc_counter, node);
   for (uint64_t k = 0; k < n; ++k) {
@@ -285,8 +300,9 @@ PlantRunStatus RunRealTime(const config::Scenario& s, const PlantNodeOptions& o,
   const int64_t offset = RealtimeMinusMonotonicNs();
 
   int64_t state_sent_ns[16] = {};
-  if (!WaitForFirmware(side, bus, o, stop)) {
-    return stop && *stop ? PlantRunStatus::kInterrupted : PlantRunStatus::kStartTimeout;
+  if (const PlantRunStatus w = WaitForFirmware(side, bus, o, stats, stop);
+      w != PlantRunStatus::kOk) {
+    return w;
   }
   // Real time starts with the start frame: t = 0 is this instant on our
   // clock, and the firmware starts its own on receiving it. The plant holds

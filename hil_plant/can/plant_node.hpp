@@ -38,13 +38,14 @@ struct PlantNodeStats {
   uint64_t unknown_ids = 0;         // ids that are no message of the protocol
   uint64_t send_failures = 0;
   uint64_t plant_overruns = 0;      // real time: ticks woken later than a period
+  uint8_t firmware_protocol_version = 0;  // from its FirmwareStatus (0: not seen)
   protocol::E2eCounters command_e2e{};
   protocol::E2eCounters fault_e2e{};
   uint64_t latency_samples = 0;
   double latency_p50_s = 0, latency_p99_s = 0, latency_p999_s = 0, latency_max_s = 0;
 };
 
-enum class PlantRunStatus { kOk = 0, kStartTimeout, kPeerTimeout, kInterrupted };
+enum class PlantRunStatus { kOk = 0, kStartTimeout, kPeerTimeout, kInterrupted, kVersionMismatch };
 
 // Runs the whole scenario; fills metrics/log/stats. `stop_flag` (if given) is
 // polled: set it from a signal handler to end early.
