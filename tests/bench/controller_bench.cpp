@@ -1,5 +1,5 @@
-// controller_bench: step time of the SP-SD, Z00 and PD controllers (double and
-// float), of one firmware control period (ControlLaw::Compute) and one plant
+// controller_bench: step time of the SP-SD, Z00 and PD controllers (double,
+// float and fixed point: fixed::ControlFixed), of one firmware control period (ControlLaw::Compute) and one plant
 // period (PlantEmulator::AdvancePeriod), and hil-sim's simulated seconds per
 // wall second on Example 1 (10 kHz, RunClosedLoop for 1 simulated second).
 //
@@ -14,6 +14,7 @@
 #include <string>
 
 #include "common/config/scenario.hpp"
+#include "common/fixed/fixed_scalar_math.hpp"
 #include "common/control/pd_controller.hpp"
 #include "common/control/spsd_controller.hpp"
 #include "common/control/z00_controller.hpp"
@@ -39,10 +40,10 @@ struct Inputs {
     for (std::size_t i = 0; i < kInputs; ++i) {
       const double t = 1e-3 * static_cast<double>(i);
       const auto s = r.At(t);
-      ref[i] = {static_cast<S>(s.position_rad), static_cast<S>(s.velocity_rad_s),
-                static_cast<S>(s.acceleration_rad_s2)};
-      meas[i] = {static_cast<S>(s.position_rad + 0.02 * std::sin(7 * t)),
-                 static_cast<S>(s.velocity_rad_s + 0.1 * std::cos(5 * t))};
+      ref[i] = {math::FromDouble<S>(s.position_rad), math::FromDouble<S>(s.velocity_rad_s),
+                math::FromDouble<S>(s.acceleration_rad_s2)};
+      meas[i] = {math::FromDouble<S>(s.position_rad + 0.02 * std::sin(7 * t)),
+                 math::FromDouble<S>(s.velocity_rad_s + 0.1 * std::cos(5 * t))};
     }
   }
 };
@@ -50,7 +51,7 @@ struct Inputs {
 template <typename Controller, typename S>
 void RunSteps(benchmark::State& state, Controller& c) {
   const Inputs<S> in;
-  const S dt = static_cast<S>(1e-3);
+  const S dt = math::FromDouble<S>(1e-3);
   std::size_t i = 0;
   for (auto _ : state) {
     auto out = c.Step(in.meas[i], in.ref[i], dt);
@@ -67,6 +68,7 @@ void BM_SpsdStep(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_SpsdStep, double);
 BENCHMARK_TEMPLATE(BM_SpsdStep, float);
+BENCHMARK_TEMPLATE(BM_SpsdStep, fixed::ControlFixed);
 
 template <typename S>
 void BM_Z00Step(benchmark::State& state) {
@@ -75,6 +77,7 @@ void BM_Z00Step(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_Z00Step, double);
 BENCHMARK_TEMPLATE(BM_Z00Step, float);
+BENCHMARK_TEMPLATE(BM_Z00Step, fixed::ControlFixed);
 
 template <typename S>
 void BM_PdStep(benchmark::State& state) {
@@ -83,6 +86,7 @@ void BM_PdStep(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_PdStep, double);
 BENCHMARK_TEMPLATE(BM_PdStep, float);
+BENCHMARK_TEMPLATE(BM_PdStep, fixed::ControlFixed);
 
 // One firmware period: reference at t_k, the selected controller's step.
 template <typename S>
@@ -106,6 +110,8 @@ BENCHMARK_TEMPLATE(BM_ControlLawCompute, double)
     ->Arg(static_cast<int>(control::ControllerKind::kZ00))
     ->Arg(static_cast<int>(control::ControllerKind::kPd));
 BENCHMARK_TEMPLATE(BM_ControlLawCompute, float)
+    ->Arg(static_cast<int>(control::ControllerKind::kSpsd));
+BENCHMARK_TEMPLATE(BM_ControlLawCompute, fixed::ControlFixed)
     ->Arg(static_cast<int>(control::ControllerKind::kSpsd));
 
 // One plant period: RK4 substeps over the period, u held. Arg: rate [Hz]
