@@ -126,11 +126,14 @@ def compare_candump(out):
     with open(os.path.join(out, "decode_summary.json")) as f:
         summary = json.load(f)
     print(f"decode summary: {json.dumps(summary)[:400]}")
-    states = read_rows(os.path.join(decoded, "State.csv"))
-    commands = read_rows(os.path.join(decoded, "Command.csv"))
+    # Lockstep re-sends a State when an answer is late, and the firmware then
+    # repeats its Command: the decoder marks those "repeated" (E2E); the new
+    # ones are one per period, in period order.
+    new_data = ("ok", "ok_some_lost")
+    states = [r for r in read_rows(os.path.join(decoded, "State.csv")) if r["status"] in new_data]
+    commands = [r for r in read_rows(os.path.join(decoded, "Command.csv"))
+                if r["status"] in new_data]
     log = read_rows(os.path.join(out, "log.csv"))
-    # Lockstep sends each State once (no re-sends in a healthy run) and answers
-    # each with one Command, in period order.
     n = len(log)
     check(len(states) >= n and len(commands) >= n,
           f"candump holds {len(states)} State and {len(commands)} Command frames for {n} periods")
