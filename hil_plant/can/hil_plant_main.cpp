@@ -14,6 +14,7 @@
 #include <string>
 
 #include "common/config/scenario.hpp"
+#include "firmware/platform/linux/bus_node_cli.hpp"
 #include "firmware/platform/linux/rt_setup.hpp"
 #include "firmware/platform/linux/socketcan_bus.hpp"
 #include "hil_plant/can/plant_node.hpp"
@@ -25,45 +26,29 @@ volatile int g_stop = 0;
 void OnSignal(int) { g_stop = 1; }
 
 struct Args {
-  std::string scenario, out, iface = "vcan0";
-  bool lockstep = true, rt = false, quiet = false;
-  int priority = 80;
-  double rate = 0, duration = 0, latency = -1, start_timeout = 30, peer_timeout = 10;
+  std::string scenario, out;
+  hil::platform::BusNodeFlags bus;
+  double rate = 0, duration = 0, latency = -1;
 };
 
 bool Parse(int argc, char** argv, Args& a) {
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
     const bool has = i + 1 < argc;
-    auto num = [&](double& d, bool allow_zero) {
-      char* end = nullptr;
-      d = std::strtod(argv[++i], &end);
-      return *end == '\0' && (allow_zero ? d >= 0 : d > 0);
-    };
+    const hil::platform::FlagResult shared = hil::platform::ParseBusNodeFlag(argc, argv, i, a.bus);
+    if (shared == hil::platform::FlagResult::kBad) {
+      std::fprintf(stderr, "hil-plant: %s: missing or invalid value\n", f.c_str());
+      return false;
+    }
+    if (shared == hil::platform::FlagResult::kTaken) continue;
     if (f == "--out" && has) {
       a.out = argv[++i];
-    } else if (f == "--iface" && has) {
-      a.iface = argv[++i];
-    } else if (f == "--lockstep") {
-      a.lockstep = true;
-    } else if (f == "--realtime") {
-      a.lockstep = false;
-    } else if (f == "--rt") {
-      a.rt = true;
-    } else if (f == "--quiet") {
-      a.quiet = true;
-    } else if (f == "--priority" && has) {
-      a.priority = std::atoi(argv[++i]);
     } else if (f == "--rate" && has) {
-      if (!num(a.rate, false)) return false;
+      if (!hil::platform::ParseNumber(argv[++i], a.rate)) return false;
     } else if (f == "--duration" && has) {
-      if (!num(a.duration, false)) return false;
+      if (!hil::platform::ParseNumber(argv[++i], a.duration)) return false;
     } else if (f == "--latency" && has) {
-      if (!num(a.latency, true)) return false;
-    } else if (f == "--start-timeout" && has) {
-      if (!num(a.start_timeout, false)) return false;
-    } else if (f == "--peer-timeout" && has) {
-      if (!num(a.peer_timeout, false)) return false;
+      if (!hil::platform::ParseNumber(argv[++i], a.latency, /*allow_zero=*/true)) return false;
     } else if (!f.empty() && f[0] != '-' && a.scenario.empty()) {
       a.scenario = f;
     } else {
@@ -92,23 +77,23 @@ int main(int argc, char** argv) {
   }
   const hil::config::Scenario& s = *loaded.value;
   hil::plant::PlantNodeOptions o;
-  o.lockstep = a.lockstep;
+  o.lockstep = a.bus.lockstep;
   o.sim = hil::plant::OptionsFrom(s.controller.run);
   if (a.rate > 0) o.sim.control_rate_hz = a.rate;
   if (a.duration > 0) o.sim.duration_s = a.duration;
   if (o.sim.log_rate_hz > o.sim.control_rate_hz) o.sim.log_rate_hz = o.sim.control_rate_hz;
   // Lockstep may simulate a command latency (as hil-sim does); in real time
   // the latency is physical, measured, and nothing is added.
-  o.sim.command_latency_s = a.lockstep ? (a.latency >= 0 ? a.latency : o.sim.command_latency_s)
+  o.sim.command_latency_s = a.bus.lockstep ? (a.latency >= 0 ? a.latency : o.sim.command_latency_s)
                                        : 0.0;
-  o.start_timeout_s = a.start_timeout;
-  o.peer_timeout_s = a.peer_timeout;
+  o.start_timeout_s = a.bus.start_timeout_s;
+  o.peer_timeout_s = a.bus.peer_timeout_s;
   o.node_id = s.controller.run.node_id;
-  o.quiet = a.quiet;
+  o.quiet = a.bus.quiet;
 
   hil::platform::SocketCanBus bus;
   hil::platform::SocketCanOptions bo;
-  bo.interface = a.iface.c_str();
+  bo.interface = a.bus.iface.c_str();
   bo.receive_buffer_bytes = 1 << 20;  // receive everything: unknown ids are counted
   const hil::platform::SocketCanError err = bus.Open(bo);
   if (!err.ok()) {
@@ -117,13 +102,13 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  if (a.rt) {
-    const hil::platform::RtReport rt = hil::platform::SetUpRealTime(a.priority, 256 * 1024);
-    if (!a.quiet && !rt.notes.empty()) std::fprintf(stderr, "hil-plant: rt: %s\n", rt.notes.c_str());
+  if (a.bus.rt) {
+    const hil::platform::RtReport rt = hil::platform::SetUpRealTime(a.bus.priority, 256 * 1024);
+    if (!a.bus.quiet && !rt.notes.empty()) std::fprintf(stderr, "hil-plant: rt: %s\n", rt.notes.c_str());
   }
-  if (!a.quiet) {
+  if (!a.bus.quiet) {
     std::fprintf(stderr, "hil-plant: %s on %s, %s, %.0f Hz, %.1f s; waiting for hil-firmware\n",
-                 s.controller.name.c_str(), a.iface.c_str(), a.lockstep ? "lockstep" : "real time",
+                 s.controller.name.c_str(), a.bus.iface.c_str(), a.bus.lockstep ? "lockstep" : "real time",
                  o.sim.control_rate_hz, o.sim.duration_s);
   }
 
@@ -162,7 +147,7 @@ int main(int argc, char** argv) {
       .Integer("rx_error_frames", static_cast<int64_t>(bs.rx_error_frames))
       .Integer("rx_overruns", static_cast<int64_t>(bs.rx_overruns));
   hil::plant::JsonObject timing;
-  if (!a.lockstep) {
+  if (!a.bus.lockstep) {
     timing.Integer("command_latency_samples", static_cast<int64_t>(st.latency_samples))
         .Number("command_latency_p50_us", st.latency_p50_s * 1e6)
         .Number("command_latency_p99_us", st.latency_p99_s * 1e6)
@@ -170,16 +155,16 @@ int main(int argc, char** argv) {
         .Number("command_latency_max_us", st.latency_max_s * 1e6);
   }
   timing.Object("bus", bus_json);
-  hil::plant::RunDescription run{a.lockstep ? "lockstep" : "realtime", "", o.sim.control_rate_hz,
+  hil::plant::RunDescription run{a.bus.lockstep ? "lockstep" : "realtime", "", o.sim.control_rate_hz,
                                  o.sim.command_latency_s, o.sim.duration_s};
   std::string werr;
   if (!hil::plant::WriteRunDirectory(a.out, s, run, m, log, &timing, &werr)) {
     std::fprintf(stderr, "hil-plant: %s\n", werr.c_str());
     return 1;
   }
-  if (!a.quiet) {
+  if (!a.bus.quiet) {
     std::fputs(hil::plant::MetricsText(m, s.plant.params.torque_limit_Nm).c_str(), stdout);
-    if (!a.lockstep) {
+    if (!a.bus.lockstep) {
       std::printf("command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us (%llu)\n",
                   st.latency_p50_s * 1e6, st.latency_p99_s * 1e6, st.latency_p999_s * 1e6,
                   st.latency_max_s * 1e6, static_cast<unsigned long long>(st.latency_samples));

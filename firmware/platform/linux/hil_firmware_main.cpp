@@ -25,6 +25,7 @@
 #include "firmware/app/control_task.hpp"
 #include "firmware/app/loop_timing.hpp"
 #include "firmware/platform/linux/alloc_counter.hpp"
+#include "firmware/platform/linux/bus_node_cli.hpp"
 #include "firmware/platform/linux/linux_clock.hpp"
 #include "firmware/platform/linux/rt_setup.hpp"
 #include "firmware/platform/linux/socketcan_bus.hpp"
@@ -35,10 +36,9 @@ namespace {
 using hil::plant::JsonObject;
 
 struct Args {
-  std::string scenario, iface = "vcan0", out, scalar = "double";
-  bool lockstep = true, rt = false, quiet = false;
-  int priority = 80;
-  double rate = 0, start_timeout_s = 30, peer_timeout_s = 10;
+  std::string scenario, out, scalar = "double";
+  hil::platform::BusNodeFlags bus;
+  double rate = 0;
   // Real time: first wake this long after the plant's start frame arrives.
   // The plant sends State k at its tick k; waking a little later lets State k
   // arrive first, so the command answers the newest sample (like a timer
@@ -62,40 +62,24 @@ bool Parse(int argc, char** argv, Args& a) {
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
     const bool has = i + 1 < argc;
-    auto num = [&](double& d) {
-      char* end = nullptr;
-      d = std::strtod(argv[++i], &end);
-      return *end == '\0' && d > 0;
-    };
-    if (f == "--iface" && has) {
-      a.iface = argv[++i];
-    } else if (f == "--lockstep") {
-      a.lockstep = true;
-    } else if (f == "--realtime") {
-      a.lockstep = false;
-    } else if (f == "--rt") {
-      a.rt = true;
-    } else if (f == "--quiet") {
-      a.quiet = true;
-    } else if (f == "--priority" && has) {
-      a.priority = std::atoi(argv[++i]);
-      if (a.priority < 1 || a.priority > 99) return false;
-    } else if (f == "--scalar" && has) {
+    const hil::platform::FlagResult shared = hil::platform::ParseBusNodeFlag(argc, argv, i, a.bus);
+    if (shared == hil::platform::FlagResult::kBad) {
+      std::fprintf(stderr, "hil-firmware: %s: missing or invalid value\n", f.c_str());
+      return false;
+    }
+    if (shared == hil::platform::FlagResult::kTaken) continue;
+    if (f == "--scalar" && has) {
       a.scalar = argv[++i];
       if (a.scalar != "double" && a.scalar != "float" && a.scalar != "fixed") return false;
     } else if (f == "--rate" && has) {
-      if (!num(a.rate)) return false;
+      if (!hil::platform::ParseNumber(argv[++i], a.rate)) return false;
     } else if (f == "--no-overrun-safe-state") {
       a.overrun_safe_state = false;
     } else if (f == "--phase-us" && has) {
-      if (!num(a.phase_s)) return false;
+      if (!hil::platform::ParseNumber(argv[++i], a.phase_s, /*allow_zero=*/true)) return false;
       a.phase_s *= 1e-6;
     } else if (f == "--out" && has) {
       a.out = argv[++i];
-    } else if (f == "--start-timeout" && has) {
-      if (!num(a.start_timeout_s)) return false;
-    } else if (f == "--peer-timeout" && has) {
-      if (!num(a.peer_timeout_s)) return false;
     } else if (!f.empty() && f[0] != '-' && a.scenario.empty()) {
       a.scenario = f;
     } else {
@@ -239,7 +223,7 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
       hil::app::MessageFilter(hil::protocol::MessageId::kState, c.run.node_id),
       hil::app::MessageFilter(hil::protocol::MessageId::kRunControl, c.run.node_id)};
   hil::platform::SocketCanOptions opt;
-  opt.interface = a.iface.c_str();
+  opt.interface = a.bus.iface.c_str();
   opt.filters = filters;
   opt.filter_count = 2;
   opt.receive_buffer_bytes = 1 << 20;
@@ -258,12 +242,12 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
   StepRecorder recorder(expected);
   task.set_observer(&recorder);
   std::vector<PeriodTrace> trace;
-  if (!a.lockstep) trace.reserve(expected);
+  if (!a.bus.lockstep) trace.reserve(expected);
 
   hil::platform::RtReport rt;
-  if (a.rt) {
-    rt = hil::platform::SetUpRealTime(a.priority, 256 * 1024);
-    if (!a.quiet) {
+  if (a.bus.rt) {
+    rt = hil::platform::SetUpRealTime(a.bus.priority, 256 * 1024);
+    if (!a.bus.quiet) {
       std::fprintf(stderr, "hil-firmware: rt: mlockall %s, SCHED_FIFO %s%s%s\n",
                    rt.memory_locked ? "ok" : "no", rt.fifo ? "ok" : "no",
                    rt.notes.empty() ? "" : " - ", rt.notes.c_str());
@@ -273,20 +257,20 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
   // Wait for the plant's RunControl start.
   const int64_t t_begin = hil::platform::MonotonicNs();
   while (!task.started()) {
-    if (hil::platform::MonotonicNs() - t_begin > static_cast<int64_t>(a.start_timeout_s * 1e9)) {
+    if (hil::platform::MonotonicNs() - t_begin > static_cast<int64_t>(a.bus.start_timeout_s * 1e9)) {
       std::fprintf(stderr,
                    "hil-firmware: no RunControl start from the plant on %s (node %d) within "
                    "%.0f s: is hil-plant running?\n",
-                   a.iface.c_str(), c.run.node_id, a.start_timeout_s);
+                   a.bus.iface.c_str(), c.run.node_id, a.bus.start_timeout_s);
       return 4;
     }
     task.AnnounceWaiting();
     if (bus.WaitReadable(100000000)) task.Poll();
   }
   const bool plant_lockstep = task.start_command() == hil::protocol::RunCommand::kStartLockstep;
-  if (plant_lockstep != a.lockstep) {
+  if (plant_lockstep != a.bus.lockstep) {
     std::fprintf(stderr, "hil-firmware: the plant runs %s but this firmware was started %s\n",
-                 plant_lockstep ? "lockstep" : "real time", a.lockstep ? "--lockstep" : "--realtime");
+                 plant_lockstep ? "lockstep" : "real time", a.bus.lockstep ? "--lockstep" : "--realtime");
     return 4;
   }
   if (std::llabs(static_cast<long long>(task.announced_period_ns()) - period_ns) > 1) {
@@ -294,9 +278,9 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
                  task.announced_period_ns(), static_cast<long long>(period_ns));
     return 4;
   }
-  if (!a.quiet) {
-    std::fprintf(stderr, "hil-firmware: %s, %s, %.0f Hz, controller %s (%s)\n", a.iface.c_str(),
-                 a.lockstep ? "lockstep" : "real time", rate, hil::control::ToString(c.kind),
+  if (!a.bus.quiet) {
+    std::fprintf(stderr, "hil-firmware: %s, %s, %.0f Hz, controller %s (%s)\n", a.bus.iface.c_str(),
+                 a.bus.lockstep ? "lockstep" : "real time", rate, hil::control::ToString(c.kind),
                  a.scalar.c_str());
   }
 
@@ -308,9 +292,9 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
   uint64_t overrun_periods = 0, skipped_periods = 0, safe_state_entries = 0;
   uint32_t longest_streak = 0;
   int64_t first_wake_ns = 0, next_wake_ns = 0, last_done_ns = 0;
-  if (a.lockstep) {
+  if (a.bus.lockstep) {
     // Silence is counted in empty 100 ms waits: no clock read per period.
-    const int max_silent_waits = static_cast<int>(a.peer_timeout_s / 0.1) + 1;
+    const int max_silent_waits = static_cast<int>(a.bus.peer_timeout_s / 0.1) + 1;
     int silent_waits = 0;
     while (!task.stop_requested()) {
       if (!bus.WaitReadable(100000000)) {
@@ -359,7 +343,7 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
       if (task.counters().states_received != last_steps) {
         last_steps = task.counters().states_received;
         last_state_ns = done;
-      } else if (done - last_state_ns > static_cast<int64_t>(a.peer_timeout_s * 1e9)) {
+      } else if (done - last_state_ns > static_cast<int64_t>(a.bus.peer_timeout_s * 1e9)) {
         status = 4;
         break;
       }
@@ -376,18 +360,18 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
 
   if (status == 4) {
     std::fprintf(stderr, "hil-firmware: no frame from the plant for %.0f s: giving up\n",
-                 a.peer_timeout_s);
+                 a.bus.peer_timeout_s);
   }
   const auto& k = task.counters();
   const hil::app::BusStats bs = bus.Stats();
-  if (!a.quiet) {
+  if (!a.bus.quiet) {
     std::fprintf(stderr,
                  "hil-firmware: %" PRIu64 " steps, %" PRIu64 " commands, %" PRIu64
                  " repeats answered, %u frames rejected, %" PRIu64 " stale periods, %" PRIu64
                  " safe periods, heap allocations in loop %" PRIu64 ", page faults %ld\n",
                  k.steps, k.commands_sent, k.states_repeated, task.rejected_frames(),
                  k.stale_periods, k.safe_periods, loop_allocs, loop_faults);
-    if (!a.lockstep) {
+    if (!a.bus.lockstep) {
       std::fprintf(stderr,
                    "hil-firmware: wake latency p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f "
                    "us; overrun periods %" PRIu64 " (skipped %" PRIu64 ")\n",
@@ -423,7 +407,7 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
                 k.state_e2e.by_result[i]);
   }
   JsonObject j;
-  j.String("mode", a.lockstep ? "lockstep" : "realtime")
+  j.String("mode", a.bus.lockstep ? "lockstep" : "realtime")
       .String("scalar", a.scalar)
       .Number("control_rate_hz", rate)
       .Integer("steps", static_cast<int64_t>(k.steps))
@@ -449,7 +433,7 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
       .Integer("bus_rx_error_frames", static_cast<int64_t>(bs.rx_error_frames))
       .Integer("bus_rx_overruns", static_cast<int64_t>(bs.rx_overruns));
   std::string timing_csv;
-  if (!a.lockstep) {
+  if (!a.bus.lockstep) {
     JsonObject t;
     t.Object("wake_latency", HistogramJson(timing.wake_latency))
         .Object("compute", HistogramJson(timing.compute))
