@@ -137,6 +137,19 @@ constexpr uint8_t E2eCrc(uint16_t data_id, const CanFrame& frame) {
   return Crc8Finish(reg);
 }
 
+/// E2E counters are 4 bits: every sender and checker counts with these.
+inline constexpr uint8_t kCounterModulus = 16;
+/// The counter value a sequence number maps to (n mod 16).
+constexpr uint8_t CounterOf(uint64_t sequence) {
+  return static_cast<uint8_t>(sequence % kCounterModulus);
+}
+/// The counter after c.
+constexpr uint8_t NextCounter(uint8_t c) { return CounterOf(uint64_t{c} + 1U); }
+/// How far b is ahead of a, mod 16 (0 = same counter).
+constexpr uint8_t CounterDelta(uint8_t a, uint8_t b) {
+  return static_cast<uint8_t>((b - a) & (kCounterModulus - 1U));
+}
+
 /// Writes the counter (mod 16) into bits 8..11 and then the CRC into byte 0.
 /// Call it last, after every other field of the frame is in place.
 constexpr void E2eProtect(uint16_t data_id, uint8_t counter, CanFrame& frame) {
@@ -209,7 +222,7 @@ class E2eChecker {
       last_counter_ = counter;
       return E2eResult::kOk;
     }
-    const uint8_t delta = static_cast<uint8_t>((counter - last_counter_) & 0x0FU);
+    const uint8_t delta = CounterDelta(last_counter_, counter);
     if (delta == 0) return E2eResult::kRepeated;
     if (delta <= config_.max_delta_counter) {
       // In sequence with the reference (a stray frame in between is ignored).
@@ -222,7 +235,7 @@ class E2eChecker {
     // Out of sequence. Resynchronise only when the next frame continues the
     // new count (a sender that restarted, or a long gap): a single stray frame
     // with a valid CRC cannot move the reference of the real stream.
-    if (have_candidate_ && counter == ((candidate_ + 1U) & 0x0FU)) {
+    if (have_candidate_ && counter == NextCounter(candidate_)) {
       last_counter_ = counter;
       have_candidate_ = false;
       return E2eResult::kOk;
