@@ -1,6 +1,15 @@
-# common/: hardware-free, allocation-free math shared by firmware, plant and
-# tools. Header-only libraries so the same code compiles for host and MCU with
-# the flags of whoever includes it.
+# common/: what the firmware, the plant and the tools share.
+#
+# MCU-safe part (hil_common, header-only, Eigen and freestanding C++ only, no
+# heap, no exceptions): control/ (σ, SP-SD, Z00, PD, the ControlLaw selection,
+# design checker), model/ (eq. (1), g, Δ(t), references, RK4), protocol/
+# (ids, codec, E2E), bus/ (the CanBus interface and the in-memory bus),
+# fixed/ and math/. The same headers compile for host and MCU with the flags of
+# whoever includes them.
+#
+# Host-only part (never linked into an MCU image): config/ (the TOML scenario
+# loader) and host/ (SocketCAN, clock, RT setup, CLI flags, output files, exit
+# codes). tests/architecture checks who includes what.
 
 add_library(hil_common INTERFACE)
 target_include_directories(hil_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/..)
@@ -10,8 +19,6 @@ target_link_libraries(hil_common INTERFACE Eigen3::Eigen)
 target_compile_definitions(hil_common INTERFACE EIGEN_NO_MALLOC EIGEN_MPL2_ONLY)
 
 if(NOT HIL_MCU)
-  # Host-only: scenario files (TOML) and the design checker's report. These
-  # are the only parts of common/ that use more than Eigen and freestanding
-  # C++; nothing on the MCU links them.
   add_subdirectory(config)
+  add_subdirectory(host)
 endif()

@@ -1,8 +1,7 @@
-# hil_plant/: the plant emulator (ground truth of what the actuator did),
-# hil-sim (firmware control law + plant loop in one process) and hil-plant
-# (the emulator process on SocketCAN).
+# hil_plant/: the plant emulator (ground truth of what the actuator did):
+#   core/  the emulator, its lockstep stepper, run records (plant side only)
+#   can/   hil-plant, the emulator process on SocketCAN
+#   sim/   hil-sim, the one-process loop (composition point: links firmware/app)
 add_subdirectory(core)
 add_subdirectory(sim)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/can/CMakeLists.txt)
-  add_subdirectory(can)
-endif()
+add_subdirectory(can)

@@ -31,10 +31,15 @@
 
 #include "common/protocol/e2e.hpp"
 #include "common/protocol/messages.hpp"
-#include "firmware/app/can_bus.hpp"
-#include "firmware/app/control_law.hpp"
+#include "common/bus/can_bus.hpp"
+#include "common/control/control_law.hpp"
 
 namespace hil::app {
+
+using bus::CanBus;
+using control::ControlLaw;
+using control::ControlLawConfig;
+using control::ControlLawOutput;
 
 struct ControlTaskConfig {
   ControlLawConfig law{};
@@ -218,7 +223,7 @@ class ControlTask {
       command_.u_Nm = out.u_Nm;
     }
     command_.echo_counter = s.counter;
-    command_.counter = static_cast<uint8_t>((command_.counter + 1) & 0x0F);
+    command_.counter = protocol::NextCounter(command_.counter);
     if (observer_) observer_->OnStep(lockstep ? step_ : step_ - 1, out);
   }
 
@@ -228,7 +233,7 @@ class ControlTask {
     ++step_;
     command_.u_Nm = 0.0;
     command_.echo_counter = s.counter;
-    command_.counter = static_cast<uint8_t>((command_.counter + 1) & 0x0F);
+    command_.counter = protocol::NextCounter(command_.counter);
   }
 
   bool SendCommand() {
@@ -262,7 +267,7 @@ class ControlTask {
     st.rejected_frames = static_cast<uint16_t>(rej > 0xFFFF ? 0xFFFF : rej);
     st.flags = command_.flags;
     st.counter = status_counter_;
-    status_counter_ = static_cast<uint8_t>((status_counter_ + 1) & 0x0F);
+    status_counter_ = protocol::NextCounter(status_counter_);
     protocol::CanFrame f{};
     if (protocol::Encode(st, config_.node_id, f) == protocol::EncodeStatus::kOk) {
       if (!bus_.Send(f)) ++counters_.send_failures;

@@ -14,9 +14,9 @@
 #include <string>
 
 #include "common/config/scenario.hpp"
-#include "firmware/platform/linux/bus_node_cli.hpp"
-#include "firmware/platform/linux/rt_setup.hpp"
-#include "firmware/platform/linux/socketcan_bus.hpp"
+#include "common/host/bus_node_cli.hpp"
+#include "common/host/rt_setup.hpp"
+#include "common/host/socketcan_bus.hpp"
 #include "hil_plant/can/plant_node.hpp"
 #include "hil_plant/core/run_output.hpp"
 
@@ -27,7 +27,7 @@ void OnSignal(int) { g_stop = 1; }
 
 struct Args {
   std::string scenario, out;
-  hil::platform::BusNodeFlags bus;
+  hil::host::BusNodeFlags bus;
   double rate = 0, duration = 0, latency = -1;
 };
 
@@ -35,20 +35,20 @@ bool Parse(int argc, char** argv, Args& a) {
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
     const bool has = i + 1 < argc;
-    const hil::platform::FlagResult shared = hil::platform::ParseBusNodeFlag(argc, argv, i, a.bus);
-    if (shared == hil::platform::FlagResult::kBad) {
+    const hil::host::FlagResult shared = hil::host::ParseBusNodeFlag(argc, argv, i, a.bus);
+    if (shared == hil::host::FlagResult::kBad) {
       std::fprintf(stderr, "hil-plant: %s: missing or invalid value\n", f.c_str());
       return false;
     }
-    if (shared == hil::platform::FlagResult::kTaken) continue;
+    if (shared == hil::host::FlagResult::kTaken) continue;
     if (f == "--out" && has) {
       a.out = argv[++i];
     } else if (f == "--rate" && has) {
-      if (!hil::platform::ParseNumber(argv[++i], a.rate)) return false;
+      if (!hil::host::ParseNumber(argv[++i], a.rate)) return false;
     } else if (f == "--duration" && has) {
-      if (!hil::platform::ParseNumber(argv[++i], a.duration)) return false;
+      if (!hil::host::ParseNumber(argv[++i], a.duration)) return false;
     } else if (f == "--latency" && has) {
-      if (!hil::platform::ParseNumber(argv[++i], a.latency, /*allow_zero=*/true)) return false;
+      if (!hil::host::ParseNumber(argv[++i], a.latency, /*allow_zero=*/true)) return false;
     } else if (!f.empty() && f[0] != '-' && a.scenario.empty()) {
       a.scenario = f;
     } else {
@@ -91,11 +91,11 @@ int main(int argc, char** argv) {
   o.node_id = s.controller.run.node_id;
   o.quiet = a.bus.quiet;
 
-  hil::platform::SocketCanBus bus;
-  hil::platform::SocketCanOptions bo;
+  hil::host::SocketCanBus bus;
+  hil::host::SocketCanOptions bo;
   bo.interface = a.bus.iface.c_str();
   bo.receive_buffer_bytes = 1 << 20;  // receive everything: unknown ids are counted
-  const hil::platform::SocketCanError err = bus.Open(bo);
+  const hil::host::SocketCanError err = bus.Open(bo);
   if (!err.ok()) {
     std::fprintf(stderr, "hil-plant: %s\n", err.what());
     return 3;
@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   if (a.bus.rt) {
-    const hil::platform::RtReport rt = hil::platform::SetUpRealTime(a.bus.priority, 256 * 1024);
+    const hil::host::RtReport rt = hil::host::SetUpRealTime(a.bus.priority, 256 * 1024);
     if (!a.bus.quiet && !rt.notes.empty()) std::fprintf(stderr, "hil-plant: rt: %s\n", rt.notes.c_str());
   }
   if (!a.bus.quiet) {
@@ -123,38 +123,37 @@ int main(int argc, char** argv) {
   }
 
   const hil::plant::MetricsSummary m = metrics.Summary();
-  const hil::app::BusStats bs = bus.Stats();
-  hil::plant::JsonObject bus_json;
-  bus_json.Integer("states_sent", static_cast<int64_t>(st.states_sent))
-      .Integer("states_resent", static_cast<int64_t>(st.states_resent))
-      .Integer("commands_applied", static_cast<int64_t>(st.commands_applied))
-      .Integer("commands_stale", static_cast<int64_t>(st.commands_stale))
-      .Integer("commands_rejected", st.command_e2e.Rejected())
-      .Integer("commands_bad_crc", st.command_e2e.Of(hil::protocol::E2eResult::kBadCrc))
-      .Integer("commands_bad_length", st.command_e2e.Of(hil::protocol::E2eResult::kBadLength))
-      .Integer("commands_wrong_sequence",
-               st.command_e2e.Of(hil::protocol::E2eResult::kWrongSequence))
-      .Integer("commands_repeated", st.command_e2e.Of(hil::protocol::E2eResult::kRepeated))
-      .Integer("fault_frames_applied", static_cast<int64_t>(st.fault_frames_applied))
-      .Integer("fault_frames_rejected", st.fault_e2e.Rejected())
-      .Integer("unknown_ids", static_cast<int64_t>(st.unknown_ids))
-      .Integer("frames_other", static_cast<int64_t>(st.frames_other))
-      .Integer("send_failures", static_cast<int64_t>(st.send_failures))
-      .Integer("plant_overruns", static_cast<int64_t>(st.plant_overruns))
-      .Integer("rx", static_cast<int64_t>(bs.rx))
-      .Integer("tx", static_cast<int64_t>(bs.tx))
-      .Integer("tx_dropped_enobufs", static_cast<int64_t>(bs.tx_dropped_enobufs))
-      .Integer("rx_error_frames", static_cast<int64_t>(bs.rx_error_frames))
-      .Integer("rx_overruns", static_cast<int64_t>(bs.rx_overruns));
-  hil::plant::JsonObject timing;
+  const hil::bus::BusStats bs = bus.Stats();
+  const hil::host::Json bus_json{
+      {"states_sent", st.states_sent},
+      {"states_resent", st.states_resent},
+      {"commands_applied", st.commands_applied},
+      {"commands_stale", st.commands_stale},
+      {"commands_rejected", st.command_e2e.Rejected()},
+      {"commands_bad_crc", st.command_e2e.Of(hil::protocol::E2eResult::kBadCrc)},
+      {"commands_bad_length", st.command_e2e.Of(hil::protocol::E2eResult::kBadLength)},
+      {"commands_wrong_sequence", st.command_e2e.Of(hil::protocol::E2eResult::kWrongSequence)},
+      {"commands_repeated", st.command_e2e.Of(hil::protocol::E2eResult::kRepeated)},
+      {"fault_frames_applied", st.fault_frames_applied},
+      {"fault_frames_rejected", st.fault_e2e.Rejected()},
+      {"unknown_ids", st.unknown_ids},
+      {"frames_other", st.frames_other},
+      {"send_failures", st.send_failures},
+      {"plant_overruns", st.plant_overruns},
+      {"rx", bs.rx},
+      {"tx", bs.tx},
+      {"tx_dropped_enobufs", bs.tx_dropped_enobufs},
+      {"rx_error_frames", bs.rx_error_frames},
+      {"rx_overruns", bs.rx_overruns}};
+  hil::host::Json timing;
   if (!a.bus.lockstep) {
-    timing.Integer("command_latency_samples", static_cast<int64_t>(st.latency_samples))
-        .Number("command_latency_p50_us", st.latency_p50_s * 1e6)
-        .Number("command_latency_p99_us", st.latency_p99_s * 1e6)
-        .Number("command_latency_p999_us", st.latency_p999_s * 1e6)
-        .Number("command_latency_max_us", st.latency_max_s * 1e6);
+    timing["command_latency_samples"] = st.latency_samples;
+    timing["command_latency_p50_us"] = st.latency_p50_s * 1e6;
+    timing["command_latency_p99_us"] = st.latency_p99_s * 1e6;
+    timing["command_latency_p999_us"] = st.latency_p999_s * 1e6;
+    timing["command_latency_max_us"] = st.latency_max_s * 1e6;
   }
-  timing.Object("bus", bus_json);
+  timing["bus"] = bus_json;
   hil::plant::RunDescription run{a.bus.lockstep ? "lockstep" : "realtime", "", o.sim.control_rate_hz,
                                  o.sim.command_latency_s, o.sim.duration_s};
   std::string werr;

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "common/protocol/messages.hpp"
-#include "firmware/platform/linux/linux_clock.hpp"
+#include "common/host/linux_clock.hpp"
 #include "hil_plant/core/plant_emulator.hpp"
 
 namespace hil::plant {
@@ -27,19 +27,12 @@ const char* ToString(PlantRunStatus s) {
 
 namespace {
 
-using platform::MonotonicNs;
-
-int64_t RealtimeMinusMonotonicNs() {
-  timespec rt{};
-  clock_gettime(CLOCK_REALTIME, &rt);
-  const int64_t mono = MonotonicNs();
-  return static_cast<int64_t>(rt.tv_sec) * 1000000000LL + rt.tv_nsec - mono;
-}
+using host::MonotonicNs;
 
 // Reads the plant's frames: Commands for our node, FaultInject frames.
 class PlantBusSide {
  public:
-  PlantBusSide(app::CanBus& bus, uint8_t node, PlantNodeStats& stats, PlantEmulator& plant)
+  PlantBusSide(bus::CanBus& bus, uint8_t node, PlantNodeStats& stats, PlantEmulator& plant)
       : bus_(bus), node_(node), stats_(stats), plant_(plant) {}
 
   struct Command {
@@ -108,7 +101,7 @@ class PlantBusSide {
   }
 
  private:
-  app::CanBus& bus_;
+  bus::CanBus& bus_;
   uint8_t node_;
   PlantNodeStats& stats_;
   PlantEmulator& plant_;
@@ -119,7 +112,7 @@ class PlantBusSide {
 
 // Waits until the firmware announces itself (FirmwareStatus), so that the
 // start frame is not sent into the void.
-PlantRunStatus WaitForFirmware(PlantBusSide& side, app::CanBus& bus, const PlantNodeOptions& o,
+PlantRunStatus WaitForFirmware(PlantBusSide& side, bus::CanBus& bus, const PlantNodeOptions& o,
                                const PlantNodeStats& stats, volatile const int* stop) {
   const int64_t began = MonotonicNs();
   while (!side.firmware_seen()) {
@@ -210,7 +203,7 @@ class Progress {
 };
 
 PlantRunStatus RunLockstep(const config::Scenario& s, const PlantNodeOptions& o,
-                           app::CanBus& bus, RunMetrics& metrics, RunLog& log,
+                           bus::CanBus& bus, RunMetrics& metrics, RunLog& log,
                            PlantNodeStats& stats, volatile const int* stop) {
   const double period_s = 1.0 / o.sim.control_rate_hz;
   const uint32_t period_ns = static_cast<uint32_t>(std::llround(period_s * 1e9));
@@ -283,7 +276,7 @@ PlantRunStatus RunLockstep(const config::Scenario& s, const PlantNodeOptions& o,
 }
 
 PlantRunStatus RunRealTime(const config::Scenario& s, const PlantNodeOptions& o,
-                           app::CanBus& bus, RunMetrics& metrics, RunLog& log,
+                           bus::CanBus& bus, RunMetrics& metrics, RunLog& log,
                            PlantNodeStats& stats, volatile const int* stop) {
   const double period_s = 1.0 / o.sim.control_rate_hz;
   const int64_t period_ns = std::llround(period_s * 1e9);
@@ -297,7 +290,7 @@ PlantRunStatus RunRealTime(const config::Scenario& s, const PlantNodeOptions& o,
   latencies.reserve(static_cast<std::size_t>(n) + 16);
   uint8_t rc_counter = 0, status_counter = 0;
   Progress progress(o.quiet);
-  const int64_t offset = RealtimeMinusMonotonicNs();
+  const int64_t offset = host::RealtimeMinusMonotonicNs();
 
   int64_t state_sent_ns[16] = {};
   if (const PlantRunStatus w = WaitForFirmware(side, bus, o, stats, stop);
@@ -320,7 +313,7 @@ PlantRunStatus RunRealTime(const config::Scenario& s, const PlantNodeOptions& o,
   while (plant.step() < n) {
     if (stop && *stop) return PlantRunStatus::kInterrupted;
     const int64_t tick = t0 + static_cast<int64_t>(plant.step() + 1) * period_ns;
-    platform::SleepUntilNs(tick);
+    host::SleepUntilNs(tick);
     const int64_t woke = MonotonicNs();
     if (woke - tick > period_ns) ++stats.plant_overruns;
     // Commands that arrived since the last tick: apply each at its kernel
@@ -383,7 +376,7 @@ PlantRunStatus RunRealTime(const config::Scenario& s, const PlantNodeOptions& o,
 }  // namespace
 
 PlantRunStatus RunPlantNode(const config::Scenario& scenario, const PlantNodeOptions& options,
-                            app::CanBus& bus, RunMetrics& metrics, RunLog& log,
+                            bus::CanBus& bus, RunMetrics& metrics, RunLog& log,
                             PlantNodeStats& stats, volatile const int* stop_flag) {
   log.set_with_latency(!options.lockstep);
   return options.lockstep

@@ -10,8 +10,8 @@
 
 #include "common/config/scenario.hpp"
 #include "common/protocol/e2e.hpp"
-#include "firmware/app/can_bus.hpp"
-#include "hil_plant/core/closed_loop.hpp"
+#include "common/bus/can_bus.hpp"
+#include "hil_plant/core/run_plan.hpp"
 #include "hil_plant/core/run_log.hpp"
 #include "hil_plant/core/run_metrics.hpp"
 
@@ -50,7 +50,7 @@ enum class PlantRunStatus { kOk = 0, kStartTimeout, kPeerTimeout, kInterrupted, 
 // Runs the whole scenario; fills metrics/log/stats. `stop_flag` (if given) is
 // polled: set it from a signal handler to end early.
 [[nodiscard]] PlantRunStatus RunPlantNode(const config::Scenario& scenario,
-                                          const PlantNodeOptions& options, app::CanBus& bus,
+                                          const PlantNodeOptions& options, bus::CanBus& bus,
                                           RunMetrics& metrics, RunLog& log, PlantNodeStats& stats,
                                           volatile const int* stop_flag);
 

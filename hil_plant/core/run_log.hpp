@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/host/output_files.hpp"
 #include "hil_plant/core/run_metrics.hpp"
 
 namespace hil::plant {
@@ -49,26 +50,7 @@ class RunLog {
   bool with_latency_ = false;
 };
 
-// A small ordered JSON object writer: enough for metrics.json.
-class JsonObject {
- public:
-  JsonObject& Number(const std::string& key, double v);
-  JsonObject& Integer(const std::string& key, int64_t v);
-  JsonObject& Bool(const std::string& key, bool v);
-  JsonObject& String(const std::string& key, const std::string& v);
-  JsonObject& Object(const std::string& key, const JsonObject& v);
-  JsonObject& NumberArray(const std::string& key, const std::vector<double>& v);
-  [[nodiscard]] std::string Dump(int indent = 0) const;
-
- private:
-  JsonObject& Raw(const std::string& key, std::string encoded);
-  std::vector<std::pair<std::string, std::string>> items_;  // key, encoded value
-};
-
 // Adds the standard metrics keys (see README) to `json`.
-void AddMetrics(JsonObject& json, const MetricsSummary& m);
-
-[[nodiscard]] bool WriteTextFile(const std::string& path, const std::string& text,
-                                 std::string* error);
+void AddMetrics(host::Json& json, const MetricsSummary& m);
 
 }  // namespace hil::plant

@@ -1,7 +1,6 @@
 #include "hil_plant/core/run_output.hpp"
 
 #include <cstdio>
-#include <filesystem>
 #include <sstream>
 
 namespace hil::plant {
@@ -19,31 +18,32 @@ control::DesignInputs DesignInputsFor(const config::Scenario& s, double control_
   return in;
 }
 
-JsonObject DesignJson(const control::DesignReport& r) {
-  JsonObject j;
-  j.NumberArray("epsilon_bound_terms",
-                {r.epsilon_terms[0], r.epsilon_terms[1], r.epsilon_terms[2]})
-      .Number("epsilon_bound", r.epsilon_max)
-      .Number("epsilon", r.epsilon)
-      .Bool("epsilon_within_bound", r.epsilon_ok)
-      .Number("sup_regressor_norm", r.sup_regressor_norm)
-      .Number("estimate_bound_norm", r.estimate_bound_norm)
-      .Number("input_bound_Nm", r.input_bound_Nm)
-      .Number("input_margin_Nm", r.input_margin_Nm)
-      .Bool("input_bound_within_T", r.input_bound_ok)
-      .Number("input_bound_tight_Nm", r.input_bound_tight_Nm)
-      .Bool("input_bound_tight_within_T", r.input_bound_tight_ok)
-      .NumberArray("estimate_bounds_cover_theta_over_delta_min",
-                   {double(r.estimate_covers[0]), double(r.estimate_covers[1]),
-                    double(r.estimate_covers[2]), double(r.estimate_covers[3])})
-      .Bool("restoring_force_bounded", r.restoring_bounded)
-      .Bool("guaranteed", r.guaranteed)
-      .Number("loop_pole_rad_s", r.loop_pole_rad_s)
-      .Number("phase_lag_rad", r.phase_lag_rad)
-      .Number("phase_lag_limit_rad", control::kMaxPhaseLagRad)
-      .Bool("sampling_ok", r.sampling_ok)
-      .Number("max_period_s", r.max_period_s)
-      .Number("max_latency_s", r.max_latency_s);
+host::Json DesignJson(const control::DesignReport& r) {
+  using host::NumberOrNull;
+  host::Json j;
+  j["epsilon_bound_terms"] = {NumberOrNull(r.epsilon_terms[0]), NumberOrNull(r.epsilon_terms[1]),
+                              NumberOrNull(r.epsilon_terms[2])};
+  j["epsilon_bound"] = NumberOrNull(r.epsilon_max);
+  j["epsilon"] = NumberOrNull(r.epsilon);
+  j["epsilon_within_bound"] = r.epsilon_ok;
+  j["sup_regressor_norm"] = NumberOrNull(r.sup_regressor_norm);
+  j["estimate_bound_norm"] = NumberOrNull(r.estimate_bound_norm);
+  j["input_bound_Nm"] = NumberOrNull(r.input_bound_Nm);
+  j["input_margin_Nm"] = NumberOrNull(r.input_margin_Nm);
+  j["input_bound_within_T"] = r.input_bound_ok;
+  j["input_bound_tight_Nm"] = NumberOrNull(r.input_bound_tight_Nm);
+  j["input_bound_tight_within_T"] = r.input_bound_tight_ok;
+  j["estimate_bounds_cover_theta_over_delta_min"] = {
+      r.estimate_covers[0] ? 1.0 : 0.0, r.estimate_covers[1] ? 1.0 : 0.0,
+      r.estimate_covers[2] ? 1.0 : 0.0, r.estimate_covers[3] ? 1.0 : 0.0};
+  j["restoring_force_bounded"] = r.restoring_bounded;
+  j["guaranteed"] = r.guaranteed;
+  j["loop_pole_rad_s"] = NumberOrNull(r.loop_pole_rad_s);
+  j["phase_lag_rad"] = NumberOrNull(r.phase_lag_rad);
+  j["phase_lag_limit_rad"] = control::kMaxPhaseLagRad;
+  j["sampling_ok"] = r.sampling_ok;
+  j["max_period_s"] = NumberOrNull(r.max_period_s);
+  j["max_latency_s"] = NumberOrNull(r.max_latency_s);
   return j;
 }
 
@@ -91,33 +91,28 @@ std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm) {
 
 bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
                        const RunDescription& run, const MetricsSummary& m, const RunLog& log,
-                       const JsonObject* timing, std::string* error) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) {
-    if (error) *error = dir + ": " + ec.message();
-    return false;
-  }
-  JsonObject j;
-  j.String("scenario", s.controller.name)
-      .String("scenario_file", s.file)
-      .String("controller", control::ToString(s.controller.kind))
-      .String("mode", run.mode)
-      .String("scalar", run.scalar)
-      .Number("control_rate_hz", run.control_rate_hz)
-      .Number("command_latency_s", run.command_latency_s)
-      .Number("duration_s", run.duration_s)
-      .Number("T_Nm", s.plant.params.torque_limit_Nm);
+                       const host::Json* timing, std::string* error) {
+  if (!host::MakeDirectory(dir, error)) return false;
+  host::Json j;
+  j["scenario"] = s.controller.name;
+  j["scenario_file"] = s.file;
+  j["controller"] = control::ToString(s.controller.kind);
+  j["mode"] = run.mode;
+  j["scalar"] = run.scalar;
+  j["control_rate_hz"] = run.control_rate_hz;
+  j["command_latency_s"] = run.command_latency_s;
+  j["duration_s"] = run.duration_s;
+  j["T_Nm"] = s.plant.params.torque_limit_Nm;
   AddMetrics(j, m);
-  j.Integer("log_rows", static_cast<int64_t>(log.rows().size()))
-      .Integer("log_rows_dropped", static_cast<int64_t>(log.dropped()));
+  j["log_rows"] = log.rows().size();
+  j["log_rows_dropped"] = log.dropped();
   if (s.controller.kind == control::ControllerKind::kSpsd) {
-    j.Object("design", DesignJson(control::CheckDesign(
-                           DesignInputsFor(s, run.control_rate_hz, run.command_latency_s))));
+    j["design"] = DesignJson(
+        control::CheckDesign(DesignInputsFor(s, run.control_rate_hz, run.command_latency_s)));
   }
-  if (timing) j.Object("timing", *timing);
+  if (timing) j["timing"] = *timing;
   return log.WriteCsv(dir + "/log.csv", error) &&
-         WriteTextFile(dir + "/metrics.json", j.Dump(), error);
+         host::WriteJsonFile(dir + "/metrics.json", j, error);
 }
 
 }  // namespace hil::plant

@@ -24,7 +24,7 @@ struct RunDescription {
 [[nodiscard]] control::DesignInputs DesignInputsFor(const config::Scenario& s,
                                                     double control_rate_hz, double latency_s);
 
-[[nodiscard]] JsonObject DesignJson(const control::DesignReport& r);
+[[nodiscard]] host::Json DesignJson(const control::DesignReport& r);
 // Human-readable report (several lines), for hil-sim's --check and summary.
 [[nodiscard]] std::string DesignText(const control::DesignReport& r);
 
@@ -32,7 +32,7 @@ struct RunDescription {
 // "timing" block if given). False + reason on error.
 [[nodiscard]] bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
                                      const RunDescription& run, const MetricsSummary& m,
-                                     const RunLog& log, const JsonObject* timing,
+                                     const RunLog& log, const host::Json* timing,
                                      std::string* error);
 
 [[nodiscard]] std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm);

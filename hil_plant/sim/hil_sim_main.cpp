@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "common/config/scenario.hpp"
-#include "hil_plant/core/closed_loop.hpp"
+#include "hil_plant/sim/closed_loop.hpp"
 #include "hil_plant/core/run_output.hpp"
 #include "hil_plant/sim/scalar_dispatch.hpp"
 
@@ -167,13 +167,12 @@ int RunSweep(const hil::config::Scenario& s, const Args& a) {
     }
   }
   std::string err;
-  hil::plant::JsonObject j;
-  j.String("scenario", s.controller.name).Number("T_Nm", s.plant.params.torque_limit_Nm);
-  std::error_code ec;
-  std::filesystem::create_directories(a.out, ec);
-  if (ec || !hil::plant::WriteTextFile(a.out + "/sweep.csv", rows.substr(0, rows.size() - 1), &err) ||
-      !hil::plant::WriteTextFile(a.out + "/metrics.json", j.Dump(), &err)) {
-    std::fprintf(stderr, "hil-sim: %s\n", ec ? ec.message().c_str() : err.c_str());
+  const hil::host::Json j{{"scenario", s.controller.name},
+                          {"T_Nm", s.plant.params.torque_limit_Nm}};
+  if (!hil::host::MakeDirectory(a.out, &err) ||
+      !hil::host::WriteTextFile(a.out + "/sweep.csv", rows.substr(0, rows.size() - 1), &err) ||
+      !hil::host::WriteJsonFile(a.out + "/metrics.json", j, &err)) {
+    std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
     return 1;
   }
   std::printf("hil-sim: wrote %s/sweep.csv (plot: tools/plot --sweep %s)\n", a.out.c_str(),

@@ -5,7 +5,7 @@
 #include <functional>
 #include <string>
 
-#include "hil_plant/core/closed_loop.hpp"
+#include "hil_plant/sim/closed_loop.hpp"
 
 namespace hil::plant {
 

@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 
 #include "common/config/scenario.hpp"
-#include "firmware/app/memory_bus.hpp"
-#include "firmware/platform/linux/alloc_counter.hpp"
-#include "hil_plant/core/closed_loop.hpp"
+#include "common/bus/memory_bus.hpp"
+#include "common/host/alloc_counter.hpp"
+#include "hil_plant/sim/closed_loop.hpp"
 
 namespace {
 
@@ -26,7 +26,7 @@ hil::config::Scenario Example2() {
 
 ControlTaskConfig TaskConfig(const hil::config::Scenario& s) {
   ControlTaskConfig c;
-  c.law = hil::plant::LawConfigFor(s.controller, s.controller.run.period_s());
+  c.law = hil::config::LawConfigFor(s.controller, s.controller.run.period_s());
   c.node_id = 0;
   c.status_every = 0;
   return c;
@@ -60,7 +60,7 @@ class Harness {
     return false;
   }
 
-  hil::app::MemoryBus<> bus;
+  hil::bus::MemoryBus<> bus;
   ControlTask<double> task;
   uint8_t rc_counter = 0;
 };
@@ -198,7 +198,7 @@ TEST(ControlTaskClosedLoop, OverTheBusCodecMatchesHilSimBitForBitWithoutHeap) {
   const uint64_t n = hil::plant::PeriodCount(opt);
   std::vector<double> u_log;
   u_log.reserve(n);
-  const uint64_t allocs_before = hil::platform::AllocationCount();
+  const uint64_t allocs_before = hil::host::AllocationCount();
   for (uint64_t k = 0; k < n; ++k) {
     CanFrame f{};
     (void)protocol::Encode(protocol::StateMsg{plant.state().position_rad,
@@ -217,7 +217,7 @@ TEST(ControlTaskClosedLoop, OverTheBusCodecMatchesHilSimBitForBitWithoutHeap) {
                 rec.delta, rec.saturated);
     u_log.push_back(c.u_Nm);
   }
-  const uint64_t allocs = hil::platform::AllocationCount() - allocs_before;
+  const uint64_t allocs = hil::host::AllocationCount() - allocs_before;
   EXPECT_EQ(allocs, 0u) << "over " << n << " periods";
   const auto a = metrics.Summary();
   const auto b = sim_metrics.Summary();

@@ -18,8 +18,8 @@
 #include "common/control/pd_controller.hpp"
 #include "common/control/spsd_controller.hpp"
 #include "common/control/z00_controller.hpp"
-#include "firmware/app/control_law.hpp"
-#include "hil_plant/core/closed_loop.hpp"
+#include "common/control/control_law.hpp"
+#include "hil_plant/sim/closed_loop.hpp"
 #include "hil_plant/core/plant_emulator.hpp"
 #include "tests/support/paper_configs.hpp"
 
@@ -91,9 +91,9 @@ BENCHMARK_TEMPLATE(BM_PdStep, fixed::ControlFixed);
 // One firmware period: reference at t_k, the selected controller's step.
 template <typename S>
 void BM_ControlLawCompute(benchmark::State& state) {
-  const app::ControlLawConfig lc =
+  const control::ControlLawConfig lc =
       testing::Example2Law(static_cast<control::ControllerKind>(state.range(0)));
-  app::ControlLaw<S> law(lc);
+  control::ControlLaw<S> law(lc);
   const Inputs<double> in;
   uint32_t k = 0;
   for (auto _ : state) {

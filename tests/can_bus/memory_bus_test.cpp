@@ -1,5 +1,5 @@
-// app::MemoryBus: the in-process CanBus used by hil-sim and as the fake.
-#include "firmware/app/memory_bus.hpp"
+// bus::MemoryBus: the in-process CanBus used by hil-sim and as the fake.
+#include "common/bus/memory_bus.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "common/protocol/messages.hpp"
 
-namespace hil::app {
+namespace hil::bus {
 namespace {
 
 using protocol::CanFrame;
@@ -143,4 +143,4 @@ TEST(MemoryBusTest, TwoThreadsPassEveryFrameInOrder) {
 }
 
 }  // namespace
-}  // namespace hil::app
+}  // namespace hil::bus

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "common/config/scenario.hpp"
-#include "hil_plant/core/closed_loop.hpp"
+#include "hil_plant/sim/closed_loop.hpp"
 
 #ifndef HIL_SOURCE_DIR
 #error "HIL_SOURCE_DIR must be defined by CMake"

@@ -16,7 +16,7 @@
 #include "common/control/spsd_controller.hpp"
 #include "common/control/z00_controller.hpp"
 #include "common/protocol/messages.hpp"
-#include "firmware/app/control_law.hpp"
+#include "common/control/control_law.hpp"
 #include "hil_plant/core/plant_emulator.hpp"
 #include "hil_plant/core/run_metrics.hpp"
 #include "tests/support/paper_configs.hpp"
@@ -208,8 +208,8 @@ TEST(PdController, StepMakesNoHeapAllocation) {
 
 template <typename S>
 Window ClosedLoopPeriods(control::ControllerKind kind) {
-  const app::ControlLawConfig lc = testing::Example2Law(kind);
-  app::ControlLaw<S> law(lc);
+  const control::ControlLawConfig lc = testing::Example2Law(kind);
+  control::ControlLaw<S> law(lc);
   plant::PlantEmulatorConfig pc;
   pc.params = testing::Example2Plant();
   pc.period_s = 1e-3;

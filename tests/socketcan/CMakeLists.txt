@@ -5,9 +5,9 @@
 hil_add_gtest(socketcan_open_test
   SOURCES socketcan_open_test.cpp
   LABELS unit
-  LIBS hil_socketcan)
+  LIBS hil_host)
 
 hil_add_gtest(socketcan_vcan_test
   SOURCES socketcan_vcan_test.cpp
   LABELS vcan
-  LIBS hil_socketcan)
+  LIBS hil_host)

@@ -5,9 +5,9 @@
 #include <cstring>
 #include <string>
 
-#include "firmware/platform/linux/socketcan_bus.hpp"
+#include "common/host/socketcan_bus.hpp"
 
-namespace hil::platform {
+namespace hil::host {
 namespace {
 
 using protocol::CanFrame;
@@ -50,7 +50,7 @@ TEST(SocketCanOpenTest, BadArgumentsAreRefusedBeforeAnySocket) {
   EXPECT_EQ(bus.Open(options).code, SocketCanErrc::kBadArgument);
   options.interface = "vcan0";
   options.filter_count = SocketCanBus::kMaxFilters + 1;
-  app::IdFilter filters[SocketCanBus::kMaxFilters + 1] = {};
+  bus::IdFilter filters[SocketCanBus::kMaxFilters + 1] = {};
   options.filters = filters;
   const SocketCanError error = bus.Open(options);
   EXPECT_EQ(error.code, SocketCanErrc::kBadArgument);
@@ -72,4 +72,4 @@ TEST(SocketCanOpenTest, ErrorCodesHaveNames) {
 }
 
 }  // namespace
-}  // namespace hil::platform
+}  // namespace hil::host

@@ -17,12 +17,12 @@
 #include <string>
 
 #include "common/protocol/messages.hpp"
-#include "firmware/platform/linux/socketcan_bus.hpp"
+#include "common/host/socketcan_bus.hpp"
 
-namespace hil::platform {
+namespace hil::host {
 namespace {
 
-using app::IdFilter;
+using bus::IdFilter;
 using protocol::CanFrame;
 using Clock = std::chrono::steady_clock;
 
@@ -127,7 +127,7 @@ TEST(SocketCanVcanTest, FrameSentOnOneSocketArrivesOnAnotherUnchanged) {
 }
 
 TEST(SocketCanVcanTest, EncodedProtocolFrameDecodesAfterTheBus) {
-  const IdFilter state[] = {app::MessageFilter(protocol::MessageId::kState)};
+  const IdFilter state[] = {bus::MessageFilter(protocol::MessageId::kState)};
   SocketCanBus plant;
   SocketCanBus firmware;
   OPEN_OR_SKIP(plant, OptionsWith(state, 1));
@@ -250,7 +250,7 @@ TEST(SocketCanVcanTest, ErrorFramesAreCountedAndNeverReturnedAsData) {
   CanFrame got;
   ASSERT_TRUE(ReceiveWithin(bus, got));
   EXPECT_EQ(got.id, 0x5A7U) << "the error frame is not handed out";
-  const app::BusStats stats = bus.Stats();
+  const bus::BusStats stats = bus.Stats();
   EXPECT_EQ(stats.rx_error_frames, 1U);
   EXPECT_EQ(stats.last_error_class, static_cast<uint32_t>(CAN_ERR_CRTL));
   EXPECT_EQ(stats.rx_overruns, 1U) << "controller RX overflow is an overrun";
@@ -287,7 +287,7 @@ TEST(SocketCanVcanTest, SendNeverBlocksAndCountsWhatItCouldNotQueue) {
     if (!bus.Send(Frame(0x5F4, 8, static_cast<uint8_t>(i)))) ++refused;
   }
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  const app::BusStats stats = bus.Stats();
+  const bus::BusStats stats = bus.Stats();
   EXPECT_EQ(stats.tx + stats.tx_dropped_enobufs, static_cast<uint64_t>(kFrames));
   EXPECT_EQ(stats.tx_dropped_enobufs, static_cast<uint64_t>(refused));
   EXPECT_EQ(stats.tx_errors, 0U);
@@ -323,7 +323,7 @@ TEST(SocketCanVcanTest, FramesTheKernelDroppedForAFullQueueAreCountedAsOverruns)
   // count as of that frame's arrival), so one more frame brings it in.
   ASSERT_TRUE(sender.Send(Frame(0x5E9, 8, 0)));
   ASSERT_TRUE(ReceiveWithin(receiver, got));
-  const app::BusStats stats = receiver.Stats();
+  const bus::BusStats stats = receiver.Stats();
   EXPECT_GT(stats.rx_overruns, 0U);
   EXPECT_EQ(stats.rx + stats.rx_overruns, sender.Stats().tx);
 }
@@ -337,4 +337,4 @@ TEST(SocketCanVcanTest, ReopeningAnOpenBusIsRefused) {
 }
 
 }  // namespace
-}  // namespace hil::platform
+}  // namespace hil::host

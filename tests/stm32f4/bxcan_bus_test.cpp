@@ -52,7 +52,7 @@ TEST_F(BxCanBusTest, ReceiveDeliversFramesAfterOverrunAndCountsIt) {
 }
 
 TEST_F(BxCanBusTest, MessageFilterBecomesMaskFilterOnStandardIds) {
-  ASSERT_EQ(bus.AddFilter(0, app::MessageFilter(protocol::MessageId::kState, 1)), BxCanStatus::kOk);
+  ASSERT_EQ(bus.AddFilter(0, bus::MessageFilter(protocol::MessageId::kState, 1)), BxCanStatus::kOk);
   const std::uint32_t id = protocol::MakeCanId(protocol::MessageId::kState, 1);
   EXPECT_EQ(fake.regs.filter[0].fr1 & 0xFFFFU, id << 5);
   EXPECT_EQ(fake.regs.filter[0].fr1 >> 16,

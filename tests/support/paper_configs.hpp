@@ -10,7 +10,7 @@
 #include "common/model/actuator_model.hpp"
 #include "common/model/fault_schedule.hpp"
 #include "common/model/reference.hpp"
-#include "firmware/app/control_law.hpp"
+#include "common/control/control_law.hpp"
 
 namespace hil::testing {
 
@@ -101,8 +101,8 @@ inline control::PdConfig<double> ExactPd(const model::PlantParams& p, double k1,
 }
 
 // The firmware control law on Example 2 at 1 kHz, with `kind` selected.
-inline app::ControlLawConfig Example2Law(control::ControllerKind kind) {
-  app::ControlLawConfig lc;
+inline control::ControlLawConfig Example2Law(control::ControllerKind kind) {
+  control::ControlLawConfig lc;
   lc.kind = kind;
   lc.spsd = Example2Spsd();
   lc.z00 = Example2Z00();

@@ -24,20 +24,21 @@
 #include "common/fixed/fixed_scalar_math.hpp"
 #include "firmware/app/control_task.hpp"
 #include "firmware/app/loop_timing.hpp"
-#include "firmware/platform/linux/alloc_counter.hpp"
-#include "firmware/platform/linux/bus_node_cli.hpp"
-#include "firmware/platform/linux/linux_clock.hpp"
-#include "firmware/platform/linux/rt_setup.hpp"
-#include "firmware/platform/linux/socketcan_bus.hpp"
-#include "hil_plant/core/run_log.hpp"
+#include "common/host/alloc_counter.hpp"
+#include "common/host/exit_codes.hpp"
+#include "common/host/output_files.hpp"
+#include "common/host/bus_node_cli.hpp"
+#include "common/host/linux_clock.hpp"
+#include "common/host/rt_setup.hpp"
+#include "common/host/socketcan_bus.hpp"
 
 namespace {
 
-using hil::plant::JsonObject;
+using hil::host::Json;
 
 struct Args {
   std::string scenario, out, scalar = "double";
-  hil::platform::BusNodeFlags bus;
+  hil::host::BusNodeFlags bus;
   double rate = 0;
   // Real time: first wake this long after the plant's start frame arrives.
   // The plant sends State k at its tick k; waking a little later lets State k
@@ -62,21 +63,21 @@ bool Parse(int argc, char** argv, Args& a) {
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
     const bool has = i + 1 < argc;
-    const hil::platform::FlagResult shared = hil::platform::ParseBusNodeFlag(argc, argv, i, a.bus);
-    if (shared == hil::platform::FlagResult::kBad) {
+    const hil::host::FlagResult shared = hil::host::ParseBusNodeFlag(argc, argv, i, a.bus);
+    if (shared == hil::host::FlagResult::kBad) {
       std::fprintf(stderr, "hil-firmware: %s: missing or invalid value\n", f.c_str());
       return false;
     }
-    if (shared == hil::platform::FlagResult::kTaken) continue;
+    if (shared == hil::host::FlagResult::kTaken) continue;
     if (f == "--scalar" && has) {
       a.scalar = argv[++i];
       if (a.scalar != "double" && a.scalar != "float" && a.scalar != "fixed") return false;
     } else if (f == "--rate" && has) {
-      if (!hil::platform::ParseNumber(argv[++i], a.rate)) return false;
+      if (!hil::host::ParseNumber(argv[++i], a.rate)) return false;
     } else if (f == "--no-overrun-safe-state") {
       a.overrun_safe_state = false;
     } else if (f == "--phase-us" && has) {
-      if (!hil::platform::ParseNumber(argv[++i], a.phase_s, /*allow_zero=*/true)) return false;
+      if (!hil::host::ParseNumber(argv[++i], a.phase_s, /*allow_zero=*/true)) return false;
       a.phase_s *= 1e-6;
     } else if (f == "--out" && has) {
       a.out = argv[++i];
@@ -100,7 +101,7 @@ struct StepRow {
 class StepRecorder final : public hil::app::StepObserver {
  public:
   explicit StepRecorder(std::size_t capacity) { rows_.reserve(capacity); }
-  void OnStep(uint32_t step, const hil::app::ControlLawOutput& out) override {
+  void OnStep(uint32_t step, const hil::control::ControlLawOutput& out) override {
     if (rows_.size() == rows_.capacity()) {
       ++dropped_;
       return;
@@ -130,9 +131,9 @@ using HostTiming = hil::app::LoopTiming<>;
 // read before the loop). The send time is the loop's own `done` clock read
 // right after TickRealTime() (CommitSend), so measuring adds no clock read
 // (each is a system call under UML). No allocation.
-class RoundTripBus final : public hil::app::CanBus {
+class RoundTripBus final : public hil::bus::CanBus {
  public:
-  RoundTripBus(hil::app::CanBus& inner, HostTiming& timing)
+  RoundTripBus(hil::bus::CanBus& inner, HostTiming& timing)
       : inner_(inner), timing_(timing) {}
   void Arm(int64_t realtime_minus_monotonic_ns) {
     offset_ns_ = realtime_minus_monotonic_ns;
@@ -154,7 +155,7 @@ class RoundTripBus final : public hil::app::CanBus {
       if (hil::protocol::Decode(f, s) == hil::protocol::DecodeStatus::kOk) {
         const int64_t rx = f.rx_timestamp_ns
                                ? static_cast<int64_t>(f.rx_timestamp_ns) - offset_ns_
-                               : hil::platform::MonotonicNs();
+                               : hil::host::MonotonicNs();
         const int64_t rt = meter_.OnStateReceived(s.counter, rx);
         if (rt >= 0) timing_.round_trip.Add(rt);
       }
@@ -174,9 +175,9 @@ class RoundTripBus final : public hil::app::CanBus {
     return true;
   }
   bool DoWaitReadable(int64_t timeout_ns) override { return inner_.WaitReadable(timeout_ns); }
-  hil::app::BusStats DoStats() const override { return inner_.Stats(); }
+  hil::bus::BusStats DoStats() const override { return inner_.Stats(); }
 
-  hil::app::CanBus& inner_;
+  hil::bus::CanBus& inner_;
   HostTiming& timing_;
   hil::app::RoundTripMeter meter_{};
   int64_t offset_ns_ = 0;
@@ -185,22 +186,13 @@ class RoundTripBus final : public hil::app::CanBus {
   bool armed_ = false;
 };
 
-int64_t RealtimeMinusMonotonicNs() {
-  timespec rt{};
-  clock_gettime(CLOCK_REALTIME, &rt);
-  const int64_t mono = hil::platform::MonotonicNs();
-  return static_cast<int64_t>(rt.tv_sec) * 1000000000LL + rt.tv_nsec - mono;
-}
-
-JsonObject HistogramJson(const HostTiming::Histogram& h) {
-  JsonObject j;
-  j.Integer("count", static_cast<int64_t>(h.count()))
-      .Number("p50_us", h.Quantile(0.5) / 1e3)
-      .Number("p99_us", h.Quantile(0.99) / 1e3)
-      .Number("p999_us", h.Quantile(0.999) / 1e3)
-      .Number("max_us", h.max() / 1e3)
-      .Number("mean_us", h.mean() / 1e3);
-  return j;
+Json HistogramJson(const HostTiming::Histogram& h) {
+  return Json{{"count", h.count()},
+              {"p50_us", h.Quantile(0.5) / 1e3},
+              {"p99_us", h.Quantile(0.99) / 1e3},
+              {"p999_us", h.Quantile(0.999) / 1e3},
+              {"max_us", h.max() / 1e3},
+              {"mean_us", h.mean() / 1e3}};
 }
 
 template <typename S>
@@ -218,16 +210,16 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
   tc.law.period_s = period_s;
   tc.node_id = static_cast<uint8_t>(c.run.node_id);
 
-  hil::platform::SocketCanBus bus;
-  const hil::app::IdFilter filters[] = {
-      hil::app::MessageFilter(hil::protocol::MessageId::kState, c.run.node_id),
-      hil::app::MessageFilter(hil::protocol::MessageId::kRunControl, c.run.node_id)};
-  hil::platform::SocketCanOptions opt;
+  hil::host::SocketCanBus bus;
+  const hil::bus::IdFilter filters[] = {
+      hil::bus::MessageFilter(hil::protocol::MessageId::kState, c.run.node_id),
+      hil::bus::MessageFilter(hil::protocol::MessageId::kRunControl, c.run.node_id)};
+  hil::host::SocketCanOptions opt;
   opt.interface = a.bus.iface.c_str();
   opt.filters = filters;
   opt.filter_count = 2;
   opt.receive_buffer_bytes = 1 << 20;
-  const hil::platform::SocketCanError err = bus.Open(opt);
+  const hil::host::SocketCanError err = bus.Open(opt);
   if (!err.ok()) {
     std::fprintf(stderr, "hil-firmware: %s\n", err.what());
     return 3;
@@ -244,9 +236,9 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
   std::vector<PeriodTrace> trace;
   if (!a.bus.lockstep) trace.reserve(expected);
 
-  hil::platform::RtReport rt;
+  hil::host::RtReport rt;
   if (a.bus.rt) {
-    rt = hil::platform::SetUpRealTime(a.bus.priority, 256 * 1024);
+    rt = hil::host::SetUpRealTime(a.bus.priority, 256 * 1024);
     if (!a.bus.quiet) {
       std::fprintf(stderr, "hil-firmware: rt: mlockall %s, SCHED_FIFO %s%s%s\n",
                    rt.memory_locked ? "ok" : "no", rt.fifo ? "ok" : "no",
@@ -255,9 +247,9 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
   }
 
   // Wait for the plant's RunControl start.
-  const int64_t t_begin = hil::platform::MonotonicNs();
+  const int64_t t_begin = hil::host::MonotonicNs();
   while (!task.started()) {
-    if (hil::platform::MonotonicNs() - t_begin > static_cast<int64_t>(a.bus.start_timeout_s * 1e9)) {
+    if (hil::host::MonotonicNs() - t_begin > static_cast<int64_t>(a.bus.start_timeout_s * 1e9)) {
       std::fprintf(stderr,
                    "hil-firmware: no RunControl start from the plant on %s (node %d) within "
                    "%.0f s: is hil-plant running?\n",
@@ -285,8 +277,8 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
   }
 
   // ---- the loop: no allocation, no blocking call but the wait -------------
-  const uint64_t allocs_before = hil::platform::AllocationCount();
-  const long faults_before = hil::platform::PageFaults();
+  const uint64_t allocs_before = hil::host::AllocationCount();
+  const long faults_before = hil::host::PageFaults();
   int status = 0;
   uint64_t periods = 0;
   uint64_t overrun_periods = 0, skipped_periods = 0, safe_state_entries = 0;
@@ -310,19 +302,19 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
     }
   } else {
     const int64_t phase_ns = static_cast<int64_t>(a.phase_s * 1e9) % period_ns;
-    rt_bus.Arm(RealtimeMinusMonotonicNs());
-    hil::app::PeriodScheduler sched(hil::platform::MonotonicNs() + phase_ns - period_ns,
+    rt_bus.Arm(hil::host::RealtimeMinusMonotonicNs());
+    hil::app::PeriodScheduler sched(hil::host::MonotonicNs() + phase_ns - period_ns,
                                     period_ns);
     bool overran = false;
-    int64_t last_state_ns = hil::platform::MonotonicNs();
+    int64_t last_state_ns = hil::host::MonotonicNs();
     uint64_t last_steps = 0;
     while (!task.stop_requested()) {
       const int64_t planned = sched.next_wake_ns();
-      hil::platform::SleepUntilNs(planned);
-      const int64_t woke = hil::platform::MonotonicNs();
+      hil::host::SleepUntilNs(planned);
+      const int64_t woke = hil::host::MonotonicNs();
       task.Poll();
       task.TickRealTime(overran);
-      const int64_t done = hil::platform::MonotonicNs();
+      const int64_t done = hil::host::MonotonicNs();
       rt_bus.CommitSend(done);
       const int64_t p = timing.Record(planned, woke, done);
       const uint32_t skipped = sched.Finish(done);
@@ -354,8 +346,8 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
     first_wake_ns = sched.first_wake_ns();
     next_wake_ns = sched.next_wake_ns();
   }
-  const uint64_t loop_allocs = hil::platform::AllocationCount() - allocs_before;
-  const long loop_faults = hil::platform::PageFaults() - faults_before;
+  const uint64_t loop_allocs = hil::host::AllocationCount() - allocs_before;
+  const long loop_faults = hil::host::PageFaults() - faults_before;
   // --------------------------------------------------------------------------
 
   if (status == 4) {
@@ -363,7 +355,7 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
                  a.bus.peer_timeout_s);
   }
   const auto& k = task.counters();
-  const hil::app::BusStats bs = bus.Stats();
+  const hil::bus::BusStats bs = bus.Stats();
   if (!a.bus.quiet) {
     std::fprintf(stderr,
                  "hil-firmware: %" PRIu64 " steps, %" PRIu64 " commands, %" PRIu64
@@ -401,59 +393,57 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
                   r.theta_hat[0], r.theta_hat[1], r.theta_hat[2], r.theta_hat[3]);
     csv += line;
   }
-  JsonObject e2e;
+  Json e2e;
   for (std::size_t i = 0; i < hil::protocol::kE2eResultCount; ++i) {
-    e2e.Integer(hil::protocol::ToString(static_cast<hil::protocol::E2eResult>(i)),
-                k.state_e2e.by_result[i]);
+    e2e[hil::protocol::ToString(static_cast<hil::protocol::E2eResult>(i))] =
+        k.state_e2e.by_result[i];
   }
-  JsonObject j;
-  j.String("mode", a.bus.lockstep ? "lockstep" : "realtime")
-      .String("scalar", a.scalar)
-      .Number("control_rate_hz", rate)
-      .Integer("steps", static_cast<int64_t>(k.steps))
-      .Integer("commands_sent", static_cast<int64_t>(k.commands_sent))
-      .Integer("send_failures", static_cast<int64_t>(k.send_failures))
-      .Integer("states_repeated", static_cast<int64_t>(k.states_repeated))
-      .Integer("stale_periods", static_cast<int64_t>(k.stale_periods))
-      .Integer("safe_periods", static_cast<int64_t>(k.safe_periods))
-      .Integer("safe_entries", static_cast<int64_t>(k.safe_entries))
-      .Integer("safe_exits", static_cast<int64_t>(k.safe_exits))
-      .Integer("rejected_frames", task.rejected_frames())
-      .Integer("frames_ignored", static_cast<int64_t>(k.frames_ignored))
-      .Object("state_e2e", e2e)
-      .Integer("heap_allocations_in_loop", static_cast<int64_t>(loop_allocs))
-      .Integer("page_faults_in_loop", loop_faults)
-      .Integer("loop_periods", static_cast<int64_t>(periods))
-      .Integer("log_rows_dropped", static_cast<int64_t>(recorder.dropped()))
-      .Bool("rt_memory_locked", rt.memory_locked)
-      .Bool("rt_sched_fifo", rt.fifo)
-      .Integer("bus_rx", static_cast<int64_t>(bs.rx))
-      .Integer("bus_tx", static_cast<int64_t>(bs.tx))
-      .Integer("bus_tx_dropped_enobufs", static_cast<int64_t>(bs.tx_dropped_enobufs))
-      .Integer("bus_rx_error_frames", static_cast<int64_t>(bs.rx_error_frames))
-      .Integer("bus_rx_overruns", static_cast<int64_t>(bs.rx_overruns));
+  Json j{{"mode", a.bus.lockstep ? "lockstep" : "realtime"},
+         {"scalar", a.scalar},
+         {"control_rate_hz", rate},
+         {"steps", k.steps},
+         {"commands_sent", k.commands_sent},
+         {"send_failures", k.send_failures},
+         {"states_repeated", k.states_repeated},
+         {"stale_periods", k.stale_periods},
+         {"safe_periods", k.safe_periods},
+         {"safe_entries", k.safe_entries},
+         {"safe_exits", k.safe_exits},
+         {"rejected_frames", task.rejected_frames()},
+         {"frames_ignored", k.frames_ignored},
+         {"state_e2e", e2e},
+         {"heap_allocations_in_loop", loop_allocs},
+         {"page_faults_in_loop", loop_faults},
+         {"loop_periods", periods},
+         {"log_rows_dropped", recorder.dropped()},
+         {"rt_memory_locked", rt.memory_locked},
+         {"rt_sched_fifo", rt.fifo},
+         {"bus_rx", bs.rx},
+         {"bus_tx", bs.tx},
+         {"bus_tx_dropped_enobufs", bs.tx_dropped_enobufs},
+         {"bus_rx_error_frames", bs.rx_error_frames},
+         {"bus_rx_overruns", bs.rx_overruns}};
   std::string timing_csv;
   if (!a.bus.lockstep) {
-    JsonObject t;
-    t.Object("wake_latency", HistogramJson(timing.wake_latency))
-        .Object("compute", HistogramJson(timing.compute))
-        .Object("period", HistogramJson(timing.period))
-        .Object("period_jitter", HistogramJson(timing.jitter))
-        .Object("round_trip", HistogramJson(timing.round_trip))
-        .Number("period_target_us", period_ns / 1e3)
-        .Integer("period_target_ns", period_ns)
-        .Integer("periods", static_cast<int64_t>(periods))
-        .Integer("overrun_periods", static_cast<int64_t>(overrun_periods))
-        .Integer("skipped_periods", static_cast<int64_t>(skipped_periods))
-        .Integer("longest_overrun_streak", longest_streak)
-        .Integer("safe_state_after_overruns", hil::app::kSafeStateAfterOverruns)
-        .Integer("safe_state_entries", static_cast<int64_t>(safe_state_entries))
+    j["timing"] = Json{
+        {"wake_latency", HistogramJson(timing.wake_latency)},
+        {"compute", HistogramJson(timing.compute)},
+        {"period", HistogramJson(timing.period)},
+        {"period_jitter", HistogramJson(timing.jitter)},
+        {"round_trip", HistogramJson(timing.round_trip)},
+        {"period_target_us", static_cast<double>(period_ns) / 1e3},
+        {"period_target_ns", period_ns},
+        {"periods", periods},
+        {"overrun_periods", overrun_periods},
+        {"skipped_periods", skipped_periods},
+        {"longest_overrun_streak", longest_streak},
+        {"safe_state_after_overruns", hil::app::kSafeStateAfterOverruns},
+        {"safe_state_entries", safe_state_entries},
         // Grid accounting: next_planned = first_planned + (periods + skipped)·T
         // and next_planned − T ≤ last_done < next_planned (no drift).
-        .Integer("first_planned_wake_ns", first_wake_ns)
-        .Integer("next_planned_wake_ns", next_wake_ns)
-        .Integer("last_done_ns", last_done_ns);
-    j.Object("timing", t);
+        {"first_planned_wake_ns", first_wake_ns},
+        {"next_planned_wake_ns", next_wake_ns},
+        {"last_done_ns", last_done_ns}};
     timing_csv = "period,wake_latency_ns,compute_ns,period_ns,overrun\n";
     for (const PeriodTrace& r : trace) {
       std::snprintf(line, sizeof line, "%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%u\n",
@@ -462,10 +452,10 @@ int Run(const Args& a, const hil::config::ControllerSide& c) {
     }
   }
   std::string werr;
-  bool ok = hil::plant::WriteTextFile(a.out + "/firmware.csv", csv.substr(0, csv.size() - 1), &werr) &&
-            hil::plant::WriteTextFile(a.out + "/firmware.json", j.Dump(), &werr);
+  bool ok = hil::host::WriteTextFile(a.out + "/firmware.csv", csv.substr(0, csv.size() - 1), &werr) &&
+            hil::host::WriteJsonFile(a.out + "/firmware.json", j, &werr);
   if (ok && !timing_csv.empty()) {
-    ok = hil::plant::WriteTextFile(a.out + "/timing.csv",
+    ok = hil::host::WriteTextFile(a.out + "/timing.csv",
                                    timing_csv.substr(0, timing_csv.size() - 1), &werr);
   }
   if (!ok) {

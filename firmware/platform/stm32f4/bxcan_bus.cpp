@@ -16,9 +16,9 @@ bool BxCanBus::DoSend(const protocol::CanFrame& frame) {
 
 bool BxCanBus::DoWaitReadable(std::int64_t /*timeout_ns*/) { return can_.FramesPending() > 0; }
 
-app::BusStats BxCanBus::DoStats() const {
+bus::BusStats BxCanBus::DoStats() const {
   const BxCanCounters& c = can_.counters();
-  app::BusStats s;
+  bus::BusStats s;
   s.rx = c.rx_frames;
   s.tx = c.tx_queued;
   s.tx_dropped_enobufs = c.tx_mailboxes_full;

@@ -48,8 +48,8 @@ int main() {
   }
   static hil::stm32f4::BxCanBus bus(can);
   // Frames for this node: State and RunControl (one mask filter per message).
-  (void)bus.AddFilter(0, hil::app::MessageFilter(hil::protocol::MessageId::kState, kNodeId));
-  (void)bus.AddFilter(1, hil::app::MessageFilter(hil::protocol::MessageId::kRunControl, kNodeId));
+  (void)bus.AddFilter(0, hil::bus::MessageFilter(hil::protocol::MessageId::kState, kNodeId));
+  (void)bus.AddFilter(1, hil::bus::MessageFilter(hil::protocol::MessageId::kRunControl, kNodeId));
 
   hil::app::ControlTaskConfig config;
   config.law = hil::sil_scenario::MakeLawConfig(1.0 / hil::sil_scenario::kControlRateHz);

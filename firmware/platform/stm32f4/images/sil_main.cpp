@@ -2,7 +2,7 @@
 // ControlTask, as hil-mcu-firmware runs it on CAN1) closes the loop on the
 // plant emulator compiled into the image, over the in-memory bus in lockstep:
 // every State and Command is a real frame through the codec and E2E checks,
-// which gives exactly hil-sim's engine (hil_plant/core/closed_loop.hpp): the
+// which gives exactly hil-sim's engine (hil_plant/sim/closed_loop.hpp): the
 // bus's quantisation, u held over the period, eq. (1) with RK4 in double.
 //
 // The controller runs in HIL_SIL_SCALAR (float, or the Q16 fixed-point type with a Q32 integrator);
@@ -19,9 +19,9 @@
 #include <cstdint>
 
 #include "common/protocol/messages.hpp"
-#include "firmware/app/control_law.hpp"
+#include "common/control/control_law.hpp"
 #include "firmware/app/control_task.hpp"
-#include "firmware/app/memory_bus.hpp"
+#include "common/bus/memory_bus.hpp"
 #include "firmware/platform/stm32f4/command_line.hpp"
 #include "firmware/platform/stm32f4/console.hpp"
 #include "firmware/platform/stm32f4/instruction_counter.hpp"
@@ -80,7 +80,7 @@ void PrintFigure(const char* name, double value, const char* unit) {
 constexpr std::uint8_t kNode = 0;
 
 // Next Command frame the task sent, decoded (status frames skipped).
-bool NextCommand(hil::app::CanBus& plant_side, hil::protocol::CommandMsg& c) {
+bool NextCommand(hil::bus::CanBus& plant_side, hil::protocol::CommandMsg& c) {
   hil::protocol::CanFrame f{};
   while (plant_side.Receive(f)) {
     if (hil::protocol::MessageIdOf(f.id) ==
@@ -126,11 +126,11 @@ int main() {
       static_cast<std::uint64_t>(std::llround(kRowIntervalS * scenario::kControlRateHz));
 
   static hil::plant::PlantEmulator plant(scenario::MakePlantConfig(period_s));
-  static const hil::app::ControlLawConfig law_config = scenario::MakeLawConfig(period_s);
+  static const hil::control::ControlLawConfig law_config = scenario::MakeLawConfig(period_s);
   // The firmware's control task, exactly as hil-mcu-firmware runs it on CAN1,
   // here on the in-memory bus: every State and Command goes through the
   // protocol codec and E2E checks, in lockstep with the plant compiled in.
-  static hil::app::MemoryBus<8> bus;
+  static hil::bus::MemoryBus<8> bus;
   static hil::app::ControlTaskConfig task_config;
   task_config.law = law_config;
   task_config.node_id = kNode;
@@ -139,7 +139,7 @@ int main() {
   // A twin of the task's control law, fed the same inputs for the first
   // kLawCostPeriods periods, only to count the instructions of the control
   // law alone (the task's figure includes decoding, E2E and encoding).
-  static hil::app::ControlLaw<Scalar> law_twin(law_config);
+  static hil::control::ControlLaw<Scalar> law_twin(law_config);
   constexpr std::uint64_t kLawCostPeriods = 20000;
   static hil::plant::RunMetrics metrics;
 
@@ -191,7 +191,7 @@ int main() {
       hil::protocol::StateMsg meas{};
       (void)hil::protocol::Decode(state_frame, meas);
       const std::uint32_t l0 = InstructionCounter::Now();
-      const hil::app::ControlLawOutput out =
+      const hil::control::ControlLawOutput out =
           law_twin.Compute(static_cast<std::uint32_t>(k), meas.position_rad, meas.velocity_rad_s);
       const std::uint32_t l1 = InstructionCounter::Now();
       step_cost.Add(l1 - l0 - overhead);

@@ -6,7 +6,7 @@
 
 #include <string>
 
-namespace hil::platform {
+namespace hil::host {
 
 struct RtReport {
   bool memory_locked = false;
@@ -21,4 +21,4 @@ struct RtReport {
 // Minor + major page faults of this process so far (getrusage).
 [[nodiscard]] long PageFaults();
 
-}  // namespace hil::platform
+}  // namespace hil::host

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <ctime>
 
-namespace hil::platform {
+namespace hil::host {
 
 [[nodiscard]] inline int64_t MonotonicNs() {
   timespec ts{};
@@ -24,4 +24,14 @@ inline void SleepUntilNs(int64_t t_ns) {
   }
 }
 
-}  // namespace hil::platform
+// CLOCK_REALTIME − CLOCK_MONOTONIC now [ns]: shifts SO_TIMESTAMPNS receive
+// stamps (CLOCK_REALTIME) onto the monotonic clock the loops run on. Read
+// once before a loop (two clock reads, each a system call under UML).
+[[nodiscard]] inline int64_t RealtimeMinusMonotonicNs() {
+  timespec rt{};
+  clock_gettime(CLOCK_REALTIME, &rt);
+  const int64_t mono = MonotonicNs();
+  return static_cast<int64_t>(rt.tv_sec) * 1000000000LL + rt.tv_nsec - mono;
+}
+
+}  // namespace hil::host

@@ -16,7 +16,7 @@
 #include "common/control/z00_controller.hpp"
 #include "common/model/reference.hpp"
 
-namespace hil::app {
+namespace hil::control {
 
 template <typename S>
 using ReferenceScalar = std::conditional_t<std::is_same_v<S, double>, double, float>;
@@ -109,4 +109,4 @@ class ControlLaw {
   S period_s_;
 };
 
-}  // namespace hil::app
+}  // namespace hil::control

@@ -1,6 +1,6 @@
 // Copyright the hil_bench authors.
 //
-// app::CanBus on a Linux SocketCAN raw socket (vcan0, can0, ...).
+// bus::CanBus on a Linux SocketCAN raw socket (vcan0, can0, ...).
 //
 //  - kernel receive filters (CAN_RAW_FILTER) for the ids this end consumes;
 //    only 11-bit data frames pass (extended and remote frames never wake us)
@@ -24,9 +24,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "firmware/app/can_bus.hpp"
+#include "common/bus/can_bus.hpp"
 
-namespace hil::platform {
+namespace hil::host {
 
 enum class SocketCanErrc : uint8_t {
   kOk = 0,
@@ -55,7 +55,7 @@ struct SocketCanError {
 struct SocketCanOptions {
   const char* interface = "vcan0";
   /// Ids to receive. None (count 0) receives every 11-bit data frame.
-  const app::IdFilter* filters = nullptr;
+  const bus::IdFilter* filters = nullptr;
   std::size_t filter_count = 0;
   /// Receive (and count) error frames of every class.
   bool receive_error_frames = true;
@@ -64,7 +64,7 @@ struct SocketCanOptions {
   int send_buffer_bytes = 0;
 };
 
-class SocketCanBus final : public app::CanBus {
+class SocketCanBus final : public bus::CanBus {
  public:
   static constexpr std::size_t kMaxFilters = 16;
 
@@ -87,7 +87,7 @@ class SocketCanBus final : public app::CanBus {
   bool DoReceive(protocol::CanFrame& frame) override;
   bool DoSend(const protocol::CanFrame& frame) override;
   bool DoWaitReadable(int64_t timeout_ns) override;
-  app::BusStats DoStats() const override;
+  bus::BusStats DoStats() const override;
 
   bool ReceiveOne(int flags, protocol::CanFrame& frame);
 
@@ -99,10 +99,10 @@ class SocketCanBus final : public app::CanBus {
   int last_receive_errno_ = 0;
   uint32_t socket_drops_ = 0;          // SO_RXQ_OVFL: cumulative, from the kernel
   uint64_t controller_overflows_ = 0;  // error frames reporting an RX overflow
-  app::BusStats stats_{};
+  bus::BusStats stats_{};
 };
 
 /// Human-readable name of an error code.
 const char* ToString(SocketCanErrc code);
 
-}  // namespace hil::platform
+}  // namespace hil::host

@@ -1,4 +1,4 @@
-#include "firmware/platform/linux/alloc_counter.hpp"
+#include "common/host/alloc_counter.hpp"
 
 #include <atomic>
 #include <cstdlib>
@@ -53,6 +53,6 @@ void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
-namespace hil::platform {
+namespace hil::host {
 uint64_t AllocationCount() { return g_allocations.load(std::memory_order_relaxed); }
-}  // namespace hil::platform
+}  // namespace hil::host

@@ -17,9 +17,9 @@
 #include <cstring>
 
 #include "common/protocol/can_frame.hpp"
-#include "firmware/app/can_bus.hpp"
+#include "common/bus/can_bus.hpp"
 
-namespace hil::app {
+namespace hil::bus {
 
 /// Fixed-capacity SPSC queue of frames.
 template <std::size_t kCapacity>
@@ -153,4 +153,4 @@ class MemoryBus {
   Endpoint b_{a_to_b_, b_to_a_};
 };
 
-}  // namespace hil::app
+}  // namespace hil::bus

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <string>
 
-namespace hil::platform {
+namespace hil::host {
 
 struct BusNodeFlags {
   std::string iface = "vcan0";
@@ -67,4 +67,4 @@ enum class FlagResult { kNotMine, kTaken, kBad };
   return FlagResult::kNotMine;
 }
 
-}  // namespace hil::platform
+}  // namespace hil::host

@@ -1,5 +1,5 @@
 // Copyright the hil_bench authors.
-#include "firmware/platform/linux/socketcan_bus.hpp"
+#include "common/host/socketcan_bus.hpp"
 
 #include <fcntl.h>
 #include <linux/can.h>
@@ -18,7 +18,7 @@
 #include <cstring>
 #include <ctime>
 
-namespace hil::platform {
+namespace hil::host {
 namespace {
 
 // Bounded work per Receive(): error frames and ignored frames are skipped, but
@@ -209,7 +209,7 @@ SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
   }
 
   fd_ = fd;
-  stats_ = app::BusStats{};
+  stats_ = bus::BusStats{};
   socket_drops_ = 0;
   controller_overflows_ = 0;
   last_send_errno_ = 0;
@@ -286,7 +286,7 @@ bool SocketCanBus::ReceiveOne(int flags, protocol::CanFrame& frame) {
 }
 
 bool SocketCanBus::DoSend(const protocol::CanFrame& frame) {
-  if (fd_ < 0 || !app::IsValidClassicFrame(frame)) {
+  if (fd_ < 0 || !bus::IsValidClassicFrame(frame)) {
     ++stats_.tx_errors;
     last_send_errno_ = fd_ < 0 ? EBADF : EINVAL;
     return false;
@@ -335,6 +335,6 @@ bool SocketCanBus::DoWaitReadable(int64_t timeout_ns) {
   return has_pending_;
 }
 
-app::BusStats SocketCanBus::DoStats() const { return stats_; }
+bus::BusStats SocketCanBus::DoStats() const { return stats_; }
 
-}  // namespace hil::platform
+}  // namespace hil::host

@@ -9,58 +9,15 @@
 #include <cstdint>
 #include <functional>
 
-#include "common/config/scenario.hpp"
+#include "common/config/law_config.hpp"
 #include "common/protocol/messages.hpp"
-#include "firmware/app/control_law.hpp"
+#include "common/control/control_law.hpp"
 #include "hil_plant/core/plant_emulator.hpp"
+#include "hil_plant/core/run_plan.hpp"
 #include "hil_plant/core/run_log.hpp"
 #include "hil_plant/core/run_metrics.hpp"
 
 namespace hil::plant {
-
-struct SimOptions {
-  double control_rate_hz = 1000.0;
-  double command_latency_s = 0.0;
-  double duration_s = 10.0;
-  double log_rate_hz = 1000.0;
-};
-
-[[nodiscard]] inline SimOptions OptionsFrom(const config::RunSettings& run) {
-  return SimOptions{run.control_rate_hz, run.command_latency_s, run.duration_s, run.log_rate_hz};
-}
-
-[[nodiscard]] inline uint64_t PeriodCount(const SimOptions& o) {
-  return static_cast<uint64_t>(std::llround(o.duration_s * o.control_rate_hz));
-}
-
-// Log every n-th period so that the log holds at most log_rate_hz rows per s.
-[[nodiscard]] inline uint64_t LogStride(const SimOptions& o) {
-  const double r = o.control_rate_hz / o.log_rate_hz;
-  return r <= 1.0 ? 1 : static_cast<uint64_t>(std::llround(r));
-}
-
-[[nodiscard]] inline PlantEmulatorConfig PlantConfigFor(const config::Scenario& s,
-                                                        double period_s) {
-  PlantEmulatorConfig c;
-  c.params = s.plant.params;
-  c.initial = s.plant.initial;
-  c.schedule = s.plant.schedule;
-  c.period_s = period_s;
-  c.max_substep_s = s.controller.run.max_substep_s;
-  return c;
-}
-
-[[nodiscard]] inline app::ControlLawConfig LawConfigFor(const config::ControllerSide& c,
-                                                        double period_s) {
-  app::ControlLawConfig l;
-  l.kind = c.kind;
-  l.spsd = c.spsd;
-  l.z00 = c.z00;
-  l.pd = c.pd;
-  l.reference = c.reference;
-  l.period_s = period_s;
-  return l;
-}
 
 // Fills `metrics` (every period) and `log` (every LogStride-th period; may be
 // null). `progress(k, n)` is called about every 1 % of the run.
@@ -69,7 +26,7 @@ void RunClosedLoop(const config::Scenario& scenario, const SimOptions& opt, RunM
                    RunLog* log, const std::function<void(uint64_t, uint64_t)>& progress = {}) {
   const double period_s = 1.0 / opt.control_rate_hz;
   PlantEmulator plant(PlantConfigFor(scenario, period_s));
-  app::ControlLaw<S> law(LawConfigFor(scenario.controller, period_s));
+  control::ControlLaw<S> law(config::LawConfigFor(scenario.controller, period_s));
   const model::ReferenceTrajectory<double>& reference = scenario.controller.reference;
   const uint64_t n = PeriodCount(opt);
   const uint64_t stride = LogStride(opt);
@@ -82,7 +39,7 @@ void RunClosedLoop(const config::Scenario& scenario, const SimOptions& opt, RunM
     const protocol::StateMsg meas =
         protocol::Quantize(protocol::StateMsg{sampled.position_rad, sampled.velocity_rad_s,
                                               static_cast<uint8_t>(k & 0x0F)});
-    const app::ControlLawOutput out =
+    const control::ControlLawOutput out =
         law.Compute(static_cast<uint32_t>(k), meas.position_rad, meas.velocity_rad_s);
     const double u = protocol::Quantize(protocol::CommandMsg{out.u_Nm, 0, 0, 0}).u_Nm;
     (void)plant.ScheduleCommand(u, t_k + opt.command_latency_s);

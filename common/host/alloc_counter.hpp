@@ -7,8 +7,8 @@
 
 #include <cstdint>
 
-namespace hil::platform {
+namespace hil::host {
 
 [[nodiscard]] uint64_t AllocationCount();
 
-}  // namespace hil::platform
+}  // namespace hil::host

@@ -1,4 +1,4 @@
-#include "firmware/platform/linux/rt_setup.hpp"
+#include "common/host/rt_setup.hpp"
 
 #include <sched.h>
 #include <sys/mman.h>
@@ -7,7 +7,7 @@
 #include <cerrno>
 #include <cstring>
 
-namespace hil::platform {
+namespace hil::host {
 
 namespace {
 
@@ -47,4 +47,4 @@ long PageFaults() {
   return u.ru_minflt + u.ru_majflt;
 }
 
-}  // namespace hil::platform
+}  // namespace hil::host

@@ -2,8 +2,8 @@
 //
 // The bus as the control task sees it: non-blocking receive and send of
 // classic CAN frames, one bounded wait, and counters. Implementations:
-//   app::MemoryBus (memory_bus.hpp)            hil-sim, tests
-//   platform::SocketCanBus (platform/linux)    hil-firmware, hil-plant on vcan0/can0
+//   bus::MemoryBus (memory_bus.hpp)            hil-sim, tests
+//   host::SocketCanBus (platform/linux)    hil-firmware, hil-plant on vcan0/can0
 //   the bxCAN driver (platform/stm32f4)        the MCU
 //
 // Pigweed style: the public methods are non-virtual and call private virtual
@@ -15,7 +15,7 @@
 #include "common/protocol/can_frame.hpp"
 #include "common/protocol/messages.hpp"
 
-namespace hil::app {
+namespace hil::bus {
 
 /// Counters every transport keeps. All monotonic since the bus was opened.
 struct BusStats {
@@ -79,4 +79,4 @@ constexpr bool IsValidClassicFrame(const protocol::CanFrame& frame) {
   return frame.id <= protocol::kMaxStandardId && frame.dlc <= protocol::kMaxDlc;
 }
 
-}  // namespace hil::app
+}  // namespace hil::bus

@@ -1,0 +1,19 @@
+# common/host/: HOST-ONLY code both Linux processes (hil-firmware, hil-plant)
+# and hil-sim share, and no MCU image ever links: the SocketCAN transport, the
+# clock and real-time setup, the command-line flags of the bus nodes, output
+# files (JSON via nlohmann-json, text), exit codes and the scalar kind.
+# It may use common/'s MCU-safe libraries and POSIX; never firmware/ or
+# hil_plant/ (tests/architecture checks it).
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(hil_host STATIC socketcan_bus.cpp rt_setup.cpp output_files.cpp)
+target_link_libraries(hil_host PUBLIC hil_common nlohmann_json::nlohmann_json CLI11::CLI11
+                      PRIVATE hil_warnings)
+
+# Linking this replaces operator new and wraps malloc/calloc/realloc so the
+# process can count its heap allocations (tests and hil-firmware use it).
+add_library(hil_alloc_counter STATIC alloc_counter.cpp)
+target_link_libraries(hil_alloc_counter PUBLIC hil_common PRIVATE hil_warnings)
+target_link_options(hil_alloc_counter INTERFACE
+  -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)

@@ -1,0 +1,47 @@
+#include "common/host/output_files.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+namespace hil::host {
+
+bool WriteTextFile(const std::string& path, const std::string& text, std::string* error) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) {
+    if (error) *error = path + ": " + std::strerror(errno);
+    return false;
+  }
+  bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() &&
+            std::fputc('\n', f) != EOF && std::fflush(f) == 0;
+  int saved = errno;
+  if (std::fclose(f) != 0 && ok) {
+    ok = false;
+    saved = errno;
+  }
+  if (ok && std::rename(tmp.c_str(), path.c_str()) != 0) {
+    ok = false;
+    saved = errno;
+  }
+  if (!ok) {
+    std::remove(tmp.c_str());
+    if (error) *error = path + ": " + std::strerror(saved);
+  }
+  return ok;
+}
+
+bool WriteJsonFile(const std::string& path, const Json& json, std::string* error) {
+  // nlohmann-json writes NaN/inf as null; replace invalid UTF-8 instead of throwing.
+  return WriteTextFile(path, json.dump(2, ' ', false, Json::error_handler_t::replace), error);
+}
+
+bool MakeDirectory(const std::string& dir, std::string* error) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec && error) *error = dir + ": " + ec.message();
+  return !ec;
+}
+
+}  // namespace hil::host

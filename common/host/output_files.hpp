@@ -1,0 +1,33 @@
+// Run outputs written by the host processes (hil-sim, hil-firmware,
+// hil-plant): JSON documents (nlohmann-json, keys kept in insertion order so
+// that files read top-down as the README describes them) and plain text.
+// A file is written to "<path>.tmp" and renamed over <path> only once it is
+// complete, so a failed write never leaves a partial file under the final
+// name. HOST-ONLY.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace hil::host {
+
+using Json = nlohmann::ordered_json;
+
+/// Writes `text` (plus a final newline) to `path`; false and "PATH: reason"
+/// in *error on failure.
+[[nodiscard]] bool WriteTextFile(const std::string& path, const std::string& text,
+                                 std::string* error);
+
+/// Writes `json` indented by 2; non-finite numbers are written as null.
+[[nodiscard]] bool WriteJsonFile(const std::string& path, const Json& json, std::string* error);
+
+/// Creates `dir` (and parents) if needed; false and "DIR: reason" on failure.
+[[nodiscard]] bool MakeDirectory(const std::string& dir, std::string* error);
+
+/// A finite double as itself, NaN/inf as JSON null.
+[[nodiscard]] inline Json NumberOrNull(double v) {
+  return v == v && v - v == 0.0 ? Json(v) : Json(nullptr);
+}
+
+}  // namespace hil::host

@@ -1,0 +1,46 @@
+// What one run of the plant covers, from the scenario's [run] table and the
+// command line: rate, duration, simulated command latency, log decimation,
+// and the plant emulator's configuration. Shared by hil-sim and hil-plant.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "common/config/scenario.hpp"
+#include "hil_plant/core/plant_emulator.hpp"
+
+namespace hil::plant {
+
+struct SimOptions {
+  double control_rate_hz = 1000.0;
+  double command_latency_s = 0.0;
+  double duration_s = 10.0;
+  double log_rate_hz = 1000.0;
+};
+
+[[nodiscard]] inline SimOptions OptionsFrom(const config::RunSettings& run) {
+  return SimOptions{run.control_rate_hz, run.command_latency_s, run.duration_s, run.log_rate_hz};
+}
+
+[[nodiscard]] inline uint64_t PeriodCount(const SimOptions& o) {
+  return static_cast<uint64_t>(std::llround(o.duration_s * o.control_rate_hz));
+}
+
+// Log every n-th period so that the log holds at most log_rate_hz rows per s.
+[[nodiscard]] inline uint64_t LogStride(const SimOptions& o) {
+  const double r = o.control_rate_hz / o.log_rate_hz;
+  return r <= 1.0 ? 1 : static_cast<uint64_t>(std::llround(r));
+}
+
+[[nodiscard]] inline PlantEmulatorConfig PlantConfigFor(const config::Scenario& s,
+                                                        double period_s) {
+  PlantEmulatorConfig c;
+  c.params = s.plant.params;
+  c.initial = s.plant.initial;
+  c.schedule = s.plant.schedule;
+  c.period_s = period_s;
+  c.max_substep_s = s.controller.run.max_substep_s;
+  return c;
+}
+
+}  // namespace hil::plant
