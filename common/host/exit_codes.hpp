@@ -10,6 +10,7 @@ enum class ExitCode : int {
   kBadInput = 2,      ///< bad argument or scenario: the message names file, key and reason
   kBusError = 3,      ///< the CAN interface could not be opened or failed
   kPeerTimeout = 4,   ///< the peer never answered, went silent, or speaks another protocol
+  kRunFailed = 5,     ///< the run did not do what it reports (a period went unanswered)
   kInterrupted = 130  ///< SIGINT/SIGTERM (128 + SIGINT, as shells report it)
 };
 

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/bus/can_bus.hpp"
+
 namespace hil::host {
 
 using Json = nlohmann::ordered_json;
@@ -28,6 +30,16 @@ using Json = nlohmann::ordered_json;
 /// A finite double as itself, NaN/inf as JSON null.
 [[nodiscard]] inline Json NumberOrNull(double v) {
   return v == v && v - v == 0.0 ? Json(v) : Json(nullptr);
+}
+
+/// Adds a transport's counters to `json` as PREFIX + rx, tx,
+/// tx_dropped_enobufs, rx_error_frames, rx_overruns.
+inline void AddBusStats(Json& json, const bus::BusStats& bs, const std::string& prefix) {
+  json[prefix + "rx"] = bs.rx;
+  json[prefix + "tx"] = bs.tx;
+  json[prefix + "tx_dropped_enobufs"] = bs.tx_dropped_enobufs;
+  json[prefix + "rx_error_frames"] = bs.rx_error_frames;
+  json[prefix + "rx_overruns"] = bs.rx_overruns;
 }
 
 }  // namespace hil::host

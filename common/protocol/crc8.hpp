@@ -34,14 +34,36 @@ constexpr std::array<uint8_t, 256> MakeCrc8Table() {
 
 inline constexpr std::array<uint8_t, 256> kCrc8Table = MakeCrc8Table();
 
+/// Slicing tables: kCrc8Slices[k][x] is the register after byte x followed by
+/// k zero bytes (the table applied k + 1 times). CRC is linear over GF(2), so
+/// a block of n <= 8 bytes b0..b(n-1) folds into the register as
+///   reg' = S[n-1][reg ^ b0] ^ S[n-2][b1] ^ ... ^ S[0][b(n-1)]
+/// with every lookup independent of the others: the per-byte dependency
+/// chain of the classic loop (each lookup waits for the previous) is gone.
+/// 2 KiB of constants, computed at compile time.
+constexpr std::array<std::array<uint8_t, 256>, 8> MakeCrc8Slices() {
+  std::array<std::array<uint8_t, 256>, 8> slices = {};
+  slices[0] = kCrc8Table;
+  for (std::size_t k = 1; k < 8; ++k) {
+    for (std::size_t x = 0; x < 256; ++x) slices[k][x] = kCrc8Table[slices[k - 1][x]];
+  }
+  return slices;
+}
+
+inline constexpr std::array<std::array<uint8_t, 256>, 8> kCrc8Slices = MakeCrc8Slices();
+
 }  // namespace internal
 
-/// Feeds bytes into a running (not yet final-XORed) CRC register. Use it to
-/// cover several non-contiguous pieces: start from kCrc8Init, feed each piece,
-/// XOR kCrc8XorOut at the end (Crc8Finish).
 constexpr uint8_t Crc8Update(uint8_t reg, const uint8_t* bytes, std::size_t length) {
-  for (std::size_t i = 0; i < length; ++i) {
-    reg = internal::kCrc8Table[static_cast<uint8_t>(reg ^ bytes[i])];
+  while (length > 0) {
+    const std::size_t n = length < 8 ? length : 8;
+    uint8_t folded = internal::kCrc8Slices[n - 1][static_cast<uint8_t>(reg ^ bytes[0])];
+    for (std::size_t i = 1; i < n; ++i) {
+      folded = static_cast<uint8_t>(folded ^ internal::kCrc8Slices[n - 1 - i][bytes[i]]);
+    }
+    reg = folded;
+    bytes += n;
+    length -= n;
   }
   return reg;
 }

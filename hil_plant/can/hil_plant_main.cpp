@@ -1,20 +1,25 @@
 // hil-plant: the plant emulator process on a SocketCAN interface. Integrates
 // eq. (1) with the scenario's Δ(t) (and live FaultInject frames), saturates at
-// T, and logs what the actuator did in hil-sim's format.
+// T, and logs what the actuator did in hil-sim's format. The node itself is
+// plant_node.hpp; this file is its shell: command line, bus, waiting, clock,
+// signals and the run directory.
 //
 //   hil-plant SCENARIO.toml --out DIR [--iface vcan0] [--lockstep | --realtime]
 //             [--rate HZ] [--duration S] [--latency S] [--rt] [--priority N]
 //             [--start-timeout S] [--peer-timeout S] [--quiet]
 //
-// Exit codes: 0 ok, 2 bad arguments/scenario, 3 bus error, 4 firmware timeout,
-// 1 I/O error, 130 interrupted.
+// Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error, 2 bad
+// arguments/scenario, 3 bus error, 4 firmware timeout or protocol mismatch,
+// 130 interrupted.
 #include <csignal>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 
 #include "common/config/scenario.hpp"
-#include "common/host/bus_node_cli.hpp"
+#include "common/host/cli.hpp"
+#include "common/host/exit_codes.hpp"
+#include "common/host/linux_clock.hpp"
+#include "common/host/output_files.hpp"
 #include "common/host/rt_setup.hpp"
 #include "common/host/socketcan_bus.hpp"
 #include "hil_plant/can/plant_node.hpp"
@@ -22,8 +27,17 @@
 
 namespace {
 
-volatile int g_stop = 0;
+using hil::host::ExitCode;
+using hil::host::ToInt;
+
+volatile std::sig_atomic_t g_stop = 0;
 void OnSignal(int) { g_stop = 1; }
+
+constexpr double kMaxRateHz = 1e6;     // [Hz]
+constexpr double kMaxDurationS = 1e5;  // [s]
+constexpr double kMaxLatencyS = 1.0;   // [s]
+constexpr int kReceiveBufferBytes = 1 << 20;   // receive everything: unknown ids are counted
+constexpr std::size_t kRtStackBytes = 256 * 1024;
 
 struct Args {
   std::string scenario, out;
@@ -31,51 +45,20 @@ struct Args {
   double rate = 0, duration = 0, latency = -1;
 };
 
-bool Parse(int argc, char** argv, Args& a) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    const bool has = i + 1 < argc;
-    const hil::host::FlagResult shared = hil::host::ParseBusNodeFlag(argc, argv, i, a.bus);
-    if (shared == hil::host::FlagResult::kBad) {
-      std::fprintf(stderr, "hil-plant: %s: missing or invalid value\n", f.c_str());
-      return false;
-    }
-    if (shared == hil::host::FlagResult::kTaken) continue;
-    if (f == "--out" && has) {
-      a.out = argv[++i];
-    } else if (f == "--rate" && has) {
-      if (!hil::host::ParseNumber(argv[++i], a.rate)) return false;
-    } else if (f == "--duration" && has) {
-      if (!hil::host::ParseNumber(argv[++i], a.duration)) return false;
-    } else if (f == "--latency" && has) {
-      if (!hil::host::ParseNumber(argv[++i], a.latency, /*allow_zero=*/true)) return false;
-    } else if (!f.empty() && f[0] != '-' && a.scenario.empty()) {
-      a.scenario = f;
-    } else {
-      std::fprintf(stderr, "hil-plant: unknown or incomplete argument '%s'\n", f.c_str());
-      return false;
-    }
-  }
-  return !a.scenario.empty() && !a.out.empty();
+void DefineFlags(CLI::App& app, Args& a) {
+  using hil::host::FiniteIn;
+  app.add_option("scenario", a.scenario, "scenario file (TOML)")->required();
+  app.add_option("--out", a.out, "run directory (log.csv, metrics.json)")->required();
+  hil::host::AddBusNodeFlags(app, a.bus);
+  app.add_option("--rate", a.rate, "control rate [Hz] instead of the scenario's")
+      ->check(FiniteIn(0.0, kMaxRateHz, false));
+  app.add_option("--duration", a.duration, "run length [s] instead of the scenario's")
+      ->check(FiniteIn(0.0, kMaxDurationS, false));
+  app.add_option("--latency", a.latency, "lockstep: simulated command latency [s]")
+      ->check(FiniteIn(0.0, kMaxLatencyS));
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Args a;
-  if (!Parse(argc, argv, a)) {
-    std::fprintf(stderr,
-                 "usage: hil-plant SCENARIO.toml --out DIR [--iface vcan0] [--lockstep|--realtime]\n"
-                 "                 [--rate HZ] [--duration S] [--latency S] [--rt] [--priority N]\n"
-                 "                 [--start-timeout S] [--peer-timeout S] [--quiet]\n");
-    return 2;
-  }
-  auto loaded = hil::config::LoadScenario(a.scenario);
-  if (!loaded) {
-    std::fprintf(stderr, "hil-plant: %s\n", loaded.error.Message().c_str());
-    return 2;
-  }
-  const hil::config::Scenario& s = *loaded.value;
+hil::plant::PlantNodeOptions OptionsFor(const hil::config::Scenario& s, const Args& a) {
   hil::plant::PlantNodeOptions o;
   o.lockstep = a.bus.lockstep;
   o.sim = hil::plant::OptionsFrom(s.controller.run);
@@ -84,94 +67,148 @@ int main(int argc, char** argv) {
   if (o.sim.log_rate_hz > o.sim.control_rate_hz) o.sim.log_rate_hz = o.sim.control_rate_hz;
   // Lockstep may simulate a command latency (as hil-sim does); in real time
   // the latency is physical, measured, and nothing is added.
-  o.sim.command_latency_s = a.bus.lockstep ? (a.latency >= 0 ? a.latency : o.sim.command_latency_s)
-                                       : 0.0;
+  o.sim.command_latency_s =
+      a.bus.lockstep ? (a.latency >= 0 ? a.latency : o.sim.command_latency_s) : 0.0;
   o.start_timeout_s = a.bus.start_timeout_s;
   o.peer_timeout_s = a.bus.peer_timeout_s;
   o.node_id = s.controller.run.node_id;
   o.quiet = a.bus.quiet;
+  return o;
+}
 
-  hil::host::SocketCanBus bus;
-  hil::host::SocketCanOptions bo;
-  bo.interface = a.bus.iface.c_str();
-  bo.receive_buffer_bytes = 1 << 20;  // receive everything: unknown ids are counted
-  const hil::host::SocketCanError err = bus.Open(bo);
-  if (!err.ok()) {
-    std::fprintf(stderr, "hil-plant: %s\n", err.what());
-    return 3;
+// Drives the node: waits on the bus (lockstep, and before the start) or on
+// the period clock (real time), until it is done or a signal arrives.
+void Drive(hil::plant::PlantNode& node, hil::bus::CanBus& bus,
+           const hil::plant::PlantNodeOptions& o) {
+  const int64_t slice_ns = static_cast<int64_t>(o.wait_slice_s * 1e9);
+  while (!node.done() && !node.started()) {
+    if (g_stop) node.Interrupt();
+    const bool got = bus.WaitReadable(slice_ns);
+    node.Poll();
+    node.ServiceStart(!got, hil::host::MonotonicNs());
   }
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
-  if (a.bus.rt) {
-    const hil::host::RtReport rt = hil::host::SetUpRealTime(a.bus.priority, 256 * 1024);
-    if (!a.bus.quiet && !rt.notes.empty()) std::fprintf(stderr, "hil-plant: rt: %s\n", rt.notes.c_str());
+  while (!node.done()) {
+    if (g_stop) {
+      node.Interrupt();
+      break;
+    }
+    if (o.lockstep) {
+      const bool got = bus.WaitReadable(slice_ns);
+      node.Poll();
+      node.ServiceLockstep(!got);
+    } else {
+      hil::host::SleepUntilNs(node.next_tick_ns());
+      node.Poll();
+      node.TickRealTime(hil::host::MonotonicNs());
+    }
   }
-  if (!a.bus.quiet) {
-    std::fprintf(stderr, "hil-plant: %s on %s, %s, %.0f Hz, %.1f s; waiting for hil-firmware\n",
-                 s.controller.name.c_str(), a.bus.iface.c_str(), a.bus.lockstep ? "lockstep" : "real time",
-                 o.sim.control_rate_hz, o.sim.duration_s);
-  }
+}
 
-  hil::plant::RunMetrics metrics;
-  hil::plant::RunLog log;
-  hil::plant::PlantNodeStats st;
-  const hil::plant::PlantRunStatus status =
-      hil::plant::RunPlantNode(s, o, bus, metrics, log, st, &g_stop);
-  if (status != hil::plant::PlantRunStatus::kOk) {
-    std::fprintf(stderr, "\nhil-plant: stopped after %llu periods: %s\n",
-                 static_cast<unsigned long long>(st.periods), hil::plant::ToString(status));
-  }
-
-  const hil::plant::MetricsSummary m = metrics.Summary();
-  const hil::bus::BusStats bs = bus.Stats();
-  const hil::host::Json bus_json{
-      {"states_sent", st.states_sent},
-      {"states_resent", st.states_resent},
-      {"commands_applied", st.commands_applied},
-      {"commands_stale", st.commands_stale},
-      {"commands_rejected", st.command_e2e.Rejected()},
-      {"commands_bad_crc", st.command_e2e.Of(hil::protocol::E2eResult::kBadCrc)},
-      {"commands_bad_length", st.command_e2e.Of(hil::protocol::E2eResult::kBadLength)},
-      {"commands_wrong_sequence", st.command_e2e.Of(hil::protocol::E2eResult::kWrongSequence)},
-      {"commands_repeated", st.command_e2e.Of(hil::protocol::E2eResult::kRepeated)},
-      {"fault_frames_applied", st.fault_frames_applied},
-      {"fault_frames_rejected", st.fault_e2e.Rejected()},
-      {"unknown_ids", st.unknown_ids},
-      {"frames_other", st.frames_other},
-      {"send_failures", st.send_failures},
-      {"plant_overruns", st.plant_overruns},
-      {"rx", bs.rx},
-      {"tx", bs.tx},
-      {"tx_dropped_enobufs", bs.tx_dropped_enobufs},
-      {"rx_error_frames", bs.rx_error_frames},
-      {"rx_overruns", bs.rx_overruns}};
+hil::host::Json TimingJson(const hil::plant::PlantNodeStats& st, const hil::bus::BusStats& bs,
+                           bool lockstep) {
+  using hil::protocol::E2eResult;
   hil::host::Json timing;
-  if (!a.bus.lockstep) {
+  if (!lockstep) {
     timing["command_latency_samples"] = st.latency_samples;
     timing["command_latency_p50_us"] = st.latency_p50_s * 1e6;
     timing["command_latency_p99_us"] = st.latency_p99_s * 1e6;
     timing["command_latency_p999_us"] = st.latency_p999_s * 1e6;
     timing["command_latency_max_us"] = st.latency_max_s * 1e6;
   }
-  timing["bus"] = bus_json;
-  hil::plant::RunDescription run{a.bus.lockstep ? "lockstep" : "realtime", "", o.sim.control_rate_hz,
-                                 o.sim.command_latency_s, o.sim.duration_s};
+  timing["bus"] = hil::host::Json{
+      {"states_sent", st.states_sent},
+      {"states_resent", st.states_resent},
+      {"commands_applied", st.commands_applied},
+      {"commands_stale", st.commands_stale},
+      {"commands_rejected", st.command_e2e.Rejected()},
+      {"commands_bad_crc", st.command_e2e.Of(E2eResult::kBadCrc)},
+      {"commands_bad_length", st.command_e2e.Of(E2eResult::kBadLength)},
+      {"commands_wrong_sequence", st.command_e2e.Of(E2eResult::kWrongSequence)},
+      {"commands_repeated", st.command_e2e.Of(E2eResult::kRepeated)},
+      {"fault_frames_applied", st.fault_frames_applied},
+      {"fault_frames_rejected", st.fault_e2e.Rejected()},
+      {"unknown_ids", st.unknown_ids},
+      {"frames_other", st.frames_other},
+      {"send_failures", st.send_failures},
+      {"plant_overruns", st.plant_overruns}};
+  hil::host::AddBusStats(timing["bus"], bs, "");
+  return timing;
+}
+
+ExitCode ExitFor(hil::plant::PlantRunStatus s) {
+  switch (s) {
+    case hil::plant::PlantRunStatus::kOk: return ExitCode::kOk;
+    case hil::plant::PlantRunStatus::kInterrupted: return ExitCode::kInterrupted;
+    default: return ExitCode::kPeerTimeout;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  CLI::App app{"hil-plant: the plant emulator on a SocketCAN interface"};
+  DefineFlags(app, a);
+  if (const int rc = hil::host::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
+  auto loaded = hil::config::LoadScenario(a.scenario);
+  if (!loaded) {
+    std::fprintf(stderr, "hil-plant: %s\n", loaded.error.Message().c_str());
+    return ToInt(ExitCode::kBadInput);
+  }
+  const hil::config::Scenario& s = *loaded.value;
+  const hil::plant::PlantNodeOptions o = OptionsFor(s, a);
+
+  hil::host::SocketCanBus bus;
+  hil::host::SocketCanOptions bo;
+  bo.interface = a.bus.iface.c_str();
+  bo.receive_buffer_bytes = kReceiveBufferBytes;
+  if (const hil::host::SocketCanError err = bus.Open(bo); !err.ok()) {
+    std::fprintf(stderr, "hil-plant: %s\n", err.what());
+    return ToInt(ExitCode::kBusError);
+  }
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  if (a.bus.rt) {
+    const hil::host::RtReport rt = hil::host::SetUpRealTime(a.bus.priority, kRtStackBytes);
+    if (!a.bus.quiet && !rt.notes.empty()) std::fprintf(stderr, "hil-plant: rt: %s\n", rt.notes.c_str());
+  }
+  if (!a.bus.quiet) {
+    std::fprintf(stderr, "hil-plant: %s on %s, %s, %.0f Hz, %.1f s; waiting for hil-firmware\n",
+                 s.controller.name.c_str(), a.bus.iface.c_str(),
+                 a.bus.lockstep ? "lockstep" : "real time", o.sim.control_rate_hz, o.sim.duration_s);
+  }
+
+  hil::plant::RunMetrics metrics;
+  hil::plant::RunLog log;
+  log.set_with_latency(!o.lockstep);
+  const uint64_t stride = hil::plant::LogStride(o.sim);
+  log.Reserve(static_cast<std::size_t>(hil::plant::PeriodCount(o.sim) / stride + 1));
+  hil::plant::RunRecorder recorder(s.controller.reference, stride, metrics, &log);
+  hil::plant::PlantNode node(s, o, bus, recorder);
+  Drive(node, bus, o);
+  const hil::plant::PlantNodeStats st = node.stats();
+  if (node.status() != hil::plant::PlantRunStatus::kOk) {
+    std::fprintf(stderr, "\nhil-plant: stopped after %llu periods: %s\n",
+                 static_cast<unsigned long long>(st.periods), hil::plant::ToString(node.status()));
+  }
+
+  const hil::plant::MetricsSummary m = metrics.Summary();
+  const hil::host::Json timing = TimingJson(st, bus.Stats(), o.lockstep);
+  const hil::plant::RunDescription run{o.lockstep ? "lockstep" : "realtime", "",
+                                       o.sim.control_rate_hz, o.sim.command_latency_s,
+                                       o.sim.duration_s};
   std::string werr;
   if (!hil::plant::WriteRunDirectory(a.out, s, run, m, log, &timing, &werr)) {
     std::fprintf(stderr, "hil-plant: %s\n", werr.c_str());
-    return 1;
+    return ToInt(ExitCode::kIoError);
   }
   if (!a.bus.quiet) {
     std::fputs(hil::plant::MetricsText(m, s.plant.params.torque_limit_Nm).c_str(), stdout);
-    if (!a.bus.lockstep) {
+    if (!o.lockstep) {
       std::printf("command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us (%llu)\n",
                   st.latency_p50_s * 1e6, st.latency_p99_s * 1e6, st.latency_p999_s * 1e6,
                   st.latency_max_s * 1e6, static_cast<unsigned long long>(st.latency_samples));
     }
   }
-  switch (status) {
-    case hil::plant::PlantRunStatus::kOk: return 0;
-    case hil::plant::PlantRunStatus::kInterrupted: return 130;
-    default: return 4;
-  }
+  return ToInt(ExitFor(node.status()));
 }

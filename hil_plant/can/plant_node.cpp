@@ -1,20 +1,17 @@
 #include "hil_plant/can/plant_node.hpp"
 
 #include <algorithm>
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
-#include <vector>
 
-#include "common/protocol/messages.hpp"
 #include "common/host/linux_clock.hpp"
-#include "hil_plant/core/plant_emulator.hpp"
+#include "common/protocol/messages.hpp"
 
 namespace hil::plant {
 
 const char* ToString(PlantRunStatus s) {
   switch (s) {
+    case PlantRunStatus::kRunning: return "running";
     case PlantRunStatus::kOk: return "ok";
     case PlantRunStatus::kStartTimeout: return "firmware never answered (start timeout)";
     case PlantRunStatus::kPeerTimeout: return "firmware went silent (peer timeout)";
@@ -25,363 +22,234 @@ const char* ToString(PlantRunStatus s) {
   return "?";
 }
 
-namespace {
-
-using host::MonotonicNs;
-
-// Reads the plant's frames: Commands for our node, FaultInject frames.
-class PlantBusSide {
- public:
-  PlantBusSide(bus::CanBus& bus, uint8_t node, PlantNodeStats& stats, PlantEmulator& plant)
-      : bus_(bus), node_(node), stats_(stats), plant_(plant) {}
-
-  struct Command {
-    bool valid = false;
-    protocol::CommandMsg msg{};
-    int64_t rx_mono_ns = 0;
-  };
-
-  // Drains the queue. Calls on_command(cmd) for each new valid Command.
-  template <typename OnCommand>
-  void Drain(int64_t realtime_offset_ns, OnCommand&& on_command) {
-    protocol::CanFrame f{};
-    while (bus_.Receive(f)) {
-      const uint8_t msg = protocol::MessageIdOf(f.id);
-      if (!protocol::FindMessage(f.id)) {
-        ++stats_.unknown_ids;
-        continue;
-      }
-      if (protocol::NodeIdOf(f.id) != node_) {
-        ++stats_.frames_other;
-        continue;
-      }
-      if (msg == static_cast<uint8_t>(protocol::MessageId::kCommand)) {
-        protocol::CommandMsg c{};
-        const protocol::DecodeStatus st = protocol::Decode(f, c);
-        const protocol::E2eResult r = command_checker_.Check(st, c.counter);
-        stats_.command_e2e = command_checker_.counters();
-        if (!protocol::IsNewData(r)) continue;
-        Command cmd;
-        cmd.valid = true;
-        cmd.msg = c;
-        cmd.rx_mono_ns = f.rx_timestamp_ns
-                             ? static_cast<int64_t>(f.rx_timestamp_ns) - realtime_offset_ns
-                             : MonotonicNs();
-        on_command(cmd);
-      } else if (msg == static_cast<uint8_t>(protocol::MessageId::kFaultInject)) {
-        protocol::FaultInjectMsg fi{};
-        const protocol::DecodeStatus st = protocol::Decode(f, fi);
-        const protocol::E2eResult r = fault_checker_.Check(st, fi.counter);
-        stats_.fault_e2e = fault_checker_.counters();
-        if (!protocol::IsNewData(r)) continue;
-        if (fi.mode == protocol::FaultMode::kOverrideDelta) {
-          plant_.SetDeltaOverride(fi.delta);
-        } else {
-          plant_.ClearDeltaOverride();
-        }
-        ++stats_.fault_frames_applied;
-      } else if (msg == static_cast<uint8_t>(protocol::MessageId::kFirmwareStatus)) {
-        protocol::FirmwareStatusMsg fs{};
-        if (protocol::Decode(f, fs) == protocol::DecodeStatus::kOk) {
-          firmware_seen_ = true;
-          stats_.firmware_protocol_version = fs.protocol_version;
-        }
-      } else {
-        ++stats_.frames_other;
-      }
-    }
-  }
-
-  [[nodiscard]] bool firmware_seen() const { return firmware_seen_; }
-
-  bool Send(const protocol::CanFrame& f) {
-    if (bus_.Send(f)) return true;
-    ++stats_.send_failures;
-    return false;
-  }
-
- private:
-  bus::CanBus& bus_;
-  uint8_t node_;
-  PlantNodeStats& stats_;
-  PlantEmulator& plant_;
-  bool firmware_seen_ = false;
-  protocol::E2eChecker command_checker_{protocol::E2eChecker::Config{15}};
-  protocol::E2eChecker fault_checker_{protocol::E2eChecker::Config{15}};
-};
-
-// Waits until the firmware announces itself (FirmwareStatus), so that the
-// start frame is not sent into the void.
-PlantRunStatus WaitForFirmware(PlantBusSide& side, bus::CanBus& bus, const PlantNodeOptions& o,
-                               const PlantNodeStats& stats, volatile const int* stop) {
-  const int64_t began = MonotonicNs();
-  while (!side.firmware_seen()) {
-    if (stop && *stop) return PlantRunStatus::kInterrupted;
-    if (MonotonicNs() - began > static_cast<int64_t>(o.start_timeout_s * 1e9)) {
-      return PlantRunStatus::kStartTimeout;
-    }
-    if (bus.WaitReadable(100000000)) side.Drain(0, [](const PlantBusSide::Command&) {});
-  }
-  if (stats.firmware_protocol_version != protocol::kProtocolVersion) {
-    if (!o.quiet) {
-      std::fprintf(stderr, "hil-plant: the firmware speaks protocol version %u, this plant %u\n",
-                   stats.firmware_protocol_version, protocol::kProtocolVersion);
-    }
-    return PlantRunStatus::kVersionMismatch;
-  }
-  return PlantRunStatus::kOk;
+PlantNode::PlantNode(const config::Scenario& scenario, const PlantNodeOptions& options,
+                     bus::CanBus& bus, RunRecorder& recorder)
+    : o_(options),
+      bus_(bus),
+      recorder_(recorder),
+      node_(static_cast<uint8_t>(options.node_id)),
+      n_(PeriodCount(options.sim)),
+      period_ns_(std::llround(1e9 / options.sim.control_rate_hz)),
+      lockstep_(PlantConfigFor(scenario, 1.0 / options.sim.control_rate_hz), node_,
+                options.sim.command_latency_s),
+      emulator_(PlantConfigFor(scenario, 1.0 / options.sim.control_rate_hz)),
+      port_(node_),
+      progress_("hil-plant", options.quiet, 0.0),
+      period_latency_s_(std::nan("")) {
+  if (!o_.lockstep) latencies_.reserve(static_cast<std::size_t>(n_) + 16);
 }
 
-// Lockstep: counter = step mod 16 (the plant never skips a period there, and a
-// re-send repeats the counter). Real time: pass the frame count, +1 per State
-// sent, so that periods the plant integrated without publishing (it woke
-// late) do not look like lost frames to the firmware's E2E check.
-protocol::CanFrame StateFrame(const PlantEmulator& plant, uint8_t node, int counter = -1) {
+const PlantEmulator& PlantNode::emulator() const {
+  return o_.lockstep ? lockstep_.emulator() : emulator_;
+}
+
+void PlantNode::Send(const protocol::CanFrame& f) {
+  if (!bus_.Send(f)) ++own_.send_failures;
+}
+
+void PlantNode::SendState() {
+  if (o_.lockstep) {
+    Send(lockstep_.StateFrame());
+  } else {
+    // Real time: +1 per State sent, so that periods the plant integrated
+    // without publishing (it woke late) do not look like lost frames to the
+    // firmware's E2E check.
+    const uint8_t c = protocol::CounterOf(state_frames_++);
+    Send(StateFrameOf(emulator_, node_, c));
+  }
+  ++own_.states_sent;
+}
+
+void PlantNode::SendRunControl(protocol::RunCommand cmd) {
   protocol::CanFrame f{};
-  const uint8_t c = static_cast<uint8_t>((counter < 0 ? plant.step() : counter) & 0x0F);
-  const protocol::StateMsg s{plant.state().position_rad, plant.state().velocity_rad_s, c};
-  (void)protocol::Encode(s, node, f);
-  return f;
+  (void)protocol::Encode(
+      protocol::RunControlMsg{cmd, static_cast<uint32_t>(period_ns_), run_control_counter_}, node_,
+      f);
+  run_control_counter_ = protocol::NextCounter(run_control_counter_);
+  Send(f);
 }
 
-void SendRunControl(PlantBusSide& side, protocol::RunCommand cmd, uint32_t period_ns,
-                    uint8_t& counter, uint8_t node) {
-  protocol::CanFrame f{};
-  (void)protocol::Encode(protocol::RunControlMsg{cmd, period_ns, counter}, node, f);
-  counter = static_cast<uint8_t>((counter + 1) & 0x0F);
-  side.Send(f);
-}
-
-void SendPlantStatus(PlantBusSide& side, const PlantEmulator& plant, protocol::PlantMode mode,
-                     bool saturated, const PlantNodeStats& stats, uint8_t& counter,
-                     uint8_t node) {
+void PlantNode::SendPlantStatus(bool saturated) {
+  const PlantNodeStats st = stats();
   protocol::PlantStatusMsg m{};
-  m.mode = mode;
-  m.step = static_cast<uint32_t>(plant.step());
+  m.mode = o_.lockstep ? protocol::PlantMode::kLockstep : protocol::PlantMode::kRealTime;
+  m.step = static_cast<uint32_t>(emulator().step());
+  const uint64_t rejected = st.command_e2e.Rejected() + st.fault_e2e.Rejected() + st.unknown_ids;
   m.flags = static_cast<uint8_t>(
       (saturated ? protocol::kPlantFlagActuatorSaturated : 0) |
-      (plant.delta_override_active() ? protocol::kPlantFlagDeltaOverride : 0) |
-      ((stats.command_e2e.Rejected() + stats.fault_e2e.Rejected() + stats.unknown_ids) > 0
-           ? protocol::kPlantFlagE2eErrors
-           : 0));
-  m.counter = counter;
-  counter = static_cast<uint8_t>((counter + 1) & 0x0F);
+      (emulator().delta_override_active() ? protocol::kPlantFlagDeltaOverride : 0) |
+      (rejected > 0 ? protocol::kPlantFlagE2eErrors : 0));
+  m.counter = status_counter_;
+  status_counter_ = protocol::NextCounter(status_counter_);
   protocol::CanFrame f{};
-  (void)protocol::Encode(m, node, f);
-  side.Send(f);
+  (void)protocol::Encode(m, node_, f);
+  Send(f);
 }
 
-void Record(const config::Scenario& s, const PeriodRecord& rec, uint64_t stride, double latency_s,
-            RunMetrics& metrics, RunLog& log) {
-  const control::ReferenceSample<double> ref = s.controller.reference.At(rec.t_s);
-  metrics.Add(rec.t_s, rec.start.position_rad - ref.position_rad, rec.u_Nm, rec.tau_Nm, rec.delta,
-              rec.saturated);
-  if (rec.step % stride == 0) {
-    const double nan = std::nan("");
-    log.Push(LogRow{rec.t_s, rec.start.position_rad, ref.position_rad, rec.start.velocity_rad_s,
-                    ref.velocity_rad_s, rec.u_Nm, rec.tau_Nm, rec.delta, {nan, nan, nan, nan},
-                    latency_s});
+void PlantNode::Finish(PlantRunStatus s) {
+  if (done()) return;
+  status_ = s;
+  phase_ = Phase::kDone;
+  if (s == PlantRunStatus::kOk) {
+    for (int i = 0; i < kStopFrames; ++i) SendRunControl(protocol::RunCommand::kStop);
+  }
+  if (!latencies_.empty()) {
+    std::sort(latencies_.begin(), latencies_.end());
+    const auto q = [this](double p) {
+      return latencies_[static_cast<std::size_t>(p * static_cast<double>(latencies_.size() - 1))];
+    };
+    own_.latency_samples = latencies_.size();
+    own_.latency_p50_s = q(0.5);
+    own_.latency_p99_s = q(0.99);
+    own_.latency_p999_s = q(0.999);
+    own_.latency_max_s = latencies_.back();
   }
 }
 
-class Progress {
- public:
-  explicit Progress(bool quiet) : quiet_(quiet), last_(MonotonicNs()) {}
-  void Show(uint64_t k, uint64_t n, const char* mode) {
-    if (quiet_) return;
-    const int64_t now = MonotonicNs();
-    if (k < n && now - last_ < 1000000000LL) return;
-    last_ = now;
-    std::fprintf(stderr, "\rhil-plant: %s %5.1f %% (%" PRIu64 " / %" PRIu64 " periods)%s", mode,
-                 100.0 * static_cast<double>(k) / static_cast<double>(n), k, n,
-                 k == n ? "\n" : "");
-  }
+void PlantNode::AcceptRealTime(const protocol::CanFrame& f) {
+  protocol::CommandMsg c{};
+  if (!port_.Accept(f, emulator_, c)) return;
+  if (phase_ != Phase::kRunning) return;  // a Command before the start answers nothing
+  const int64_t rx_ns = f.rx_timestamp_ns
+                            ? static_cast<int64_t>(f.rx_timestamp_ns) - realtime_offset_ns_
+                            : host::MonotonicNs();
+  // Applied at its receive time, clamped into the period about to be integrated.
+  const double at_s =
+      std::max(emulator_.time_s(), static_cast<double>(rx_ns - t0_ns_) * 1e-9);
+  (void)emulator_.ScheduleCommand(c.u_Nm, at_s);
+  const double lat =
+      static_cast<double>(rx_ns - state_sent_ns_[c.echo_counter % protocol::kCounterModulus]) *
+      1e-9;
+  if (lat >= 0 && latencies_.size() < latencies_.capacity()) latencies_.push_back(lat);
+  period_latency_s_ = lat;
+  ++own_.commands_applied;
+  last_command_ns_ = rx_ns;
+}
 
- private:
-  bool quiet_;
-  int64_t last_;
-};
-
-PlantRunStatus RunLockstep(const config::Scenario& s, const PlantNodeOptions& o,
-                           bus::CanBus& bus, RunMetrics& metrics, RunLog& log,
-                           PlantNodeStats& stats, volatile const int* stop) {
-  const double period_s = 1.0 / o.sim.control_rate_hz;
-  const uint32_t period_ns = static_cast<uint32_t>(std::llround(period_s * 1e9));
-  const uint8_t node = static_cast<uint8_t>(o.node_id);
-  PlantEmulator plant(PlantConfigFor(s, period_s));
-  PlantBusSide side(bus, node, stats, plant);
-  const uint64_t n = PeriodCount(o.sim);
-  const uint64_t stride = LogStride(o.sim);
-  log.Reserve(static_cast<std::size_t>(n / stride + 1));
-  uint8_t rc_counter = 0, status_counter = 0;
-  Progress progress(o.quiet);
-  const int64_t resend_ns = static_cast<int64_t>(o.resend_interval_s * 1e9);
-
-  if (const PlantRunStatus w = WaitForFirmware(side, bus, o, stats, stop);
-      w != PlantRunStatus::kOk) {
-    return w;
-  }
-  SendRunControl(side, protocol::RunCommand::kStartLockstep, period_ns, rc_counter, node);
-  for (uint64_t k = 0; k < n; ++k) {
-    const uint8_t want = static_cast<uint8_t>(k & 0x0F);
-    side.Send(StateFrame(plant, node));
-    ++stats.states_sent;
-    // No clock reads on the fast path (each is a system call under UML):
-    // time is counted in unanswered waits of resend_interval each.
-    const double limit_s = k == 0 ? o.start_timeout_s : o.peer_timeout_s;
-    const int64_t max_waits = static_cast<int64_t>(limit_s / o.resend_interval_s) + 1;
-    int64_t waits = 0;
-    bool answered = false;
-    double u = 0.0;
-    while (!answered) {
-      if (stop && *stop) return PlantRunStatus::kInterrupted;
-      if (!bus.WaitReadable(resend_ns)) {
-        if (++waits > max_waits) {
-          return k == 0 ? PlantRunStatus::kStartTimeout : PlantRunStatus::kPeerTimeout;
-        }
-        // Our State or its Command was lost (or the firmware is slow): send
-        // the same State again; the firmware answers a repeat with the same
-        // Command. Until the first answer, repeat the start too.
-        if (k == 0) {
-          SendRunControl(side, protocol::RunCommand::kStartLockstep, period_ns, rc_counter, node);
-        }
-        side.Send(StateFrame(plant, node));
-        ++stats.states_resent;
-        continue;
-      }
-      side.Drain(0, [&](const PlantBusSide::Command& c) {
-        if (c.msg.echo_counter != want) {
-          ++stats.commands_stale;
-          return;
-        }
-        answered = true;
-        u = c.msg.u_Nm;
-      });
+void PlantNode::Poll() {
+  protocol::CanFrame f{};
+  while (bus_.Receive(f)) {
+    if (o_.lockstep) {
+      (void)lockstep_.Offer(f);
+    } else {
+      AcceptRealTime(f);
     }
-    ++stats.commands_applied;
-    (void)plant.ScheduleCommand(u, plant.time_s() + o.sim.command_latency_s);
-    const PeriodRecord rec = plant.AdvancePeriod();
-    Record(s, rec, stride, std::nan(""), metrics, log);
-    ++stats.periods;
-    if (k % 100 == 99) {
-      SendPlantStatus(side, plant, protocol::PlantMode::kLockstep, rec.saturated, stats,
-                      status_counter, node);
-    }
-    progress.Show(k + 1, n, "lockstep");
   }
-  for (int i = 0; i < 3; ++i) {
-    SendRunControl(side, protocol::RunCommand::kStop, period_ns, rc_counter, node);
-  }
-  return PlantRunStatus::kOk;
 }
 
-PlantRunStatus RunRealTime(const config::Scenario& s, const PlantNodeOptions& o,
-                           bus::CanBus& bus, RunMetrics& metrics, RunLog& log,
-                           PlantNodeStats& stats, volatile const int* stop) {
-  const double period_s = 1.0 / o.sim.control_rate_hz;
-  const int64_t period_ns = std::llround(period_s * 1e9);
-  const uint8_t node = static_cast<uint8_t>(o.node_id);
-  PlantEmulator plant(PlantConfigFor(s, period_s));
-  PlantBusSide side(bus, node, stats, plant);
-  const uint64_t n = PeriodCount(o.sim);
-  const uint64_t stride = LogStride(o.sim);
-  log.Reserve(static_cast<std::size_t>(n / stride + 1));
-  std::vector<double> latencies;
-  latencies.reserve(static_cast<std::size_t>(n) + 16);
-  uint8_t rc_counter = 0, status_counter = 0;
-  Progress progress(o.quiet);
-  const int64_t offset = host::RealtimeMinusMonotonicNs();
-
-  int64_t state_sent_ns[16] = {};
-  if (const PlantRunStatus w = WaitForFirmware(side, bus, o, stats, stop);
-      w != PlantRunStatus::kOk) {
-    return w;
+void PlantNode::ServiceStart(bool /*waited_out*/, int64_t now_ns) {
+  if (phase_ != Phase::kHello) return;
+  if (t0_ns_ == 0) t0_ns_ = now_ns;  // hello began
+  const PlantPortCounters& pc = o_.lockstep ? lockstep_.port_counters() : port_.counters();
+  if (!pc.firmware_seen) {
+    if (now_ns - t0_ns_ > static_cast<int64_t>(o_.start_timeout_s * 1e9)) {
+      Finish(PlantRunStatus::kStartTimeout);
+    }
+    return;
+  }
+  if (pc.firmware_protocol_version != protocol::kProtocolVersion) {
+    if (!o_.quiet) {
+      std::fprintf(stderr, "hil-plant: the firmware speaks protocol version %u, this plant %u\n",
+                   pc.firmware_protocol_version, protocol::kProtocolVersion);
+    }
+    Finish(PlantRunStatus::kVersionMismatch);
+    return;
+  }
+  phase_ = Phase::kRunning;
+  waits_ = 0;
+  if (o_.lockstep) {
+    SendRunControl(protocol::RunCommand::kStartLockstep);
+    SendState();
+    return;
   }
   // Real time starts with the start frame: t = 0 is this instant on our
   // clock, and the firmware starts its own on receiving it. The plant holds
   // u = 0 until the first Command arrives.
-  SendRunControl(side, protocol::RunCommand::kStartRealTime, static_cast<uint32_t>(period_ns),
-                 rc_counter, node);
-  const int64_t t0 = MonotonicNs();
-  uint32_t state_frames = 0;
-  side.Send(StateFrame(plant, node, 0));
-  state_sent_ns[0] = t0;
-  ++state_frames;
-  ++stats.states_sent;
-  int64_t last_command_ns = t0;
-  double period_latency = std::nan("");
-  while (plant.step() < n) {
-    if (stop && *stop) return PlantRunStatus::kInterrupted;
-    const int64_t tick = t0 + static_cast<int64_t>(plant.step() + 1) * period_ns;
-    host::SleepUntilNs(tick);
-    const int64_t woke = MonotonicNs();
-    if (woke - tick > period_ns) ++stats.plant_overruns;
-    // Commands that arrived since the last tick: apply each at its kernel
-    // receive time (clamped into the period about to be integrated).
-    const double t_prev = plant.time_s();
-    side.Drain(offset, [&](const PlantBusSide::Command& c) {
-      const double at_s = std::max(t_prev, static_cast<double>(c.rx_mono_ns - t0) * 1e-9);
-      (void)plant.ScheduleCommand(c.msg.u_Nm, at_s);
-      const double lat =
-          static_cast<double>(c.rx_mono_ns - state_sent_ns[c.msg.echo_counter & 0x0F]) * 1e-9;
-      if (lat >= 0 && latencies.size() < latencies.capacity()) latencies.push_back(lat);
-      period_latency = lat;
-      ++stats.commands_applied;
-      last_command_ns = c.rx_mono_ns;
-    });
-    // Integrate every period the wall clock has passed (the plant is physics:
-    // it never skips time), then publish the newest state.
-    const uint64_t elapsed = static_cast<uint64_t>((MonotonicNs() - t0) / period_ns);
-    const uint64_t target = std::min<uint64_t>(n, std::max<uint64_t>(elapsed, plant.step() + 1));
-    while (plant.step() < target) {
-      const PeriodRecord rec = plant.AdvancePeriod();
-      Record(s, rec, stride, period_latency, metrics, log);
-      period_latency = std::nan("");
-      ++stats.periods;
-      if (rec.step % 100 == 99) {
-        SendPlantStatus(side, plant, protocol::PlantMode::kRealTime, rec.saturated, stats,
-                        status_counter, node);
-      }
-    }
-    if (plant.step() < n) {
-      const int c = static_cast<int>(state_frames & 0x0F);
-      side.Send(StateFrame(plant, node, c));
-      state_sent_ns[c] = MonotonicNs();
-      ++state_frames;
-      ++stats.states_sent;
-    }
-    if (MonotonicNs() - last_command_ns > static_cast<int64_t>(o.peer_timeout_s * 1e9)) {
-      return PlantRunStatus::kPeerTimeout;
-    }
-    progress.Show(plant.step(), n, "real time");
-  }
-  for (int i = 0; i < 3; ++i) {
-    SendRunControl(side, protocol::RunCommand::kStop, static_cast<uint32_t>(period_ns),
-                   rc_counter, node);
-  }
-  std::sort(latencies.begin(), latencies.end());
-  stats.latency_samples = latencies.size();
-  if (!latencies.empty()) {
-    auto q = [&](double p) {
-      return latencies[static_cast<std::size_t>(p * static_cast<double>(latencies.size() - 1))];
-    };
-    stats.latency_p50_s = q(0.5);
-    stats.latency_p99_s = q(0.99);
-    stats.latency_p999_s = q(0.999);
-    stats.latency_max_s = latencies.back();
-  }
-  return PlantRunStatus::kOk;
+  realtime_offset_ns_ = host::RealtimeMinusMonotonicNs();
+  SendRunControl(protocol::RunCommand::kStartRealTime);
+  t0_ns_ = host::MonotonicNs();
+  state_sent_ns_[0] = t0_ns_;
+  last_command_ns_ = t0_ns_;
+  SendState();
 }
 
-}  // namespace
+void PlantNode::ServiceLockstep(bool waited_out) {
+  if (phase_ != Phase::kRunning) return;
+  if (lockstep_.answered()) {
+    const PeriodRecord rec = lockstep_.Advance();
+    recorder_.Record(rec, lockstep_.command_Nm(), nullptr, std::nan(""));
+    ++own_.periods;
+    if (rec.step % kPlantStatusEvery == kPlantStatusEvery - 1) SendPlantStatus(rec.saturated);
+    progress_.Show(lockstep_.step(), n_, "lockstep");
+    if (lockstep_.step() >= n_) {
+      Finish(PlantRunStatus::kOk);
+      return;
+    }
+    waits_ = 0;
+    SendState();
+    return;
+  }
+  if (!waited_out) return;
+  // No clock reads on the fast path (each is a system call under UML): time
+  // is counted in unanswered waits of wait_slice_s each.
+  const bool first = lockstep_.step() == 0;
+  const double limit_s = first ? o_.start_timeout_s : o_.peer_timeout_s;
+  if (++waits_ > static_cast<int64_t>(limit_s / o_.wait_slice_s) + 1) {
+    Finish(first ? PlantRunStatus::kStartTimeout : PlantRunStatus::kPeerTimeout);
+    return;
+  }
+  // Our State or its Command was lost (or the firmware is slow): send the
+  // same State again; the firmware answers a repeat with the same Command.
+  // Until the first answer, repeat the start too.
+  if (first) SendRunControl(protocol::RunCommand::kStartLockstep);
+  SendState();
+  ++own_.states_resent;
+}
 
-PlantRunStatus RunPlantNode(const config::Scenario& scenario, const PlantNodeOptions& options,
-                            bus::CanBus& bus, RunMetrics& metrics, RunLog& log,
-                            PlantNodeStats& stats, volatile const int* stop_flag) {
-  log.set_with_latency(!options.lockstep);
-  return options.lockstep
-             ? RunLockstep(scenario, options, bus, metrics, log, stats, stop_flag)
-             : RunRealTime(scenario, options, bus, metrics, log, stats, stop_flag);
+int64_t PlantNode::next_tick_ns() const {
+  return t0_ns_ + static_cast<int64_t>(emulator_.step() + 1) * period_ns_;
+}
+
+void PlantNode::TickRealTime(int64_t now_ns) {
+  if (phase_ != Phase::kRunning) return;
+  if (now_ns - next_tick_ns() > period_ns_) ++own_.plant_overruns;
+  // Integrate every period the wall clock has passed (the plant is physics:
+  // it never skips time), then publish the newest state.
+  const uint64_t elapsed = static_cast<uint64_t>((now_ns - t0_ns_) / period_ns_);
+  const uint64_t target = std::min<uint64_t>(n_, std::max<uint64_t>(elapsed, emulator_.step() + 1));
+  while (emulator_.step() < target) {
+    const PeriodRecord rec = emulator_.AdvancePeriod();
+    recorder_.Record(rec, rec.u_Nm, nullptr, period_latency_s_);
+    period_latency_s_ = std::nan("");
+    ++own_.periods;
+    if (rec.step % kPlantStatusEvery == kPlantStatusEvery - 1) SendPlantStatus(rec.saturated);
+  }
+  progress_.Show(emulator_.step(), n_, "real time");
+  if (emulator_.step() >= n_) {
+    Finish(PlantRunStatus::kOk);
+    return;
+  }
+  state_sent_ns_[protocol::CounterOf(state_frames_)] = now_ns;
+  SendState();
+  if (now_ns - last_command_ns_ > static_cast<int64_t>(o_.peer_timeout_s * 1e9)) {
+    Finish(PlantRunStatus::kPeerTimeout);
+  }
+}
+
+PlantNodeStats PlantNode::stats() const {
+  PlantNodeStats s = own_;
+  const PlantPortCounters& pc = o_.lockstep ? lockstep_.port_counters() : port_.counters();
+  if (o_.lockstep) {
+    s.commands_applied = lockstep_.commands_applied();
+    s.commands_stale = lockstep_.commands_stale();
+  }
+  s.fault_frames_applied = pc.fault_frames_applied;
+  s.frames_other = pc.frames_other;
+  s.unknown_ids = pc.unknown_ids;
+  s.firmware_protocol_version = pc.firmware_protocol_version;
+  s.command_e2e = pc.command_e2e;
+  s.fault_e2e = pc.fault_e2e;
+  return s;
 }
 
 }  // namespace hil::plant

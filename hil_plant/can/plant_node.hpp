@@ -1,28 +1,46 @@
-// hil-plant's bus side: the plant emulator on a CAN bus, in lockstep (the
-// plant owns time and advances one period per answered State) or real time
-// (the plant integrates against CLOCK_MONOTONIC and applies each Command at
-// its kernel receive time). Every frame is validated (decode + E2E) before
-// use; rejected ones are counted by reason and never applied.
+// hil-plant's bus side: the plant emulator as a node on a CAN bus, shaped
+// like the firmware's ControlTask — a non-blocking class the process shell
+// (hil_plant_main.cpp) drives, unit-tested over bus::MemoryBus:
+//   Poll()                 read and validate every queued frame
+//   ServiceStart(...)      wait for the firmware's hello, check its protocol
+//                          version, send the RunControl start
+//   ServiceLockstep(...)   lockstep: the plant owns time; one period per
+//                          answered State (LockstepPlant), re-sends, timeouts
+//   TickRealTime(now)      real time: integrate every period the wall clock
+//                          passed, apply Commands at their receive time,
+//                          publish the newest State
+// The shell owns waiting, the clock and signals. Every frame is validated
+// (decode + E2E) before use (PlantPort); rejected ones are counted by reason
+// and never applied.
 #pragma once
 
 #include <cstdint>
-#include <string>
+#include <vector>
 
-#include "common/config/scenario.hpp"
-#include "common/protocol/e2e.hpp"
 #include "common/bus/can_bus.hpp"
-#include "hil_plant/core/run_plan.hpp"
+#include "common/config/scenario.hpp"
+#include "common/host/progress.hpp"
+#include "common/protocol/e2e.hpp"
+#include "hil_plant/core/lockstep_plant.hpp"
+#include "hil_plant/core/plant_emulator.hpp"
+#include "hil_plant/core/plant_port.hpp"
 #include "hil_plant/core/run_log.hpp"
-#include "hil_plant/core/run_metrics.hpp"
+#include "hil_plant/core/run_plan.hpp"
 
 namespace hil::plant {
+
+// The plant sends a PlantStatus heartbeat every this many periods.
+inline constexpr uint64_t kPlantStatusEvery = 100;
+// RunControl stop is sent this many times (a lost frame must not leave the
+// firmware waiting for its peer timeout).
+inline constexpr int kStopFrames = 3;
 
 struct PlantNodeOptions {
   bool lockstep = true;
   SimOptions sim{};                 // rate, duration, (lockstep) simulated latency
-  double start_timeout_s = 30.0;    // waiting for the firmware's first Command
-  double peer_timeout_s = 10.0;     // firmware silent this long: give up
-  double resend_interval_s = 0.1;   // lockstep: re-send an unanswered State
+  double start_timeout_s = 30.0;    // waiting for the firmware's first answer [s]
+  double peer_timeout_s = 10.0;     // firmware silent this long: give up [s]
+  double wait_slice_s = 0.1;        // one wait of the shell; lockstep re-send interval [s]
   int node_id = 1;
   bool quiet = false;
 };
@@ -45,15 +63,84 @@ struct PlantNodeStats {
   double latency_p50_s = 0, latency_p99_s = 0, latency_p999_s = 0, latency_max_s = 0;
 };
 
-enum class PlantRunStatus { kOk = 0, kStartTimeout, kPeerTimeout, kInterrupted, kVersionMismatch };
-
-// Runs the whole scenario; fills metrics/log/stats. `stop_flag` (if given) is
-// polled: set it from a signal handler to end early.
-[[nodiscard]] PlantRunStatus RunPlantNode(const config::Scenario& scenario,
-                                          const PlantNodeOptions& options, bus::CanBus& bus,
-                                          RunMetrics& metrics, RunLog& log, PlantNodeStats& stats,
-                                          volatile const int* stop_flag);
+enum class PlantRunStatus {
+  kRunning = 0,
+  kOk,
+  kStartTimeout,
+  kPeerTimeout,
+  kInterrupted,
+  kVersionMismatch
+};
 
 [[nodiscard]] const char* ToString(PlantRunStatus s);
+
+class PlantNode {
+ public:
+  PlantNode(const config::Scenario& scenario, const PlantNodeOptions& options, bus::CanBus& bus,
+            RunRecorder& recorder);
+
+  /// Reads and validates every queued frame. Real time: a Command takes
+  /// effect at its kernel receive time (`realtime_offset_ns` shifts the
+  /// CLOCK_REALTIME stamps onto CLOCK_MONOTONIC). Non-blocking.
+  void Poll();
+
+  /// Before the run, after each wait of wait_slice_s (`waited_out`: it ended
+  /// without a frame). Real time: `now_ns` [CLOCK_MONOTONIC] is t = 0 when
+  /// the start frame leaves.
+  void ServiceStart(bool waited_out, int64_t now_ns);
+  [[nodiscard]] bool started() const { return phase_ == Phase::kRunning; }
+
+  /// Lockstep, after each wait of wait_slice_s.
+  void ServiceLockstep(bool waited_out);
+
+  /// Real time: one tick of the plant's clock, woken at `now_ns`.
+  void TickRealTime(int64_t now_ns);
+  /// When the next real-time tick is due [ns, CLOCK_MONOTONIC].
+  [[nodiscard]] int64_t next_tick_ns() const;
+
+  /// A signal asked the run to end.
+  void Interrupt() { Finish(PlantRunStatus::kInterrupted); }
+
+  [[nodiscard]] bool done() const { return status_ != PlantRunStatus::kRunning; }
+  [[nodiscard]] PlantRunStatus status() const { return status_; }
+  /// Everything counted so far (latency quantiles once the run is over).
+  [[nodiscard]] PlantNodeStats stats() const;
+
+ private:
+  enum class Phase { kHello, kRunning, kDone };
+
+  const PlantEmulator& emulator() const;
+  void Send(const protocol::CanFrame& f);
+  void SendState();
+  void SendRunControl(protocol::RunCommand cmd);
+  void SendPlantStatus(bool saturated);
+  void Finish(PlantRunStatus s);
+  void AcceptRealTime(const protocol::CanFrame& f);
+
+  const PlantNodeOptions& o_;
+  bus::CanBus& bus_;
+  RunRecorder& recorder_;
+  uint8_t node_;
+  uint64_t n_;           // periods in the run
+  int64_t period_ns_;
+  LockstepPlant lockstep_;   // lockstep: emulator + port + the stepper
+  PlantEmulator emulator_;   // real time: the emulator the port acts on
+  PlantPort port_;           // real time
+  host::ProgressLine progress_;
+  Phase phase_ = Phase::kHello;
+  PlantRunStatus status_ = PlantRunStatus::kRunning;
+  PlantNodeStats own_{};     // what the node itself counts (the rest: port/stepper)
+  uint8_t run_control_counter_ = 0;
+  uint8_t status_counter_ = 0;
+  int64_t waits_ = 0;        // consecutive waits without progress
+  // Real time
+  int64_t t0_ns_ = 0;
+  int64_t realtime_offset_ns_ = 0;
+  int64_t last_command_ns_ = 0;
+  uint32_t state_frames_ = 0;          // +1 per State sent: the E2E counter
+  int64_t state_sent_ns_[protocol::kCounterModulus] = {};
+  double period_latency_s_ = 0;        // latency of the period's Command (NaN: none)
+  std::vector<double> latencies_;      // reserved before the run
+};
 
 }  // namespace hil::plant

@@ -3,12 +3,15 @@
 // the end, so the loop does no I/O and a failed run leaves nothing half-written.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "common/host/output_files.hpp"
+#include "common/model/reference.hpp"
+#include "hil_plant/core/plant_emulator.hpp"
 #include "hil_plant/core/run_metrics.hpp"
 
 namespace hil::plant {
@@ -48,6 +51,41 @@ class RunLog {
   std::vector<LogRow> rows_;
   uint64_t dropped_ = 0;
   bool with_latency_ = false;
+};
+
+// Records each period of a run into its metrics (every period) and log
+// (every stride-th), the same way in hil-sim and hil-plant. The log (if any)
+// must have been reserved; Record never allocates.
+class RunRecorder {
+ public:
+  RunRecorder(const model::ReferenceTrajectory<double>& reference, uint64_t log_stride,
+              RunMetrics& metrics, RunLog* log)
+      : reference_(reference), stride_(log_stride ? log_stride : 1), metrics_(metrics),
+        log_(log) {}
+
+  /// Period `rec` under command u [N·m]; θ̂ (4 values, or nullptr: not known
+  /// on this side) and the measured command latency [s] (NaN: not measured).
+  void Record(const PeriodRecord& rec, double u_Nm, const double* theta_hat, double latency_s) {
+    const control::ReferenceSample<double> ref = reference_.At(rec.t_s);
+    AddPeriod(metrics_, rec, ref.position_rad, u_Nm);
+    if (!log_ || rec.step % stride_ != 0) return;
+    const double nan = std::nan("");
+    LogRow row{rec.t_s, rec.start.position_rad, ref.position_rad, rec.start.velocity_rad_s,
+               ref.velocity_rad_s, u_Nm, rec.tau_Nm, rec.delta, {nan, nan, nan, nan},
+               latency_s};
+    if (theta_hat) {
+      for (int j = 0; j < 4; ++j) row.theta_hat[j] = theta_hat[j];
+    }
+    log_->Push(row);
+  }
+
+  [[nodiscard]] RunMetrics& metrics() { return metrics_; }
+
+ private:
+  const model::ReferenceTrajectory<double>& reference_;
+  uint64_t stride_;
+  RunMetrics& metrics_;
+  RunLog* log_;
 };
 
 // Adds the standard metrics keys (see README) to `json`.

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "hil_plant/core/plant_emulator.hpp"
+
 namespace hil::plant {
 
 struct MetricsSummary {
@@ -74,5 +76,13 @@ class RunMetrics {
   double peak_u_ = 0.0, peak_tau_ = 0.0, last_error_ = 0.0;
   double sum_abs_u_faulty_ = 0.0, sum_abs_u_healthy_ = 0.0;
 };
+
+/// Adds period `rec` as every driver records it: the sampled error against
+/// the reference position x_d(t_k) [rad], the command computed for period k
+/// [N·m], and the actuator's τ, Δ and saturation over the period.
+inline void AddPeriod(RunMetrics& metrics, const PeriodRecord& rec, double x_d_rad, double u_Nm) {
+  metrics.Add(rec.t_s, rec.start.position_rad - x_d_rad, u_Nm, rec.tau_Nm, rec.delta,
+              rec.saturated);
+}
 
 }  // namespace hil::plant

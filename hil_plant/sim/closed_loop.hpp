@@ -1,62 +1,82 @@
-// The closed loop in one process: the firmware's control law and the plant
-// emulator exchanging state and command through exactly the bus's
-// quantization (protocol::Quantize, the same arithmetic as Encode + Decode).
-// This is hil-sim's engine, and the reference the CAN lockstep run must
-// reproduce bit for bit.
+// hil-sim's engine: the whole loop in one process, as the bench runs it over
+// CAN. The firmware's own control task (app::ControlTask) and the plant's
+// lockstep stepper (LockstepPlant) exchange real frames — protocol codec,
+// CRC, E2E counters — over the in-memory bus. hil-plant and hil-firmware run
+// the same two pieces over vcan0, and the MCU's SIL images run them on the
+// target, so the lockstep bit-identity tests check the transport.
+//
+// A composition point (docs/architecture.md): the only host code under
+// hil_plant/ that includes firmware/.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <functional>
 
+#include "common/bus/memory_bus.hpp"
 #include "common/config/law_config.hpp"
 #include "common/protocol/messages.hpp"
-#include "common/control/control_law.hpp"
-#include "hil_plant/core/plant_emulator.hpp"
-#include "hil_plant/core/run_plan.hpp"
+#include "firmware/app/control_task.hpp"
+#include "hil_plant/core/lockstep_plant.hpp"
 #include "hil_plant/core/run_log.hpp"
 #include "hil_plant/core/run_metrics.hpp"
+#include "hil_plant/core/run_plan.hpp"
 
 namespace hil::plant {
 
-// Fills `metrics` (every period) and `log` (every LogStride-th period; may be
-// null). `progress(k, n)` is called about every 1 % of the run.
+// Keeps the estimates of the latest controller step, for the log.
+class LatestStep final : public app::StepObserver {
+ public:
+  void OnStep(uint32_t /*step*/, const control::ControlLawOutput& out) override {
+    for (int j = 0; j < 4; ++j) theta_hat[j] = out.theta_hat[j];
+  }
+  double theta_hat[4] = {0, 0, 0, 0};
+};
+
+// Runs the scenario; fills `metrics` (every period) and `log` (every
+// LogStride-th period; may be null). `progress(k, n)` is called about every
+// 1 % of the run. False if the task failed to answer a State (never happens
+// with a healthy task: it means the loop did not run what it reports).
 template <typename S>
-void RunClosedLoop(const config::Scenario& scenario, const SimOptions& opt, RunMetrics& metrics,
-                   RunLog* log, const std::function<void(uint64_t, uint64_t)>& progress = {}) {
+[[nodiscard]] bool RunClosedLoop(const config::Scenario& scenario, const SimOptions& opt,
+                                 RunMetrics& metrics, RunLog* log,
+                                 const std::function<void(uint64_t, uint64_t)>& progress = {}) {
   const double period_s = 1.0 / opt.control_rate_hz;
-  PlantEmulator plant(PlantConfigFor(scenario, period_s));
-  control::ControlLaw<S> law(config::LawConfigFor(scenario.controller, period_s));
-  const model::ReferenceTrajectory<double>& reference = scenario.controller.reference;
+  const uint8_t node = static_cast<uint8_t>(scenario.controller.run.node_id);
+  bus::MemoryBus<8> bus;  // a(): the firmware's end, b(): the plant's
+  app::ControlTaskConfig task_config;
+  task_config.law = config::LawConfigFor(scenario.controller, period_s);
+  task_config.node_id = node;
+  app::ControlTask<S> task(task_config, bus.a());
+  LatestStep latest;
+  task.set_observer(&latest);
+  LockstepPlant plant(PlantConfigFor(scenario, period_s), node, opt.command_latency_s);
+
   const uint64_t n = PeriodCount(opt);
   const uint64_t stride = LogStride(opt);
   const uint64_t progress_every = n / 100 ? n / 100 : 1;
   if (log) log->Reserve(static_cast<std::size_t>(n / stride + 1));
+  RunRecorder recorder(scenario.controller.reference, stride, metrics, log);
 
+  protocol::CanFrame f{};
+  (void)protocol::Encode(
+      protocol::RunControlMsg{protocol::RunCommand::kStartLockstep,
+                              static_cast<uint32_t>(std::llround(period_s * 1e9)), 0},
+      node, f);
+  (void)bus.b().Send(f);
+  task.Poll();
   for (uint64_t k = 0; k < n; ++k) {
-    const model::PlantState sampled = plant.state();
-    const double t_k = plant.time_s();
-    const protocol::StateMsg meas =
-        protocol::Quantize(protocol::StateMsg{sampled.position_rad, sampled.velocity_rad_s,
-                                              static_cast<uint8_t>(k & 0x0F)});
-    const control::ControlLawOutput out =
-        law.Compute(static_cast<uint32_t>(k), meas.position_rad, meas.velocity_rad_s);
-    const double u = protocol::Quantize(protocol::CommandMsg{out.u_Nm, 0, 0, 0}).u_Nm;
-    (void)plant.ScheduleCommand(u, t_k + opt.command_latency_s);
-    const PeriodRecord rec = plant.AdvancePeriod();
-
-    const control::ReferenceSample<double> ref = reference.At(t_k);
-    metrics.Add(t_k, sampled.position_rad - ref.position_rad, u, rec.tau_Nm, rec.delta,
-                rec.saturated);
-    if (log && k % stride == 0) {
-      log->Push(LogRow{t_k, sampled.position_rad, ref.position_rad, sampled.velocity_rad_s,
-                       ref.velocity_rad_s, u, rec.tau_Nm, rec.delta,
-                       {out.theta_hat[0], out.theta_hat[1], out.theta_hat[2], out.theta_hat[3]},
-                       std::nan("")});
-    }
+    (void)bus.b().Send(plant.StateFrame());
+    task.Poll();
+    (void)task.ServiceLockstep();
+    while (bus.b().Receive(f)) (void)plant.Offer(f);
+    if (!plant.answered()) return false;
+    const PeriodRecord rec = plant.Advance();
+    recorder.Record(rec, plant.command_Nm(), latest.theta_hat, std::nan(""));
     if (progress && k % progress_every == 0) progress(k, n);
   }
   if (progress) progress(n, n);
+  return true;
 }
 
 }  // namespace hil::plant

@@ -1,18 +1,19 @@
-// Runs the closed loop with the controller in the scalar type named at the
-// command line: "double", "float" or "fixed".
+// Runs the closed loop with the controller in the scalar type chosen on the
+// command line (host::ScalarKind). One translation unit instantiates the
+// loop for all three, so the mains stay quick to compile.
 #pragma once
 
+#include <cstdint>
 #include <functional>
-#include <string>
 
+#include "common/host/scalar_kind.hpp"
 #include "hil_plant/sim/closed_loop.hpp"
 
 namespace hil::plant {
 
-[[nodiscard]] bool IsKnownScalar(const std::string& name);
-
-void RunWithScalar(const std::string& scalar, const config::Scenario& s, const SimOptions& opt,
-                   RunMetrics& metrics, RunLog* log,
-                   const std::function<void(uint64_t, uint64_t)>& progress);
+/// RunClosedLoop<S> for S = the type of `scalar`; false if the loop failed.
+[[nodiscard]] bool RunWithScalar(host::ScalarKind scalar, const config::Scenario& s,
+                                 const SimOptions& opt, RunMetrics& metrics, RunLog* log,
+                                 const std::function<void(uint64_t, uint64_t)>& progress);
 
 }  // namespace hil::plant

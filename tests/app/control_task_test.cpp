@@ -189,7 +189,7 @@ TEST(ControlTaskClosedLoop, OverTheBusCodecMatchesHilSimBitForBitWithoutHeap) {
   opt.duration_s = 12.0;
   hil::plant::RunMetrics sim_metrics;
   hil::plant::RunLog sim_log;
-  hil::plant::RunClosedLoop<double>(s, opt, sim_metrics, &sim_log);
+  ASSERT_TRUE(hil::plant::RunClosedLoop<double>(s, opt, sim_metrics, &sim_log));
 
   Harness h(s);
   h.Start(protocol::RunCommand::kStartLockstep);

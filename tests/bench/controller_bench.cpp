@@ -152,7 +152,7 @@ void BM_HilSimExample1(benchmark::State& state) {
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     plant::RunMetrics metrics;
-    plant::RunClosedLoop<S>(*loaded.value, opt, metrics, nullptr);
+    if (!plant::RunClosedLoop<S>(*loaded.value, opt, metrics, nullptr)) state.SkipWithError("loop failed");
     auto m = metrics.Summary();
     benchmark::DoNotOptimize(m);
     wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -61,7 +61,7 @@ RunResult RunScenario(const config::Scenario& s, double rate_hz = 0, double late
   if (opt.log_rate_hz > opt.control_rate_hz) opt.log_rate_hz = opt.control_rate_hz;
   RunResult r;
   plant::RunMetrics metrics;
-  plant::RunClosedLoop<S>(s, opt, metrics, with_log ? &r.log : nullptr);
+  EXPECT_TRUE(plant::RunClosedLoop<S>(s, opt, metrics, with_log ? &r.log : nullptr));
   r.m = metrics.Summary();
   return r;
 }

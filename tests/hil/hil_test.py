@@ -85,8 +85,10 @@ def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_ex
     if candump:
         cap_path = os.path.join(out, "candump.log")
         cap_file = open(cap_path, "w")
-        cap = subprocess.Popen(["candump", "-L", "-r", "16777216", "vcan0"], stdout=cap_file,
-                               stderr=subprocess.DEVNULL)
+        # -T: candump ends by itself 3 s after the last frame, so it drains
+        # its socket backlog (it lags under load) before exiting.
+        cap = subprocess.Popen(["candump", "-L", "-r", "16777216", "-T", "3000", "vcan0"],
+                               stdout=cap_file, stderr=subprocess.DEVNULL)
         time.sleep(0.3)
     fw = subprocess.Popen([binary("hil-firmware"), scenario, "--iface", "vcan0", f"--{mode}",
                            "--out", out, "--quiet", "--scalar", scalar] + rate_args +
@@ -105,9 +107,11 @@ def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_ex
         fw.kill()
         fw_rc = fw.wait()
     if cap:
-        time.sleep(0.5)
-        cap.terminate()
-        cap.wait()
+        try:
+            cap.wait(timeout=300)
+        except subprocess.TimeoutExpired:
+            cap.terminate()
+            cap.wait()
         cap_file.close()
     return plant_rc, fw_rc
 

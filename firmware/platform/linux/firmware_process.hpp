@@ -1,0 +1,393 @@
+// hil-firmware as a process: the control task (firmware/app) on a SocketCAN
+// interface, in the four stages of a run, each its own function:
+//   OpenBus()       the interface, its filters, real-time setup (--rt)
+//   WaitForStart()  announce ourselves until the plant's RunControl start,
+//                   and check that both sides agree on mode and period
+//   RunLockstep() / RunRealTime()   the loop: no allocation, no blocking call
+//                   but the bus wait (lockstep) or the period sleep (real time)
+//   WriteRecords()  firmware.csv, firmware.json, timing.csv
+// It knows only the controller side of the scenario ([controller],
+// [reference], [run]); the plant's true values are never loaded.
+#pragma once
+
+#include <cinttypes>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "common/config/law_config.hpp"
+#include "common/host/alloc_counter.hpp"
+#include "common/host/cli.hpp"
+#include "common/host/exit_codes.hpp"
+#include "common/host/linux_clock.hpp"
+#include "common/host/output_files.hpp"
+#include "common/host/rt_setup.hpp"
+#include "common/host/scalar_kind.hpp"
+#include "common/host/socketcan_bus.hpp"
+#include "firmware/app/control_task.hpp"
+#include "firmware/app/loop_timing.hpp"
+#include "firmware/platform/linux/round_trip_bus.hpp"
+#include "firmware/platform/linux/step_recorder.hpp"
+
+namespace hil::firmware {
+
+using host::ExitCode;
+
+// While waiting (for the start, or for frames in lockstep) the process
+// wakes this often [ns]; silence is counted in such waits, so the lockstep
+// loop reads no clock.
+inline constexpr int64_t kWaitSliceNs = 100'000'000;
+inline constexpr double kWaitSliceS = 1e-9 * static_cast<double>(kWaitSliceNs);
+// Kernel receive buffer [bytes]: a VM stall must not overflow it.
+inline constexpr int kReceiveBufferBytes = 1 << 20;
+// Stack prefaulted and locked with --rt [bytes].
+inline constexpr std::size_t kRtStackBytes = 256 * 1024;
+// Records reserved beyond the scenario's periods (VM stalls, re-sends).
+inline constexpr double kRecordMargin = 1.05;
+inline constexpr std::size_t kRecordSlack = 1024;
+
+struct FirmwareOptions {
+  std::string scenario, out;
+  host::BusNodeFlags bus;
+  host::ScalarKind scalar = host::ScalarKind::kDouble;
+  double rate_hz = 0;  // 0: the scenario's
+  // Real time: first wake this long after the plant's start frame arrives.
+  // The plant sends State k at its tick k; waking a little later lets State k
+  // arrive first, so the command answers the newest sample [s].
+  double phase_s = 250e-6;
+  // Enter the safe state after k consecutive overruns (loop_timing.hpp). A
+  // bench on a host that cannot keep the period (User-Mode Linux) may turn it
+  // off to study the controller under jitter instead.
+  bool overrun_safe_state = true;
+};
+
+// What the loop did, for the summary and the records.
+struct LoopReport {
+  ExitCode status = ExitCode::kOk;
+  uint64_t periods = 0;
+  uint64_t overrun_periods = 0, skipped_periods = 0, safe_state_entries = 0;
+  uint32_t longest_streak = 0;
+  int64_t first_wake_ns = 0, next_wake_ns = 0, last_done_ns = 0;
+  uint64_t allocations = 0;  // heap allocations inside the loop
+  long page_faults = 0;      // page faults inside the loop
+};
+
+struct PeriodTrace {
+  uint64_t period;
+  int64_t wake_latency_ns, compute_ns, period_ns;
+  uint32_t skipped;
+};
+
+[[nodiscard]] inline host::Json HistogramJson(const HostTiming::Histogram& h) {
+  return host::Json{{"count", h.count()},
+                    {"p50_us", h.Quantile(0.5) / 1e3},
+                    {"p99_us", h.Quantile(0.99) / 1e3},
+                    {"p999_us", h.Quantile(0.999) / 1e3},
+                    {"max_us", h.max() / 1e3},
+                    {"mean_us", h.mean() / 1e3}};
+}
+
+template <typename S>
+class FirmwareProcess {
+ public:
+  FirmwareProcess(const FirmwareOptions& o, const config::ControllerSide& c)
+      : o_(o),
+        c_(c),
+        rate_hz_(o.rate_hz > 0 ? o.rate_hz : c.run.control_rate_hz),
+        period_ns_(std::llround(1e9 / rate_hz_)),
+        rt_bus_(bus_, Timing()),
+        task_(TaskConfig(c, rate_hz_), rt_bus_),
+        recorder_(static_cast<std::size_t>(c.run.duration_s * rate_hz_ * kRecordMargin) +
+                  kRecordSlack) {
+    task_.set_observer(&recorder_);
+    Timing().period_target_ns = period_ns_;
+    if (!o.bus.lockstep) trace_.reserve(recorder_.rows().capacity());
+  }
+
+  [[nodiscard]] ExitCode Run() {
+    if (const ExitCode e = OpenBus(); e != ExitCode::kOk) return e;
+    if (const ExitCode e = WaitForStart(); e != ExitCode::kOk) return e;
+    LoopReport r;
+    const uint64_t allocs_before = host::AllocationCount();
+    const long faults_before = host::PageFaults();
+    if (o_.bus.lockstep) {
+      RunLockstep(r);
+    } else {
+      RunRealTime(r);
+    }
+    r.allocations = host::AllocationCount() - allocs_before;
+    r.page_faults = host::PageFaults() - faults_before;
+    PrintSummary(r);
+    if (o_.out.empty()) return r.status;
+    const ExitCode w = WriteRecords(r);
+    return w != ExitCode::kOk ? w : r.status;
+  }
+
+ private:
+  static HostTiming& Timing() {
+    static HostTiming timing;  // 400 KB of histograms: static, not on the stack
+    return timing;
+  }
+
+  static app::ControlTaskConfig TaskConfig(const config::ControllerSide& c, double rate_hz) {
+    app::ControlTaskConfig tc;
+    tc.law = config::LawConfigFor(c, 1.0 / rate_hz);
+    tc.node_id = static_cast<uint8_t>(c.run.node_id);
+    return tc;
+  }
+
+  void Say(const char* fmt, ...) const __attribute__((format(printf, 2, 3))) {
+    if (o_.bus.quiet) return;
+    va_list args;
+    va_start(args, fmt);
+    std::fputs("hil-firmware: ", stderr);
+    std::vfprintf(stderr, fmt, args);
+    va_end(args);
+  }
+
+  ExitCode OpenBus() {
+    const bus::IdFilter filters[] = {
+        bus::MessageFilter(protocol::MessageId::kState, c_.run.node_id),
+        bus::MessageFilter(protocol::MessageId::kRunControl, c_.run.node_id)};
+    host::SocketCanOptions opt;
+    opt.interface = o_.bus.iface.c_str();
+    opt.filters = filters;
+    opt.filter_count = 2;
+    opt.receive_buffer_bytes = kReceiveBufferBytes;
+    const host::SocketCanError err = bus_.Open(opt);
+    if (!err.ok()) {
+      std::fprintf(stderr, "hil-firmware: %s\n", err.what());
+      return ExitCode::kBusError;
+    }
+    if (o_.bus.rt) {
+      rt_ = host::SetUpRealTime(o_.bus.priority, kRtStackBytes);
+      Say("rt: mlockall %s, SCHED_FIFO %s%s%s\n", rt_.memory_locked ? "ok" : "no",
+          rt_.fifo ? "ok" : "no", rt_.notes.empty() ? "" : " - ", rt_.notes.c_str());
+    }
+    return ExitCode::kOk;
+  }
+
+  ExitCode WaitForStart() {
+    const int64_t began = host::MonotonicNs();
+    while (!task_.started()) {
+      if (host::MonotonicNs() - began > static_cast<int64_t>(o_.bus.start_timeout_s * 1e9)) {
+        std::fprintf(stderr,
+                     "hil-firmware: no RunControl start from the plant on %s (node %d) within "
+                     "%.0f s: is hil-plant running?\n",
+                     o_.bus.iface.c_str(), c_.run.node_id, o_.bus.start_timeout_s);
+        return ExitCode::kPeerTimeout;
+      }
+      task_.AnnounceWaiting();
+      if (bus_.WaitReadable(kWaitSliceNs)) task_.Poll();
+    }
+    const bool plant_lockstep = task_.start_command() == protocol::RunCommand::kStartLockstep;
+    if (plant_lockstep != o_.bus.lockstep) {
+      std::fprintf(stderr, "hil-firmware: the plant runs %s but this firmware was started %s\n",
+                   plant_lockstep ? "lockstep" : "real time",
+                   o_.bus.lockstep ? "--lockstep" : "--realtime");
+      return ExitCode::kPeerTimeout;
+    }
+    if (std::llabs(static_cast<long long>(task_.announced_period_ns()) - period_ns_) > 1) {
+      std::fprintf(stderr, "hil-firmware: the plant's period is %u ns, ours %lld ns\n",
+                   task_.announced_period_ns(), static_cast<long long>(period_ns_));
+      return ExitCode::kPeerTimeout;
+    }
+    Say("%s, %s, %.0f Hz, controller %s (%s)\n", o_.bus.iface.c_str(),
+        o_.bus.lockstep ? "lockstep" : "real time", rate_hz_, control::ToString(c_.kind),
+        host::ToString(o_.scalar));
+    return ExitCode::kOk;
+  }
+
+  // The plant owns time: one step per new State. Silence is counted in
+  // empty waits of kWaitSliceNs: no clock read per period.
+  void RunLockstep(LoopReport& r) {
+    const int max_silent_waits = static_cast<int>(o_.bus.peer_timeout_s / kWaitSliceS) + 1;
+    int silent_waits = 0;
+    while (!task_.stop_requested()) {
+      if (!bus_.WaitReadable(kWaitSliceNs)) {
+        if (++silent_waits > max_silent_waits) {
+          r.status = ExitCode::kPeerTimeout;
+          return;
+        }
+        continue;
+      }
+      silent_waits = 0;
+      task_.Poll();
+      if (task_.ServiceLockstep()) ++r.periods;
+    }
+  }
+
+  // Both on their own clocks: clock_nanosleep to each period's planned wake,
+  // phase-shifted after the plant's tick; skip policy and k-overrun safe
+  // state from PeriodScheduler (loop_timing.hpp).
+  void RunRealTime(LoopReport& r) {
+    HostTiming& timing = Timing();
+    const int64_t phase_ns = static_cast<int64_t>(o_.phase_s * 1e9) % period_ns_;
+    rt_bus_.Arm(host::RealtimeMinusMonotonicNs());
+    app::PeriodScheduler sched(host::MonotonicNs() + phase_ns - period_ns_, period_ns_);
+    bool overran = false;
+    int64_t last_state_ns = host::MonotonicNs();
+    uint64_t last_states = 0;
+    while (!task_.stop_requested()) {
+      const int64_t planned = sched.next_wake_ns();
+      host::SleepUntilNs(planned);
+      const int64_t woke = host::MonotonicNs();
+      task_.Poll();
+      task_.TickRealTime(overran);
+      const int64_t done = host::MonotonicNs();
+      rt_bus_.CommitSend(done);
+      const int64_t p = timing.Record(planned, woke, done);
+      const uint32_t skipped = sched.Finish(done);
+      overran = skipped > 0;
+      r.last_done_ns = done;
+      if (o_.overrun_safe_state && sched.safe_state_due()) {
+        if (sched.consecutive_overruns() == app::kSafeStateAfterOverruns) ++r.safe_state_entries;
+        task_.EnterSafeState();
+      }
+      if (trace_.size() < trace_.capacity()) {
+        trace_.push_back({r.periods, woke - planned, done - woke, p, skipped});
+      }
+      ++r.periods;
+      // Peer watchdog on States received (the controller does not step
+      // while in the safe state; the plant may still be talking).
+      if (task_.counters().states_received != last_states) {
+        last_states = task_.counters().states_received;
+        last_state_ns = done;
+      } else if (done - last_state_ns > static_cast<int64_t>(o_.bus.peer_timeout_s * 1e9)) {
+        r.status = ExitCode::kPeerTimeout;
+        break;
+      }
+    }
+    r.overrun_periods = sched.overrun_periods();
+    r.skipped_periods = sched.total_skipped();
+    r.longest_streak = sched.longest_overrun_streak();
+    r.first_wake_ns = sched.first_wake_ns();
+    r.next_wake_ns = sched.next_wake_ns();
+  }
+
+  void PrintSummary(const LoopReport& r) const {
+    if (r.status == ExitCode::kPeerTimeout) {
+      std::fprintf(stderr, "hil-firmware: no frame from the plant for %.0f s: giving up\n",
+                   o_.bus.peer_timeout_s);
+    }
+    const app::TaskCounters& k = task_.counters();
+    Say("%" PRIu64 " steps, %" PRIu64 " commands, %" PRIu64 " repeats answered, %u frames "
+        "rejected, %" PRIu64 " stale periods, %" PRIu64 " safe periods, heap allocations in "
+        "loop %" PRIu64 ", page faults %ld\n",
+        k.steps, k.commands_sent, k.states_repeated, task_.rejected_frames(), k.stale_periods,
+        k.safe_periods, r.allocations, r.page_faults);
+    if (o_.bus.lockstep) return;
+    const HostTiming& t = Timing();
+    Say("wake latency p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us; overrun periods "
+        "%" PRIu64 " (skipped %" PRIu64 ")\n",
+        t.wake_latency.Quantile(0.5) / 1e3, t.wake_latency.Quantile(0.99) / 1e3,
+        t.wake_latency.Quantile(0.999) / 1e3, t.wake_latency.max() / 1e3, r.overrun_periods,
+        r.skipped_periods);
+    const auto line_of = [this](const char* what, const HostTiming::Histogram& h) {
+      Say("%s p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us (%" PRIu64 " samples)\n", what,
+          h.Quantile(0.5) / 1e3, h.Quantile(0.99) / 1e3, h.Quantile(0.999) / 1e3, h.max() / 1e3,
+          h.count());
+    };
+    line_of("compute", t.compute);
+    line_of("period jitter", t.jitter);
+    line_of("round trip (command -> next state)", t.round_trip);
+  }
+
+  [[nodiscard]] host::Json FirmwareJson(const LoopReport& r) const {
+    const app::TaskCounters& k = task_.counters();
+    const bus::BusStats bs = bus_.Stats();
+    host::Json e2e;
+    for (std::size_t i = 0; i < protocol::kE2eResultCount; ++i) {
+      e2e[protocol::ToString(static_cast<protocol::E2eResult>(i))] = k.state_e2e.by_result[i];
+    }
+    host::Json j{{"mode", o_.bus.lockstep ? "lockstep" : "realtime"},
+                 {"scalar", host::ToString(o_.scalar)},
+                 {"control_rate_hz", rate_hz_},
+                 {"steps", k.steps},
+                 {"commands_sent", k.commands_sent},
+                 {"send_failures", k.send_failures},
+                 {"states_repeated", k.states_repeated},
+                 {"stale_periods", k.stale_periods},
+                 {"safe_periods", k.safe_periods},
+                 {"safe_entries", k.safe_entries},
+                 {"safe_exits", k.safe_exits},
+                 {"rejected_frames", task_.rejected_frames()},
+                 {"frames_ignored", k.frames_ignored},
+                 {"state_e2e", e2e},
+                 {"heap_allocations_in_loop", r.allocations},
+                 {"page_faults_in_loop", r.page_faults},
+                 {"loop_periods", r.periods},
+                 {"log_rows_dropped", recorder_.dropped()},
+                 {"rt_memory_locked", rt_.memory_locked},
+                 {"rt_sched_fifo", rt_.fifo}};
+    host::AddBusStats(j, bs, "bus_");
+    if (o_.bus.lockstep) return j;
+    const HostTiming& t = Timing();
+    j["timing"] = host::Json{
+        {"wake_latency", HistogramJson(t.wake_latency)},
+        {"compute", HistogramJson(t.compute)},
+        {"period", HistogramJson(t.period)},
+        {"period_jitter", HistogramJson(t.jitter)},
+        {"round_trip", HistogramJson(t.round_trip)},
+        {"period_target_us", static_cast<double>(period_ns_) / 1e3},
+        {"period_target_ns", period_ns_},
+        {"periods", r.periods},
+        {"overrun_periods", r.overrun_periods},
+        {"skipped_periods", r.skipped_periods},
+        {"longest_overrun_streak", r.longest_streak},
+        {"safe_state_after_overruns", app::kSafeStateAfterOverruns},
+        {"safe_state_entries", r.safe_state_entries},
+        // Grid accounting: next_planned = first_planned + (periods + skipped)·T
+        // and next_planned − T ≤ last_done < next_planned (no drift).
+        {"first_planned_wake_ns", r.first_wake_ns},
+        {"next_planned_wake_ns", r.next_wake_ns},
+        {"last_done_ns", r.last_done_ns}};
+    return j;
+  }
+
+  [[nodiscard]] ExitCode WriteRecords(const LoopReport& r) const {
+    std::string err;
+    if (!host::MakeDirectory(o_.out, &err)) {
+      std::fprintf(stderr, "hil-firmware: %s\n", err.c_str());
+      return ExitCode::kIoError;
+    }
+    std::string csv = "step,u_Nm,theta_hat1,theta_hat2,theta_hat3,theta_hat4";
+    char line[256];
+    for (const StepRow& row : recorder_.rows()) {
+      std::snprintf(line, sizeof line, "\n%u,%.9g,%.9g,%.9g,%.9g,%.9g", row.step, row.u_Nm,
+                    row.theta_hat[0], row.theta_hat[1], row.theta_hat[2], row.theta_hat[3]);
+      csv += line;
+    }
+    bool ok = host::WriteTextFile(o_.out + "/firmware.csv", csv, &err) &&
+              host::WriteJsonFile(o_.out + "/firmware.json", FirmwareJson(r), &err);
+    if (ok && !o_.bus.lockstep) {
+      std::string timing_csv = "period,wake_latency_ns,compute_ns,period_ns,overrun";
+      for (const PeriodTrace& t : trace_) {
+        std::snprintf(line, sizeof line, "\n%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%u",
+                      t.period, t.wake_latency_ns, t.compute_ns, t.period_ns, t.skipped);
+        timing_csv += line;
+      }
+      ok = host::WriteTextFile(o_.out + "/timing.csv", timing_csv, &err);
+    }
+    if (!ok) {
+      std::fprintf(stderr, "hil-firmware: %s\n", err.c_str());
+      return ExitCode::kIoError;
+    }
+    return ExitCode::kOk;
+  }
+
+  const FirmwareOptions& o_;
+  const config::ControllerSide& c_;
+  double rate_hz_;
+  int64_t period_ns_;
+  host::SocketCanBus bus_;
+  host::RtReport rt_{};
+  RoundTripBus rt_bus_;
+  app::ControlTask<S> task_;
+  StepRecorder recorder_;
+  std::vector<PeriodTrace> trace_;
+};
+
+}  // namespace hil::firmware
