@@ -2,8 +2,10 @@
 // ControlTask, as hil-mcu-firmware runs it on CAN1) closes the loop on the
 // plant emulator compiled into the image, over the in-memory bus in lockstep:
 // every State and Command is a real frame through the codec and E2E checks,
-// which gives exactly hil-sim's engine (hil_plant/sim/closed_loop.hpp): the
-// bus's quantisation, u held over the period, eq. (1) with RK4 in double.
+// and the plant side is the same lockstep stepper (hil_plant/core/
+// lockstep_plant.hpp) that hil-sim and hil-plant run: the bus's quantisation,
+// u held over the period, eq. (1) with RK4 in double. One of the two named
+// composition points where firmware code links the plant model.
 //
 // The controller runs in HIL_SIL_SCALAR (float, or the Q16 fixed-point type with a Q32 integrator);
 // the scenario is compiled in (tools/scenario-header). Output by semihosting:
@@ -26,7 +28,7 @@
 #include "firmware/platform/stm32f4/console.hpp"
 #include "firmware/platform/stm32f4/instruction_counter.hpp"
 #include "firmware/platform/stm32f4/semihosting.hpp"
-#include "hil_plant/core/plant_emulator.hpp"
+#include "hil_plant/core/lockstep_plant.hpp"
 #include "hil_plant/core/run_metrics.hpp"
 #include "sil_scenario.hpp"  // generated: hil::sil_scenario
 
@@ -79,18 +81,6 @@ void PrintFigure(const char* name, double value, const char* unit) {
 // The controller-side node id of the in-memory bus (as on CAN).
 constexpr std::uint8_t kNode = 0;
 
-// Next Command frame the task sent, decoded (status frames skipped).
-bool NextCommand(hil::bus::CanBus& plant_side, hil::protocol::CommandMsg& c) {
-  hil::protocol::CanFrame f{};
-  while (plant_side.Receive(f)) {
-    if (hil::protocol::MessageIdOf(f.id) ==
-        static_cast<std::uint8_t>(hil::protocol::MessageId::kCommand)) {
-      return hil::protocol::Decode(f, c) == hil::protocol::DecodeStatus::kOk;
-    }
-  }
-  return false;
-}
-
 void PrintCost(const char* name, const CostStats& c) {
   ConsoleLine line;
   line.Append("cost ")
@@ -125,7 +115,8 @@ int main() {
   const auto row_stride =
       static_cast<std::uint64_t>(std::llround(kRowIntervalS * scenario::kControlRateHz));
 
-  static hil::plant::PlantEmulator plant(scenario::MakePlantConfig(period_s));
+  static hil::plant::LockstepPlant plant(scenario::MakePlantConfig(period_s), kNode,
+                                         scenario::kCommandLatencyS);
   static const hil::control::ControlLawConfig law_config = scenario::MakeLawConfig(period_s);
   // The firmware's control task, exactly as hil-mcu-firmware runs it on CAN1,
   // here on the in-memory bus: every State and Command goes through the
@@ -170,20 +161,16 @@ int main() {
   InstructionCounter::Start();
   const std::uint32_t overhead = CounterOverhead();
   CostStats step_cost, task_cost;
-  std::uint64_t rejected = 0;
+  std::uint64_t unanswered = 0;
   for (std::uint64_t k = 0; k < periods; ++k) {
-    const hil::model::PlantState sampled = plant.state();
-    const double t_k = plant.time_s();
-    hil::protocol::CanFrame state_frame{};
-    (void)hil::protocol::Encode(
-        hil::protocol::StateMsg{sampled.position_rad, sampled.velocity_rad_s,
-                                static_cast<std::uint8_t>(k & 0x0F)},
-        kNode, state_frame);
+    const hil::model::PlantState sampled = plant.emulator().state();
+    const double t_k = plant.emulator().time_s();
+    const hil::protocol::CanFrame state_frame = plant.StateFrame();
     (void)bus.b().Send(state_frame);
 
     const std::uint32_t c0 = InstructionCounter::Now();
     task.Poll();
-    const bool answered = task.ServiceLockstep();
+    (void)task.ServiceLockstep();
     const std::uint32_t c1 = InstructionCounter::Now();
     task_cost.Add(c1 - c0 - overhead);
 
@@ -198,17 +185,18 @@ int main() {
       (void)out;
     }
 
-    hil::protocol::CommandMsg cmd{};
-    if (!answered || !NextCommand(bus.b(), cmd) ||
-        (cmd.flags & hil::protocol::kFwFlagInputRejected) != 0) {
-      ++rejected;
+    hil::protocol::CanFrame reply{};
+    while (bus.b().Receive(reply)) (void)plant.Offer(reply);
+    if (!plant.answered()) {
+      ++unanswered;
+      break;  // the task stopped answering: the run ends here, and fails
     }
-    const double u = cmd.u_Nm;
-    (void)plant.ScheduleCommand(u, t_k + scenario::kCommandLatencyS);
-    const hil::plant::PeriodRecord rec = plant.AdvancePeriod();
+    const double u = plant.command_Nm();
+    const hil::plant::PeriodRecord rec = plant.Advance();
 
-    const double xbar = sampled.position_rad - law_config.reference.At(t_k).position_rad;
-    metrics.Add(t_k, xbar, u, rec.tau_Nm, rec.delta, rec.saturated);
+    const double x_d = law_config.reference.At(t_k).position_rad;
+    const double xbar = sampled.position_rad - x_d;
+    hil::plant::AddPeriod(metrics, rec, x_d, u);
     if (rows != 0.0 && k % row_stride == 0) {
       ConsoleLine line;
       line.AppendFixed(t_k, 3)
@@ -232,6 +220,7 @@ int main() {
   PrintFigure("max_abs_xbar_after_5s", s.max_abs_error_after_5s_rad, "rad");
   PrintFigure("mean_abs_u_healthy", s.mean_abs_u_healthy_Nm, "Nm");
   PrintFigure("mean_abs_u_faulty", s.mean_abs_u_faulty_Nm, "Nm");
+  const std::uint64_t rejected = task.counters().rejected_by_controller + unanswered;
   PrintFigure("rejected_steps", static_cast<double>(rejected), "1");
   PrintCost("control_step", step_cost);
   PrintCost("task_period", task_cost);
