@@ -26,8 +26,19 @@
 
 namespace hil::protocol {
 
-/// Counter field: bits 8..11 of every frame (low nibble of byte 1).
-inline constexpr uint8_t kCounterModulo = 16;
+/// Counter field: bits 8..11 of every frame (low nibble of byte 1), 4 bits:
+/// every sender and checker counts with these.
+inline constexpr uint8_t kCounterModulus = 16;
+/// The counter value a sequence number maps to (n mod 16).
+constexpr uint8_t CounterOf(uint64_t sequence) {
+  return static_cast<uint8_t>(sequence % kCounterModulus);
+}
+/// The counter after c.
+constexpr uint8_t NextCounter(uint8_t c) { return CounterOf(uint64_t{c} + 1U); }
+/// How far b is ahead of a, mod 16 (0 = same counter).
+constexpr uint8_t CounterDelta(uint8_t a, uint8_t b) {
+  return CounterOf(static_cast<uint8_t>(b - a));
+}
 
 /// What a message decoder found, before any counter check.
 enum class DecodeStatus : uint8_t {
@@ -137,29 +148,14 @@ constexpr uint8_t E2eCrc(uint16_t data_id, const CanFrame& frame) {
   return Crc8Finish(reg);
 }
 
-/// E2E counters are 4 bits: every sender and checker counts with these.
-inline constexpr uint8_t kCounterModulus = 16;
-/// The counter value a sequence number maps to (n mod 16).
-constexpr uint8_t CounterOf(uint64_t sequence) {
-  return static_cast<uint8_t>(sequence % kCounterModulus);
-}
-/// The counter after c.
-constexpr uint8_t NextCounter(uint8_t c) { return CounterOf(uint64_t{c} + 1U); }
-/// How far b is ahead of a, mod 16 (0 = same counter).
-constexpr uint8_t CounterDelta(uint8_t a, uint8_t b) {
-  return static_cast<uint8_t>((b - a) & (kCounterModulus - 1U));
-}
-
 /// Writes the counter (mod 16) into bits 8..11 and then the CRC into byte 0.
 /// Call it last, after every other field of the frame is in place.
 constexpr void E2eProtect(uint16_t data_id, uint8_t counter, CanFrame& frame) {
-  frame.data[1] = static_cast<uint8_t>((frame.data[1] & 0xF0U) | (counter & 0x0FU));
+  frame.data[1] = static_cast<uint8_t>((frame.data[1] & 0xF0U) | CounterOf(counter));
   frame.data[0] = E2eCrc(data_id, frame);
 }
 
-constexpr uint8_t E2eCounterOf(const CanFrame& frame) {
-  return static_cast<uint8_t>(frame.data[1] & 0x0FU);
-}
+constexpr uint8_t E2eCounterOf(const CanFrame& frame) { return CounterOf(frame.data[1]); }
 
 constexpr bool E2eCrcMatches(uint16_t data_id, const CanFrame& frame) {
   return frame.dlc >= 2 && frame.data[0] == E2eCrc(data_id, frame);
@@ -187,8 +183,8 @@ class E2eChecker {
   constexpr E2eChecker() = default;
   explicit constexpr E2eChecker(Config config) : config_(config) {
     if (config_.max_delta_counter < 1) config_.max_delta_counter = 1;
-    if (config_.max_delta_counter > kCounterModulo - 1) {
-      config_.max_delta_counter = kCounterModulo - 1;
+    if (config_.max_delta_counter > kCounterModulus - 1) {
+      config_.max_delta_counter = kCounterModulus - 1;
     }
   }
 
@@ -197,7 +193,7 @@ class E2eChecker {
   [[nodiscard]] constexpr E2eResult Check(DecodeStatus status, uint8_t counter) {
     E2eResult result = ToE2eResult(status);
     if (status == DecodeStatus::kOk) {
-      result = CheckCounter(static_cast<uint8_t>(counter & 0x0FU));
+      result = CheckCounter(CounterOf(counter));
     }
     counters_.Add(result);
     return result;

@@ -16,6 +16,12 @@
 // from zero) and saturates at the field's limits, reporting it; decoding
 // divides the integer raw value by the exact power of ten 1/LSB, one correctly
 // rounded IEEE operation, so every platform decodes to the same bits.
+//
+// The bit positions live in one place: each message's field table (kStateFields
+// ... kFirmwareStatusFields, reachable through kMessages). Encode, Decode and
+// Quantize of every message are the same three generic routines
+// (internal::EncodeMessage, DecodeMessage, QuantizeMessage) walking that table
+// together with the message's members (internal::Layout<Msg>::Members).
 #pragma once
 
 #include <array>
@@ -23,7 +29,9 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <tuple>
 #include <type_traits>
+#include <utility>
 
 #include "common/protocol/can_frame.hpp"
 #include "common/protocol/e2e.hpp"
@@ -63,32 +71,6 @@ inline constexpr uint16_t kRunControlDataId = 0xB104;
 inline constexpr uint16_t kPlantStatusDataId = 0xB110;
 inline constexpr uint16_t kFirmwareStatusDataId = 0xB111;
 
-/// Static facts about one message, for tools, tests and dispatch.
-struct MessageInfo {
-  MessageId id;
-  uint8_t dlc;
-  uint16_t data_id;
-  const char* name;  ///< as in hil_bench.dbc
-};
-
-inline constexpr std::array<MessageInfo, 6> kMessages = {{
-    {MessageId::kState, 8, kStateDataId, "State"},
-    {MessageId::kCommand, 8, kCommandDataId, "Command"},
-    {MessageId::kFaultInject, 4, kFaultInjectDataId, "FaultInject"},
-    {MessageId::kRunControl, 8, kRunControlDataId, "RunControl"},
-    {MessageId::kPlantStatus, 8, kPlantStatusDataId, "PlantStatus"},
-    {MessageId::kFirmwareStatus, 8, kFirmwareStatusDataId, "FirmwareStatus"},
-}};
-
-/// The message an 11-bit id carries (any node), or nullptr if none.
-constexpr const MessageInfo* FindMessage(uint32_t can_id) {
-  if (can_id > kMaxStandardId) return nullptr;
-  for (const MessageInfo& info : kMessages) {
-    if (static_cast<uint8_t>(info.id) == MessageIdOf(can_id)) return &info;
-  }
-  return nullptr;
-}
-
 // ---------------------------------------------------------------------------
 // Scaling (raw integer <-> physical). Scales are exact powers of ten.
 
@@ -113,6 +95,257 @@ enum class EncodeStatus : uint8_t {
   kNotFinite = 2,  ///< a value was NaN/inf; 0 (or the low limit) was sent instead
   kBadNode = 3,    ///< node id > 15: nothing was written
 };
+
+// ---------------------------------------------------------------------------
+// Field descriptors: one per signal of hil_bench.dbc (a flags field stands for
+// the DBC's one-bit signals of its byte).
+
+struct FieldInfo {
+  const char* name;    ///< DBC signal name ("Flags" for a flags byte, see bit_names)
+  uint8_t start;       ///< first bit, Intel numbering (DBC @1)
+  uint8_t length;      ///< bits, 1..32
+  bool is_signed;      ///< two's complement (DBC -)
+  double scale;        ///< raw per physical unit, an exact power of ten; 1 for integers.
+                       ///< DBC factor = 1 / scale, offset 0
+  int64_t raw_min;     ///< smallest raw value the protocol allows (DBC min = raw_min / scale)
+  int64_t raw_max;     ///< largest (DBC max = raw_max / scale)
+  const char* const* bit_names;  ///< flags byte: DBC signal of bit i (one bit, unsigned)
+  uint8_t bit_count;             ///< named bits (the others are carried, not described)
+
+  constexpr bool is_flags() const { return bit_names != nullptr; }
+};
+
+/// A message's fields, in bit order; field 0 is the CRC, field 1 the counter.
+struct FieldTable {
+  const FieldInfo* fields;
+  std::size_t count;
+
+  constexpr std::size_t size() const { return count; }
+  constexpr const FieldInfo* begin() const { return fields; }
+  constexpr const FieldInfo* end() const { return fields + count; }
+  constexpr const FieldInfo& operator[](std::size_t i) const { return fields[i]; }
+};
+
+template <std::size_t N>
+constexpr FieldTable TableOf(const std::array<FieldInfo, N>& fields) {
+  return {fields.data(), N};
+}
+
+namespace internal {
+
+/// A physical signal: raw = round(value * scale), two's complement if signed.
+constexpr FieldInfo Scaled(const char* name, uint8_t start, uint8_t length, bool is_signed,
+                           double scale, int64_t raw_min, int64_t raw_max) {
+  return {name, start, length, is_signed, scale, raw_min, raw_max, nullptr, 0};
+}
+/// An unsigned integer or enum signal, valid in [raw_min, raw_max].
+constexpr FieldInfo Integer(const char* name, uint8_t start, uint8_t length, int64_t raw_min,
+                            int64_t raw_max) {
+  return {name, start, length, false, 1.0, raw_min, raw_max, nullptr, 0};
+}
+/// A flags byte whose first N bits the DBC names.
+template <std::size_t N>
+constexpr FieldInfo Flags(uint8_t start, const std::array<const char*, N>& bit_names) {
+  return {"Flags", start, 8, false, 1.0, 0, 0xFF, bit_names.data(), static_cast<uint8_t>(N)};
+}
+
+inline constexpr FieldInfo kCrcField = Integer("Crc", 0, 8, 0, 0xFF);
+inline constexpr FieldInfo kCounterField = Integer("Counter", 8, 4, 0, kCounterModulus - 1);
+inline constexpr FieldInfo kVersionField = Integer("ProtocolVersion", 56, 8, 0, 0xFF);
+
+}  // namespace internal
+
+// ---------------------------------------------------------------------------
+// State (plant -> firmware), id 0x01, DLC 8. In lockstep the plant sends
+// counter = step mod 16.
+
+struct StateMsg {
+  double position_rad = 0.0;    // [rad], |x| <= 134.217727
+  double velocity_rad_s = 0.0;  // [rad/s], |x| <= 838.8607
+  uint8_t counter = 0;          // 0..15
+};
+
+inline constexpr std::array<FieldInfo, 4> kStateFields = {{
+    internal::kCrcField,
+    internal::kCounterField,
+    internal::Scaled("Position", 12, 28, true, kPositionScale, kPositionRawMin, kPositionRawMax),
+    internal::Scaled("Velocity", 40, 24, true, kVelocityScale, kVelocityRawMin, kVelocityRawMax),
+}};
+
+// ---------------------------------------------------------------------------
+// Command (firmware -> plant), id 0x02, DLC 8. Byte 7 is reserved (sent 0,
+// ignored on receive).
+
+/// Firmware flag bits (Command byte 6, FirmwareStatus byte 6).
+inline constexpr uint8_t kFwFlagSafeState = 1U << 0;      ///< task is in its safe state (u = 0)
+inline constexpr uint8_t kFwFlagStateStale = 1U << 1;     ///< no new State this period
+inline constexpr uint8_t kFwFlagInputRejected = 1U << 2;  ///< last State failed supervision/E2E
+inline constexpr uint8_t kFwFlagOverrun = 1U << 3;        ///< the period overran its deadline
+/// Their DBC signal names, bit 0 first.
+inline constexpr std::array<const char*, 4> kFwFlagNames = {
+    {"SafeState", "StateStale", "InputRejected", "Overrun"}};
+
+struct CommandMsg {
+  double u_Nm = 0.0;         // [N·m], |u| <= 2147.483647
+  uint8_t counter = 0;       // 0..15
+  uint8_t echo_counter = 0;  // 0..15, counter of the State this command answers
+  uint8_t flags = 0;         // kFwFlag* bits
+};
+
+inline constexpr std::array<FieldInfo, 5> kCommandFields = {{
+    internal::kCrcField,
+    internal::kCounterField,
+    internal::Integer("EchoCounter", 12, 4, 0, kCounterModulus - 1),
+    internal::Scaled("U", 16, 32, true, kTorqueScale, kTorqueRawMin, kTorqueRawMax),
+    internal::Flags(48, kFwFlagNames),
+}};
+
+// ---------------------------------------------------------------------------
+// FaultInject (tool -> plant), id 0x03, DLC 4
+// mode 0: clear the override, follow the scenario's delta schedule (delta sent
+//         as 1.0, decoded as 1.0 whatever it was)
+// mode 1: override delta with the given value
+// delta must be in (0, 1] (raw 1..10000) in both modes, else kOutOfRange.
+
+enum class FaultMode : uint8_t {
+  kFollowSchedule = 0,
+  kOverrideDelta = 1,
+};
+
+struct FaultInjectMsg {
+  FaultMode mode = FaultMode::kFollowSchedule;
+  double delta = 1.0;   // actuator effectiveness, (0, 1]; used when mode = kOverrideDelta
+  uint8_t counter = 0;  // 0..15
+};
+
+inline constexpr std::array<FieldInfo, 4> kFaultInjectFields = {{
+    internal::kCrcField,
+    internal::kCounterField,
+    internal::Integer("Mode", 12, 4, 0, static_cast<uint8_t>(FaultMode::kOverrideDelta)),
+    internal::Scaled("Delta", 16, 16, false, kDeltaScale, kDeltaRawMin, kDeltaRawMax),
+}};
+
+// ---------------------------------------------------------------------------
+// RunControl (plant -> firmware), id 0x04, DLC 8. Bits 48..63 reserved (sent
+// 0, ignored). The period must be > 0 for every command (stop carries the
+// run's period).
+
+enum class RunCommand : uint8_t {
+  kStartLockstep = 1,  ///< plant owns time; one period per answered State
+  kStartRealTime = 2,  ///< both on their own clocks
+  kStop = 3,           ///< end of run
+};
+
+struct RunControlMsg {
+  RunCommand command = RunCommand::kStop;
+  uint32_t period_ns = 0;  // [ns], > 0 (the receiver rejects 0)
+  uint8_t counter = 0;     // 0..15
+};
+
+inline constexpr std::array<FieldInfo, 4> kRunControlFields = {{
+    internal::kCrcField,
+    internal::kCounterField,
+    internal::Integer("Command", 12, 4, static_cast<uint8_t>(RunCommand::kStartLockstep),
+                      static_cast<uint8_t>(RunCommand::kStop)),
+    internal::Integer("PeriodNs", 16, 32, 1, std::numeric_limits<uint32_t>::max()),
+}};
+
+// ---------------------------------------------------------------------------
+// PlantStatus (plant -> all), id 0x10, DLC 8.
+
+enum class PlantMode : uint8_t {
+  kIdle = 0,      ///< waiting for the firmware / before start
+  kLockstep = 1,  ///< running, lockstep
+  kRealTime = 2,  ///< running, real time
+  kStopped = 3,   ///< run finished
+};
+
+inline constexpr uint8_t kPlantFlagActuatorSaturated = 1U << 0;  ///< |tau| hit T last period
+inline constexpr uint8_t kPlantFlagDeltaOverride = 1U << 1;      ///< a FaultInject override is on
+inline constexpr uint8_t kPlantFlagE2eErrors = 1U << 2;          ///< rejected frames seen
+/// Their DBC signal names, bit 0 first.
+inline constexpr std::array<const char*, 3> kPlantFlagNames = {
+    {"ActuatorSaturated", "DeltaOverride", "E2eErrors"}};
+
+struct PlantStatusMsg {
+  PlantMode mode = PlantMode::kIdle;
+  uint32_t step = 0;                            // control periods integrated so far
+  uint8_t flags = 0;                            // kPlantFlag* bits
+  uint8_t protocol_version = kProtocolVersion;  // decoded; Encode always sends kProtocolVersion
+  uint8_t counter = 0;                          // 0..15
+};
+
+inline constexpr std::array<FieldInfo, 6> kPlantStatusFields = {{
+    internal::kCrcField,
+    internal::kCounterField,
+    internal::Integer("Mode", 12, 4, 0, static_cast<uint8_t>(PlantMode::kStopped)),
+    internal::Integer("Step", 16, 32, 0, std::numeric_limits<uint32_t>::max()),
+    internal::Flags(48, kPlantFlagNames),
+    internal::kVersionField,
+}};
+
+// ---------------------------------------------------------------------------
+// FirmwareStatus (firmware -> all), id 0x11, DLC 8. The counts saturate at
+// 65535 (the sender clamps).
+
+enum class TaskState : uint8_t {
+  kInit = 0,
+  kRunning = 1,
+  kSafe = 2,
+};
+
+struct FirmwareStatusMsg {
+  TaskState task_state = TaskState::kInit;
+  uint16_t rejected_frames = 0;                 // frames dropped by E2E/decode since start
+  uint16_t overruns = 0;                        // periods that missed their deadline
+  uint8_t flags = 0;                            // kFwFlag* bits
+  uint8_t protocol_version = kProtocolVersion;  // decoded; Encode always sends kProtocolVersion
+  uint8_t counter = 0;                          // 0..15
+};
+
+inline constexpr std::array<FieldInfo, 7> kFirmwareStatusFields = {{
+    internal::kCrcField,
+    internal::kCounterField,
+    internal::Integer("TaskState", 12, 4, 0, static_cast<uint8_t>(TaskState::kSafe)),
+    internal::Integer("RejectedFrames", 16, 16, 0, std::numeric_limits<uint16_t>::max()),
+    internal::Integer("Overruns", 32, 16, 0, std::numeric_limits<uint16_t>::max()),
+    internal::Flags(48, kFwFlagNames),
+    internal::kVersionField,
+}};
+
+// ---------------------------------------------------------------------------
+// The message table
+
+/// Static facts about one message, for tools, tests and dispatch.
+struct MessageInfo {
+  MessageId id;
+  uint8_t dlc;
+  uint16_t data_id;
+  const char* name;   ///< as in hil_bench.dbc
+  FieldTable fields;  ///< every signal, in bit order
+};
+
+inline constexpr std::array<MessageInfo, 6> kMessages = {{
+    {MessageId::kState, 8, kStateDataId, "State", TableOf(kStateFields)},
+    {MessageId::kCommand, 8, kCommandDataId, "Command", TableOf(kCommandFields)},
+    {MessageId::kFaultInject, 4, kFaultInjectDataId, "FaultInject", TableOf(kFaultInjectFields)},
+    {MessageId::kRunControl, 8, kRunControlDataId, "RunControl", TableOf(kRunControlFields)},
+    {MessageId::kPlantStatus, 8, kPlantStatusDataId, "PlantStatus", TableOf(kPlantStatusFields)},
+    {MessageId::kFirmwareStatus, 8, kFirmwareStatusDataId, "FirmwareStatus",
+     TableOf(kFirmwareStatusFields)},
+}};
+
+/// The message an 11-bit id carries (any node), or nullptr if none.
+constexpr const MessageInfo* FindMessage(uint32_t can_id) {
+  if (can_id > kMaxStandardId) return nullptr;
+  for (const MessageInfo& info : kMessages) {
+    if (static_cast<uint8_t>(info.id) == MessageIdOf(can_id)) return &info;
+  }
+  return nullptr;
+}
+
+// ---------------------------------------------------------------------------
+// The codec: generic field helpers and the three routines every message uses.
 
 namespace internal {
 
@@ -156,367 +389,269 @@ constexpr uint64_t Mask(unsigned length) {
   return length >= 64 ? ~uint64_t{0} : ((uint64_t{1} << length) - 1U);
 }
 
-constexpr uint64_t GetUnsigned(uint64_t word, unsigned start, unsigned length) {
-  return (word >> start) & Mask(length);
-}
-
-/// Two's-complement field, sign-extended without implementation-defined shifts.
-constexpr int64_t GetSigned(uint64_t word, unsigned start, unsigned length) {
-  const uint64_t u = GetUnsigned(word, start, length);
-  const uint64_t sign = uint64_t{1} << (length - 1U);
+/// The field's raw value: zero-extended, or sign-extended (two's complement)
+/// without implementation-defined shifts.
+constexpr int64_t GetRaw(uint64_t word, const FieldInfo& field) {
+  const uint64_t u = (word >> field.start) & Mask(field.length);
+  if (!field.is_signed) return static_cast<int64_t>(u);
+  const uint64_t sign = uint64_t{1} << (field.length - 1U);
   return u >= sign ? static_cast<int64_t>(u - sign) - static_cast<int64_t>(sign)
                    : static_cast<int64_t>(u);
 }
 
-constexpr void Put(uint64_t& word, unsigned start, unsigned length, uint64_t value) {
-  word = (word & ~(Mask(length) << start)) | ((value & Mask(length)) << start);
+/// Writes raw into the field, two's complement, masked to its length.
+constexpr void PutRaw(uint64_t& word, const FieldInfo& field, int64_t raw) {
+  const uint64_t mask = Mask(field.length);
+  word = (word & ~(mask << field.start)) | ((static_cast<uint64_t>(raw) & mask) << field.start);
 }
 
-constexpr void PutSigned(uint64_t& word, unsigned start, unsigned length, int64_t value) {
-  Put(word, start, length, static_cast<uint64_t>(value));  // two's complement, masked
+constexpr bool InRange(const FieldInfo& field, int64_t raw) {
+  return raw >= field.raw_min && raw <= field.raw_max;
+}
+
+// One member <-> one field. A double is a physical value (rounded, saturated
+// at the field's limits); an integer or enum is its raw value, masked to the
+// field on send (the receiver's range check rejects what the protocol forbids).
+
+inline EncodeStatus PutMember(uint64_t& word, const FieldInfo& field, double value) {
+  const Raw raw = ToRaw(value, field.scale, field.raw_min, field.raw_max);
+  PutRaw(word, field, raw.value);
+  return raw.status;
+}
+template <typename T>
+constexpr EncodeStatus PutMember(uint64_t& word, const FieldInfo& field, T value) {
+  PutRaw(word, field, static_cast<int64_t>(value));
+  return EncodeStatus::kOk;
+}
+
+constexpr void GetMember(const FieldInfo& field, int64_t raw, double& value) {
+  value = FromRaw(raw, field.scale);
+}
+template <typename T>
+constexpr void GetMember(const FieldInfo& /*field*/, int64_t raw, T& value) {
+  value = static_cast<T>(raw);
+}
+
+/// What the receiver will decode: a double is quantized, an integer is masked
+/// to its field (counters mod 16), an enum is left as it is (an unknown value
+/// is rejected by the receiver, not mapped to another).
+inline void QuantizeMember(const FieldInfo& field, double& value, EncodeStatus& status) {
+  const Raw raw = ToRaw(value, field.scale, field.raw_min, field.raw_max);
+  status = Worse(status, raw.status);
+  value = FromRaw(raw.value, field.scale);
+}
+template <typename T>
+constexpr void QuantizeMember(const FieldInfo& field, T& value, EncodeStatus& /*status*/) {
+  if constexpr (!std::is_enum_v<T>) {
+    value = static_cast<T>(static_cast<uint64_t>(value) & Mask(field.length));
+  }
+}
+
+constexpr std::size_t IndexOf(MessageId id) {
+  for (std::size_t i = 0; i < kMessages.size(); ++i) {
+    if (kMessages[i].id == id) return i;
+  }
+  return kMessages.size();
+}
+
+/// Which message a struct is, and which member goes with which field:
+/// Members(msg) lists the members for fields 1.. of the table (field 0 is the
+/// CRC). ToWire: what the sender fixes before sending (Encode, Quantize);
+/// FromWire: what the receiver derives after decoding.
+template <typename Msg>
+struct Layout {};  // specialised for each message struct below
+
+template <MessageId Id>
+struct LayoutOf {
+  static constexpr const MessageInfo& kInfo = kMessages[IndexOf(Id)];
+  template <typename Msg>
+  static constexpr void ToWire(Msg& /*msg*/) {}
+  template <typename Msg>
+  static constexpr void FromWire(Msg& /*msg*/) {}
+};
+
+template <>
+struct Layout<StateMsg> : LayoutOf<MessageId::kState> {
+  template <typename M>
+  static constexpr auto Members(M& m) {
+    return std::tie(m.counter, m.position_rad, m.velocity_rad_s);
+  }
+};
+
+template <>
+struct Layout<CommandMsg> : LayoutOf<MessageId::kCommand> {
+  template <typename M>
+  static constexpr auto Members(M& m) {
+    return std::tie(m.counter, m.echo_counter, m.u_Nm, m.flags);
+  }
+};
+
+template <>
+struct Layout<FaultInjectMsg> : LayoutOf<MessageId::kFaultInject> {
+  template <typename M>
+  static constexpr auto Members(M& m) {
+    return std::tie(m.counter, m.mode, m.delta);
+  }
+  /// Mode kFollowSchedule sends (and decodes as) delta 1.0, no fault, so that
+  /// every valid frame has delta in (0, 1].
+  static constexpr void ToWire(FaultInjectMsg& m) {
+    if (m.mode != FaultMode::kOverrideDelta) m.delta = 1.0;
+  }
+  static constexpr void FromWire(FaultInjectMsg& m) { ToWire(m); }
+};
+
+template <>
+struct Layout<RunControlMsg> : LayoutOf<MessageId::kRunControl> {
+  template <typename M>
+  static constexpr auto Members(M& m) {
+    return std::tie(m.counter, m.command, m.period_ns);
+  }
+};
+
+/// Status messages always send the sender's kProtocolVersion.
+template <MessageId Id>
+struct StatusLayoutOf : LayoutOf<Id> {
+  template <typename Msg>
+  static constexpr void ToWire(Msg& m) {
+    m.protocol_version = kProtocolVersion;
+  }
+};
+
+template <>
+struct Layout<PlantStatusMsg> : StatusLayoutOf<MessageId::kPlantStatus> {
+  template <typename M>
+  static constexpr auto Members(M& m) {
+    return std::tie(m.counter, m.mode, m.step, m.flags, m.protocol_version);
+  }
+};
+
+template <>
+struct Layout<FirmwareStatusMsg> : StatusLayoutOf<MessageId::kFirmwareStatus> {
+  template <typename M>
+  static constexpr auto Members(M& m) {
+    return std::tie(m.counter, m.task_state, m.rejected_frames, m.overruns, m.flags,
+                    m.protocol_version);
+  }
+};
+
+/// Enables the public codec for the message structs (those with a Layout).
+template <typename Msg>
+using IfMessage = std::void_t<decltype(Layout<Msg>::kInfo)>;
+
+template <typename L, typename Members, typename F, std::size_t... I>
+constexpr void ForEachFieldOf(Members& members, F& f, std::index_sequence<I...> /*indices*/) {
+  (f(L::kInfo.fields[I + 1], std::get<I>(members)), ...);
+}
+
+/// Calls f(field, member) for every member with its field (fields 1..).
+template <typename Msg, typename F>
+constexpr void ForEachField(Msg& msg, F&& f) {
+  using L = Layout<std::remove_const_t<Msg>>;
+  auto members = L::Members(msg);
+  constexpr std::size_t kCount = std::tuple_size_v<decltype(members)>;
+  static_assert(kCount + 1 == L::kInfo.fields.size(),
+                "Layout::Members must name one member per field after the CRC");
+  ForEachFieldOf<L>(members, f, std::make_index_sequence<kCount>{});
 }
 
 /// Starts a frame: id, DLC, zeroed data.
-constexpr bool Begin(MessageId message, uint8_t node_id, uint8_t dlc, CanFrame& frame) {
+constexpr bool Begin(const MessageInfo& info, uint8_t node_id, CanFrame& frame) {
   if (node_id > kMaxNodeId) return false;
-  frame.id = MakeCanId(message, node_id);
-  frame.dlc = dlc;
+  frame.id = MakeCanId(info.id, node_id);
+  frame.dlc = info.dlc;
   frame.data = {};
   frame.rx_timestamp_ns = 0;
   return true;
 }
 
-/// Writes the payload word, then counter and CRC.
-constexpr void Finish(uint64_t word, uint16_t data_id, uint8_t counter, CanFrame& frame) {
-  StoreLe(word, frame);
-  E2eProtect(data_id, counter, frame);
-}
-
 /// Checks id (any node), DLC and CRC; on success loads the payload word.
-constexpr DecodeStatus Open(const CanFrame& frame, MessageId message, uint8_t dlc, uint16_t data_id,
-                            uint64_t& word) {
-  if (frame.id > kMaxStandardId || MessageIdOf(frame.id) != static_cast<uint8_t>(message)) {
+constexpr DecodeStatus Open(const CanFrame& frame, const MessageInfo& info, uint64_t& word) {
+  if (frame.id > kMaxStandardId || MessageIdOf(frame.id) != static_cast<uint8_t>(info.id)) {
     return DecodeStatus::kUnknownId;
   }
-  if (frame.dlc != dlc) return DecodeStatus::kBadLength;
-  if (!E2eCrcMatches(data_id, frame)) return DecodeStatus::kBadCrc;
+  if (frame.dlc != info.dlc) return DecodeStatus::kBadLength;
+  if (!E2eCrcMatches(info.data_id, frame)) return DecodeStatus::kBadCrc;
   word = LoadLe(frame);
-  if (dlc < 8) word &= Mask(8U * dlc);  // bytes past the DLC are don't-care
+  if (info.dlc < 8) word &= Mask(8U * info.dlc);  // bytes past the DLC are don't-care
   return DecodeStatus::kOk;
+}
+
+template <typename Msg>
+EncodeStatus EncodeMessage(const Msg& in, uint8_t node_id, CanFrame& frame) {
+  using L = Layout<Msg>;
+  if (!Begin(L::kInfo, node_id, frame)) return EncodeStatus::kBadNode;
+  Msg msg = in;
+  L::ToWire(msg);
+  uint64_t word = 0;
+  EncodeStatus status = EncodeStatus::kOk;
+  ForEachField(msg, [&](const FieldInfo& field, const auto& member) {
+    status = Worse(status, PutMember(word, field, member));
+  });
+  StoreLe(word, frame);
+  E2eProtect(L::kInfo.data_id, msg.counter, frame);  // counter (again) and CRC, last
+  return status;
+}
+
+/// Checks id, DLC, CRC, then every field's range; writes out only on kOk.
+template <typename Msg>
+DecodeStatus DecodeMessage(const CanFrame& frame, Msg& out) {
+  using L = Layout<Msg>;
+  uint64_t word = 0;
+  const DecodeStatus status = Open(frame, L::kInfo, word);
+  if (status != DecodeStatus::kOk) return status;
+  for (const FieldInfo& field : L::kInfo.fields) {
+    if (!InRange(field, GetRaw(word, field))) return DecodeStatus::kOutOfRange;
+  }
+  Msg msg{};
+  ForEachField(msg, [&](const FieldInfo& field, auto& member) {
+    GetMember(field, GetRaw(word, field), member);
+  });
+  L::FromWire(msg);
+  out = msg;
+  return DecodeStatus::kOk;
+}
+
+template <typename Msg>
+Msg QuantizeMessage(const Msg& in, EncodeStatus* status) {
+  using L = Layout<Msg>;
+  Msg msg = in;
+  L::ToWire(msg);
+  EncodeStatus worst = EncodeStatus::kOk;
+  ForEachField(msg, [&](const FieldInfo& field, auto& member) {
+    QuantizeMember(field, member, worst);
+  });
+  if (status != nullptr) *status = worst;
+  return msg;
 }
 
 }  // namespace internal
 
 // ---------------------------------------------------------------------------
-// State (plant -> firmware), id 0x01, DLC 8
-//   0..7 CRC | 8..11 counter | 12..39 position int28 [1e-6 rad] | 40..63 velocity int24 [1e-4
-//   rad/s]
-// In lockstep the plant sends counter = step mod 16.
+// The public codec, for every message struct above (StateMsg ... FirmwareStatusMsg).
+//
+// Encode builds the frame (id for node_id, DLC, fields, counter mod 16, CRC)
+// and says whether a value was saturated or not finite; kBadNode writes
+// nothing. Reserved bits are sent 0 and ignored on receive; mode
+// kFollowSchedule sends delta 1.0 whatever msg.delta is; status messages
+// always send kProtocolVersion. Decode checks, in this order, id (any node),
+// DLC, CRC and the fields' ranges (unknown enum values, delta outside (0, 1],
+// period 0) and writes msg only on kOk; a status frame of another protocol
+// version decodes (the receiver decides what to do about it). Quantize gives
+// exactly what the receiver will decode, without building a frame.
 
-struct StateMsg {
-  double position_rad = 0.0;    // [rad], |x| <= 134.217727
-  double velocity_rad_s = 0.0;  // [rad/s], |x| <= 838.8607
-  uint8_t counter = 0;          // 0..15
-};
-
-/// The message exactly as the receiver will decode it (the bus's quantization
-/// and saturation, no frame built). Counter is taken mod 16.
-inline StateMsg Quantize(const StateMsg& msg, EncodeStatus* status = nullptr) {
-  const internal::Raw x =
-      internal::ToRaw(msg.position_rad, kPositionScale, kPositionRawMin, kPositionRawMax);
-  const internal::Raw v =
-      internal::ToRaw(msg.velocity_rad_s, kVelocityScale, kVelocityRawMin, kVelocityRawMax);
-  if (status != nullptr) *status = internal::Worse(x.status, v.status);
-  return {internal::FromRaw(x.value, kPositionScale), internal::FromRaw(v.value, kVelocityScale),
-          static_cast<uint8_t>(msg.counter & 0x0FU)};
+template <typename Msg, typename = internal::IfMessage<Msg>>
+[[nodiscard]] EncodeStatus Encode(const Msg& msg, uint8_t node_id, CanFrame& frame) {
+  return internal::EncodeMessage(msg, node_id, frame);
 }
 
-[[nodiscard]] inline EncodeStatus Encode(const StateMsg& msg, uint8_t node_id, CanFrame& frame) {
-  if (!internal::Begin(MessageId::kState, node_id, 8, frame)) return EncodeStatus::kBadNode;
-  const internal::Raw x =
-      internal::ToRaw(msg.position_rad, kPositionScale, kPositionRawMin, kPositionRawMax);
-  const internal::Raw v =
-      internal::ToRaw(msg.velocity_rad_s, kVelocityScale, kVelocityRawMin, kVelocityRawMax);
-  uint64_t word = 0;
-  internal::PutSigned(word, 12, 28, x.value);
-  internal::PutSigned(word, 40, 24, v.value);
-  internal::Finish(word, kStateDataId, msg.counter, frame);
-  return internal::Worse(x.status, v.status);
+template <typename Msg, typename = internal::IfMessage<Msg>>
+[[nodiscard]] DecodeStatus Decode(const CanFrame& frame, Msg& msg) {
+  return internal::DecodeMessage(frame, msg);
 }
 
-[[nodiscard]] inline DecodeStatus Decode(const CanFrame& frame, StateMsg& msg) {
-  uint64_t word = 0;
-  const DecodeStatus status = internal::Open(frame, MessageId::kState, 8, kStateDataId, word);
-  if (status != DecodeStatus::kOk) return status;
-  msg.counter = static_cast<uint8_t>(internal::GetUnsigned(word, 8, 4));
-  msg.position_rad = internal::FromRaw(internal::GetSigned(word, 12, 28), kPositionScale);
-  msg.velocity_rad_s = internal::FromRaw(internal::GetSigned(word, 40, 24), kVelocityScale);
-  return DecodeStatus::kOk;
-}
-
-// ---------------------------------------------------------------------------
-// Command (firmware -> plant), id 0x02, DLC 8
-//   0..7 CRC | 8..11 counter | 12..15 echo (counter of the State answered)
-//   16..47 u int32 [1e-6 N·m] | 48..55 firmware flags | 56..63 reserved (sent 0, ignored)
-
-/// Firmware flag bits (Command byte 6, FirmwareStatus byte 6).
-inline constexpr uint8_t kFwFlagSafeState = 1U << 0;      ///< task is in its safe state (u = 0)
-inline constexpr uint8_t kFwFlagStateStale = 1U << 1;     ///< no new State this period
-inline constexpr uint8_t kFwFlagInputRejected = 1U << 2;  ///< last State failed supervision/E2E
-inline constexpr uint8_t kFwFlagOverrun = 1U << 3;        ///< the period overran its deadline
-
-struct CommandMsg {
-  double u_Nm = 0.0;         // [N·m], |u| <= 2147.483647
-  uint8_t counter = 0;       // 0..15
-  uint8_t echo_counter = 0;  // 0..15, counter of the State this command answers
-  uint8_t flags = 0;         // kFwFlag* bits
-};
-
-inline CommandMsg Quantize(const CommandMsg& msg, EncodeStatus* status = nullptr) {
-  const internal::Raw u = internal::ToRaw(msg.u_Nm, kTorqueScale, kTorqueRawMin, kTorqueRawMax);
-  if (status != nullptr) *status = u.status;
-  return {internal::FromRaw(u.value, kTorqueScale), static_cast<uint8_t>(msg.counter & 0x0FU),
-          static_cast<uint8_t>(msg.echo_counter & 0x0FU), msg.flags};
-}
-
-[[nodiscard]] inline EncodeStatus Encode(const CommandMsg& msg, uint8_t node_id, CanFrame& frame) {
-  if (!internal::Begin(MessageId::kCommand, node_id, 8, frame)) return EncodeStatus::kBadNode;
-  const internal::Raw u = internal::ToRaw(msg.u_Nm, kTorqueScale, kTorqueRawMin, kTorqueRawMax);
-  uint64_t word = 0;
-  internal::Put(word, 12, 4, msg.echo_counter);
-  internal::PutSigned(word, 16, 32, u.value);
-  internal::Put(word, 48, 8, msg.flags);
-  internal::Finish(word, kCommandDataId, msg.counter, frame);
-  return u.status;
-}
-
-[[nodiscard]] inline DecodeStatus Decode(const CanFrame& frame, CommandMsg& msg) {
-  uint64_t word = 0;
-  const DecodeStatus status = internal::Open(frame, MessageId::kCommand, 8, kCommandDataId, word);
-  if (status != DecodeStatus::kOk) return status;
-  msg.counter = static_cast<uint8_t>(internal::GetUnsigned(word, 8, 4));
-  msg.echo_counter = static_cast<uint8_t>(internal::GetUnsigned(word, 12, 4));
-  msg.u_Nm = internal::FromRaw(internal::GetSigned(word, 16, 32), kTorqueScale);
-  msg.flags = static_cast<uint8_t>(internal::GetUnsigned(word, 48, 8));
-  return DecodeStatus::kOk;  // byte 7 is reserved: ignored on receive
-}
-
-// ---------------------------------------------------------------------------
-// FaultInject (tool -> plant), id 0x03, DLC 4
-//   0..7 CRC | 8..11 counter | 12..15 mode | 16..31 delta uint16 [1e-4]
-// mode 0: clear the override, follow the scenario's delta schedule (delta sent
-//         as 1.0, decoded as 1.0 whatever it was)
-// mode 1: override delta with the given value
-// delta must be in (0, 1] (raw 1..10000) in both modes, else kOutOfRange.
-
-enum class FaultMode : uint8_t {
-  kFollowSchedule = 0,
-  kOverrideDelta = 1,
-};
-
-struct FaultInjectMsg {
-  FaultMode mode = FaultMode::kFollowSchedule;
-  double delta = 1.0;   // actuator effectiveness, (0, 1]; used when mode = kOverrideDelta
-  uint8_t counter = 0;  // 0..15
-};
-
-inline FaultInjectMsg Quantize(const FaultInjectMsg& msg, EncodeStatus* status = nullptr) {
-  if (msg.mode != FaultMode::kOverrideDelta) {
-    if (status != nullptr) *status = EncodeStatus::kOk;
-    return {msg.mode, 1.0, static_cast<uint8_t>(msg.counter & 0x0FU)};
-  }
-  const internal::Raw d = internal::ToRaw(msg.delta, kDeltaScale, kDeltaRawMin, kDeltaRawMax);
-  if (status != nullptr) *status = d.status;
-  return {msg.mode, internal::FromRaw(d.value, kDeltaScale),
-          static_cast<uint8_t>(msg.counter & 0x0FU)};
-}
-
-/// In mode kFollowSchedule the delta field is sent as 1.0 (no fault) whatever
-/// msg.delta is, so every valid frame has delta in (0, 1].
-[[nodiscard]] inline EncodeStatus Encode(const FaultInjectMsg& msg, uint8_t node_id,
-                                         CanFrame& frame) {
-  if (!internal::Begin(MessageId::kFaultInject, node_id, 4, frame)) {
-    return EncodeStatus::kBadNode;
-  }
-  internal::Raw d{kDeltaRawMax, EncodeStatus::kOk};
-  if (msg.mode == FaultMode::kOverrideDelta) {
-    d = internal::ToRaw(msg.delta, kDeltaScale, kDeltaRawMin, kDeltaRawMax);
-  }
-  uint64_t word = 0;
-  internal::Put(word, 12, 4, static_cast<uint8_t>(msg.mode));
-  internal::Put(word, 16, 16, static_cast<uint64_t>(d.value));
-  internal::Finish(word, kFaultInjectDataId, msg.counter, frame);
-  return d.status;
-}
-
-[[nodiscard]] inline DecodeStatus Decode(const CanFrame& frame, FaultInjectMsg& msg) {
-  uint64_t word = 0;
-  const DecodeStatus status =
-      internal::Open(frame, MessageId::kFaultInject, 4, kFaultInjectDataId, word);
-  if (status != DecodeStatus::kOk) return status;
-  const uint64_t mode = internal::GetUnsigned(word, 12, 4);
-  const int64_t raw = static_cast<int64_t>(internal::GetUnsigned(word, 16, 16));
-  if (mode > static_cast<uint8_t>(FaultMode::kOverrideDelta)) return DecodeStatus::kOutOfRange;
-  if (raw < kDeltaRawMin || raw > kDeltaRawMax) return DecodeStatus::kOutOfRange;
-  msg.counter = static_cast<uint8_t>(internal::GetUnsigned(word, 8, 4));
-  msg.mode = static_cast<FaultMode>(mode);
-  msg.delta = mode == 0 ? 1.0 : internal::FromRaw(raw, kDeltaScale);
-  return DecodeStatus::kOk;
-}
-
-// ---------------------------------------------------------------------------
-// RunControl (plant -> firmware), id 0x04, DLC 8
-//   0..7 CRC | 8..11 counter | 12..15 command | 16..47 control period uint32 [ns]
-//   48..63 reserved (sent 0, ignored)
-// The period must be > 0 for every command (stop carries the run's period).
-
-enum class RunCommand : uint8_t {
-  kStartLockstep = 1,  ///< plant owns time; one period per answered State
-  kStartRealTime = 2,  ///< both on their own clocks
-  kStop = 3,           ///< end of run
-};
-
-struct RunControlMsg {
-  RunCommand command = RunCommand::kStop;
-  uint32_t period_ns = 0;  // [ns], > 0 (the receiver rejects 0)
-  uint8_t counter = 0;     // 0..15
-};
-
-[[nodiscard]] inline EncodeStatus Encode(const RunControlMsg& msg, uint8_t node_id,
-                                         CanFrame& frame) {
-  if (!internal::Begin(MessageId::kRunControl, node_id, 8, frame)) {
-    return EncodeStatus::kBadNode;
-  }
-  uint64_t word = 0;
-  internal::Put(word, 12, 4, static_cast<uint8_t>(msg.command));
-  internal::Put(word, 16, 32, msg.period_ns);
-  internal::Finish(word, kRunControlDataId, msg.counter, frame);
-  return EncodeStatus::kOk;
-}
-
-[[nodiscard]] inline DecodeStatus Decode(const CanFrame& frame, RunControlMsg& msg) {
-  uint64_t word = 0;
-  const DecodeStatus status =
-      internal::Open(frame, MessageId::kRunControl, 8, kRunControlDataId, word);
-  if (status != DecodeStatus::kOk) return status;
-  const uint64_t command = internal::GetUnsigned(word, 12, 4);
-  const auto period = static_cast<uint32_t>(internal::GetUnsigned(word, 16, 32));
-  if (command < static_cast<uint8_t>(RunCommand::kStartLockstep) ||
-      command > static_cast<uint8_t>(RunCommand::kStop)) {
-    return DecodeStatus::kOutOfRange;
-  }
-  if (period == 0) return DecodeStatus::kOutOfRange;
-  msg.counter = static_cast<uint8_t>(internal::GetUnsigned(word, 8, 4));
-  msg.command = static_cast<RunCommand>(command);
-  msg.period_ns = period;
-  return DecodeStatus::kOk;
-}
-
-// ---------------------------------------------------------------------------
-// PlantStatus (plant -> all), id 0x10, DLC 8
-//   0..7 CRC | 8..11 counter | 12..15 mode | 16..47 step uint32 | 48..55 flags
-//   56..63 protocol version
-
-enum class PlantMode : uint8_t {
-  kIdle = 0,      ///< waiting for the firmware / before start
-  kLockstep = 1,  ///< running, lockstep
-  kRealTime = 2,  ///< running, real time
-  kStopped = 3,   ///< run finished
-};
-
-inline constexpr uint8_t kPlantFlagActuatorSaturated = 1U << 0;  ///< |tau| hit T last period
-inline constexpr uint8_t kPlantFlagDeltaOverride = 1U << 1;      ///< a FaultInject override is on
-inline constexpr uint8_t kPlantFlagE2eErrors = 1U << 2;          ///< rejected frames seen
-
-struct PlantStatusMsg {
-  PlantMode mode = PlantMode::kIdle;
-  uint32_t step = 0;                            // control periods integrated so far
-  uint8_t flags = 0;                            // kPlantFlag* bits
-  uint8_t protocol_version = kProtocolVersion;  // decoded; Encode always sends kProtocolVersion
-  uint8_t counter = 0;                          // 0..15
-};
-
-[[nodiscard]] inline EncodeStatus Encode(const PlantStatusMsg& msg, uint8_t node_id,
-                                         CanFrame& frame) {
-  if (!internal::Begin(MessageId::kPlantStatus, node_id, 8, frame)) {
-    return EncodeStatus::kBadNode;
-  }
-  uint64_t word = 0;
-  internal::Put(word, 12, 4, static_cast<uint8_t>(msg.mode));
-  internal::Put(word, 16, 32, msg.step);
-  internal::Put(word, 48, 8, msg.flags);
-  internal::Put(word, 56, 8, kProtocolVersion);
-  internal::Finish(word, kPlantStatusDataId, msg.counter, frame);
-  return EncodeStatus::kOk;
-}
-
-/// A frame of another protocol version decodes (its version is in the
-/// message); the receiver decides what to do about it.
-[[nodiscard]] inline DecodeStatus Decode(const CanFrame& frame, PlantStatusMsg& msg) {
-  uint64_t word = 0;
-  const DecodeStatus status =
-      internal::Open(frame, MessageId::kPlantStatus, 8, kPlantStatusDataId, word);
-  if (status != DecodeStatus::kOk) return status;
-  const uint64_t mode = internal::GetUnsigned(word, 12, 4);
-  if (mode > static_cast<uint8_t>(PlantMode::kStopped)) return DecodeStatus::kOutOfRange;
-  msg.counter = static_cast<uint8_t>(internal::GetUnsigned(word, 8, 4));
-  msg.mode = static_cast<PlantMode>(mode);
-  msg.step = static_cast<uint32_t>(internal::GetUnsigned(word, 16, 32));
-  msg.flags = static_cast<uint8_t>(internal::GetUnsigned(word, 48, 8));
-  msg.protocol_version = static_cast<uint8_t>(internal::GetUnsigned(word, 56, 8));
-  return DecodeStatus::kOk;
-}
-
-// ---------------------------------------------------------------------------
-// FirmwareStatus (firmware -> all), id 0x11, DLC 8
-//   0..7 CRC | 8..11 counter | 12..15 task state | 16..31 rejected frames uint16
-//   32..47 overruns uint16 | 48..55 flags (kFwFlag*) | 56..63 protocol version
-// The counts saturate at 65535 (the sender clamps).
-
-enum class TaskState : uint8_t {
-  kInit = 0,
-  kRunning = 1,
-  kSafe = 2,
-};
-
-struct FirmwareStatusMsg {
-  TaskState task_state = TaskState::kInit;
-  uint16_t rejected_frames = 0;                 // frames dropped by E2E/decode since start
-  uint16_t overruns = 0;                        // periods that missed their deadline
-  uint8_t flags = 0;                            // kFwFlag* bits
-  uint8_t protocol_version = kProtocolVersion;  // decoded; Encode always sends kProtocolVersion
-  uint8_t counter = 0;                          // 0..15
-};
-
-[[nodiscard]] inline EncodeStatus Encode(const FirmwareStatusMsg& msg, uint8_t node_id,
-                                         CanFrame& frame) {
-  if (!internal::Begin(MessageId::kFirmwareStatus, node_id, 8, frame)) {
-    return EncodeStatus::kBadNode;
-  }
-  uint64_t word = 0;
-  internal::Put(word, 12, 4, static_cast<uint8_t>(msg.task_state));
-  internal::Put(word, 16, 16, msg.rejected_frames);
-  internal::Put(word, 32, 16, msg.overruns);
-  internal::Put(word, 48, 8, msg.flags);
-  internal::Put(word, 56, 8, kProtocolVersion);
-  internal::Finish(word, kFirmwareStatusDataId, msg.counter, frame);
-  return EncodeStatus::kOk;
-}
-
-[[nodiscard]] inline DecodeStatus Decode(const CanFrame& frame, FirmwareStatusMsg& msg) {
-  uint64_t word = 0;
-  const DecodeStatus status =
-      internal::Open(frame, MessageId::kFirmwareStatus, 8, kFirmwareStatusDataId, word);
-  if (status != DecodeStatus::kOk) return status;
-  const uint64_t state = internal::GetUnsigned(word, 12, 4);
-  if (state > static_cast<uint8_t>(TaskState::kSafe)) return DecodeStatus::kOutOfRange;
-  msg.counter = static_cast<uint8_t>(internal::GetUnsigned(word, 8, 4));
-  msg.task_state = static_cast<TaskState>(state);
-  msg.rejected_frames = static_cast<uint16_t>(internal::GetUnsigned(word, 16, 16));
-  msg.overruns = static_cast<uint16_t>(internal::GetUnsigned(word, 32, 16));
-  msg.flags = static_cast<uint8_t>(internal::GetUnsigned(word, 48, 8));
-  msg.protocol_version = static_cast<uint8_t>(internal::GetUnsigned(word, 56, 8));
-  return DecodeStatus::kOk;
+template <typename Msg, typename = internal::IfMessage<Msg>>
+Msg Quantize(const Msg& msg, EncodeStatus* status = nullptr) {
+  return internal::QuantizeMessage(msg, status);
 }
 
 /// Decodes a frame of message type Msg and runs the stream's counter check:
