@@ -1,18 +1,25 @@
-// Keeps common/protocol/hil_bench.dbc and the C++ codec in agreement: a small
-// DBC reader (BO_/SG_/BA_ "E2EDataId"/VERSION lines) extracts every signal from
-// frames built by the C++ encoder, using only the DBC's start bit, length,
-// sign, factor and offset, and compares with the message fields.
+// Keeps common/protocol/hil_bench.dbc and the C++ codec in agreement. The bit
+// positions live in two places only, the field tables of messages.hpp
+// (kMessages[i].fields) and the DBC, and this test binds them:
+//  - every message's id, name, DLC and E2E data id, and every signal's start
+//    bit, length, signedness, factor (= 1 / scale), offset (0) and [min|max]
+//    (= raw limits / scale) are the table's;
+//  - frames built by the C++ encoder, read with only the DBC's description,
+//    give the values the C++ decoder gives (the struct members go with the
+//    right signals).
+// A small DBC reader (VERSION, BO_, SG_, BA_ "E2EDataId" lines), hand-written
+// tokens rather than <regex>.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <map>
 #include <random>
-#include <regex>
 #include <set>
-#include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/protocol/messages.hpp"
@@ -51,47 +58,78 @@ struct Dbc {
   std::map<uint32_t, DbcMessage> messages;
 };
 
+/// The words of a DBC line: white space and the punctuation : | @ ( ) [ ] , ;
+/// separate them; a "quoted string" is one word (without the quotes, possibly
+/// empty). `SG_ U : 16|32@1- (1E-006,0) [-2147.483648|2147.483647] "N.m" PLANT`
+/// gives SG_, U, 16, 32, 1-, 1E-006, 0, -2147.483648, 2147.483647, N.m, PLANT.
+std::vector<std::string> Tokens(std::string_view line) {
+  constexpr std::string_view kSeparators = ":|@()[],;";
+  std::vector<std::string> tokens;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    const char c = line[i];
+    if (std::isspace(static_cast<unsigned char>(c)) != 0 ||
+        kSeparators.find(c) != std::string_view::npos) {
+      ++i;
+    } else if (c == '"') {
+      const std::size_t close = line.find('"', i + 1);
+      const std::size_t end = close == std::string_view::npos ? line.size() : close;
+      tokens.emplace_back(line.substr(i + 1, end - i - 1));
+      i = end + 1;
+    } else {
+      std::size_t end = i;
+      while (end < line.size() && std::isspace(static_cast<unsigned char>(line[end])) == 0 &&
+             kSeparators.find(line[end]) == std::string_view::npos && line[end] != '"') {
+        ++end;
+      }
+      tokens.emplace_back(line.substr(i, end - i));
+      i = end;
+    }
+  }
+  return tokens;
+}
+
+unsigned Unsigned(const std::string& word) { return static_cast<unsigned>(std::stoul(word)); }
+
 Dbc ReadDbc(const std::string& path) {
   std::ifstream in(path);
   EXPECT_TRUE(in.good()) << "cannot open " << path;
-  const std::regex version_re(R"re(^VERSION\s+"([^"]*)")re");
-  const std::regex bo_re(R"re(^BO_\s+(\d+)\s+(\w+)\s*:\s*(\d+)\s+(\w+))re");
-  const std::regex sg_re(
-      R"re(^\s+SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@([01])([+-])\s*\(([^,]+),([^)]+)\)\s*\[([^|]+)\|([^\]]+)\]\s*"([^"]*)"\s*(.*)$)re");
-  const std::regex ba_re(R"re(^BA_\s+"E2EDataId"\s+BO_\s+(\d+)\s+(\d+)\s*;)re");
   Dbc dbc;
   DbcMessage* current = nullptr;
   std::string line;
-  std::smatch m;
   while (std::getline(in, line)) {
-    if (std::regex_search(line, m, version_re)) {
-      dbc.version = m[1];
-    } else if (std::regex_search(line, m, bo_re)) {
+    const std::vector<std::string> t = Tokens(line);
+    if (t.empty()) {
+      current = nullptr;  // a blank line ends a BO_ block
+    } else if (t[0] == "VERSION" && t.size() >= 2) {
+      dbc.version = t[1];
+    } else if (t[0] == "BO_" && t.size() >= 5) {
       DbcMessage msg;
-      msg.id = static_cast<uint32_t>(std::stoul(m[1]));
-      msg.name = m[2];
-      msg.dlc = static_cast<unsigned>(std::stoul(m[3]));
-      msg.transmitter = m[4];
+      msg.id = Unsigned(t[1]);
+      msg.name = t[2];
+      msg.dlc = Unsigned(t[3]);
+      msg.transmitter = t[4];
       current = &(dbc.messages[msg.id] = msg);
-    } else if (std::regex_search(line, m, sg_re)) {
+    } else if (t[0] == "SG_") {
+      // SG_ name start length order+sign factor offset min max unit receivers...
+      EXPECT_GE(t.size(), 10U) << "short SG_ line: " << line;
       EXPECT_NE(current, nullptr) << "SG_ outside BO_: " << line;
-      if (current == nullptr) continue;
+      if (current == nullptr || t.size() < 10) continue;
       DbcSignal s;
-      s.name = m[1];
-      s.start = static_cast<unsigned>(std::stoul(m[2]));
-      s.length = static_cast<unsigned>(std::stoul(m[3]));
-      s.little_endian = m[4] == "1";
-      s.is_signed = m[5] == "-";
-      s.factor = std::stod(m[6]);
-      s.offset = std::stod(m[7]);
-      s.min = std::stod(m[8]);
-      s.max = std::stod(m[9]);
-      s.unit = m[10];
+      s.name = t[1];
+      s.start = Unsigned(t[2]);
+      s.length = Unsigned(t[3]);
+      EXPECT_EQ(t[4].size(), 2U) << line;
+      s.little_endian = t[4][0] == '1';
+      s.is_signed = t[4].back() == '-';
+      s.factor = std::stod(t[5]);
+      s.offset = std::stod(t[6]);
+      s.min = std::stod(t[7]);
+      s.max = std::stod(t[8]);
+      s.unit = t[9];
       current->signals.push_back(s);
-    } else if (std::regex_search(line, m, ba_re)) {
-      dbc.messages[static_cast<uint32_t>(std::stoul(m[1]))].data_id = std::stol(m[2]);
-    } else if (line.empty()) {
-      current = nullptr;
+    } else if (t[0] == "BA_" && t.size() >= 5 && t[1] == "E2EDataId" && t[2] == "BO_") {
+      dbc.messages[Unsigned(t[3])].data_id = std::stol(t[4]);
     }
   }
   return dbc;
@@ -100,6 +138,98 @@ Dbc ReadDbc(const std::string& path) {
 const Dbc& TheDbc() {
   static const Dbc dbc = ReadDbc(HIL_DBC_PATH);
   return dbc;
+}
+
+TEST(DbcTokensTest, SplitsOnPunctuationAndKeepsQuotedWords) {
+  const std::vector<std::string> t =
+      Tokens(R"( SG_ U : 16|32@1- (1E-006,0) [-2147.483648|2147.483647] "N.m" PLANT,TOOL)");
+  const std::vector<std::string> expected = {"SG_",          "U",           "16",  "32",
+                                             "1-",           "1E-006",      "0",   "-2147.483648",
+                                             "2147.483647", "N.m",         "PLANT", "TOOL"};
+  EXPECT_EQ(t, expected);
+  EXPECT_EQ(Tokens(R"(BA_ "E2EDataId" BO_ 16 45313;)"),
+            (std::vector<std::string>{"BA_", "E2EDataId", "BO_", "16", "45313"}));
+  EXPECT_EQ(Tokens(R"(x "" y)"), (std::vector<std::string>{"x", "", "y"}));
+}
+
+/// The DBC signals a table field stands for: itself, or a flags byte's named bits.
+std::vector<DbcSignal> SignalsOf(const FieldInfo& field) {
+  if (!field.is_flags()) {
+    DbcSignal s;
+    s.name = field.name;
+    s.start = field.start;
+    s.length = field.length;
+    s.is_signed = field.is_signed;
+    s.factor = 1.0 / field.scale;
+    s.min = static_cast<double>(field.raw_min) / field.scale;
+    s.max = static_cast<double>(field.raw_max) / field.scale;
+    return {s};
+  }
+  std::vector<DbcSignal> bits;
+  for (uint8_t i = 0; i < field.bit_count; ++i) {
+    DbcSignal s;
+    s.name = field.bit_names[i];
+    s.start = field.start + i;
+    s.length = 1;
+    s.max = 1.0;
+    bits.push_back(s);
+  }
+  return bits;
+}
+
+TEST(DbcAgreementTest, EverySignalIsTheFieldTablesBitForBit) {
+  for (const MessageInfo& info : kMessages) {
+    const auto it = TheDbc().messages.find(MakeCanId(info.id, 0));
+    ASSERT_NE(it, TheDbc().messages.end()) << info.name << " missing from the DBC";
+    const std::vector<DbcSignal>& dbc = it->second.signals;
+    std::vector<DbcSignal> table;
+    for (const FieldInfo& field : info.fields) {
+      for (const DbcSignal& s : SignalsOf(field)) table.push_back(s);
+    }
+    ASSERT_EQ(dbc.size(), table.size()) << info.name << ": DBC and field table differ in signals";
+    for (std::size_t i = 0; i < table.size(); ++i) {
+      const DbcSignal& want = table[i];
+      const DbcSignal& got = dbc[i];
+      const std::string where = std::string(info.name) + "." + want.name;
+      EXPECT_EQ(got.name, want.name) << info.name << " signal " << i;
+      EXPECT_EQ(got.start, want.start) << where;
+      EXPECT_EQ(got.length, want.length) << where;
+      EXPECT_EQ(got.is_signed, want.is_signed) << where;
+      EXPECT_TRUE(got.little_endian) << where;
+      EXPECT_DOUBLE_EQ(got.factor, want.factor) << where;
+      EXPECT_EQ(got.offset, 0.0) << where;
+      EXPECT_DOUBLE_EQ(got.min, want.min) << where;
+      EXPECT_DOUBLE_EQ(got.max, want.max) << where;
+    }
+  }
+}
+
+TEST(DbcAgreementTest, FieldTablesAreSoundEncodings) {
+  for (const MessageInfo& info : kMessages) {
+    ASSERT_GE(info.fields.size(), 2U);
+    EXPECT_STREQ(info.fields[0].name, "Crc");
+    EXPECT_STREQ(info.fields[1].name, "Counter");
+    uint64_t used = 0;
+    for (const FieldInfo& f : info.fields) {
+      const std::string where = std::string(info.name) + "." + f.name;
+      ASSERT_GE(f.length, 1U) << where;
+      ASSERT_LE(f.start + f.length, 8U * info.dlc) << where;
+      const uint64_t mask = ((uint64_t{1} << f.length) - 1U) << f.start;
+      EXPECT_EQ(used & mask, 0U) << where << " overlaps";
+      used |= mask;
+      EXPECT_LE(f.raw_min, f.raw_max) << where;
+      const int64_t lo = f.is_signed ? -(int64_t{1} << (f.length - 1)) : 0;
+      const int64_t hi = f.is_signed ? (int64_t{1} << (f.length - 1)) - 1
+                                     : static_cast<int64_t>((uint64_t{1} << f.length) - 1U);
+      EXPECT_GE(f.raw_min, lo) << where << ": limit outside the field";
+      EXPECT_LE(f.raw_max, hi) << where << ": limit outside the field";
+      // Scales are exact powers of ten (decode = raw / 10^k, one IEEE division).
+      double p = 1.0;
+      while (p < f.scale) p *= 10.0;
+      EXPECT_EQ(p, f.scale) << where;
+      EXPECT_LE(f.bit_count, f.length) << where;
+    }
+  }
 }
 
 /// The DBC's view of one signal of a frame: Intel bit numbering only.
@@ -211,28 +341,6 @@ TEST(DbcAgreementTest, EveryMessageIdDlcNameAndDataIdMatchTheCppConstants) {
   }
 }
 
-TEST(DbcAgreementTest, SignalsAreIntelFitTheDlcAndDoNotOverlap) {
-  for (const auto& [id, msg] : TheDbc().messages) {
-    uint64_t used = 0;
-    for (const DbcSignal& s : msg.signals) {
-      EXPECT_TRUE(s.little_endian) << msg.name << "." << s.name;
-      ASSERT_GE(s.length, 1U);
-      ASSERT_LE(s.start + s.length, 8 * msg.dlc) << msg.name << "." << s.name;
-      const uint64_t mask = (s.length >= 64 ? ~uint64_t{0} : ((uint64_t{1} << s.length) - 1))
-                            << s.start;
-      EXPECT_EQ(used & mask, 0U) << msg.name << "." << s.name << " overlaps";
-      used |= mask;
-    }
-    // Every frame starts with the E2E header.
-    ASSERT_GE(msg.signals.size(), 2U);
-    EXPECT_EQ(msg.signals[0].name, "Crc");
-    EXPECT_EQ(msg.signals[0].start, 0U);
-    EXPECT_EQ(msg.signals[1].name, "Counter");
-    EXPECT_EQ(msg.signals[1].start, 8U);
-    EXPECT_EQ(msg.signals[1].length, 4U);
-  }
-}
-
 TEST(DbcAgreementTest, RandomMessagesDecodeTheSameThroughTheDbc) {
   std::mt19937_64 rng(42);
   auto uniform = [&rng](double lo, double hi) {
@@ -259,30 +367,6 @@ TEST(DbcAgreementTest, RandomMessagesDecodeTheSameThroughTheDbc) {
         node());
     if (HasFatalFailure()) return;
   }
-}
-
-TEST(DbcAgreementTest, LimitsOfTheScaledSignalsMatchTheFieldRanges) {
-  // The DBC [min|max] of the scaled signals are the field limits of messages.hpp.
-  const auto& msgs = TheDbc().messages;
-  auto signal = [&msgs](uint32_t id, const std::string& name) {
-    for (const DbcSignal& s : msgs.at(id).signals) {
-      if (s.name == name) return s;
-    }
-    ADD_FAILURE() << "no signal " << name;
-    return DbcSignal{};
-  };
-  const DbcSignal pos = signal(0x010, "Position");
-  EXPECT_DOUBLE_EQ(pos.min, kPositionRawMin / kPositionScale);
-  EXPECT_DOUBLE_EQ(pos.max, kPositionRawMax / kPositionScale);
-  const DbcSignal vel = signal(0x010, "Velocity");
-  EXPECT_DOUBLE_EQ(vel.min, kVelocityRawMin / kVelocityScale);
-  EXPECT_DOUBLE_EQ(vel.max, kVelocityRawMax / kVelocityScale);
-  const DbcSignal u = signal(0x020, "U");
-  EXPECT_DOUBLE_EQ(u.min, kTorqueRawMin / kTorqueScale);
-  EXPECT_DOUBLE_EQ(u.max, kTorqueRawMax / kTorqueScale);
-  EXPECT_DOUBLE_EQ(signal(0x030, "Delta").min, kDeltaRawMin / kDeltaScale);
-  EXPECT_DOUBLE_EQ(signal(0x030, "Delta").max, kDeltaRawMax / kDeltaScale);
-  EXPECT_DOUBLE_EQ(signal(0x040, "PeriodNs").min, 1.0);
 }
 
 }  // namespace
