@@ -1,4 +1,4 @@
-# End-to-end HIL tests on vcan0 (label vcan: tools/ctest-vcan runs them inside
+# End-to-end HIL tests on vcan0 (label vcan: tools/internal/ctest-vcan runs them inside
 # User-Mode Linux where the host kernel has no CAN). Each runs hil-firmware and
 # hil-plant as separate processes.
 set(_hil ${CMAKE_CURRENT_SOURCE_DIR}/hil_test.py --bin ${PROJECT_BINARY_DIR}/bin

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end tests of the HIL loop on vcan0 (CTest label `vcan`).
 
-Run inside an environment that has vcan0 (tools/ctest-vcan boots User-Mode
+Run inside an environment that has vcan0 (tools/internal/ctest-vcan boots User-Mode
 Linux where the host kernel has no CAN). Each subcommand is one CTest test:
 
   lockstep SCENARIO DURATION   firmware + plant over vcan0 in lockstep give a
@@ -16,8 +16,6 @@ Exit: 0 pass, 1 fail (message says what), 77 skip.
 """
 import argparse
 import csv
-import importlib.machinery
-import importlib.util
 import json
 import os
 import shutil
@@ -58,12 +56,10 @@ def binary(name):
 
 
 def load_codec():
-    path = tool("decode-candump")
-    loader = importlib.machinery.SourceFileLoader("decode_candump", path)
-    spec = importlib.util.spec_from_loader("decode_candump", loader)
-    mod = importlib.util.module_from_spec(spec)
-    loader.exec_module(mod)
-    return mod
+    """tools/hilbench/codec.py, the tools' protocol codec."""
+    sys.path.insert(0, os.path.join(ARGS.root, "tools"))
+    from hilbench import codec
+    return codec
 
 
 def read_metrics(d):
@@ -113,14 +109,13 @@ def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_ex
 
 
 def hil_report(out):
-    subprocess.run(["/usr/bin/python3", tool("hil-report"), out], check=True)
+    subprocess.run([tool("internal/hil-report"), out], check=True)
 
 
 def compare_candump(out):
     """Decodes candump's record with the DBC and checks it against the plant's log."""
-    codec = load_codec()
     decoded = os.path.join(out, "decoded")
-    subprocess.run(["/usr/bin/python3", tool("decode-candump"), os.path.join(out, "candump.log"),
+    subprocess.run([tool("decode-candump"), os.path.join(out, "candump.log"),
                     "--split-dir", decoded, "-o", os.devnull, "--summary-json",
                     os.path.join(out, "decode_summary.json"), "-q"], check=True)
     with open(os.path.join(out, "decode_summary.json")) as f:
@@ -146,7 +141,6 @@ def compare_candump(out):
     check(worst_x <= 0.5e-6 + 1e-9, f"candump states match the plant's x within the 1 urad "
           f"quantum (worst {worst_x:.2e} rad)")
     check(worst_u <= 1e-6, f"candump commands match the plant's u (worst {worst_u:.2e} N*m)")
-    _ = codec
 
 
 def cmd_lockstep(a):
@@ -245,13 +239,12 @@ def cmd_faults(a):
     work = tempfile.mkdtemp(prefix="hil-faults-")
     out = os.path.join(work, "hil")
 
-    def frame(delta, counter, corrupt_crc=False, dlc=4, can_id=0x030):
-        data = bytearray(4)
-        data[1] = (counter & 0x0F) | (1 << 4)
-        raw = int(round(delta * 10000))
-        data[2], data[3] = raw & 0xFF, raw >> 8
-        data[0] = codec.e2e_crc(0xB103, data) ^ (0x5A if corrupt_crc else 0)
-        return f"{can_id:03X}#{bytes(data[:dlc]).hex().upper()}"
+    fault_inject = codec.Dbc().message("FaultInject")
+
+    def frame(delta, counter, corrupt_crc=False, dlc=4):
+        can_id, data, _ = codec.encode(fault_inject, {"Mode": 1, "Delta": delta}, 0, counter)
+        data = bytes([data[0] ^ (0x5A if corrupt_crc else 0)]) + data[1:]
+        return codec.cansend_text(can_id, data[:dlc])
 
     fault_line = subprocess.run([tool("fault-frame"), "0.5", "--counter", "1"], check=True,
                                 capture_output=True, text=True).stdout.strip()

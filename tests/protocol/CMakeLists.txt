@@ -18,13 +18,14 @@ if(HIL_ARM_GXX)
   set_tests_properties(protocol_compiles_for_cortex_m4 PROPERTIES LABELS unit)
 endif()
 
-# tools/decode-candump against the C++ codec (frames from the encoder, plus
-# bad ones; values compared bit for bit).
+# The Python codec (tools/hilbench) against the C++ codec: tools/decode-candump
+# on encoder frames plus bad ones (values bit for bit), the Python encoder on
+# the C++ encoder's inputs, and tools/fault-frame's frames through the C++ decoder.
 add_executable(make_candump_sample make_candump_sample.cpp)
 target_link_libraries(make_candump_sample PRIVATE hil_common hil_warnings)
 add_test(NAME decode_candump_matches_cpp_decoder
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/decode_candump_test.py
     $<TARGET_FILE:make_candump_sample> ${PROJECT_SOURCE_DIR}/tools/decode-candump
     ${PROJECT_SOURCE_DIR}/common/protocol/hil_bench.dbc
-    ${CMAKE_CURRENT_BINARY_DIR}/decode_candump)
+    ${CMAKE_CURRENT_BINARY_DIR}/decode_candump ${PROJECT_SOURCE_DIR}/tools/fault-frame)
 set_tests_properties(decode_candump_matches_cpp_decoder PROPERTIES LABELS unit)

@@ -36,7 +36,7 @@ hil_add_qemu_test(qemu_tim2_counts_instructions_under_icount 0 hil-mcu-smoke.elf
 # No heap: every image's symbols are checked, and images that call malloc
 # fail to build (without _sbrk at link time, with one at the nm check).
 add_test(NAME mcu_images_link_no_heap
-  COMMAND ${PROJECT_SOURCE_DIR}/tools/check-no-heap ${HIL_MCU_BUILD_DIR})
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/internal/check-no-heap ${HIL_MCU_BUILD_DIR})
 add_test(NAME mcu_build_fails_when_image_calls_malloc
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/expect_build_failure.sh ${HIL_MCU_BUILD_DIR}
           hil-mcu-heap-probe "undefined reference to `_sbrk'")

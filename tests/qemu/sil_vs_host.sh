@@ -3,7 +3,7 @@
 #   sil_vs_host.sh HIL_SIM SCENARIO IMAGE OUT_DIR [compare-sil options...]
 # Runs hil-sim (double, rows every 10 ms) and the image under QEMU with
 # -icount shift=0, keeps both outputs in OUT_DIR, and compares them with
-# tools/compare-sil.
+# tools/internal/compare-sil.
 set -uo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 hil_sim=$1 scenario=$2 image=$3 out=$4
@@ -18,4 +18,4 @@ if [[ $status -ne 0 ]]; then
   echo "sil_vs_host: image exited with status $status (output in $out/mcu.txt)" >&2
   exit 1
 fi
-"$root/tools/compare-sil" "$out/mcu.txt" "$out/host" --label "$(basename "$image" .elf)" "$@"
+"$root/tools/internal/compare-sil" "$out/mcu.txt" "$out/host" --label "$(basename "$image" .elf)" "$@"

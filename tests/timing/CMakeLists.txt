@@ -4,7 +4,7 @@
 #  - vcan-pingpong (build/host/bin): raw vcan round trip between two processes,
 #    the transport's floor (tools/bench-loop runs it).
 #  - timing_vcan (vcan): 1 kHz firmware + plant with --rt against cyclictest in
-#    the same UML boot; gates in tools/timing-check.
+#    the same UML boot; gates in tools/internal/timing-check.
 hil_add_gtest(loop_timing_test SOURCES loop_timing_test.cpp LABELS unit LIBS hil_firmware_app)
 
 add_executable(vcan-pingpong vcan_pingpong.cpp)
@@ -20,7 +20,7 @@ set_tests_properties(timing_vcan_realtime_1khz PROPERTIES
 # The 1 % overrun gate, on the run above: skipped (exit 77, with the reason) when
 # even an ideal loop with this task's compute would overrun > 0.5 % here (UML).
 add_test(NAME timing_vcan_overruns_within_1pct
-  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/timing-check
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/internal/timing-check
           ${CMAKE_CURRENT_BINARY_DIR}/timing_vcan_out --overrun-gate --quiet)
 set_tests_properties(timing_vcan_overruns_within_1pct PROPERTIES
   LABELS vcan TIMEOUT 60 SKIP_RETURN_CODE 77 DEPENDS timing_vcan_realtime_1khz)

@@ -6,7 +6,7 @@
 //   rtt_wire  parent's send call returned → kernel receive stamp of the echo,
 //             minus the child's residence (kernel receive stamp → its send call
 //             returned): the two one-way trips, send returned → kernel receive,
-//             as the closed loop's transport estimate (tools/timing-check) is
+//             as the closed loop's transport estimate (tools/internal/timing-check) is
 //             defined (hil-firmware and hil-plant stamp right after Send()).
 // Prints min/p50/p99/p99.9/max [µs] of both, optionally as JSON (--json FILE).
 //

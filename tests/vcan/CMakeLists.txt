@@ -1,3 +1,3 @@
 # Tests that need a real SocketCAN vcan0. Run them through tools/vcan exec (or
-# tools/ctest-vcan BUILD_DIR), which boots User-Mode Linux where the host kernel has no CAN.
+# tools/internal/ctest-vcan BUILD_DIR), which boots User-Mode Linux where the host kernel has no CAN.
 hil_add_gtest(raw_can_ping_test SOURCES raw_can_ping_test.cpp LABELS vcan)

@@ -1,7 +1,7 @@
 // Proves the vcan0 bench works: two PF_CAN raw sockets on vcan0, a frame sent on one
 // arrives on the other with its data intact, and a CAN_RAW_FILTER on the receiver makes
 // the kernel drop frames with other ids. Needs vcan0: run via `tools/vcan exec -- ...`
-// or `tools/ctest-vcan build/host` (User-Mode Linux where the host kernel has no CAN).
+// or `tools/internal/ctest-vcan build/host` (User-Mode Linux where the host kernel has no CAN).
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -22,7 +22,7 @@ constexpr int kReceiveTimeout_ms = 1000;
 
 constexpr const char* kHowToRun =
     "This test needs SocketCAN (PF_CAN) and vcan0. Run it through the vcan runner: "
-    "`tools/vcan exec -- <test binary>` or `tools/ctest-vcan build/host` (boots "
+    "`tools/vcan exec -- <test binary>` or `tools/internal/ctest-vcan build/host` (boots "
     "User-Mode Linux with vcan0 where the host kernel has no CAN).";
 
 // Owns one raw CAN socket bound to an interface.

@@ -23,7 +23,7 @@ target_link_libraries(hil_stm32f4_bxcan PUBLIC hil_firmware_app PRIVATE hil_warn
 
 # hil_stm32f4_image(NAME SOURCES... [LIBS...] [STACK_SIZE bytes])
 # An .elf image with the platform's linker script, a map file and the no-heap
-# check (tools/check-no-heap) run after every link.
+# check (tools/internal/check-no-heap) run after every link.
 function(hil_stm32f4_image name)
   cmake_parse_arguments(I "" "STACK_SIZE" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${I_SOURCES})
@@ -38,7 +38,7 @@ function(hil_stm32f4_image name)
     target_link_options(${name} PRIVATE -Wl,--defsym=HIL_STACK_SIZE=${I_STACK_SIZE})
   endif()
   add_custom_command(TARGET ${name} POST_BUILD
-    COMMAND ${PROJECT_SOURCE_DIR}/tools/check-no-heap $<TARGET_FILE:${name}>
+    COMMAND ${PROJECT_SOURCE_DIR}/tools/internal/check-no-heap $<TARGET_FILE:${name}>
     VERBATIM)
 endfunction()
 

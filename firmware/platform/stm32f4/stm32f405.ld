@@ -5,7 +5,7 @@
  *
  * No heap: there is no heap section and no end/_end symbol for an _sbrk to
  * grow from; the runtime provides no _sbrk, so anything pulling malloc fails
- * the link (and tools/check-no-heap checks the image's symbols as well).
+ * the link (and tools/internal/check-no-heap checks the image's symbols as well).
  *
  * The stack is a region of its own at the top of SRAM, HIL_STACK_SIZE bytes
  * (override with -Wl,--defsym=HIL_STACK_SIZE=...); the startup code paints

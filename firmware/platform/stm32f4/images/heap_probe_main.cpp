@@ -1,7 +1,7 @@
 // Heap probes: two images that must NOT build (tests/qemu/ builds them and
 // expects failure). hil-mcu-heap-probe calls malloc and fails at link time
 // (the run-time has no _sbrk); hil-mcu-heap-probe-sbrk brings its own _sbrk,
-// links, and is then refused by the post-link tools/check-no-heap.
+// links, and is then refused by the post-link tools/internal/check-no-heap.
 #include <cstddef>
 #include <cstdlib>
 

@@ -1,5 +1,4 @@
-#!/usr/bin/python3
-"""hil-report RUN_DIR: finish a HIL run directory written by tools/run-hil.
+"""tools/internal/hil-report RUN_DIR: finish a HIL run directory written by tools/run-hil.
 
 - merges the firmware's per-step estimates (firmware.csv: theta_hat1..4) into
   the plant's log.csv, so the log has hil-sim's columns (the plant is the
@@ -12,23 +11,14 @@ Exit codes: 0 ok, 2 missing/bad input (message names the file).
 """
 import json
 import os
-import re
 import sys
 
-CANDUMP_LINE = re.compile(r"^\((\d+\.\d+)\)\s+(\S+)\s+([0-9A-Fa-f]+)#([0-9A-Fa-f]*)")
+from .codec import CAN_EFF_FLAG, frame_bits, parse_candump_line
 
 
 def fail(msg):
     print(f"hil-report: {msg}", file=sys.stderr)
     sys.exit(2)
-
-
-def frame_bits(dlc):
-    """Bits of a classic 11-bit data frame with worst-case stuffing."""
-    # SOF..CRC delimiter: 1+11+1+1+1+4+8*dlc+15 = 34+8*dlc stuffable bits,
-    # then CRC delim, ACK (2), EOF (7), intermission (3) = 13 fixed bits.
-    stuffable = 34 + 8 * dlc
-    return stuffable + (stuffable - 1) // 4 + 13
 
 
 def merge_estimates(run_dir, rate_hz):
@@ -80,16 +70,18 @@ def bus_load(run_dir, simulated_s):
     per_id = {}
     with open(path) as f:
         for line in f:
-            m = CANDUMP_LINE.match(line)
-            if not m:
+            parsed = parse_candump_line(line)
+            if parsed is None or parsed[4] not in ("data", "remote_frame"):
                 continue
-            t = float(m.group(1))
+            time_text, _, can_id, data, _ = parsed
+            t = float(time_text)
             first = t if first is None else first
             last = t
-            dlc = len(m.group(4)) // 2
             frames += 1
-            bits += frame_bits(dlc)
-            per_id[m.group(3).upper()] = per_id.get(m.group(3).upper(), 0) + 1
+            bits += frame_bits(len(data))
+            id_text = (f"{can_id & 0x1FFFFFFF:08X}" if can_id & CAN_EFF_FLAG
+                       else f"{can_id:03X}")
+            per_id[id_text] = per_id.get(id_text, 0) + 1
     if frames < 2 or last <= first:
         return {"frames": frames}
     span = last - first
@@ -163,7 +155,3 @@ def main():
               + (" - beyond what a real bus carries" if nominal > 100 else ""))
     if merged:
         print(f"  merged firmware estimates into {merged} log rows")
-
-
-if __name__ == "__main__":
-    main()

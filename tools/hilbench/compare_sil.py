@@ -1,7 +1,6 @@
-#!/usr/bin/env python3
 """Compares an on-target SIL run (hil-mcu-sil-* output) with a host run.
 
-  tools/compare-sil MCU_OUTPUT HOST_DIR [--max-xbar-diff RAD] [--max-rms-ratio R]
+  tools/internal/compare-sil MCU_OUTPUT HOST_DIR [--max-xbar-diff RAD] [--max-rms-ratio R]
 
 MCU_OUTPUT: what tools/run-qemu printed for a hil-mcu-sil-* image (rows
 "t_s x_rad xbar_rad u_Nm tau_Nm" every 10 ms, "figure NAME VALUE UNIT" lines).
@@ -85,7 +84,3 @@ def main():
     for f in failures:
         print(f"compare-sil {a.label}: FAIL: {f}", file=sys.stderr)
     return 1 if failures else 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

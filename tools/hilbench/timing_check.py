@@ -1,5 +1,4 @@
-#!/usr/bin/python3
-"""tools/timing-check DIR [--check | --overrun-gate] [--quiet]
+"""tools/internal/timing-check DIR [--check | --overrun-gate] [--quiet]
 
 Reads one real-time run's timing (DIR/firmware.json `timing` block, DIR/metrics.json from
 hil-plant, DIR/cyclictest.txt = `cyclictest -q -h N` output of the same boot, and when present
@@ -256,7 +255,3 @@ def main():
             print(f"timing-check: {len(bad)} gate(s) failed", file=sys.stderr)
             return 1
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

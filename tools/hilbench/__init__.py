@@ -1,0 +1,15 @@
+"""hilbench: the Python side of the bench's tools, one package.
+
+Modules:
+  codec           the CAN protocol: message table from hil_bench.dbc, scaling, CRC-8,
+                  E2E counter and checker, candump/cansend text, frame bits (bus load)
+  decode_candump  tools/decode-candump: a candump -L log decoded and checked per frame
+  fault_frame     tools/fault-frame: a FaultInject frame for cansend
+  plotting        tools/plot: figures of run, sweep and timing directories
+  hil_report      tools/internal/hil-report: finishes a HIL run directory
+  timing_check    tools/internal/timing-check: timing figures and CI gates of a run
+  compare_sil     tools/internal/compare-sil: an on-target SIL run against a host run
+
+The commands are thin entries (tools/NAME, tools/internal/NAME) that put tools/ on
+sys.path and call the module's main(); all run with Debian's /usr/bin/python3.
+"""

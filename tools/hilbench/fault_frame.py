@@ -1,0 +1,51 @@
+"""fault-frame: build a FaultInject frame for cansend (live loss of effectiveness).
+
+    tools/fault-frame DELTA [--node N] [--counter C]     set Δ = DELTA in (0, 1]
+    tools/fault-frame --clear [--node N] [--counter C]   back to the scenario's schedule
+
+Prints the cansend argument, e.g.  cansend vcan0 $(tools/fault-frame 0.5)
+The frame is built by hilbench.codec as the C++ encoder builds it (Δ rounded to
+the 1e-4 LSB; --clear sends mode 0 with Δ 1.0, as FaultInjectMsg does), with the
+E2E CRC-8 over the implicit data id and a 4-bit rolling counter: the plant ignores
+a frame whose counter repeats the previous one, so give successive frames
+successive counters. (The code of tools/fault-frame.)
+"""
+import argparse
+
+from . import codec
+
+MODE_FOLLOW_SCHEDULE = 0
+MODE_OVERRIDE_DELTA = 1
+
+
+def build(delta, node=0, counter=0, dbc=None):
+    """The cansend text of a FaultInject frame: Δ := delta, or clear (delta None)."""
+    msg = (dbc or codec.Dbc()).message("FaultInject")
+    if delta is None:  # mode 0 sends delta 1.0 (no fault), so that the frame is valid
+        values = {"Mode": MODE_FOLLOW_SCHEDULE, "Delta": 1.0}
+    else:
+        values = {"Mode": MODE_OVERRIDE_DELTA, "Delta": delta}
+    can_id, data, status = codec.encode(msg, values, node, counter)
+    if status != "ok":
+        raise ValueError(f"Δ = {delta} is not in (0, 1] at the 1e-4 LSB ({status})")
+    return codec.cansend_text(can_id, data)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="tools/fault-frame", description="FaultInject frame for cansend")
+    p.add_argument("delta", nargs="?", type=float)
+    p.add_argument("--clear", action="store_true")
+    p.add_argument("--node", type=int, default=0)
+    p.add_argument("--counter", type=int, default=0)
+    a = p.parse_args(argv)
+    if a.clear == (a.delta is not None):
+        p.error("give DELTA or --clear")
+    if a.delta is not None and not (0 < a.delta <= 1):
+        p.error("DELTA must be in (0, 1]")
+    if not 0 <= a.node <= 15 or not 0 <= a.counter <= 15:
+        p.error("--node and --counter are 0..15")
+    try:
+        print(build(None if a.clear else a.delta, a.node, a.counter))
+    except ValueError as e:
+        p.error(str(e))
+    return 0
