@@ -389,61 +389,86 @@ constexpr uint64_t Mask(unsigned length) {
   return length >= 64 ? ~uint64_t{0} : ((uint64_t{1} << length) - 1U);
 }
 
+// The helpers below take a field as a type (FieldAt<Layout, I>), so that each
+// instantiation sees the field's start, length, scale and limits as constants:
+// the bit positions come from the table and still compile to the fixed shifts
+// and masks a hand-written codec would have (also at -Os on the MCU).
+
+/// Field I of a message's table, as a type.
+template <typename L, std::size_t I>
+struct FieldAt {
+  static constexpr FieldInfo kField = L::kInfo.fields[I];
+};
+
 /// The field's raw value: zero-extended, or sign-extended (two's complement)
 /// without implementation-defined shifts.
-constexpr int64_t GetRaw(uint64_t word, const FieldInfo& field) {
-  const uint64_t u = (word >> field.start) & Mask(field.length);
-  if (!field.is_signed) return static_cast<int64_t>(u);
-  const uint64_t sign = uint64_t{1} << (field.length - 1U);
-  return u >= sign ? static_cast<int64_t>(u - sign) - static_cast<int64_t>(sign)
-                   : static_cast<int64_t>(u);
+template <typename Field>
+constexpr int64_t GetRaw(uint64_t word) {
+  constexpr FieldInfo kF = Field::kField;
+  const uint64_t u = (word >> kF.start) & Mask(kF.length);
+  if constexpr (!kF.is_signed) {
+    return static_cast<int64_t>(u);
+  } else {
+    constexpr uint64_t kSign = uint64_t{1} << (kF.length - 1U);
+    return u >= kSign ? static_cast<int64_t>(u - kSign) - static_cast<int64_t>(kSign)
+                      : static_cast<int64_t>(u);
+  }
 }
 
 /// Writes raw into the field, two's complement, masked to its length.
-constexpr void PutRaw(uint64_t& word, const FieldInfo& field, int64_t raw) {
-  const uint64_t mask = Mask(field.length);
-  word = (word & ~(mask << field.start)) | ((static_cast<uint64_t>(raw) & mask) << field.start);
+template <typename Field>
+constexpr void PutRaw(uint64_t& word, int64_t raw) {
+  constexpr FieldInfo kF = Field::kField;
+  constexpr uint64_t kMask = Mask(kF.length);
+  word = (word & ~(kMask << kF.start)) | ((static_cast<uint64_t>(raw) & kMask) << kF.start);
 }
 
-constexpr bool InRange(const FieldInfo& field, int64_t raw) {
-  return raw >= field.raw_min && raw <= field.raw_max;
+template <typename Field>
+constexpr bool InRange(uint64_t word) {
+  const int64_t raw = GetRaw<Field>(word);
+  return raw >= Field::kField.raw_min && raw <= Field::kField.raw_max;
 }
 
 // One member <-> one field. A double is a physical value (rounded, saturated
 // at the field's limits); an integer or enum is its raw value, masked to the
 // field on send (the receiver's range check rejects what the protocol forbids).
 
-inline EncodeStatus PutMember(uint64_t& word, const FieldInfo& field, double value) {
-  const Raw raw = ToRaw(value, field.scale, field.raw_min, field.raw_max);
-  PutRaw(word, field, raw.value);
+template <typename Field>
+inline EncodeStatus PutMember(uint64_t& word, Field /*field*/, double value) {
+  constexpr FieldInfo kF = Field::kField;
+  const Raw raw = ToRaw(value, kF.scale, kF.raw_min, kF.raw_max);
+  PutRaw<Field>(word, raw.value);
   return raw.status;
 }
-template <typename T>
-constexpr EncodeStatus PutMember(uint64_t& word, const FieldInfo& field, T value) {
-  PutRaw(word, field, static_cast<int64_t>(value));
+template <typename Field, typename T>
+constexpr EncodeStatus PutMember(uint64_t& word, Field /*field*/, T value) {
+  PutRaw<Field>(word, static_cast<int64_t>(value));
   return EncodeStatus::kOk;
 }
 
-constexpr void GetMember(const FieldInfo& field, int64_t raw, double& value) {
-  value = FromRaw(raw, field.scale);
+template <typename Field>
+constexpr void GetMember(uint64_t word, Field /*field*/, double& value) {
+  value = FromRaw(GetRaw<Field>(word), Field::kField.scale);
 }
-template <typename T>
-constexpr void GetMember(const FieldInfo& /*field*/, int64_t raw, T& value) {
-  value = static_cast<T>(raw);
+template <typename Field, typename T>
+constexpr void GetMember(uint64_t word, Field /*field*/, T& value) {
+  value = static_cast<T>(GetRaw<Field>(word));
 }
 
 /// What the receiver will decode: a double is quantized, an integer is masked
 /// to its field (counters mod 16), an enum is left as it is (an unknown value
 /// is rejected by the receiver, not mapped to another).
-inline void QuantizeMember(const FieldInfo& field, double& value, EncodeStatus& status) {
-  const Raw raw = ToRaw(value, field.scale, field.raw_min, field.raw_max);
+template <typename Field>
+inline void QuantizeMember(Field /*field*/, double& value, EncodeStatus& status) {
+  constexpr FieldInfo kF = Field::kField;
+  const Raw raw = ToRaw(value, kF.scale, kF.raw_min, kF.raw_max);
   status = Worse(status, raw.status);
-  value = FromRaw(raw.value, field.scale);
+  value = FromRaw(raw.value, kF.scale);
 }
-template <typename T>
-constexpr void QuantizeMember(const FieldInfo& field, T& value, EncodeStatus& /*status*/) {
+template <typename Field, typename T>
+constexpr void QuantizeMember(Field /*field*/, T& value, EncodeStatus& /*status*/) {
   if constexpr (!std::is_enum_v<T>) {
-    value = static_cast<T>(static_cast<uint64_t>(value) & Mask(field.length));
+    value = static_cast<T>(static_cast<uint64_t>(value) & Mask(Field::kField.length));
   }
 }
 
@@ -540,10 +565,11 @@ using IfMessage = std::void_t<decltype(Layout<Msg>::kInfo)>;
 
 template <typename L, typename Members, typename F, std::size_t... I>
 constexpr void ForEachFieldOf(Members& members, F& f, std::index_sequence<I...> /*indices*/) {
-  (f(L::kInfo.fields[I + 1], std::get<I>(members)), ...);
+  (f(FieldAt<L, I + 1>{}, std::get<I>(members)), ...);
 }
 
-/// Calls f(field, member) for every member with its field (fields 1..).
+/// Calls f(field, member) for every member with its field (fields 1..; field
+/// is a FieldAt<L, i>, its FieldInfo decltype(field)::kField).
 template <typename Msg, typename F>
 constexpr void ForEachField(Msg& msg, F&& f) {
   using L = Layout<std::remove_const_t<Msg>>;
@@ -554,37 +580,41 @@ constexpr void ForEachField(Msg& msg, F&& f) {
   ForEachFieldOf<L>(members, f, std::make_index_sequence<kCount>{});
 }
 
-/// Starts a frame: id, DLC, zeroed data.
-constexpr bool Begin(const MessageInfo& info, uint8_t node_id, CanFrame& frame) {
+/// Starts a frame of message L: id, DLC, zeroed data.
+template <typename L>
+constexpr bool Begin(uint8_t node_id, CanFrame& frame) {
   if (node_id > kMaxNodeId) return false;
-  frame.id = MakeCanId(info.id, node_id);
-  frame.dlc = info.dlc;
+  frame.id = MakeCanId(L::kInfo.id, node_id);
+  frame.dlc = L::kInfo.dlc;
   frame.data = {};
   frame.rx_timestamp_ns = 0;
   return true;
 }
 
-/// Checks id (any node), DLC and CRC; on success loads the payload word.
-constexpr DecodeStatus Open(const CanFrame& frame, const MessageInfo& info, uint64_t& word) {
-  if (frame.id > kMaxStandardId || MessageIdOf(frame.id) != static_cast<uint8_t>(info.id)) {
+/// Checks id (any node), DLC and CRC of message L; on success loads the payload word.
+template <typename L>
+constexpr DecodeStatus Open(const CanFrame& frame, uint64_t& word) {
+  constexpr MessageId kId = L::kInfo.id;
+  constexpr uint8_t kDlc = L::kInfo.dlc;
+  if (frame.id > kMaxStandardId || MessageIdOf(frame.id) != static_cast<uint8_t>(kId)) {
     return DecodeStatus::kUnknownId;
   }
-  if (frame.dlc != info.dlc) return DecodeStatus::kBadLength;
-  if (!E2eCrcMatches(info.data_id, frame)) return DecodeStatus::kBadCrc;
+  if (frame.dlc != kDlc) return DecodeStatus::kBadLength;
+  if (!E2eCrcMatches(L::kInfo.data_id, frame)) return DecodeStatus::kBadCrc;
   word = LoadLe(frame);
-  if (info.dlc < 8) word &= Mask(8U * info.dlc);  // bytes past the DLC are don't-care
+  if constexpr (kDlc < 8) word &= Mask(8U * kDlc);  // bytes past the DLC are don't-care
   return DecodeStatus::kOk;
 }
 
 template <typename Msg>
 EncodeStatus EncodeMessage(const Msg& in, uint8_t node_id, CanFrame& frame) {
   using L = Layout<Msg>;
-  if (!Begin(L::kInfo, node_id, frame)) return EncodeStatus::kBadNode;
+  if (!Begin<L>(node_id, frame)) return EncodeStatus::kBadNode;
   Msg msg = in;
   L::ToWire(msg);
   uint64_t word = 0;
   EncodeStatus status = EncodeStatus::kOk;
-  ForEachField(msg, [&](const FieldInfo& field, const auto& member) {
+  ForEachField(msg, [&](auto field, const auto& member) {
     status = Worse(status, PutMember(word, field, member));
   });
   StoreLe(word, frame);
@@ -597,15 +627,15 @@ template <typename Msg>
 DecodeStatus DecodeMessage(const CanFrame& frame, Msg& out) {
   using L = Layout<Msg>;
   uint64_t word = 0;
-  const DecodeStatus status = Open(frame, L::kInfo, word);
+  const DecodeStatus status = Open<L>(frame, word);
   if (status != DecodeStatus::kOk) return status;
-  for (const FieldInfo& field : L::kInfo.fields) {
-    if (!InRange(field, GetRaw(word, field))) return DecodeStatus::kOutOfRange;
-  }
   Msg msg{};
-  ForEachField(msg, [&](const FieldInfo& field, auto& member) {
-    GetMember(field, GetRaw(word, field), member);
+  bool in_range = true;  // the CRC field (0) is always in range
+  ForEachField(msg, [&](auto field, const auto& /*member*/) {
+    in_range = in_range && InRange<decltype(field)>(word);
   });
+  if (!in_range) return DecodeStatus::kOutOfRange;
+  ForEachField(msg, [&](auto field, auto& member) { GetMember(word, field, member); });
   L::FromWire(msg);
   out = msg;
   return DecodeStatus::kOk;
@@ -617,9 +647,7 @@ Msg QuantizeMessage(const Msg& in, EncodeStatus* status) {
   Msg msg = in;
   L::ToWire(msg);
   EncodeStatus worst = EncodeStatus::kOk;
-  ForEachField(msg, [&](const FieldInfo& field, auto& member) {
-    QuantizeMember(field, member, worst);
-  });
+  ForEachField(msg, [&](auto field, auto& member) { QuantizeMember(field, member, worst); });
   if (status != nullptr) *status = worst;
   return msg;
 }

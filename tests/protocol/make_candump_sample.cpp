@@ -49,8 +49,8 @@ void Append(std::string& text, const FieldInfo& field, T value) {
 template <typename Msg>
 std::string Fields(const Msg& msg) {
   std::string text;
-  internal::ForEachField(msg, [&text](const FieldInfo& field, const auto& member) {
-    Append(text, field, member);
+  internal::ForEachField(msg, [&text](auto field, const auto& member) {
+    Append(text, decltype(field)::kField, member);
   });
   return text.substr(1);
 }
