@@ -54,14 +54,30 @@ inline constexpr std::array<std::array<uint8_t, 256>, 8> kCrc8Slices = MakeCrc8S
 
 }  // namespace internal
 
+/// Folds up to 8 bytes into the register in one step (see kCrc8Slices):
+/// reg' = S[n-1][reg] ^ S[n-1][b0] ^ S[n-2][b1] ^ ... ^ S[0][b(n-1)],
+/// unrolled, every lookup independent of the others.
+constexpr uint8_t Crc8Fold(uint8_t reg, const uint8_t* bytes, std::size_t n) {
+  const auto& s = internal::kCrc8Slices;
+  const uint8_t* end = bytes + n;
+  unsigned f = s[n - 1][reg];
+  switch (n) {
+    case 8: f ^= s[7][end[-8]]; [[fallthrough]];
+    case 7: f ^= s[6][end[-7]]; [[fallthrough]];
+    case 6: f ^= s[5][end[-6]]; [[fallthrough]];
+    case 5: f ^= s[4][end[-5]]; [[fallthrough]];
+    case 4: f ^= s[3][end[-4]]; [[fallthrough]];
+    case 3: f ^= s[2][end[-3]]; [[fallthrough]];
+    case 2: f ^= s[1][end[-2]]; [[fallthrough]];
+    default: f ^= s[0][end[-1]];
+  }
+  return static_cast<uint8_t>(f);
+}
+
 constexpr uint8_t Crc8Update(uint8_t reg, const uint8_t* bytes, std::size_t length) {
   while (length > 0) {
     const std::size_t n = length < 8 ? length : 8;
-    uint8_t folded = internal::kCrc8Slices[n - 1][static_cast<uint8_t>(reg ^ bytes[0])];
-    for (std::size_t i = 1; i < n; ++i) {
-      folded = static_cast<uint8_t>(folded ^ internal::kCrc8Slices[n - 1 - i][bytes[i]]);
-    }
-    reg = folded;
+    reg = Crc8Fold(reg, bytes, n);
     bytes += n;
     length -= n;
   }
