@@ -1,14 +1,21 @@
-// TOML scenario loader. toml++ is used header-only with exceptions off, so a
-// syntax error comes back as a value like every other error.
+// TOML scenario loader. Errors are values throughout: toml++ is used
+// header-only with its exceptions off, so a syntax error comes back as a
+// value, and the table readers record the first error instead of throwing
+// (the target compiles with -fno-exceptions, which proves it).
 #define TOML_HEADER_ONLY 1
 #define TOML_EXCEPTIONS 0
 #include "common/config/scenario.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
+#include <utility>
 #include <vector>
 
 namespace hil::config {
@@ -23,23 +30,45 @@ std::string ConfigError::Message() const {
 
 namespace {
 
-struct Failure {
-  ConfigError error;
+// The first error of one load; every table reader of the file shares it.
+// Only the first failure is kept (what follows it is often its consequence),
+// and the readers go on with harmless defaults (0, an allowed string, an
+// absent table) so that parsing runs to its end without ever dereferencing
+// what it did not find; the loader then discards the half-filled value.
+class FirstError {
+ public:
+  explicit FirstError(std::string file) : file_(std::move(file)) {}
+
+  void Record(const std::string& key, const std::string& reason) {
+    if (!error_) error_ = ConfigError{file_, key, reason};
+  }
+  [[nodiscard]] const std::optional<ConfigError>& error() const { return error_; }
+
+ private:
+  std::string file_;
+  std::optional<ConfigError> error_;
 };
 
 // Reads one TOML table, remembering which keys were consumed so that unknown
-// (misspelt) keys are reported instead of silently ignored.
+// (misspelt) keys are reported instead of silently ignored. A null table
+// reads as empty: an absent optional table, or one whose lookup failed.
 class Table {
  public:
-  Table(const std::string& file, std::string prefix, const toml::table* t)
-      : file_(file), prefix_(std::move(prefix)), t_(t) {}
+  Table(FirstError* errors, std::string prefix, const toml::table* t)
+      : errors_(errors), prefix_(std::move(prefix)), t_(t) {}
 
   bool present() const { return t_ != nullptr; }
 
   std::string Key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
 
-  [[noreturn]] void Fail(const std::string& k, const std::string& reason) const {
-    throw Failure{{file_, Key(k), reason}};
+  // Records the error (if it is the first); the caller carries on with a default.
+  void Fail(const std::string& k, const std::string& reason) const {
+    errors_->Record(Key(k), reason);
+  }
+
+  // A table of the same file below this one (an array entry).
+  Table Entry(const std::string& k, const toml::table* t) const {
+    return Table(errors_, Key(k), t);
   }
 
   bool Has(const std::string& k) const { return t_ && t_->contains(k); }
@@ -51,7 +80,10 @@ class Table {
 
   double Number(const std::string& k) {
     const toml::node* n = Node(k);
-    if (!n) Fail(k, "missing (required)");
+    if (!n) {
+      Fail(k, "missing (required)");
+      return 0.0;
+    }
     return AsNumber(k, *n);
   }
 
@@ -76,50 +108,66 @@ class Table {
     return Has(k) ? NonNegative(k) : (used_.insert(k), fallback);
   }
 
+  // One of `allowed`; on error the fallback, else the first allowed value.
   std::string String(const std::string& k, const std::vector<std::string>& allowed,
                      const std::string& fallback = "") {
+    const std::string harmless = fallback.empty() ? allowed.front() : fallback;
     const toml::node* n = Node(k);
     if (!n) {
-      if (!fallback.empty()) return fallback;
-      Fail(k, "missing (required)");
+      if (fallback.empty()) Fail(k, "missing (required)");
+      return harmless;
     }
     const auto s = n->value<std::string>();
-    if (!s) Fail(k, "must be a string");
+    if (!s) {
+      Fail(k, "must be a string");
+      return harmless;
+    }
     for (const auto& a : allowed) {
       if (*s == a) return *s;
     }
     std::string list;
     for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
     Fail(k, "unknown value \"" + *s + "\" (expected one of: " + list + ")");
+    return harmless;
   }
 
+  // Exactly `size` numbers (zeros on error).
   std::vector<double> Numbers(const std::string& k, std::size_t size) {
+    std::vector<double> out(size, 0.0);
     const toml::node* n = Node(k);
-    if (!n) Fail(k, "missing (required)");
+    if (!n) {
+      Fail(k, "missing (required)");
+      return out;
+    }
     const toml::array* a = n->as_array();
-    if (!a) Fail(k, "must be an array of " + std::to_string(size) + " numbers");
+    if (!a) {
+      Fail(k, "must be an array of " + std::to_string(size) + " numbers");
+      return out;
+    }
     if (a->size() != size) {
       Fail(k, "must have " + std::to_string(size) + " entries (got " + std::to_string(a->size()) +
                   ")");
+      return out;
     }
-    std::vector<double> out;
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      out.push_back(AsNumber(k + "[" + std::to_string(i) + "]", *a->get(i)));
+    for (std::size_t i = 0; i < size; ++i) {
+      out[i] = AsNumber(k + "[" + std::to_string(i) + "]", *a->get(i));
     }
     return out;
   }
 
+  // On error (or if absent) a null table, which reads as empty.
   Table Sub(const std::string& k, bool required) {
     const toml::node* n = Node(k);
     if (!n) {
       if (required) Fail(k, "missing table (required)");
-      return Table(file_, Key(k), nullptr);
+      return Table(errors_, Key(k), nullptr);
     }
     const toml::table* t = n->as_table();
     if (!t) Fail(k, "must be a table");
-    return Table(file_, Key(k), t);
+    return Table(errors_, Key(k), t);
   }
 
+  // Null if absent or on error.
   const toml::array* Array(const std::string& k) {
     const toml::node* n = Node(k);
     if (!n) return nullptr;
@@ -133,11 +181,12 @@ class Table {
     if (!t_) return;
     for (const auto& [key, node] : *t_) {
       const std::string k(key.str());
-      if (!used_.count(k)) Fail(k, "unknown key");
+      if (!used_.count(k)) {
+        Fail(k, "unknown key");
+        return;
+      }
     }
   }
-
-  const std::string& file() const { return file_; }
 
   static std::string Str(double v) {
     std::ostringstream o;
@@ -146,16 +195,19 @@ class Table {
   }
 
  private:
+  // A finite number (0 on error).
   double AsNumber(const std::string& k, const toml::node& n) const {
     if (auto d = n.value_exact<double>()) {
-      if (!std::isfinite(*d)) Fail(k, "must be finite");
-      return *d;
+      if (std::isfinite(*d)) return *d;
+      Fail(k, "must be finite");
+      return 0.0;
     }
     if (auto i = n.value_exact<int64_t>()) return static_cast<double>(*i);
     Fail(k, "must be a number");
+    return 0.0;
   }
 
-  std::string file_;
+  FirstError* errors_;
   std::string prefix_;
   const toml::table* t_;
   std::set<std::string> used_;
@@ -221,15 +273,19 @@ void ReadController(Table& root, ControllerSide& c) {
     c.spsd.sigma1 = ReadSaturation(s, "sigma1");
     c.spsd.sigma2 = ReadSaturation(s, "sigma2");
     const toml::array* sa = s.Array("sigma_a");
-    if (!sa) s.Fail("sigma_a", "missing (required): array of 4 saturation tables");
-    if (sa->size() != 4) s.Fail("sigma_a", "must have 4 entries (one per estimate)");
-    for (std::size_t j = 0; j < 4; ++j) {
-      // A bound of 0 switches estimate j off (Example 1: no restoring term).
-      const std::string key = "sigma_a[" + std::to_string(j) + "]";
-      const toml::table* e = sa->get(j)->as_table();
-      if (!e) s.Fail(key, "must be a table {shape, bound}");
-      Table entry(s.file(), s.Key(key), e);
-      c.spsd.sigma_a[j] = ParseSaturation(entry, true);
+    if (!sa) {
+      s.Fail("sigma_a", "missing (required): array of 4 saturation tables");
+    } else if (sa->size() != 4) {
+      s.Fail("sigma_a", "must have 4 entries (one per estimate)");
+    } else {
+      for (std::size_t j = 0; j < 4; ++j) {
+        // A bound of 0 switches estimate j off (Example 1: no restoring term).
+        const std::string key = "sigma_a[" + std::to_string(j) + "]";
+        const toml::table* e = sa->get(j)->as_table();
+        if (!e) s.Fail(key, "must be a table {shape, bound}");
+        Table entry = s.Entry(key, e);
+        c.spsd.sigma_a[j] = ParseSaturation(entry, true);
+      }
     }
     c.spsd.k_a = ToVec4(s.Numbers("k_a", 4));
     for (int j = 0; j < 4; ++j) {
@@ -316,8 +372,9 @@ void ReadRun(Table& root, RunSettings& run) {
   const double node = t.Number("node_id", 0.0);
   if (node != std::floor(node) || node < 0 || node > 15) {
     t.Fail("node_id", "must be an integer in 0..15");
+  } else {
+    run.node_id = static_cast<int>(node);
   }
-  run.node_id = static_cast<int>(node);
   t.RejectUnknown();
 }
 
@@ -343,40 +400,82 @@ void ReadFault(Table& root, PlantSide& p) {
   }
   model::FaultSchedule s;
   const toml::array* a = t.Array("schedule");
-  if (!a || a->empty()) t.Fail("schedule", "missing: array of {t_s, delta} tables");
+  if (!a || a->empty()) {
+    t.Fail("schedule", "missing: array of {t_s, delta} tables");
+    return;
+  }
   double min_value = 1.0;
   for (std::size_t i = 0; i < a->size(); ++i) {
     const std::string key = "schedule[" + std::to_string(i) + "]";
     const toml::table* e = a->get(i)->as_table();
     if (!e) t.Fail(key, "must be a table {t_s, delta}");
-    Table seg(t.file(), t.Key(key), e);
+    Table seg = t.Entry(key, e);
     const double ts = seg.NonNegative("t_s");
     const double d = seg.Number("delta");
     seg.RejectUnknown();
     min_value = std::min(min_value, d);
-    if (!s.Add(ts, d)) t.Fail("schedule", "more than 32 segments");
+    if (!s.Add(ts, d)) {
+      t.Fail("schedule", "more than 32 segments");
+      return;
+    }
   }
   s.set_delta_min(t.Number("delta_min", min_value));
   s.set_min_dwell_s(t.NonNegative("min_dwell_s", 0.0));
   s.set_max_jump(t.Positive("max_jump", 1.0));
   std::size_t bad = 0;
   const model::ScheduleError e = s.Validate(&bad);
-  if (e != model::ScheduleError::kOk) {
-    if (e == model::ScheduleError::kDeltaMinOutOfRange) t.Fail("delta_min", ToString(e));
+  if (e == model::ScheduleError::kDeltaMinOutOfRange) {
+    t.Fail("delta_min", ToString(e));
+  } else if (e != model::ScheduleError::kOk) {
     t.Fail("schedule[" + std::to_string(bad) + "]", ToString(e));
   }
   t.RejectUnknown();
   p.schedule = s;
 }
 
+// The text of the scenario file at `path`, or why there is none to parse.
+// An empty file or a directory would otherwise parse as an empty table and be
+// reported as a missing [controller], which sends the user looking in the
+// wrong place.
+std::optional<std::string> ReadScenarioText(const std::string& path, ConfigError* error) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (status.type() == fs::file_type::not_found) {
+    *error = {path, "", "no such file"};
+    return std::nullopt;
+  }
+  if (ec) {
+    *error = {path, "", "cannot be read: " + ec.message()};
+    return std::nullopt;
+  }
+  if (fs::is_directory(status)) {
+    *error = {path, "", "is a directory, not a scenario file"};
+    return std::nullopt;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *error = {path, "", std::string("cannot be read: ") + std::strerror(errno)};
+    return std::nullopt;
+  }
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (in.bad()) {
+    *error = {path, "", std::string("cannot be read: ") + std::strerror(errno)};
+    return std::nullopt;
+  }
+  if (text.empty()) {
+    *error = {path, "", "the file is empty"};
+    return std::nullopt;
+  }
+  return text;
+}
+
 template <typename T, typename Fill>
 Loaded<T> Load(const std::string& path, Fill fill) {
   Loaded<T> out;
-  if (!std::filesystem::exists(path)) {
-    out.error = {path, "", "no such file"};
-    return out;
-  }
-  toml::parse_result parsed = toml::parse_file(path);
+  const std::optional<std::string> text = ReadScenarioText(path, &out.error);
+  if (!text) return out;
+  toml::parse_result parsed = toml::parse(*text, path);
   if (!parsed) {
     const auto& err = parsed.error();
     std::ostringstream reason;
@@ -385,13 +484,18 @@ Loaded<T> Load(const std::string& path, Fill fill) {
     out.error = {path, "", reason.str()};
     return out;
   }
-  try {
-    T value{};
-    Table root(path, "", &parsed.table());
-    fill(root, value);
+  if (parsed.table().empty()) {
+    out.error = {path, "", "the file is empty (only comments or white space)"};
+    return out;
+  }
+  FirstError errors(path);
+  T value{};
+  Table root(&errors, "", &parsed.table());
+  fill(root, value);
+  if (errors.error()) {
+    out.error = *errors.error();
+  } else {
     out.value = std::move(value);
-  } catch (const Failure& f) {
-    out.error = f.error;
   }
   return out;
 }
@@ -419,9 +523,6 @@ void FillControllerSide(Table& root, ControllerSide& c, const std::string& path)
 
 }  // namespace
 
-// Note on exceptions: the loader runs once at start-up on the host; a private
-// exception type unwinds the nested table readers and is caught right here,
-// so callers only ever see a value. Nothing in the periodic task uses it.
 Loaded<ControllerSide> LoadControllerSide(const std::string& path) {
   return Load<ControllerSide>(path, [&](Table& root, ControllerSide& c) {
     FillControllerSide(root, c, path);

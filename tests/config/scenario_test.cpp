@@ -16,6 +16,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #ifndef HIL_SOURCE_DIR
 #error "HIL_SOURCE_DIR must be defined by CMake"
@@ -263,8 +264,104 @@ TEST_F(ScenarioFiles, MissingFileIsReported) {
   const std::string path = dir_ + "/nope.toml";
   const auto r = LoadScenario(path);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error.Message().find(path), std::string::npos);
-  EXPECT_NE(r.error.Message().find("no such file"), std::string::npos);
+  EXPECT_EQ(r.error.Message(), path + ": no such file");
+  EXPECT_EQ(LoadControllerSide(path).error.Message(), path + ": no such file");
+}
+
+// An empty file and a directory would parse as an empty table; each gets its
+// own message instead of "controller: missing table".
+TEST_F(ScenarioFiles, EmptyFileIsReportedAsEmpty) {
+  const std::string path = Write("empty", "");
+  EXPECT_EQ(LoadScenario(path).error.Message(), path + ": the file is empty");
+  EXPECT_EQ(LoadControllerSide(path).error.Message(), path + ": the file is empty");
+  const std::string blank = Write("blank", "\n  # only a comment\n\n");
+  EXPECT_EQ(LoadScenario(blank).error.Message(),
+            blank + ": the file is empty (only comments or white space)");
+}
+
+TEST_F(ScenarioFiles, DirectoryIsReportedAsDirectory) {
+  const std::string path = dir_ + "/scenarios.toml";
+  ASSERT_TRUE(fs::create_directory(path));
+  EXPECT_EQ(LoadScenario(path).error.Message(), path + ": is a directory, not a scenario file");
+  EXPECT_EQ(LoadControllerSide(dir_).error.Message(),
+            dir_ + ": is a directory, not a scenario file");
+}
+
+TEST_F(ScenarioFiles, UnreadableFileIsReported) {
+  if (geteuid() == 0) GTEST_SKIP() << "root reads any file";
+  const std::string path = Write("unreadable", ReadText(PaperScenario("example1")));
+  fs::permissions(path, fs::perms::none);
+  ExpectError(path, "", "cannot be read: Permission denied");
+}
+
+// The first error is the one reported, however many follow from it, and
+// every way a lookup can fail midway leaves the rest of the load harmless.
+TEST_F(ScenarioFiles, FirstErrorOfManyIsReported) {
+  std::string text = ReadText(PaperScenario("example1"));
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"k1 = 75.0", "k1 = -1"},
+                                 {"k2 = 0.1", "k2 = -1"},
+                                 {"torque_limit_Nm = 9.5", "torque_limit_Nm = -1"}}) {
+    text.replace(text.find(from), from.size(), to);
+  }
+  ExpectError(Write("many", text), "controller.spsd.k1", "must be > 0");
+}
+
+// One edit of Example 1 and the error it must give.
+struct EditCase {
+  const char* name;
+  const char* from;
+  const char* to;
+  const char* key;
+  const char* reason;
+};
+
+const EditCase kMalformedCases[] = {
+    {"sigma_a_3", "  { shape = \"tanh\", bound = 0.0 },", "", "controller.spsd.sigma_a",
+     "must have 4 entries"},
+    {"sigma_a_num", "  { shape = \"tanh\", bound = 0.0 },", "  0.0,", "controller.spsd.sigma_a[3]",
+     "must be a table"},
+    {"sigma_a_absent", "sigma_a = [", "unused = [", "controller.spsd.sigma_a",
+     "missing (required)"},
+    {"sigma_a_scalar", "sigma_a = [", "sigma_a = 2.0\nunused = [", "controller.spsd.sigma_a",
+     "must be an array"},
+    {"k_a_3", "k_a = [20.0, 15.0, 20.0, 0.0]", "k_a = [20.0, 15.0, 20.0]", "controller.spsd.k_a",
+     "must have 4 entries (got 3)"},
+    {"k_a_scalar", "k_a = [20.0, 15.0, 20.0, 0.0]", "k_a = 20.0", "controller.spsd.k_a",
+     "must be an array of 4 numbers"},
+    {"k_a_str", "k_a = [20.0, 15.0", "k_a = [20.0, \"15\"", "controller.spsd.k_a[1]",
+     "must be a number"},
+    {"schedule_num", "{ t_s = 30.0, delta = 0.7 }", "0.7", "fault.schedule[1]",
+     "must be a table {t_s, delta}"},
+    {"schedule_empty", "schedule = [", "schedule = []\nunused = [", "fault.schedule", "missing"},
+    {"kind_num", "kind = \"spsd\"", "kind = 1", "controller.kind", "must be a string"},
+    {"inf", "k1 = 75.0", "k1 = inf", "controller.spsd.k1", "must be finite"},
+    {"name_num", "name = \"example1\"", "name = 1", "scenario.name", "must be a string"},
+    {"node_frac", "log_rate_hz = 1000.0", "log_rate_hz = 1000.0\nnode_id = 1.5", "run.node_id",
+     "must be an integer in 0..15"},
+    {"node_big", "log_rate_hz = 1000.0", "log_rate_hz = 1000.0\nnode_id = 1e300", "run.node_id",
+     "must be an integer in 0..15"},
+    {"knee", "sigma1 = { shape = \"tanh\", bound = 5.0 }",
+     "sigma1 = { shape = \"linear_tanh\", bound = 5.0, knee = 1.5 }", "controller.spsd.sigma1.knee",
+     "must be in (0, 1)"},
+};
+
+TEST_F(ScenarioFiles, MalformedArraysTablesAndSettingsAreNamed) {
+  for (const EditCase& c : kMalformedCases) {
+    SCOPED_TRACE(c.name);
+    ExpectError(Edited(c.name, c.from, c.to), c.key, c.reason);
+  }
+  std::string run_scalar = ReadText(PaperScenario("example1"));
+  run_scalar.replace(run_scalar.find("[run]"), 5, "[runs]");
+  ExpectError(Write("run_scalar", "run = 1\n" + run_scalar), "run", "must be a table");
+}
+
+TEST_F(ScenarioFiles, TooManyFaultSegmentsAreRejected) {
+  std::string many = "schedule = [\n";
+  for (int i = 0; i < 33; ++i) many += "{ t_s = " + std::to_string(2 * i) + ".0, delta = 1.0 },\n";
+  std::string text = ReadText(PaperScenario("example1"));
+  const auto begin = text.find("schedule = [");
+  text.replace(begin, text.find("]\n", begin) + 2 - begin, many + "]\n");
+  ExpectError(Write("segments", text), "fault.schedule", "more than 32 segments");
 }
 
 // [plant] replaced by garbage that is still valid TOML.
