@@ -1,11 +1,6 @@
 # tests/closed_loop/ (slow): issue 2's acceptance on the paper's scenarios,
-# the sampled-data findings, the trajectories against shared/reference/, and
-# the Lyapunov check of eqs. (10)–(12).
-set(HIL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared")
-if(NOT EXISTS "${HIL_SHARED_DIR}/reference/example1.csv")
-  message(WARNING "tests/closed_loop: ${HIL_SHARED_DIR}/reference/*.csv not found; the "
-                  "trajectory tests will fail (shared/ must sit beside the repository)")
-endif()
+# the sampled-data findings, the trajectories against tests/data/reference/,
+# and the Lyapunov check of eqs. (10)–(12).
 
 hil_add_gtest(closed_loop_test
   SOURCES acceptance_test.cpp lyapunov_test.cpp
@@ -13,6 +8,6 @@ hil_add_gtest(closed_loop_test
   LIBS hil_sim_lib)
 target_compile_definitions(closed_loop_test PRIVATE
   HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  HIL_SHARED_DIR="${HIL_SHARED_DIR}"
+  HIL_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/tests/data/reference"
   HIL_SIM_PATH="$<TARGET_FILE:hil-sim>")
 add_dependencies(closed_loop_test hil-sim)

@@ -6,7 +6,7 @@
 //  - Example 2 (1 kHz): SP-SD never saturates, Z00 does, SP-SD ≥ 5× better;
 //  - the sampled-data findings of paper-notes.md;
 //  - figures near the independent reference table, trajectories near
-//    shared/reference/*.csv.
+//    tests/data/reference/*.csv.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -281,7 +281,7 @@ TEST(HilSim, WritesSameMetricsAsInProcessEngine) {
   EXPECT_NEAR(JsonNumber(json, "saturated_fraction"), r.m.saturated_fraction, 1e-9);
 }
 
-// ---- Whole trajectories against shared/reference/*.csv ----------------------
+// ---- Whole trajectories against tests/data/reference/*.csv -----------------
 
 struct TrajectoryDiff {
   double max_x = 0, max_xerr = 0, max_xd = 0, rms_u = 0, rms_tau = 0, max_u = 0;
@@ -352,7 +352,7 @@ TEST_P(Trajectory, StaysNearContinuousTimeReference) {
   EXPECT_LT(d.rms_tau, c.rms_tau);
 }
 
-INSTANTIATE_TEST_SUITE_P(SharedReference, Trajectory,
+INSTANTIATE_TEST_SUITE_P(PaperReference, Trajectory,
                          // Measured (t >= 1 s): max|x - x_ref|, max|xbar - xbar_ref|,
                          // RMS(u - u_ref), RMS(tau - tau_ref):
                          //   example1       1.1e-6, 1.1e-6, 1.1e-4, 1.0e-4   (10 kHz)

@@ -1,12 +1,12 @@
 // Helpers for the closed-loop acceptance tests: load a paper scenario, run it
 // in-process with hil-sim's engine (RunClosedLoop: control law + plant
-// emulator through the bus quantization), read the shared reference CSVs.
+// emulator through the bus quantization), read the reference CSVs of
+// tests/data/reference/.
 #pragma once
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,21 +19,14 @@
 #ifndef HIL_SOURCE_DIR
 #error "HIL_SOURCE_DIR must be defined by CMake"
 #endif
-#ifndef HIL_SHARED_DIR
-#error "HIL_SHARED_DIR must be defined by CMake (the shared/ directory beside the repo)"
+#ifndef HIL_REFERENCE_DIR
+#error "HIL_REFERENCE_DIR must be defined by CMake (tests/data/reference)"
 #endif
 
 namespace hil::testing {
 
 inline std::string ScenarioPath(const std::string& name) {
   return std::string(HIL_SOURCE_DIR) + "/scenarios/paper/" + name + ".toml";
-}
-
-// shared/ beside the repository; the environment variable HIL_SHARED_DIR
-// overrides the path CMake compiled in.
-inline std::string SharedDir() {
-  if (const char* env = std::getenv("HIL_SHARED_DIR")) return env;
-  return HIL_SHARED_DIR;
 }
 
 inline config::Scenario Load(const std::string& name) {
@@ -67,19 +60,17 @@ RunResult RunScenario(const config::Scenario& s, double rate_hz = 0, double late
 }
 
 // The reference trajectories (t_s, x_rad, x_d_rad, x_err_rad, u_Nm, tau_Nm
-// every 10 ms, continuous-time DOP853 integration).
+// every 10 ms, continuous-time DOP853 integration; tests/data/reference/README.md).
 struct ReferenceRow {
   double t, x, x_d, x_err, u, tau;
 };
 
 inline std::vector<ReferenceRow> ReadReference(const std::string& name) {
-  const std::string path = SharedDir() + "/reference/" + name + ".csv";
+  const std::string path = std::string(HIL_REFERENCE_DIR) + "/" + name + ".csv";
   std::vector<ReferenceRow> rows;
   std::ifstream in(path);
   if (!in) {
-    ADD_FAILURE() << "reference trajectory not found: " << path
-                  << "\n  The shared/ directory (with reference/*.csv) must sit beside the "
-                     "repository, i.e. <repo>/../shared, or set HIL_SHARED_DIR.";
+    ADD_FAILURE() << "reference trajectory not found: " << path;
     return rows;
   }
   std::string line;

@@ -175,7 +175,7 @@ class Run:
 
 
 class Reference:
-    """A continuous-time reference trajectory (shared/reference/*.csv)."""
+    """A continuous-time reference trajectory (tests/data/reference/*.csv)."""
 
     def __init__(self, path):
         self.path = path
