@@ -39,7 +39,7 @@ struct SpsdConfig {
   Saturation<S> sigma1;               // position term, bound M_1 [N·m]
   Saturation<S> sigma2;               // velocity term, bound M_2 [N·m]
   std::array<Saturation<S>, 4> sigma_a;  // θ̂_j = σ_aj(φ̂_j), bounds of the estimates
-  Vec4<S> k_a;                        // diag(K_a): adaptation gains
+  Vec4<S> k_a = Vec4<S>::Zero();      // diag(K_a): adaptation gains (zeroed: Eigen would not)
   S epsilon;                          // ε of (6b)
   S beta;                             // β of the Coulomb model [s/rad], known
   model::RestoringForce<S> g;         // shape of g(x), known

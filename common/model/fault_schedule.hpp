@@ -117,6 +117,7 @@ class FaultSchedule {
   [[nodiscard]] const Segment& segment(std::size_t i) const { return segments_[i]; }
   [[nodiscard]] double delta_min() const { return delta_min_; }
   [[nodiscard]] double min_dwell_s() const { return min_dwell_s_; }
+  [[nodiscard]] double max_jump() const { return max_jump_; }
 
  private:
   std::array<Segment, kMaxSegments> segments_{};
