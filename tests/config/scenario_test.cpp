@@ -5,7 +5,6 @@
 #include "common/config/scenario.hpp"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,6 +16,9 @@
 #include <sstream>
 #include <string>
 #include <utility>
+
+#include "tests/support/run_command.hpp"
+#include "tests/support/temp_dir.hpp"
 
 #ifndef HIL_SOURCE_DIR
 #error "HIL_SOURCE_DIR must be defined by CMake"
@@ -35,25 +37,10 @@ std::string PaperScenario(const std::string& name) {
   return std::string(HIL_SOURCE_DIR) + "/scenarios/paper/" + name + ".toml";
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using hil::testing::ReadText;
 
-class ScenarioFiles : public ::testing::Test {
+class ScenarioFiles : public hil::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "hil_config_test_XXXXXX").string();
-    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   // Writes `text` to DIR/name.toml and returns its path.
   std::string Write(const std::string& name, const std::string& text) {
     const std::string path = (fs::path(dir_) / (name + ".toml")).string();
@@ -84,8 +71,6 @@ class ScenarioFiles : public ::testing::Test {
     }
     EXPECT_NE(msg.find(reason), std::string::npos) << msg;
   }
-
-  std::string dir_;
 };
 
 TEST(PaperScenarios, Example1LoadsWithPaperValues) {
@@ -391,15 +376,7 @@ TEST_F(ScenarioFiles, ControllerSideStillValidatesItsOwnTables) {
   EXPECT_EQ(c.error.key, "controller.spsd.k2");
 }
 
-// Runs a command, returns its exit status and (merged) output.
-int RunCommand(const std::string& cmd, std::string* output) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return -1;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p)) *output += buf;
-  const int status = pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using hil::testing::RunCommand;
 
 TEST_F(ScenarioFiles, HilSimExitsWithTwoOnBadFileAndWritesNothing) {
   const std::string bad = Edited("cli_bad", "k1 = 75.0", "k1 = -75.0");

@@ -11,19 +11,29 @@ target_compile_definitions(hil-mcu-heap-probe-sbrk PRIVATE HIL_HEAP_PROBE_PROVID
 set_target_properties(hil-mcu-heap-probe hil-mcu-heap-probe-sbrk PROPERTIES EXCLUDE_FROM_ALL ON)
 
 # Software-in-the-loop: the control law closing the loop on the compiled-in
-# plant emulator, one image per controller scalar. The scenario is transcribed
-# into a header at build time (no file system on the target).
+# plant emulator, one image per controller scalar. The scenario is compiled in
+# as a header (no file system on the target), written at build time by the
+# host program hil-scenario-header (hil_plant/sim/): the host's loader
+# validates the scenario, and the header holds what hil-sim makes of it.
 set(HIL_SIL_SCENARIO ${PROJECT_SOURCE_DIR}/scenarios/paper/example1.toml CACHE FILEPATH
-    "Scenario compiled into the hil-mcu-sil-* images")
+    "Scenario compiled into the hil-mcu-sil-* and hil-mcu-firmware images")
+set(HIL_SCENARIO_HEADER_TOOL ${PROJECT_SOURCE_DIR}/build/host/bin/hil-scenario-header
+    CACHE FILEPATH "The host's hil-scenario-header (built by the host preset)")
+if(NOT EXISTS ${HIL_SCENARIO_HEADER_TOOL})
+  message(WARNING "${HIL_SCENARIO_HEADER_TOOL} not found: build the host preset first "
+                  "(cmake --workflow --preset host or tools/test); the images need it")
+endif()
 set(_sil_header_dir ${CMAKE_CURRENT_BINARY_DIR}/sil_generated)
-add_custom_command(
-  OUTPUT ${_sil_header_dir}/sil_scenario.hpp
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${_sil_header_dir}
-  COMMAND ${PROJECT_SOURCE_DIR}/tools/scenario-header ${HIL_SIL_SCENARIO} ${_sil_header_dir}/sil_scenario.hpp
-  DEPENDS ${HIL_SIL_SCENARIO} ${PROJECT_SOURCE_DIR}/tools/scenario-header
+# A target, not an OUTPUT rule, so that it runs on every build and sees a
+# rebuilt tool or an edited scenario; the tool only rewrites the header when
+# it changes, and BYPRODUCTS lets Ninja rebuild the images only then.
+add_custom_target(hil_sil_scenario_header
+  COMMAND ${CMAKE_COMMAND} -DTOOL=${HIL_SCENARIO_HEADER_TOOL} -DSCENARIO=${HIL_SIL_SCENARIO}
+          -DOUT=${_sil_header_dir}/sil_scenario.hpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/scenario_header.cmake
+  BYPRODUCTS ${_sil_header_dir}/sil_scenario.hpp
   COMMENT "Scenario header from ${HIL_SIL_SCENARIO}"
   VERBATIM)
-add_custom_target(hil_sil_scenario_header DEPENDS ${_sil_header_dir}/sil_scenario.hpp)
 
 foreach(_scalar float fixed)
   hil_stm32f4_image(hil-mcu-sil-${_scalar} SOURCES sil_main.cpp)

@@ -2,7 +2,7 @@
 // control_task.hpp, the same code hil-firmware runs on Linux) on CAN1 through
 // the bxCAN driver, released by SysTick at the period the plant announces in
 // its RunControl frame. The controller runs in float; the scenario's
-// controller side is compiled in (tools/scenario-header); the plant is
+// controller side is compiled in (hil-scenario-header); the plant is
 // elsewhere on the bus.
 //
 // Lockstep runs answer each State as soon as it is read (the loop polls);

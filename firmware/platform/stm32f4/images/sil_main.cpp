@@ -6,7 +6,7 @@
 // bus's quantisation, u held over the period, eq. (1) with RK4 in double.
 //
 // The controller runs in HIL_SIL_SCALAR (float, or the Q16 fixed-point type with a Q32 integrator);
-// the scenario is compiled in (tools/scenario-header). Output by semihosting:
+// the scenario is compiled in (hil-scenario-header). Output by semihosting:
 // a trajectory row every 10 ms, the run's figures and instruction counts:
 // "control_step" (the control law alone, over the first 20 000 periods) and
 // "task_period" (Poll + ServiceLockstep: decode, E2E, law, encode), via TIM2
