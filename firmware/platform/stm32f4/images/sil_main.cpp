@@ -8,7 +8,7 @@
 // composition points where firmware code links the plant model.
 //
 // The controller runs in HIL_SIL_SCALAR (float, or the Q16 fixed-point type with a Q32 integrator);
-// the scenario is compiled in (tools/scenario-header). Output by semihosting:
+// the scenario is compiled in (hil-scenario-header). Output by semihosting:
 // a trajectory row every 10 ms, the run's figures and instruction counts:
 // "control_step" (the control law alone, over the first 20 000 periods) and
 // "task_period" (Poll + ServiceLockstep: decode, E2E, law, encode), via TIM2
