@@ -19,7 +19,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <string>
 
 #include "common/control/spsd_controller.hpp"
 #include "common/model/actuator_model.hpp"

@@ -1,0 +1,65 @@
+#!/usr/bin/python3
+"""tests/architecture: the tree keeps its dependency rules, and the checker
+catches each kind of break (a deliberately wrong include or link, one at a
+time, in a copy of the tree)."""
+import os
+import shutil
+import sys
+import tempfile
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import check_architecture as arch  # noqa: E402
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+
+
+def copy_tree(dst):
+    for top in ("common", "firmware", "hil_plant"):
+        shutil.copytree(os.path.join(ROOT, top), os.path.join(dst, top),
+                        ignore=shutil.ignore_patterns("*.dbc", "*.md", "*.ld", "*.S"))
+
+
+class ArchitectureTest(unittest.TestCase):
+    def test_tree_keeps_the_rules(self):
+        self.assertEqual(arch.check(ROOT), [])
+
+    def test_each_forbidden_dependency_is_reported(self):
+        cases = [
+            # (file, text appended, words the report must contain)
+            ("hil_plant/can/plant_node.cpp", '#include "firmware/app/control_task.hpp"\n',
+             ["plant_can may not include firmware/app/control_task.hpp"]),
+            ("firmware/platform/linux/hil_firmware_main.cpp",
+             '#include "hil_plant/core/run_log.hpp"\n',
+             ["firmware_linux may not include hil_plant/core/run_log.hpp"]),
+            ("common/control/spsd_controller.hpp", '#include "common/host/cli.hpp"\n',
+             ["common_mcu may not include common/host/cli.hpp"]),
+            ("common/protocol/messages.hpp", "#include <vector>\n",
+             ["common/ (MCU-safe) may not include <vector>"]),
+            ("firmware/app/control_task.hpp", '#include "common/config/scenario.hpp"\n',
+             ["firmware_app may not include common/config/scenario.hpp"]),
+            ("hil_plant/core/lockstep_plant.hpp", "#include <string>\n",
+             ["<string> is hosted-only, but the MCU build reaches this file"]),
+            ("firmware/platform/stm32f4/images/firmware_main.cpp",
+             '#include "hil_plant/core/plant_emulator.hpp"\n',
+             ["firmware_stm32 may not include hil_plant/core/plant_emulator.hpp"]),
+            ("hil_plant/can/CMakeLists.txt",
+             "target_link_libraries(hil_plant_node PUBLIC hil_firmware_app)\n",
+             ["hil_plant_node may not link hil_firmware_app"]),
+        ]
+        for rel, text, expected in cases:
+            with self.subTest(file=rel), tempfile.TemporaryDirectory() as tmp:
+                copy_tree(tmp)
+                self.assertEqual(arch.check(tmp), [], "the copy starts clean")
+                with open(os.path.join(tmp, rel), "a", encoding="utf-8") as f:
+                    f.write(text)
+                problems = arch.check(tmp)
+                self.assertTrue(problems, f"{rel}: the break was not reported")
+                joined = "\n".join(problems)
+                for words in expected:
+                    self.assertIn(words, joined)
+                self.assertIn(rel, joined)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
