@@ -7,11 +7,13 @@
 #pragma once
 
 #include <cmath>
+#include <map>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "common/host/exit_codes.hpp"
+#include "common/host/scalar_kind.hpp"
 
 namespace hil::host {
 
@@ -46,6 +48,14 @@ inline CLI::Validator FiniteIn(double lo, double hi, bool lo_included = true) {
     return code == 0 ? 0 : ToInt(ExitCode::kBadInput);
   }
   return -1;
+}
+
+/// --scalar double|float|fixed: the controller's scalar type.
+inline void AddScalarFlag(CLI::App& app, ScalarKind& kind) {
+  std::map<std::string, ScalarKind> names;
+  for (int i = 0; i < 3; ++i) names[kScalarKindNames[i]] = static_cast<ScalarKind>(i);
+  app.add_option("--scalar", kind, "controller scalar type: double, float or fixed (Q16)")
+      ->transform(CLI::CheckedTransformer(names).description(""));
 }
 
 /// Flags of a process on the CAN bus (hil-firmware, hil-plant).

@@ -88,75 +88,87 @@ void SocketCanBus::Close() {
   receive_timeout_ns_ = -2;
 }
 
-SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
-  if (fd_ >= 0) {
-    return MakeError(SocketCanErrc::kAlreadyOpen, 0, "SocketCAN bus is already open");
-  }
-  const char* name = options.interface != nullptr ? options.interface : "";
+namespace {
+
+SocketCanError CheckOptions(const SocketCanOptions& options, const char* name) {
   const std::size_t name_length = std::strlen(name);
   if (name_length == 0 || name_length >= IFNAMSIZ) {
     return MakeError(SocketCanErrc::kBadArgument, 0,
                      "CAN interface name '%s' is empty or longer than %d characters", name,
                      IFNAMSIZ - 1);
   }
-  if (options.filter_count > kMaxFilters ||
+  if (options.filter_count > SocketCanBus::kMaxFilters ||
       (options.filter_count > 0 && options.filters == nullptr)) {
     return MakeError(SocketCanErrc::kBadArgument, 0, "%zu receive filters (at most %zu)",
-                     options.filter_count, kMaxFilters);
+                     options.filter_count, SocketCanBus::kMaxFilters);
   }
+  return SocketCanError{};
+}
 
-  // Blocking socket: Receive/Send pass MSG_DONTWAIT, WaitReadable blocks
-  // with SO_RCVTIMEO.
-  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
-  if (fd < 0) {
-    const int e = errno;
-    if (IsNoCanErrno(e)) {
-      return MakeError(SocketCanErrc::kNoCanSupport, e,
-                       "this kernel has no CAN (socket(PF_CAN, SOCK_RAW, CAN_RAW): %s); "
-                       "run through tools/vcan, e.g. tools/vcan exec -- COMMAND",
-                       std::strerror(e));
-    }
-    if (e == EPERM || e == EACCES) {
-      return MakeError(SocketCanErrc::kPermission, e,
-                       "not allowed to open a raw CAN socket (%s); run as root or with "
-                       "CAP_NET_RAW",
-                       std::strerror(e));
-    }
-    return MakeError(SocketCanErrc::kSocketFailed, e, "socket(PF_CAN): %s", std::strerror(e));
+// A blocking raw CAN socket: Receive/Send pass MSG_DONTWAIT, WaitReadable
+// blocks with SO_RCVTIMEO. fd < 0 with the reason on failure.
+SocketCanError OpenRawSocket(int& fd) {
+  fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
+  if (fd >= 0) return SocketCanError{};
+  const int e = errno;
+  if (IsNoCanErrno(e)) {
+    return MakeError(SocketCanErrc::kNoCanSupport, e,
+                     "this kernel has no CAN (socket(PF_CAN, SOCK_RAW, CAN_RAW): %s); "
+                     "run through tools/vcan, e.g. tools/vcan exec -- COMMAND",
+                     std::strerror(e));
   }
-  // Any failure below closes the socket before returning.
-  auto fail = [fd](SocketCanError error) {
-    ::close(fd);
-    return error;
-  };
+  if (e == EPERM || e == EACCES) {
+    return MakeError(SocketCanErrc::kPermission, e,
+                     "not allowed to open a raw CAN socket (%s); run as root or with "
+                     "CAP_NET_RAW",
+                     std::strerror(e));
+  }
+  return MakeError(SocketCanErrc::kSocketFailed, e, "socket(PF_CAN): %s", std::strerror(e));
+}
 
-  ifreq ifr{};
-  std::memcpy(ifr.ifr_name, name, name_length + 1);
+ifreq Request(const char* name) {
+  ifreq r{};
+  std::memcpy(r.ifr_name, name, std::strlen(name) + 1);  // length checked by CheckOptions
+  return r;
+}
+
+// The interface exists, is CAN and is up; its index in `ifindex`.
+SocketCanError CheckInterface(int fd, const char* name, int& ifindex) {
+  ifreq ifr = Request(name);
   if (::ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
     const int e = errno;
-    return fail(MakeError(SocketCanErrc::kNoSuchInterface, e,
-                          "no network interface '%s' (%s); create it with 'tools/vcan up' or "
-                          "run through 'tools/vcan exec -- COMMAND'",
-                          name, std::strerror(e)));
+    return MakeError(SocketCanErrc::kNoSuchInterface, e,
+                     "no network interface '%s' (%s); create it with 'tools/vcan up' or "
+                     "run through 'tools/vcan exec -- COMMAND'",
+                     name, std::strerror(e));
   }
-  const int ifindex = ifr.ifr_ifindex;
-
-  ifreq hw{};
-  std::memcpy(hw.ifr_name, name, name_length + 1);
+  ifindex = ifr.ifr_ifindex;
+  ifreq hw = Request(name);
   if (::ioctl(fd, SIOCGIFHWADDR, &hw) == 0 && hw.ifr_hwaddr.sa_family != ARPHRD_CAN) {
-    return fail(MakeError(SocketCanErrc::kNotCanInterface, ENODEV,
-                          "'%s' is not a CAN interface (link type %d)", name,
-                          hw.ifr_hwaddr.sa_family));
+    return MakeError(SocketCanErrc::kNotCanInterface, ENODEV,
+                     "'%s' is not a CAN interface (link type %d)", name, hw.ifr_hwaddr.sa_family);
   }
-  ifreq flags{};
-  std::memcpy(flags.ifr_name, name, name_length + 1);
+  ifreq flags = Request(name);
   if (::ioctl(fd, SIOCGIFFLAGS, &flags) == 0 && (flags.ifr_flags & IFF_UP) == 0) {
-    return fail(MakeError(SocketCanErrc::kInterfaceDown, ENETDOWN,
-                          "CAN interface '%s' is down; bring it up with 'ip link set %s up'", name,
-                          name));
+    return MakeError(SocketCanErrc::kInterfaceDown, ENETDOWN,
+                     "CAN interface '%s' is down; bring it up with 'ip link set %s up'", name,
+                     name);
   }
+  return SocketCanError{};
+}
 
-  std::array<can_filter, kMaxFilters> filters{};
+SocketCanError SetOption(int fd, const char* name, int level, int option, const void* value,
+                         socklen_t size, const char* what) {
+  if (::setsockopt(fd, level, option, value, size) == 0) return SocketCanError{};
+  const int e = errno;
+  return MakeError(SocketCanErrc::kSetOptionFailed, e, "setsockopt(%s) on '%s': %s", what, name,
+                   std::strerror(e));
+}
+
+// Receive filters (11-bit data frames only), error frames, kernel receive
+// time stamps, drop counts and buffer sizes.
+SocketCanError ConfigureSocket(int fd, const char* name, const SocketCanOptions& options) {
+  std::array<can_filter, SocketCanBus::kMaxFilters> filters{};
   std::size_t filter_count = options.filter_count;
   for (std::size_t i = 0; i < filter_count; ++i) {
     filters[i].can_id = options.filters[i].id & CAN_SFF_MASK;
@@ -167,47 +179,64 @@ SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
     filters[0].can_mask = kStandardDataOnly;
     filter_count = 1;
   }
-  auto set_option = [fd, name](int level, int option, const void* value, socklen_t size,
-                               const char* what) {
-    if (::setsockopt(fd, level, option, value, size) == 0) return SocketCanError{};
-    const int e = errno;
-    return MakeError(SocketCanErrc::kSetOptionFailed, e, "setsockopt(%s) on '%s': %s", what, name,
-                     std::strerror(e));
-  };
   SocketCanError error =
-      set_option(SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
-                 static_cast<socklen_t>(filter_count * sizeof(can_filter)), "CAN_RAW_FILTER");
-  if (!error.ok()) return fail(error);
-
+      SetOption(fd, name, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
+                static_cast<socklen_t>(filter_count * sizeof(can_filter)), "CAN_RAW_FILTER");
   const can_err_mask_t err_mask = options.receive_error_frames ? CAN_ERR_MASK : 0;
-  error =
-      set_option(SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask, "CAN_RAW_ERR_FILTER");
-  if (!error.ok()) return fail(error);
-
   const int on = 1;
-  error = set_option(SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on, "SO_TIMESTAMPNS");
-  if (!error.ok()) return fail(error);
-  error = set_option(SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on, "SO_RXQ_OVFL");
-  if (!error.ok()) return fail(error);
-  if (options.receive_buffer_bytes > 0) {
-    error =
-        set_option(SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes, sizeof(int), "SO_RCVBUF");
-    if (!error.ok()) return fail(error);
+  if (error.ok()) {
+    error = SetOption(fd, name, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask,
+                      "CAN_RAW_ERR_FILTER");
   }
-  if (options.send_buffer_bytes > 0) {
-    error = set_option(SOL_SOCKET, SO_SNDBUF, &options.send_buffer_bytes, sizeof(int), "SO_SNDBUF");
-    if (!error.ok()) return fail(error);
+  if (error.ok()) {
+    error = SetOption(fd, name, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on, "SO_TIMESTAMPNS");
   }
+  if (error.ok()) {
+    error = SetOption(fd, name, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on, "SO_RXQ_OVFL");
+  }
+  if (error.ok() && options.receive_buffer_bytes > 0) {
+    error = SetOption(fd, name, SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes,
+                      sizeof(int), "SO_RCVBUF");
+  }
+  if (error.ok() && options.send_buffer_bytes > 0) {
+    error = SetOption(fd, name, SOL_SOCKET, SO_SNDBUF, &options.send_buffer_bytes, sizeof(int),
+                      "SO_SNDBUF");
+  }
+  return error;
+}
 
+SocketCanError Bind(int fd, const char* name, int ifindex) {
   sockaddr_can address{};
   address.can_family = AF_CAN;
   address.can_ifindex = ifindex;
-  if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) < 0) {
-    const int e = errno;
-    return fail(MakeError(SocketCanErrc::kBindFailed, e, "bind to CAN interface '%s': %s", name,
-                          std::strerror(e)));
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0) {
+    return SocketCanError{};
   }
+  const int e = errno;
+  return MakeError(SocketCanErrc::kBindFailed, e, "bind to CAN interface '%s': %s", name,
+                   std::strerror(e));
+}
 
+}  // namespace
+
+SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
+  if (fd_ >= 0) {
+    return MakeError(SocketCanErrc::kAlreadyOpen, 0, "SocketCAN bus is already open");
+  }
+  const char* name = options.interface != nullptr ? options.interface : "";
+  SocketCanError error = CheckOptions(options, name);
+  if (!error.ok()) return error;
+  int fd = -1;
+  error = OpenRawSocket(fd);
+  if (!error.ok()) return error;
+  int ifindex = 0;
+  error = CheckInterface(fd, name, ifindex);
+  if (error.ok()) error = ConfigureSocket(fd, name, options);
+  if (error.ok()) error = Bind(fd, name, ifindex);
+  if (!error.ok()) {
+    ::close(fd);  // any failure after socket() closes it before returning
+    return error;
+  }
   fd_ = fd;
   stats_ = bus::BusStats{};
   socket_drops_ = 0;

@@ -23,6 +23,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "common/protocol/e2e.hpp"
+
 namespace hil::app {
 
 // Consecutive overrunning periods before the safe state. 3: one late period
@@ -152,7 +154,7 @@ class PeriodScheduler {
 class RoundTripMeter {
  public:
   void OnCommandSent(uint8_t echo_counter, int64_t sent_ns) {
-    const uint8_t want = static_cast<uint8_t>((echo_counter + 1) & 0x0F);
+    const uint8_t want = protocol::NextCounter(echo_counter);
     if (pending_ && want == want_counter_) return;  // repeat for the same State
     pending_ = true;
     want_counter_ = want;
@@ -163,7 +165,7 @@ class RoundTripMeter {
   int64_t OnStateReceived(uint8_t counter, int64_t received_ns) {
     if (!pending_) return -1;
     pending_ = false;
-    if ((counter & 0x0F) != want_counter_) {
+    if (protocol::CounterOf(counter) != want_counter_) {
       ++unmatched_;
       return -1;
     }

@@ -54,12 +54,7 @@ void DefineFlags(CLI::App& app, Args& a) {
       ->check(FiniteIn(0.0, kMaxDurationS, false));
   app.add_option("--log-rate", a.log_rate, "log.csv rows per simulated second [Hz]")
       ->check(FiniteIn(0.0, kMaxRateHz, false));
-  app.add_option("--scalar", a.scalar, "controller scalar type")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, hil::host::ScalarKind>{{"double", hil::host::ScalarKind::kDouble},
-                                                       {"float", hil::host::ScalarKind::kFloat},
-                                                       {"fixed", hil::host::ScalarKind::kFixed}},
-          CLI::ignore_case));
+  hil::host::AddScalarFlag(app, a.scalar);
   app.add_flag("--check", a.check, "print the design check and exit");
   app.add_flag("--sweep", a.sweep, "run every rate x latency of --rates/--latencies");
   app.add_option("--rates", a.rates, "sweep: control rates [Hz]")

@@ -3,9 +3,9 @@
 hil_add_gtest(control_unit_test
   SOURCES saturation_test.cpp controllers_test.cpp
   LABELS unit
-  LIBS hil_common hil_plant_core)
+  LIBS hil_common)
 
 hil_add_gtest(control_allocation_test
   SOURCES allocation_test.cpp
   LABELS unit
-  LIBS hil_common hil_plant_core)
+  LIBS hil_common)

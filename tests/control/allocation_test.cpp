@@ -3,7 +3,7 @@
 // realloc/free/aligned allocation (forwarding to glibc's __libc_* entry
 // points, so there is no dlsym bootstrap problem), counts every call while a
 // window is open, and checks 10^5 controller steps and 10^5 closed-loop
-// periods (ControlLaw::Compute + PlantEmulator::AdvancePeriod) allocate
+// periods (ControlLaw::Compute + eq. (1) from common/model) allocate
 // nothing. A first test proves the counters do see allocations.
 #include <gtest/gtest.h>
 
@@ -17,8 +17,6 @@
 #include "common/control/z00_controller.hpp"
 #include "common/protocol/messages.hpp"
 #include "common/control/control_law.hpp"
-#include "hil_plant/core/plant_emulator.hpp"
-#include "hil_plant/core/run_metrics.hpp"
 #include "tests/support/paper_configs.hpp"
 
 extern "C" {
@@ -210,35 +208,31 @@ template <typename S>
 Window ClosedLoopPeriods(control::ControllerKind kind) {
   const control::ControlLawConfig lc = testing::Example2Law(kind);
   control::ControlLaw<S> law(lc);
-  plant::PlantEmulatorConfig pc;
-  pc.params = testing::Example2Plant();
-  pc.period_s = 1e-3;
+  const model::PlantParams params = testing::Example2Plant();
+  model::PlantState s{};
   model::FaultSchedule sched;
   (void)sched.Add(0.0, 1.0);
   (void)sched.Add(10.0, 0.5);  // a switch inside the window
   (void)sched.Add(30.0, 0.8);
   (void)sched.Add(40.0, 1.0);
   sched.set_delta_min(0.5);
-  pc.schedule = sched;
-  plant::PlantEmulator plant(pc);
-  plant::RunMetrics metrics;
+  double sum_sq = 0.0;
   CountingWindow w;
   for (int k = 0; k < kSteps; ++k) {
-    const auto s = plant.state();
+    const double t = k * 1e-3;
     const auto meas = protocol::Quantize(protocol::StateMsg{s.position_rad, s.velocity_rad_s, 0});
     const auto out = law.Compute(static_cast<uint32_t>(k), meas.position_rad, meas.velocity_rad_s);
-    // Half a period of latency: the period is split at the arrival.
-    (void)plant.ScheduleCommand(out.u_Nm, plant.time_s() + 0.5e-3);
-    const auto rec = plant.AdvancePeriod();
-    metrics.Add(rec.t_s, s.position_rad - out.reference_rad, out.u_Nm, rec.tau_Nm, rec.delta,
-                rec.saturated);
+    sum_sq += (s.position_rad - out.reference_rad) * (s.position_rad - out.reference_rad);
+    // Eq. (1) over the period with Δ(t) from the schedule (common/model).
+    const double tau = model::ActuatorOutput(sched.ValueAt(t), out.u_Nm, params.torque_limit_Nm);
+    s = model::IntegrateSegment(params, s, tau, 1e-3, 2.5e-4);
   }
   const Window c = w.Close();
-  g_sink = metrics.Summary().rms_error_rad;
+  g_sink = sum_sq;
   return c;
 }
 
-TEST(ControlLaw, ComputeAndPlantAdvancePeriodMakeNoHeapAllocation) {
+TEST(ControlLaw, ComputeInClosedLoopMakesNoHeapAllocation) {
   for (auto kind : {control::ControllerKind::kSpsd, control::ControllerKind::kZ00,
                     control::ControllerKind::kPd}) {
     const Window d = ClosedLoopPeriods<double>(kind);

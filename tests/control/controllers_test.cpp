@@ -11,7 +11,6 @@
 #include "common/control/pd_controller.hpp"
 #include "common/control/spsd_controller.hpp"
 #include "common/control/z00_controller.hpp"
-#include "hil_plant/core/plant_emulator.hpp"
 #include "tests/support/paper_configs.hpp"
 
 namespace hil::control {
@@ -264,23 +263,22 @@ TEST(PdController, WithExactParametersAndNoFaultTracksReference) {
   // Pendulum of Example 2, Δ = 1, 1 kHz, PD with the true θ as feedforward:
   // the error dynamics are m ẍ̄ + f_v ẋ̄ + f_c σ̄_T = −σ_1 − σ_2, which converge.
   const auto p = Example2Plant();
-  plant::PlantEmulatorConfig pc;
-  pc.params = p;
-  pc.period_s = 1e-3;
-  plant::PlantEmulator plant(pc);
+  // Eq. (1) straight from common/model (u held over the period, RK4): the
+  // law's tests use the law's library only, not the plant emulator.
+  model::PlantState s{};
   PdController<double> pd(hil::testing::ExactPd(p, 15.0, 5.0));
   const auto ref = Example2Reference();
   double sum_sq = 0, max_after = 0;
   int n = 0;
   for (int k = 0; k < 20000; ++k) {
-    const double t = plant.time_s();
-    const auto s = plant.state();
+    const double t = k * 1e-3;
     const auto r = ref.At(t);
     const auto out = pd.Step({s.position_rad, s.velocity_rad_s}, r, 1e-3);
-    ASSERT_TRUE(plant.ScheduleCommand(out.u_Nm, t));
-    (void)plant.AdvancePeriod();
+    const model::PlantState sampled = s;
+    s = model::IntegrateSegment(p, s, model::ActuatorOutput(1.0, out.u_Nm, p.torque_limit_Nm),
+                                1e-3, 2.5e-4);
     if (t >= 5.0) {
-      const double e = s.position_rad - r.position_rad;
+      const double e = sampled.position_rad - r.position_rad;
       sum_sq += e * e;
       max_after = std::fmax(max_after, std::fabs(e));
       ++n;

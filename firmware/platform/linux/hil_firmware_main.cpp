@@ -34,11 +34,7 @@ void DefineFlags(CLI::App& app, hil::firmware::FirmwareOptions& o, double& phase
   app.add_option("scenario", o.scenario, "scenario file (TOML; only its controller side is read)")
       ->required();
   hil::host::AddBusNodeFlags(app, o.bus);
-  app.add_option("--scalar", o.scalar, "controller scalar type")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, hil::host::ScalarKind>{{"double", hil::host::ScalarKind::kDouble},
-                                                       {"float", hil::host::ScalarKind::kFloat},
-                                                       {"fixed", hil::host::ScalarKind::kFixed}}));
+  hil::host::AddScalarFlag(app, o.scalar);
   app.add_option("--rate", o.rate_hz, "control rate [Hz] instead of the scenario's")
       ->check(FiniteIn(0.0, kMaxRateHz, false));
   app.add_option("--out", o.out, "directory for firmware.csv/json and timing.csv");

@@ -98,131 +98,165 @@ void PrintCost(const char* name, const CostStats& c) {
   PrintLine(line);
 }
 
-}  // namespace
-
-int main() {
-  char command_line[128];
+struct SilArgs {
   double duration_s = scenario::kDurationS;
-  double rows = 1.0;
+  double rows = 1.0;  // 0: no trajectory rows
+};
+
+SilArgs ReadCommandLine() {
+  SilArgs a;
+  char command_line[128];
   if (hil::stm32f4::semihosting::CommandLine(command_line, sizeof(command_line))) {
     (void)hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "duration"),
-                                     duration_s);
-    (void)hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "rows"), rows);
+                                     a.duration_s);
+    (void)hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "rows"), a.rows);
   }
-  const double period_s = 1.0 / scenario::kControlRateHz;
-  const auto periods =
-      static_cast<std::uint64_t>(std::llround(duration_s * scenario::kControlRateHz));
-  const auto row_stride =
-      static_cast<std::uint64_t>(std::llround(kRowIntervalS * scenario::kControlRateHz));
+  return a;
+}
 
-  static hil::plant::LockstepPlant plant(scenario::MakePlantConfig(period_s), kNode,
-                                         scenario::kCommandLatencyS);
-  static const hil::control::ControlLawConfig law_config = scenario::MakeLawConfig(period_s);
-  // The firmware's control task, exactly as hil-mcu-firmware runs it on CAN1,
-  // here on the in-memory bus: every State and Command goes through the
-  // protocol codec and E2E checks, in lockstep with the plant compiled in.
-  static hil::bus::MemoryBus<8> bus;
-  static hil::app::ControlTaskConfig task_config;
-  task_config.law = law_config;
-  task_config.node_id = kNode;
-  task_config.status_every = 0;
-  static hil::app::ControlTask<Scalar> task(task_config, bus.a());
-  // A twin of the task's control law, fed the same inputs for the first
-  // kLawCostPeriods periods, only to count the instructions of the control
-  // law alone (the task's figure includes decoding, E2E and encoding).
-  static hil::control::ControlLaw<Scalar> law_twin(law_config);
-  constexpr std::uint64_t kLawCostPeriods = 20000;
-  static hil::plant::RunMetrics metrics;
+void PrintHeader(std::uint64_t periods) {
+  ConsoleLine line;
+  line.Append("# hil-mcu-sil scenario=")
+      .Append(scenario::kName)
+      .Append(" scalar=")
+      .Append(kScalarName)
+      .Append(" rate_hz=")
+      .AppendFixed(scenario::kControlRateHz, 1)
+      .Append(" periods=")
+      .AppendUnsigned(periods);
+  PrintLine(line);
+  PrintLine("# columns: t_s x_rad xbar_rad u_Nm tau_Nm");
+}
 
-  {
-    ConsoleLine line;
-    line.Append("# hil-mcu-sil scenario=")
-        .Append(scenario::kName)
-        .Append(" scalar=")
-        .Append(kScalarName)
-        .Append(" rate_hz=")
-        .AppendFixed(scenario::kControlRateHz, 1)
-        .Append(" periods=")
-        .AppendUnsigned(periods);
-    PrintLine(line);
-    PrintLine("# columns: t_s x_rad xbar_rad u_Nm tau_Nm");
-  }
+void PrintRow(double t_s, double x_rad, double xbar_rad, double u_Nm, double tau_Nm) {
+  ConsoleLine line;
+  line.AppendFixed(t_s, 3)
+      .Append(' ')
+      .AppendFixed(x_rad, 7)
+      .Append(' ')
+      .AppendScientific(xbar_rad, 8)
+      .Append(' ')
+      .AppendFixed(u_Nm, 6)
+      .Append(' ')
+      .AppendFixed(tau_Nm, 6);
+  PrintLine(line);
+}
 
-  {
+// Counts only the control law's instructions: a twin of the task's law is fed
+// the same inputs for the first kLawCostPeriods periods (the task's figure
+// includes decoding, E2E and encoding).
+constexpr std::uint64_t kLawCostPeriods = 20000;
+
+class SilRun {
+ public:
+  explicit SilRun(double period_s)
+      : plant_(scenario::MakePlantConfig(period_s), kNode, scenario::kCommandLatencyS),
+        law_config_(scenario::MakeLawConfig(period_s)),
+        task_(TaskConfig(law_config_), bus_.a()),
+        law_twin_(law_config_) {
     hil::protocol::CanFrame start{};
     (void)hil::protocol::Encode(
         hil::protocol::RunControlMsg{hil::protocol::RunCommand::kStartLockstep,
                                      static_cast<std::uint32_t>(std::llround(period_s * 1e9)), 0},
         kNode, start);
-    (void)bus.b().Send(start);
-    task.Poll();
+    (void)bus_.b().Send(start);
+    task_.Poll();
+    InstructionCounter::Start();
+    overhead_ = CounterOverhead();
   }
 
-  InstructionCounter::Start();
-  const std::uint32_t overhead = CounterOverhead();
-  CostStats step_cost, task_cost;
-  std::uint64_t unanswered = 0;
-  for (std::uint64_t k = 0; k < periods; ++k) {
-    const hil::model::PlantState sampled = plant.emulator().state();
-    const double t_k = plant.emulator().time_s();
-    const hil::protocol::CanFrame state_frame = plant.StateFrame();
-    (void)bus.b().Send(state_frame);
+  // Period k; false if the task did not answer (the run ends there, and fails).
+  bool Period(std::uint64_t k, bool print_row) {
+    const hil::model::PlantState sampled = plant_.emulator().state();
+    const double t_k = plant_.emulator().time_s();
+    const hil::protocol::CanFrame state_frame = plant_.StateFrame();
+    (void)bus_.b().Send(state_frame);
 
     const std::uint32_t c0 = InstructionCounter::Now();
-    task.Poll();
-    (void)task.ServiceLockstep();
+    task_.Poll();
+    (void)task_.ServiceLockstep();
     const std::uint32_t c1 = InstructionCounter::Now();
-    task_cost.Add(c1 - c0 - overhead);
-
-    if (k < kLawCostPeriods) {
-      hil::protocol::StateMsg meas{};
-      (void)hil::protocol::Decode(state_frame, meas);
-      const std::uint32_t l0 = InstructionCounter::Now();
-      const hil::control::ControlLawOutput out =
-          law_twin.Compute(static_cast<std::uint32_t>(k), meas.position_rad, meas.velocity_rad_s);
-      const std::uint32_t l1 = InstructionCounter::Now();
-      step_cost.Add(l1 - l0 - overhead);
-      (void)out;
-    }
+    task_cost_.Add(c1 - c0 - overhead_);
+    if (k < kLawCostPeriods) CountLaw(k, state_frame);
 
     hil::protocol::CanFrame reply{};
-    while (bus.b().Receive(reply)) (void)plant.Offer(reply);
-    if (!plant.answered()) {
-      ++unanswered;
-      break;  // the task stopped answering: the run ends here, and fails
-    }
-    const double u = plant.command_Nm();
-    const hil::plant::PeriodRecord rec = plant.Advance();
-
-    const double x_d = law_config.reference.At(t_k).position_rad;
-    const double xbar = sampled.position_rad - x_d;
-    hil::plant::AddPeriod(metrics, rec, x_d, u);
-    if (rows != 0.0 && k % row_stride == 0) {
-      ConsoleLine line;
-      line.AppendFixed(t_k, 3)
-          .Append(' ')
-          .AppendFixed(sampled.position_rad, 7)
-          .Append(' ')
-          .AppendScientific(xbar, 8)
-          .Append(' ')
-          .AppendFixed(u, 6)
-          .Append(' ')
-          .AppendFixed(rec.tau_Nm, 6);
-      PrintLine(line);
-    }
+    while (bus_.b().Receive(reply)) (void)plant_.Offer(reply);
+    if (!plant_.answered()) return false;
+    const double u = plant_.command_Nm();
+    const hil::plant::PeriodRecord rec = plant_.Advance();
+    const double x_d = law_config_.reference.At(t_k).position_rad;
+    hil::plant::AddPeriod(metrics_, rec, x_d, u);
+    if (print_row) PrintRow(t_k, sampled.position_rad, sampled.position_rad - x_d, u, rec.tau_Nm);
+    return true;
   }
 
-  const hil::plant::MetricsSummary s = metrics.Summary();
-  PrintFigure("peak_abs_u", s.peak_abs_u_Nm, "Nm");
-  PrintFigure("peak_abs_tau", s.peak_abs_tau_Nm, "Nm");
-  PrintFigure("saturated_fraction", s.saturated_fraction, "1");
-  PrintFigure("rms_xbar_after_5s", s.rms_error_after_5s_rad, "rad");
-  PrintFigure("max_abs_xbar_after_5s", s.max_abs_error_after_5s_rad, "rad");
-  PrintFigure("mean_abs_u_healthy", s.mean_abs_u_healthy_Nm, "Nm");
-  PrintFigure("mean_abs_u_faulty", s.mean_abs_u_faulty_Nm, "Nm");
-  const std::uint64_t rejected = task.counters().rejected_by_controller + unanswered;
-  PrintFigure("rejected_steps", static_cast<double>(rejected), "1");
-  PrintCost("control_step", step_cost);
-  PrintCost("task_period", task_cost);
-  return (rejected == 0 && s.saturated_fraction == 0.0) ? 0 : 1;
+  // The run's figures and costs; the exit status (0: no rejected step, no
+  // saturation).
+  int Report(std::uint64_t unanswered) const {
+    const hil::plant::MetricsSummary s = metrics_.Summary();
+    PrintFigure("peak_abs_u", s.peak_abs_u_Nm, "Nm");
+    PrintFigure("peak_abs_tau", s.peak_abs_tau_Nm, "Nm");
+    PrintFigure("saturated_fraction", s.saturated_fraction, "1");
+    PrintFigure("rms_xbar_after_5s", s.rms_error_after_5s_rad, "rad");
+    PrintFigure("max_abs_xbar_after_5s", s.max_abs_error_after_5s_rad, "rad");
+    PrintFigure("mean_abs_u_healthy", s.mean_abs_u_healthy_Nm, "Nm");
+    PrintFigure("mean_abs_u_faulty", s.mean_abs_u_faulty_Nm, "Nm");
+    const std::uint64_t rejected = task_.counters().rejected_by_controller + unanswered;
+    PrintFigure("rejected_steps", static_cast<double>(rejected), "1");
+    PrintCost("control_step", step_cost_);
+    PrintCost("task_period", task_cost_);
+    return (rejected == 0 && s.saturated_fraction == 0.0) ? 0 : 1;
+  }
+
+ private:
+  static hil::app::ControlTaskConfig TaskConfig(const hil::control::ControlLawConfig& law) {
+    hil::app::ControlTaskConfig c;
+    c.law = law;
+    c.node_id = kNode;
+    c.status_every = 0;
+    return c;
+  }
+
+  void CountLaw(std::uint64_t k, const hil::protocol::CanFrame& state_frame) {
+    hil::protocol::StateMsg meas{};
+    (void)hil::protocol::Decode(state_frame, meas);
+    const std::uint32_t l0 = InstructionCounter::Now();
+    const hil::control::ControlLawOutput out =
+        law_twin_.Compute(static_cast<std::uint32_t>(k), meas.position_rad, meas.velocity_rad_s);
+    const std::uint32_t l1 = InstructionCounter::Now();
+    step_cost_.Add(l1 - l0 - overhead_);
+    (void)out;
+  }
+
+  hil::plant::LockstepPlant plant_;
+  hil::control::ControlLawConfig law_config_;
+  // The firmware's control task, exactly as hil-mcu-firmware runs it on
+  // CAN1, here on the in-memory bus: every State and Command goes through
+  // the protocol codec and E2E checks.
+  hil::bus::MemoryBus<8> bus_;
+  hil::app::ControlTask<Scalar> task_;
+  hil::control::ControlLaw<Scalar> law_twin_;
+  hil::plant::RunMetrics metrics_;
+  CostStats step_cost_, task_cost_;
+  std::uint32_t overhead_ = 0;  // instructions of one counter read
+};
+
+}  // namespace
+
+int main() {
+  const SilArgs args = ReadCommandLine();
+  const auto periods =
+      static_cast<std::uint64_t>(std::llround(args.duration_s * scenario::kControlRateHz));
+  const auto row_stride =
+      static_cast<std::uint64_t>(std::llround(kRowIntervalS * scenario::kControlRateHz));
+  PrintHeader(periods);
+  static SilRun run(1.0 / scenario::kControlRateHz);  // static: off the 8 KiB stack
+  std::uint64_t unanswered = 0;
+  for (std::uint64_t k = 0; k < periods; ++k) {
+    if (!run.Period(k, args.rows != 0.0 && k % row_stride == 0)) {
+      ++unanswered;
+      break;
+    }
+  }
+  return run.Report(unanswered);
 }
