@@ -74,6 +74,16 @@ constexpr uint8_t Crc8Fold(uint8_t reg, const uint8_t* bytes, std::size_t n) {
   return static_cast<uint8_t>(f);
 }
 
+/// Crc8Fold for a length known at compile time: straight-line code.
+template <std::size_t N>
+constexpr uint8_t Crc8FoldN(uint8_t reg, const uint8_t* bytes) {
+  static_assert(N >= 1 && N <= 8, "one fold takes 1..8 bytes");
+  const auto& s = internal::kCrc8Slices;
+  unsigned f = s[N - 1][reg];
+  for (std::size_t i = 0; i < N; ++i) f ^= s[N - 1 - i][bytes[i]];
+  return static_cast<uint8_t>(f);
+}
+
 constexpr uint8_t Crc8Update(uint8_t reg, const uint8_t* bytes, std::size_t length) {
   while (length > 0) {
     const std::size_t n = length < 8 ? length : 8;

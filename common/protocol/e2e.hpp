@@ -137,15 +137,75 @@ struct E2eCounters {
 };
 
 /// CRC of a frame's payload under a data id: over [id low, id high, bytes 1..dlc-1].
-constexpr uint8_t E2eCrc(uint16_t data_id, const CanFrame& frame) {
+/// The same CRC over a payload held as a little-endian word (byte i =
+/// bits 8i..8i+7) with `dlc` bytes: no byte is stored or loaded one by one.
+/// Every frame the loop sends and checks has 8 bytes: that case is
+/// straight-line code (the register after the data id folds at compile time
+/// where the data id is a constant).
+constexpr uint8_t E2eCrcOfWord(uint16_t data_id, uint64_t word, uint8_t dlc) {
+  const auto& s = internal::kCrc8Slices;
   const uint8_t id_bytes[2] = {static_cast<uint8_t>(data_id & 0xFFU),
                                static_cast<uint8_t>(data_id >> 8)};
-  uint8_t reg = Crc8Update(kCrc8Init, id_bytes, 2);
-  if (frame.dlc > 1) {
-    const std::size_t n = (frame.dlc > kMaxDlc ? kMaxDlc : frame.dlc) - 1U;
-    reg = Crc8Update(reg, frame.data.data() + 1, n);
+  const uint8_t reg = Crc8FoldN<2>(kCrc8Init, id_bytes);
+  const auto byte = [word](std::size_t i) { return static_cast<uint8_t>(word >> (8U * i)); };
+  if (dlc >= kMaxDlc) {
+    return Crc8Finish(static_cast<uint8_t>(s[6][reg] ^ s[6][byte(1)] ^ s[5][byte(2)] ^
+                                           s[4][byte(3)] ^ s[3][byte(4)] ^ s[2][byte(5)] ^
+                                           s[1][byte(6)] ^ s[0][byte(7)]));
   }
-  return Crc8Finish(reg);
+  if (dlc <= 1) return Crc8Finish(reg);
+  const std::size_t n = dlc - 1U;  // bytes 1..n
+  unsigned f = s[n - 1][reg];
+  for (std::size_t i = 1; i <= n; ++i) f ^= s[n - i][byte(i)];
+  return Crc8Finish(static_cast<uint8_t>(f));
+}
+
+// On little-endian targets (x86, Cortex-M) a payload word is one 8-byte
+// copy; in constant evaluation, and elsewhere, the portable byte loop.
+#if defined(__GNUC__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define HIL_PAYLOAD_WORD_COPY 1
+#else
+#define HIL_PAYLOAD_WORD_COPY 0
+#endif
+
+/// The payload of a frame as a little-endian word (byte i = bits 8i..8i+7).
+constexpr uint64_t PayloadWord(const CanFrame& frame) {
+#if HIL_PAYLOAD_WORD_COPY
+  if (!__builtin_is_constant_evaluated()) {
+    uint64_t w = 0;
+    __builtin_memcpy(&w, frame.data.data(), sizeof w);
+    return w;
+  }
+#endif
+  uint64_t word = 0;
+  for (int i = 7; i >= 0; --i) word = (word << 8) | frame.data[static_cast<std::size_t>(i)];
+  return word;
+}
+
+constexpr uint8_t E2eCrc(uint16_t data_id, const CanFrame& frame) {
+  return E2eCrcOfWord(data_id, PayloadWord(frame), frame.dlc);
+}
+
+/// Stores a payload word into the frame's 8 data bytes (little-endian).
+constexpr void StorePayloadWord(uint64_t word, CanFrame& frame) {
+#if HIL_PAYLOAD_WORD_COPY
+  if (!__builtin_is_constant_evaluated()) {
+    __builtin_memcpy(frame.data.data(), &word, sizeof word);
+    return;
+  }
+#endif
+  for (std::size_t i = 0; i < 8; ++i) {
+    frame.data[i] = static_cast<uint8_t>(word & 0xFFU);
+    word >>= 8;
+  }
+}
+
+/// E2E protection of a payload still in a register: sets the counter (bits
+/// 8..11) and the CRC (byte 0) over the first dlc bytes and returns the
+/// word, so that the frame is then stored once, whole.
+constexpr uint64_t E2eProtectWord(uint16_t data_id, uint8_t counter, uint64_t word, uint8_t dlc) {
+  word = (word & ~uint64_t{0x0FFFU}) | (uint64_t{CounterOf(counter)} << 8U);
+  return word | E2eCrcOfWord(data_id, word, dlc);
 }
 
 /// Writes the counter (mod 16) into bits 8..11 and then the CRC into byte 0.

@@ -372,18 +372,9 @@ constexpr EncodeStatus Worse(EncodeStatus a, EncodeStatus b) {
   return static_cast<uint8_t>(a) >= static_cast<uint8_t>(b) ? a : b;
 }
 
-constexpr uint64_t LoadLe(const CanFrame& frame) {
-  uint64_t word = 0;
-  for (int i = 7; i >= 0; --i) word = (word << 8) | frame.data[static_cast<std::size_t>(i)];
-  return word;
-}
+constexpr uint64_t LoadLe(const CanFrame& frame) { return PayloadWord(frame); }
 
-constexpr void StoreLe(uint64_t word, CanFrame& frame) {
-  for (std::size_t i = 0; i < 8; ++i) {
-    frame.data[i] = static_cast<uint8_t>(word & 0xFFU);
-    word >>= 8;
-  }
-}
+constexpr void StoreLe(uint64_t word, CanFrame& frame) { StorePayloadWord(word, frame); }
 
 constexpr uint64_t Mask(unsigned length) {
   return length >= 64 ? ~uint64_t{0} : ((uint64_t{1} << length) - 1U);
@@ -617,8 +608,8 @@ EncodeStatus EncodeMessage(const Msg& in, uint8_t node_id, CanFrame& frame) {
   ForEachField(msg, [&](auto field, const auto& member) {
     status = Worse(status, PutMember(word, field, member));
   });
-  StoreLe(word, frame);
-  E2eProtect(L::kInfo.data_id, msg.counter, frame);  // counter (again) and CRC, last
+  // Counter (again) and CRC last, in the word: the frame is stored once.
+  StoreLe(E2eProtectWord(L::kInfo.data_id, msg.counter, word, L::kInfo.dlc), frame);
   return status;
 }
 
