@@ -47,11 +47,7 @@ class PdController {
                                    S dt_s) {
     SpsdOutput<S> out{};
     // dt is unused by the law itself but checked like every Step() (types.hpp).
-    const bool ok = math::IsFinite(meas.position_rad) && math::IsFinite(meas.velocity_rad_s) &&
-                    math::IsFinite(ref.position_rad) && math::IsFinite(ref.velocity_rad_s) &&
-                    math::IsFinite(ref.acceleration_rad_s2) && math::IsFinite(dt_s) &&
-                    !(dt_s < math::FromDouble<S>(kMinPeriodS)) &&
-                    !(math::FromDouble<S>(kMaxPeriodS) < dt_s);
+    const bool ok = StepInputsValid(meas, ref, dt_s);
     out.theta_hat = config_.theta_nominal;
     if (!ok) {
       out.u_Nm = math::FromDouble<S>(0.0);

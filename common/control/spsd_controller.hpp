@@ -120,7 +120,7 @@ class SpsdController {
   [[nodiscard]] SpsdOutput<S> Step(const Measurement<S>& meas, const ReferenceSample<S>& ref,
                                    S dt_s) {
     SpsdOutput<S> out{};
-    if (!InputsValid(meas, ref, dt_s)) {
+    if (!StepInputsValid(meas, ref, dt_s)) {
       out.u_Nm = math::FromDouble<S>(0.0);
       out.theta_hat = ThetaHat();
       out.regressor = Vec4<S>::Zero();
@@ -156,14 +156,6 @@ class SpsdController {
   [[nodiscard]] const Config& config() const { return config_; }
 
  private:
-  static bool InputsValid(const Measurement<S>& m, const ReferenceSample<S>& r, S dt_s) {
-    const bool finite = math::IsFinite(m.position_rad) && math::IsFinite(m.velocity_rad_s) &&
-                        math::IsFinite(r.position_rad) && math::IsFinite(r.velocity_rad_s) &&
-                        math::IsFinite(r.acceleration_rad_s2) && math::IsFinite(dt_s);
-    return finite && !(dt_s < math::FromDouble<S>(kMinPeriodS)) &&
-           !(math::FromDouble<S>(kMaxPeriodS) < dt_s);
-  }
-
   Config config_;
   State state_;
   S period_{};

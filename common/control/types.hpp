@@ -3,6 +3,8 @@
 
 #include <cstdint>
 
+#include "common/math/scalar_math.hpp"
+
 namespace hil::control {
 
 // What the controller is told about the plant each period (from the bus).
@@ -41,6 +43,18 @@ enum class ControllerKind : uint8_t { kSpsd = 0, kZ00 = 1, kPd = 2 };
     case ControllerKind::kPd: return "pd";
   }
   return "?";
+}
+
+/// The guard every Step() applies first (PX4 style: a NaN from the bus never
+/// reaches an integrator): finite measurement, reference and dt, and dt in
+/// [kMinPeriodS, kMaxPeriodS]. False: the step is rejected, nothing touched.
+template <typename S>
+[[nodiscard]] bool StepInputsValid(const Measurement<S>& m, const ReferenceSample<S>& r, S dt_s) {
+  const bool finite = math::IsFinite(m.position_rad) && math::IsFinite(m.velocity_rad_s) &&
+                      math::IsFinite(r.position_rad) && math::IsFinite(r.velocity_rad_s) &&
+                      math::IsFinite(r.acceleration_rad_s2) && math::IsFinite(dt_s);
+  return finite && !(dt_s < math::FromDouble<S>(kMinPeriodS)) &&
+         !(math::FromDouble<S>(kMaxPeriodS) < dt_s);
 }
 
 }  // namespace hil::control

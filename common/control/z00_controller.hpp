@@ -54,10 +54,7 @@ class Z00Controller {
   [[nodiscard]] Z00Output<S> Step(const Measurement<S>& meas, const ReferenceSample<S>& ref,
                                   S dt_s) {
     Z00Output<S> out{};
-    const bool ok = math::IsFinite(meas.position_rad) && math::IsFinite(meas.velocity_rad_s) &&
-                    math::IsFinite(ref.position_rad) && math::IsFinite(dt_s) &&
-                    !(dt_s < math::FromDouble<S>(kMinPeriodS)) &&
-                    !(math::FromDouble<S>(kMaxPeriodS) < dt_s);
+    const bool ok = StepInputsValid(meas, ref, dt_s);
     if (!ok) {
       out.u_Nm = math::FromDouble<S>(0.0);
       out.phi_hat = state_.phi_hat;
