@@ -19,13 +19,16 @@ struct RunDescription {
   double duration_s = 0;
 };
 
-// The design checker's inputs for a scenario at a rate and latency. Only
-// meaningful for SP-SD (the bounds of (7) are about eqs. (4)–(6)).
+// The design checker's inputs for a scenario at a rate and latency (every
+// controller kind: SP-SD gets Proposition 1's conditions, Z00 and PD their
+// actuator bound and the sampling check).
 [[nodiscard]] control::DesignInputs DesignInputsFor(const config::Scenario& s,
                                                     double control_rate_hz, double latency_s);
 
 [[nodiscard]] host::Json DesignJson(const control::DesignReport& r);
-// Human-readable report (several lines), for hil-sim's --check and summary.
+// Human-readable report (several lines), for hil-sim's --check and summary:
+// every assumption checked, what a failure does to the guarantee, units on
+// every figure. DesignJson holds the same for --check --json and metrics.json.
 [[nodiscard]] std::string DesignText(const control::DesignReport& r);
 
 // Creates `dir` if needed and writes log.csv and metrics.json (with a

@@ -4,7 +4,7 @@
 //
 //   hil-sim SCENARIO.toml --out DIR [--rate HZ] [--latency S] [--duration S]
 //           [--log-rate HZ] [--scalar double|float|fixed] [--quiet]
-//   hil-sim SCENARIO.toml --check [--rate HZ] [--latency S]
+//   hil-sim SCENARIO.toml --check [--json] [--rate HZ] [--latency S]
 //   hil-sim SCENARIO.toml --sweep --rates HZ,HZ,... --latencies S,S,... --out DIR
 //
 // Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error, 2 bad arguments
@@ -38,7 +38,7 @@ struct Args {
   std::string scenario, out;
   hil::host::ScalarKind scalar = hil::host::ScalarKind::kDouble;
   double rate = 0, latency = -1, duration = 0, log_rate = 0;
-  bool check = false, sweep = false, quiet = false;
+  bool check = false, json = false, sweep = false, quiet = false;
   std::vector<double> rates, latencies;
 };
 
@@ -56,6 +56,7 @@ void DefineFlags(CLI::App& app, Args& a) {
       ->check(FiniteIn(0.0, kMaxRateHz, false));
   hil::host::AddScalarFlag(app, a.scalar);
   app.add_flag("--check", a.check, "print the design check and exit");
+  app.add_flag("--json", a.json, "with --check: print the design check as JSON");
   app.add_flag("--sweep", a.sweep, "run every rate x latency of --rates/--latencies");
   app.add_option("--rates", a.rates, "sweep: control rates [Hz]")
       ->delimiter(',')
@@ -69,6 +70,7 @@ void DefineFlags(CLI::App& app, Args& a) {
 // Cross-flag rules CLI11 cannot express; "" when the arguments are usable.
 std::string CheckFlags(const Args& a) {
   if (!a.check && a.out.empty()) return "--out DIR is required";
+  if (a.json && !a.check) return "--json goes with --check";
   if (a.sweep && (a.rates.empty() || a.latencies.empty())) {
     return "--sweep needs --rates and --latencies";
   }
@@ -175,14 +177,16 @@ int main(int argc, char** argv) {
   const hil::config::Scenario& s = *loaded.value;
   const hil::plant::SimOptions opt = OptionsFor(s, a);
 
-  if (s.controller.kind == hil::control::ControllerKind::kSpsd) {
-    const auto d = hil::control::CheckDesign(
-        hil::plant::DesignInputsFor(s, opt.control_rate_hz, opt.command_latency_s));
-    if (!a.quiet || a.check) std::fputs(hil::plant::DesignText(d).c_str(), stdout);
-  } else if (a.check) {
-    std::printf("design: the checker covers SP-SD only (controller is %s)\n",
-                hil::control::ToString(s.controller.kind));
+  const auto d = hil::control::CheckDesign(
+      hil::plant::DesignInputsFor(s, opt.control_rate_hz, opt.command_latency_s));
+  if (a.check && a.json) {
+    hil::host::Json j = hil::plant::DesignJson(d);
+    j["scenario"] = s.controller.name;
+    j["scenario_file"] = s.file;
+    std::printf("%s\n", j.dump(2).c_str());
+    return ToInt(ExitCode::kOk);
   }
+  if (!a.quiet || a.check) std::fputs(hil::plant::DesignText(d).c_str(), stdout);
   if (a.check) return ToInt(ExitCode::kOk);
   if (a.sweep) return RunSweep(s, a);
   return RunOne(s, a, opt);

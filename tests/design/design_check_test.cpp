@@ -119,7 +119,7 @@ TEST(DesignCheck, BandwidthEstimateMatchesLinearisedErrorLoop) {
 TEST(DesignCheck, Example1WarnsAtOneKilohertzButNotAtTen) {
   const DesignReport slow = CheckDesign(Example1(1000.0));
   EXPECT_FALSE(slow.sampling_ok);
-  EXPECT_NEAR(slow.phase_lag_rad, 537.0 * 0.5e-3, 0.01);
+  EXPECT_NEAR(slow.phase_lag_rad, 537.0 * 1e-3, 0.01);  // ω·(T_s + L)
   const DesignReport fast = CheckDesign(Example1(10000.0));
   EXPECT_TRUE(fast.sampling_ok);
   EXPECT_GT(fast.max_period_s, 1e-4);
