@@ -264,7 +264,7 @@ void AppendBaseline(std::ostringstream& o, const control::DesignReport& r, char*
 void AppendSampling(std::ostringstream& o, const control::DesignReport& r, char* b,
                     std::size_t n) {
   std::snprintf(b, n,
-                "design: sampling at %.4g Hz, latency %.3g ms: loop pole %.4g rad/s, phase "
+                "design: sampling at %.0f Hz, latency %.3g ms: loop pole %.4g rad/s, phase "
                 "w*(Ts+L) = %.3g rad (limit %.2g rad): %s (max period %.3g ms at this latency, "
                 "max latency %.3g ms at this rate)\n",
                 1.0 / r.period_s, r.latency_s * 1e3, r.loop_pole_rad_s, r.phase_lag_rad,
