@@ -139,10 +139,10 @@ void PlantNode::Poll() {
 
 void PlantNode::ServiceStart(bool /*waited_out*/, int64_t now_ns) {
   if (phase_ != Phase::kHello) return;
-  if (t0_ns_ == 0) t0_ns_ = now_ns;  // hello began
+  if (hello_began_ns_ == 0) hello_began_ns_ = now_ns;
   const PlantPortCounters& pc = o_.lockstep ? lockstep_.port_counters() : port_.counters();
   if (!pc.firmware_seen) {
-    if (now_ns - t0_ns_ > static_cast<int64_t>(o_.start_timeout_s * 1e9)) {
+    if (now_ns - hello_began_ns_ > static_cast<int64_t>(o_.start_timeout_s * 1e9)) {
       Finish(PlantRunStatus::kStartTimeout);
     }
     return;

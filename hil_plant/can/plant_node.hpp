@@ -80,8 +80,9 @@ class PlantNode {
             RunRecorder& recorder);
 
   /// Reads and validates every queued frame. Real time: a Command takes
-  /// effect at its kernel receive time (`realtime_offset_ns` shifts the
-  /// CLOCK_REALTIME stamps onto CLOCK_MONOTONIC). Non-blocking.
+  /// effect at its kernel receive time (SO_TIMESTAMPNS, shifted from
+  /// CLOCK_REALTIME onto CLOCK_MONOTONIC by an offset read at the start).
+  /// Non-blocking.
   void Poll();
 
   /// Before the run, after each wait of wait_slice_s (`waited_out`: it ended
@@ -133,6 +134,7 @@ class PlantNode {
   uint8_t run_control_counter_ = 0;
   uint8_t status_counter_ = 0;
   int64_t waits_ = 0;        // consecutive waits without progress
+  int64_t hello_began_ns_ = 0;  // first ServiceStart() [ns, CLOCK_MONOTONIC]
   // Real time
   int64_t t0_ns_ = 0;
   int64_t realtime_offset_ns_ = 0;
