@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 namespace hil::plant {
 
@@ -40,17 +41,37 @@ bool RunLog::WriteCsv(const std::string& path, std::string* error) const {
   return ok;
 }
 
+namespace {
+
+// KEY: the figure, or null and KEY_reason when its window holds no period.
+void AddFigure(host::Json& json, const std::string& key, const Figure& value,
+               const char* reason) {
+  if (value) {
+    json[key] = host::NumberOrNull(*value);
+  } else {
+    json[key] = nullptr;
+    json[key + "_reason"] = reason;
+  }
+}
+
+}  // namespace
+
 void AddMetrics(host::Json& json, const MetricsSummary& m) {
   json["periods"] = m.periods;
-  json["rms_error_rad"] = host::NumberOrNull(m.rms_error_rad);
-  json["rms_error_after_5s_rad"] = host::NumberOrNull(m.rms_error_after_5s_rad);
-  json["max_abs_error_after_5s_rad"] = host::NumberOrNull(m.max_abs_error_after_5s_rad);
-  json["peak_abs_u_Nm"] = host::NumberOrNull(m.peak_abs_u_Nm);
-  json["peak_abs_tau_Nm"] = host::NumberOrNull(m.peak_abs_tau_Nm);
-  json["saturated_fraction"] = host::NumberOrNull(m.saturated_fraction);
-  json["final_abs_error_rad"] = host::NumberOrNull(m.final_abs_error_rad);
-  json["mean_abs_u_healthy_Nm"] = host::NumberOrNull(m.mean_abs_u_healthy_Nm);
-  json["mean_abs_u_faulty_Nm"] = host::NumberOrNull(m.mean_abs_u_faulty_Nm);
+  json["periods_after_5s"] = m.periods_after_5s;
+  const char* no_period = "no period run";
+  AddFigure(json, "rms_error_rad", m.rms_error_rad, no_period);
+  AddFigure(json, "rms_error_after_5s_rad", m.rms_error_after_5s_rad, "no period after 5 s");
+  AddFigure(json, "max_abs_error_after_5s_rad", m.max_abs_error_after_5s_rad,
+            "no period after 5 s");
+  AddFigure(json, "peak_abs_u_Nm", m.peak_abs_u_Nm, no_period);
+  AddFigure(json, "peak_abs_tau_Nm", m.peak_abs_tau_Nm, no_period);
+  AddFigure(json, "saturated_fraction", m.saturated_fraction, no_period);
+  AddFigure(json, "final_abs_error_rad", m.final_abs_error_rad, no_period);
+  AddFigure(json, "mean_abs_u_healthy_Nm", m.mean_abs_u_healthy_Nm,
+            "no period after 5 s with delta = 1");
+  AddFigure(json, "mean_abs_u_faulty_Nm", m.mean_abs_u_faulty_Nm,
+            "no period after 5 s with delta < 1");
 }
 
 }  // namespace hil::plant

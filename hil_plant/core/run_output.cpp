@@ -1,6 +1,7 @@
 #include "hil_plant/core/run_output.hpp"
 
 #include <cstdio>
+#include <string>
 #include <sstream>
 
 namespace hil::plant {
@@ -77,15 +78,34 @@ std::string DesignText(const control::DesignReport& r) {
   return o.str();
 }
 
+namespace {
+
+// "%.3e UNIT" of a figure, or `absent` when its window holds no period.
+std::string FigureText(const Figure& v, const char* format, const char* absent) {
+  if (!v) return absent;
+  char b[64];
+  std::snprintf(b, sizeof b, format, *v);
+  return b;
+}
+
+}  // namespace
+
 std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm) {
+  if (m.periods == 0) return "no period run: no figures\n";
+  const char* short_run = "n/a (run shorter than 5 s)";
+  const std::string after = m.rms_error_after_5s_rad
+                                ? FigureText(m.rms_error_after_5s_rad, "%.3e rad", "") +
+                                      ", max after 5 s " +
+                                      FigureText(m.max_abs_error_after_5s_rad, "%.3e rad", "")
+                                : short_run;
   char b[512];
   std::snprintf(b, sizeof b,
-                "rms x_err %.3e rad (after 5 s %.3e, max after 5 s %.3e), final %.3e rad\n"
-                "peak |u| %.4g N*m, peak |tau| %.4g N*m (T = %.4g), saturated %.3f %% of %llu "
-                "periods\n",
-                m.rms_error_rad, m.rms_error_after_5s_rad, m.max_abs_error_after_5s_rad,
-                m.final_abs_error_rad, m.peak_abs_u_Nm, m.peak_abs_tau_Nm, torque_limit_Nm,
-                100.0 * m.saturated_fraction, static_cast<unsigned long long>(m.periods));
+                "rms x_err %.3e rad (after 5 s %s), final %.3e rad\n"
+                "peak |u| %.4g N*m, peak |tau| %.4g N*m (T = %.4g N*m), saturated %.3f %% of "
+                "%llu periods\n",
+                *m.rms_error_rad, after.c_str(), *m.final_abs_error_rad, *m.peak_abs_u_Nm,
+                *m.peak_abs_tau_Nm, torque_limit_Nm, 100.0 * *m.saturated_fraction,
+                static_cast<unsigned long long>(m.periods));
   return b;
 }
 

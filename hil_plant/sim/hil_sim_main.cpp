@@ -10,6 +10,7 @@
 // Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error, 2 bad arguments
 // or scenario (nothing written), 5 the loop did not complete.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -104,13 +105,20 @@ int RunSweep(const hil::config::Scenario& s, const Args& a) {
       }
       const hil::plant::MetricsSummary m = metrics.Summary();
       const auto d = hil::control::CheckDesign(hil::plant::DesignInputsFor(s, rate, lat));
+      // A run shorter than 5 s has no RMS after 5 s: an empty cell, "n/a".
+      const double peak = m.peak_abs_tau_Nm.value_or(NAN);
+      const double sat = m.saturated_fraction.value_or(NAN);
+      char rms_cell[32] = "", rms_text[32] = "n/a";
+      if (m.rms_error_after_5s_rad) {
+        std::snprintf(rms_cell, sizeof rms_cell, "%.6e", *m.rms_error_after_5s_rad);
+        std::snprintf(rms_text, sizeof rms_text, "%.3e", *m.rms_error_after_5s_rad);
+      }
       char line[256];
-      std::snprintf(line, sizeof line, "%.10g,%.10g,%.6e,%.6g,%.6g\n", rate, lat,
-                    m.rms_error_after_5s_rad, m.peak_abs_tau_Nm, m.saturated_fraction);
+      std::snprintf(line, sizeof line, "%.10g,%.10g,%s,%.6g,%.6g\n", rate, lat, rms_cell, peak,
+                    sat);
       rows += line;
-      std::printf("%10.0f %12.3f %14.3e %12.4g %10.2f %s\n", rate, lat * 1e3,
-                  m.rms_error_after_5s_rad, m.peak_abs_tau_Nm, 100 * m.saturated_fraction,
-                  d.sampling_ok ? "ok" : "warn");
+      std::printf("%10.0f %12.3f %14s %12.4g %10.2f %s\n", rate, lat * 1e3, rms_text, peak,
+                  100 * sat, d.sampling_ok ? "ok" : "warn");
     }
   }
   std::string err;

@@ -40,7 +40,7 @@ double MaxAbsErrorIn(const plant::RunLog& log, double t0, double t1) {
   return m;
 }
 
-void Print(const char* name, const plant::MetricsSummary& m) {
+void Print(const char* name, const Figures& m) {
   std::printf(
       "  %-28s rms_after_5s %.4e  max_after_5s %.4e  peak|u| %.4g  peak|tau| %.4g  sat %.3f %%"
       "  mean|u| healthy %.4g faulty %.4g\n",

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -38,8 +39,39 @@ inline config::Scenario Load(const std::string& name) {
   return *r.value;
 }
 
+// The figures of a full-length run, every window non-empty (a missing
+// figure is a test failure and reads NaN here).
+struct Figures {
+  uint64_t periods = 0;
+  double rms_error_rad, rms_error_after_5s_rad, max_abs_error_after_5s_rad;
+  double peak_abs_u_Nm, peak_abs_tau_Nm, saturated_fraction, final_abs_error_rad;
+  double mean_abs_u_healthy_Nm, mean_abs_u_faulty_Nm;
+};
+
+inline double Present(const plant::Figure& v, const char* what, bool required = true) {
+  if (!v && required) ADD_FAILURE() << what << ": absent (its window holds no period)";
+  return v.value_or(std::nan(""));
+}
+
+inline Figures FiguresOf(const plant::MetricsSummary& m) {
+  Figures f;
+  f.periods = m.periods;
+  f.rms_error_rad = Present(m.rms_error_rad, "rms_error_rad");
+  f.rms_error_after_5s_rad = Present(m.rms_error_after_5s_rad, "rms_error_after_5s_rad");
+  f.max_abs_error_after_5s_rad =
+      Present(m.max_abs_error_after_5s_rad, "max_abs_error_after_5s_rad");
+  f.peak_abs_u_Nm = Present(m.peak_abs_u_Nm, "peak_abs_u_Nm");
+  f.peak_abs_tau_Nm = Present(m.peak_abs_tau_Nm, "peak_abs_tau_Nm");
+  f.saturated_fraction = Present(m.saturated_fraction, "saturated_fraction");
+  f.final_abs_error_rad = Present(m.final_abs_error_rad, "final_abs_error_rad");
+  f.mean_abs_u_healthy_Nm = Present(m.mean_abs_u_healthy_Nm, "mean_abs_u_healthy_Nm");
+  // A scenario without a fault has no faulty window.
+  f.mean_abs_u_faulty_Nm = Present(m.mean_abs_u_faulty_Nm, "mean_abs_u_faulty_Nm", false);
+  return f;
+}
+
 struct RunResult {
-  plant::MetricsSummary m;
+  Figures m;
   plant::RunLog log;
 };
 
@@ -55,7 +87,7 @@ RunResult RunScenario(const config::Scenario& s, double rate_hz = 0, double late
   RunResult r;
   plant::RunMetrics metrics;
   EXPECT_TRUE(plant::RunClosedLoop<S>(s, opt, metrics, with_log ? &r.log : nullptr));
-  r.m = metrics.Summary();
+  r.m = FiguresOf(metrics.Summary());
   return r;
 }
 

@@ -67,6 +67,11 @@ def read_metrics(d):
         return json.load(f)
 
 
+def fig(m, key, spec=".3e"):
+    """A metrics.json figure as text; "n/a" when null (its window holds no period)."""
+    return "n/a" if m.get(key) is None else f"{m[key]:{spec}}"
+
+
 def read_rows(path):
     with open(path) as f:
         return list(csv.DictReader(f))
@@ -204,9 +209,9 @@ def cmd_realtime(a):
     report(f"real time: command latency p50 {t['command_latency_p50_us']:.0f} us, p99 {p99:.0f} us, "
           f"p99.9 {t['command_latency_p999_us']:.0f} us, max {t['command_latency_max_us']:.0f} us "
           f"over {t['command_latency_samples']} commands")
-    report(f"real time: RMS after 5 s {m['rms_error_after_5s_rad']:.3e} rad (lockstep/hil-sim "
-          f"{ms['rms_error_after_5s_rad']:.3e}), peak |tau| {m['peak_abs_tau_Nm']:.3f}, saturated "
-          f"{100 * m['saturated_fraction']:.2f} %")
+    report(f"real time: RMS after 5 s {fig(m, 'rms_error_after_5s_rad')} rad (lockstep/hil-sim "
+          f"{fig(ms, 'rms_error_after_5s_rad')}), peak |tau| {fig(m, 'peak_abs_tau_Nm', '.3f')} "
+          f"N*m, saturated {100 * m['saturated_fraction']:.2f} %")
     with open(os.path.join(hil, "firmware.json")) as f:
         fw = json.load(f)
     ft = fw["timing"]
@@ -232,7 +237,8 @@ def cmd_realtime(a):
               "(paper-notes.md: Example 2 loses stability near 0.7 ms)")
         sys.exit(77)
     check(m["saturated_fraction"] == 0.0, "never saturates with p99 latency under 0.6 ms")
-    check(m["rms_error_after_5s_rad"] <= 2 * ms["rms_error_after_5s_rad"],
+    check(m["rms_error_after_5s_rad"] is not None and ms["rms_error_after_5s_rad"] is not None
+          and m["rms_error_after_5s_rad"] <= 2 * ms["rms_error_after_5s_rad"],
           "RMS x_err after 5 s within 2x the lockstep figure")
     shutil.rmtree(work, ignore_errors=True)
 

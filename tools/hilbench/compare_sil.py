@@ -67,7 +67,8 @@ def main():
         if d > diff:
             diff, at = d, t
     rms_mcu = fig.get("rms_xbar_after_5s", math.nan)
-    rms_host = host["rms_error_after_5s_rad"]
+    rms_host = host.get("rms_error_after_5s_rad")  # null: the run is shorter than 5 s
+    rms_host = math.nan if rms_host is None else rms_host
     ratio = rms_mcu / rms_host if rms_host > 0 else math.inf
     print(f"compare-sil {a.label}: rows {len(common)}, max |xbar diff| {diff:.3e} rad at t = {at:.2f} s")
     print(f"compare-sil {a.label}: RMS xbar after 5 s {rms_mcu:.4e} rad (host {host['scalar']} "

@@ -21,6 +21,14 @@ def fail(msg):
     sys.exit(2)
 
 
+def figure(metrics, key, spec, unit=""):
+    """A metrics.json figure as text; "n/a (reason)" when it is null (an empty window)."""
+    value = metrics.get(key)
+    if value is None:
+        return f"n/a ({metrics.get(key + '_reason', 'absent')})"
+    return f"{value:{spec}}" + (f" {unit}" if unit else "")
+
+
 def merge_estimates(run_dir, rate_hz):
     fw_path = os.path.join(run_dir, "firmware.csv")
     log_path = os.path.join(run_dir, "log.csv")
@@ -123,11 +131,12 @@ def main():
 
     print(f"run: {metrics.get('scenario')} ({metrics.get('controller')}), {metrics.get('mode')}, "
           f"{rate:.0f} Hz, {metrics.get('duration_s')} s")
-    print(f"  RMS x_err after 5 s {metrics['rms_error_after_5s_rad']:.3e} rad, "
-          f"max after 5 s {metrics['max_abs_error_after_5s_rad']:.3e} rad")
-    print(f"  peak |u| {metrics['peak_abs_u_Nm']:.4g} N*m, peak |tau| "
-          f"{metrics['peak_abs_tau_Nm']:.4g} N*m (T = {metrics['T_Nm']}), saturated "
-          f"{100 * metrics['saturated_fraction']:.2f} % of periods")
+    print(f"  RMS x_err after 5 s {figure(metrics, 'rms_error_after_5s_rad', '.3e', 'rad')}, "
+          f"max after 5 s {figure(metrics, 'max_abs_error_after_5s_rad', '.3e', 'rad')}")
+    sat = metrics.get("saturated_fraction")
+    print(f"  peak |u| {figure(metrics, 'peak_abs_u_Nm', '.4g', 'N*m')}, peak |tau| "
+          f"{figure(metrics, 'peak_abs_tau_Nm', '.4g', 'N*m')} (T = {metrics['T_Nm']} N*m), "
+          f"saturated " + (f"{100 * sat:.2f} % of periods" if sat is not None else "n/a"))
     t = metrics.get("timing", {})
     if "command_latency_p99_us" in t:
         print(f"  command latency p50 {t['command_latency_p50_us']:.0f} us, p99 "

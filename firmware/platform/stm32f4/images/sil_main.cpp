@@ -78,6 +78,11 @@ void PrintFigure(const char* name, double value, const char* unit) {
   PrintLine(line);
 }
 
+// A figure over an empty window is not printed (absent, never 0).
+void PrintFigure(const char* name, const hil::plant::Figure& value, const char* unit) {
+  if (value) PrintFigure(name, *value, unit);
+}
+
 // The controller-side node id of the in-memory bus (as on CAN).
 constexpr std::uint8_t kNode = 0;
 
@@ -205,7 +210,7 @@ class SilRun {
     PrintFigure("rejected_steps", static_cast<double>(rejected), "1");
     PrintCost("control_step", step_cost_);
     PrintCost("task_period", task_cost_);
-    return (rejected == 0 && s.saturated_fraction == 0.0) ? 0 : 1;
+    return (rejected == 0 && s.saturated_fraction.value_or(0.0) == 0.0) ? 0 : 1;
   }
 
  private:
