@@ -32,3 +32,15 @@ set_tests_properties(
   hil_lockstep_example2_spsd_fixed_point_bit_identical_to_sim
   hil_realtime_example1_report_at_sustained_rate
   PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)
+# tools/demo, short: table + comparison PNG, lockstep bit-identity, the
+# refusal of a real-time rate the environment cannot hold.
+add_test(NAME hil_demo_short_table_and_figure
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.py
+                 --root ${PROJECT_SOURCE_DIR} --duration 8)
+set_tests_properties(hil_demo_short_table_and_figure PROPERTIES LABELS vcan TIMEOUT 1200)
+# The bus record is complete or the run says it is not: candump stalled 4 s
+# (record complete), candump killed (incomplete, both numbers, exit 1).
+add_test(NAME hil_bus_record_stalled_or_killed_recorder
+         COMMAND /usr/bin/python3 ${_hil} record ${_paper}/example2_spsd.toml 10)
+set_tests_properties(hil_bus_record_stalled_or_killed_recorder PROPERTIES LABELS vcan
+                     TIMEOUT 600)

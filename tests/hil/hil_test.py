@@ -19,6 +19,7 @@ import csv
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -77,18 +78,40 @@ def read_rows(path):
         return list(csv.DictReader(f))
 
 
+def drain_candump(cap, path, quiet_s=1.0, limit_s=300):
+    """Stops candump once it has written its backlog: its output has not grown for quiet_s
+    (at most limit_s), then SIGINT, on which it closes its output."""
+    last, still_since, t_end = -1, None, time.monotonic() + limit_s
+    while cap.poll() is None and time.monotonic() < t_end:
+        size = os.path.getsize(path)
+        if size != last:
+            last, still_since = size, time.monotonic()
+        elif time.monotonic() - still_since >= quiet_s:
+            break
+        time.sleep(0.2)
+    if cap.poll() is None:
+        cap.send_signal(signal.SIGINT)
+    try:
+        cap.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        cap.kill()
+        cap.wait()
+
+
 def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_extra=(),
-             scalar="double", rate=None, fw_extra=()):
-    """Starts hil-firmware then hil-plant on vcan0; returns (plant_rc, fw_rc)."""
+             scalar="double", rate=None, fw_extra=(), during_candump=None):
+    """Starts hil-firmware then hil-plant on vcan0; returns (plant_rc, fw_rc).
+
+    candump records for the whole run (no -T: a stall must not end it) and is stopped once
+    both processes ended and it drained its backlog; during_candump(candump_popen) runs
+    while the loop does (tests that stall or kill the recorder)."""
     rate_args = ["--rate", str(rate)] if rate else []
     os.makedirs(out, exist_ok=True)
     cap = None
     if candump:
         cap_path = os.path.join(out, "candump.log")
         cap_file = open(cap_path, "w")
-        # -T: candump ends by itself 3 s after the last frame, so it drains
-        # its socket backlog (it lags under load) before exiting.
-        cap = subprocess.Popen(["candump", "-L", "-r", "16777216", "-T", "3000", "vcan0"],
+        cap = subprocess.Popen(["candump", "-L", "-r", "16777216", "vcan0"],
                                stdout=cap_file, stderr=subprocess.DEVNULL)
         time.sleep(0.3)
     fw = subprocess.Popen([binary("hil-firmware"), scenario, "--iface", "vcan0", f"--{mode}",
@@ -101,6 +124,8 @@ def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_ex
     plant = subprocess.Popen(plant_cmd)
     if during:
         during()
+    if during_candump and cap:
+        during_candump(cap)
     plant_rc = plant.wait(timeout=3600)
     try:
         fw_rc = fw.wait(timeout=20)
@@ -108,11 +133,7 @@ def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_ex
         fw.kill()
         fw_rc = fw.wait()
     if cap:
-        try:
-            cap.wait(timeout=300)
-        except subprocess.TimeoutExpired:
-            cap.terminate()
-            cap.wait()
+        drain_candump(cap, cap_path)
         cap_file.close()
     return plant_rc, fw_rc
 
@@ -225,10 +246,10 @@ def cmd_realtime(a):
     if a.report:
         with open(os.path.join(hil, "bus.json")) as f:
             bus = json.load(f)
-        report(f"real time: bus {bus['frames_per_s']:.0f} frames/s = "
-              f"{bus['load_at_1Mbit_percent']:.1f} % of a 1 Mbit/s CAN bus at the rate run "
-              f"({a.rate or 'scenario'} Hz); the scenario's own rate would need "
-              f"{bus['load_at_1Mbit_percent_at_scenario_rate']:.0f} % (lockstep-equivalent)")
+        report(f"real time: bus {bus['load_at_1Mbit_percent_at_scenario_rate']:.1f} % of a "
+              f"1 Mbit/s CAN bus at the rate run ({a.rate or 'scenario'} Hz; from the "
+              f"senders' counters: {bus['states_sent']} States, {bus['commands_sent']} "
+              "Commands)")
         print("real time: report only (the rate this environment sustains; no acceptance gate)")
         return
     if p99 >= 600:
@@ -322,13 +343,60 @@ def cmd_faults(a):
     shutil.rmtree(work, ignore_errors=True)
 
 
+def cmd_record(a):
+    """The bus record is complete or the run says it is not: candump stopped (SIGSTOP)
+    for 4 s mid-run (longer than the 3 s after which `candump -T 3000` used to quit)
+    resumes and drains, so the record is complete; candump killed mid-run leaves a cut
+    record, which hil-report names with both counts (exit 1) and never turns into a
+    load figure."""
+    work = tempfile.mkdtemp(prefix="hil-record-")
+
+    def stall(cap):
+        time.sleep(2.0)
+        cap.send_signal(signal.SIGSTOP)
+        time.sleep(4.0)
+        cap.send_signal(signal.SIGCONT)
+
+    def kill(cap):
+        time.sleep(2.0)
+        cap.kill()
+
+    for name, during, complete in (("stalled", stall, True), ("killed", kill, False)):
+        out = os.path.join(work, name)
+        prc, frc = run_pair(a.scenario, out, "lockstep", a.duration, candump=True,
+                            during_candump=during)
+        check(prc == 0 and frc == 0, f"{name}: plant and firmware exit 0 (got {prc}, {frc})")
+        r = subprocess.run([tool("internal/hil-report"), out], capture_output=True, text=True)
+        print(r.stdout + r.stderr)
+        rec = read_metrics(out)["bus_record"]
+        with open(os.path.join(out, "bus.json")) as f:
+            bus = json.load(f)
+        check("as recorded" not in r.stdout and "frames_per_s" not in bus,
+              f"{name}: no load figure from the record")
+        check(bus["states_sent"] == rec["states_sent"] and "counters" in bus["source"],
+              f"{name}: load from the counters ({bus['load_at_1Mbit_percent_at_scenario_rate']:.1f} %)")
+        if complete:
+            check(r.returncode == 0 and rec["complete"],
+                  f"{name}: record complete after a 4 s stall: {rec['states_in_record']} States "
+                  f"of {rec['states_sent']}, {rec['commands_in_record']} Commands of "
+                  f"{rec['commands_sent']}")
+        else:
+            check(r.returncode == 1 and not rec["complete"], f"{name}: hil-report exits 1 "
+                  f"(got {r.returncode}), metrics.json bus_record.complete false")
+            numbers = (f"holds {rec['states_in_record']} State frames, the plant sent "
+                       f"{rec['states_sent']}")
+            check(rec["states_in_record"] < rec["states_sent"] and numbers in r.stderr,
+                  f"{name}: the error names both numbers ({numbers})")
+    shutil.rmtree(work, ignore_errors=True)
+
+
 def main():
     global ARGS
     p = argparse.ArgumentParser()
     p.add_argument("--bin", required=True)
     p.add_argument("--root", required=True)
     sub = p.add_subparsers(dest="cmd", required=True)
-    for name in ("lockstep", "realtime", "faults"):
+    for name in ("lockstep", "realtime", "faults", "record"):
         s = sub.add_parser(name)
         s.add_argument("scenario")
         s.add_argument("duration", type=float)
@@ -340,7 +408,8 @@ def main():
         s.add_argument("--report", action="store_true",
                        help="realtime: record the bus and report; no acceptance gate")
     ARGS = p.parse_args()
-    {"lockstep": cmd_lockstep, "realtime": cmd_realtime, "faults": cmd_faults}[ARGS.cmd](ARGS)
+    {"lockstep": cmd_lockstep, "realtime": cmd_realtime, "faults": cmd_faults,
+     "record": cmd_record}[ARGS.cmd](ARGS)
 
 
 if __name__ == "__main__":

@@ -205,6 +205,26 @@ class PlotToolTest(unittest.TestCase):
         self.assert_ok(result)
         self.assertIn("incomplete", result.stderr)
 
+    def test_empty_cells_and_null_metrics_are_states_not_errors(self):
+        # A real-time log.csv leaves latency_s empty for a period whose command never
+        # came; a run shorter than 5 s writes null "after 5 s" figures.
+        run = make_run(os.path.join(self.dir, "gaps"), duration_s=4, latency=True)
+        log = os.path.join(run, "log.csv")
+        with open(log) as f:
+            lines = f.read().splitlines()
+        for k in (1, 2, len(lines) // 2, len(lines) - 1):
+            lines[k] = lines[k][:lines[k].rindex(",") + 1]  # empty latency_s cell
+        with open(log, "w") as f:
+            f.write("\n".join(lines) + "\n")
+        path = os.path.join(run, "metrics.json")
+        with open(path) as f:
+            metrics = json.load(f)
+        metrics["rms_error_after_5s_rad"] = None
+        metrics["rms_error_after_5s_rad_reason"] = "no period after 5 s"
+        with open(path, "w") as f:
+            json.dump(metrics, f)
+        self.assert_ok(run_plot(run))
+
     def test_missing_log_exits_2_naming_the_file(self):
         empty = os.path.join(self.dir, "empty")
         os.makedirs(empty)

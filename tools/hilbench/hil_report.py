@@ -3,17 +3,21 @@
 - merges the firmware's per-step estimates (firmware.csv: theta_hat1..4) into
   the plant's log.csv, so the log has hil-sim's columns (the plant is the
   ground truth of x, u, tau; the estimates live in the firmware);
-- computes the bus load of the recorded traffic (candump.log) as it would be
-  on a classic CAN bus at 1 Mbit/s (worst-case bit stuffing), into bus.json;
+- checks the bus record (candump.log): it must hold every State the plant sent
+  (re-sends included) and every Command the firmware sent; the result goes into
+  metrics.json ("bus_record") and a mismatch is an error with both numbers;
+- computes the load of the loop's traffic on a classic CAN bus at 1 Mbit/s
+  (worst-case bit stuffing) from those counters and the frame lengths (never
+  from the record, which a stalled recorder can cut), into bus.json;
 - prints a summary of metrics.json, firmware.json and bus.json.
 
-Exit codes: 0 ok, 2 missing/bad input (message names the file).
+Exit codes: 0 ok, 1 the bus record is incomplete, 2 missing/bad input (message names the file).
 """
 import json
 import os
 import sys
 
-from .codec import CAN_EFF_FLAG, frame_bits, parse_candump_line
+from .codec import CAN_EFF_FLAG, Dbc, frame_bits, parse_candump_line
 
 
 def fail(msg):
@@ -68,41 +72,74 @@ def merge_estimates(run_dir, rate_hz):
     return merged
 
 
-def bus_load(run_dir, simulated_s):
+def record_counts(run_dir, dbc):
+    """Frames in candump.log by message name ({} per name) and by id, or None without it."""
     path = os.path.join(run_dir, "candump.log")
     if not os.path.exists(path):
         return None
-    first = last = None
-    frames = 0
-    bits = 0
-    per_id = {}
+    by_name, by_id = {}, {}
     with open(path) as f:
         for line in f:
             parsed = parse_candump_line(line)
             if parsed is None or parsed[4] not in ("data", "remote_frame"):
                 continue
-            time_text, _, can_id, data, _ = parsed
-            t = float(time_text)
-            first = t if first is None else first
-            last = t
-            frames += 1
-            bits += frame_bits(len(data))
+            can_id = parsed[2]
             id_text = (f"{can_id & 0x1FFFFFFF:08X}" if can_id & CAN_EFF_FLAG
                        else f"{can_id:03X}")
-            per_id[id_text] = per_id.get(id_text, 0) + 1
-    if frames < 2 or last <= first:
-        return {"frames": frames}
-    span = last - first
+            by_id[id_text] = by_id.get(id_text, 0) + 1
+            msg = dbc.message_of(can_id)
+            name = msg.name if msg else "unknown"
+            by_name[name] = by_name.get(name, 0) + 1
+    return {"by_name": by_name, "by_id": by_id}
+
+
+def check_record(counts, metrics, fw):
+    """Whether the record holds every State the plant sent (re-sends included) and every
+    Command the firmware sent: {complete, numbers..., problem}."""
+    bus = metrics.get("timing", {}).get("bus", {})
+    states_sent = bus.get("states_sent")
+    commands_sent = fw.get("commands_sent")
+    rec = {"periods": metrics.get("periods"),
+           "states_in_record": counts["by_name"].get("State", 0),
+           "states_sent": states_sent, "states_resent": bus.get("states_resent"),
+           "commands_in_record": counts["by_name"].get("Command", 0),
+           "commands_sent": commands_sent}
+    problems = []
+    if states_sent is None:
+        problems.append("metrics.json has no states_sent counter to check the record against")
+    elif rec["states_in_record"] != states_sent:
+        problems.append(f"candump.log holds {rec['states_in_record']} State frames, the plant "
+                        f"sent {states_sent} ({rec['periods']} periods, "
+                        f"{rec['states_resent']} re-sent)")
+    if commands_sent is None:
+        problems.append("firmware.json has no commands_sent counter to check the record against")
+    elif rec["commands_in_record"] != commands_sent:
+        problems.append(f"candump.log holds {rec['commands_in_record']} Command frames, the "
+                        f"firmware sent {commands_sent}")
+    rec["complete"] = not problems
+    if problems:
+        rec["problem"] = "bus record incomplete: " + "; ".join(problems)
+    return rec
+
+
+def bus_load(metrics, fw, dbc):
+    """The load of the loop's traffic on a 1 Mbit/s classic CAN bus at the scenario's rate,
+    from the senders' counters and the frame lengths (never from the record, which a
+    stalled recorder may have cut): States (re-sends included) and Commands."""
+    bus = metrics.get("timing", {}).get("bus", {})
+    states, commands = bus.get("states_sent"), fw.get("commands_sent")
+    rate = metrics.get("control_rate_hz")
+    periods = metrics.get("periods")
+    if states is None or commands is None or not rate or not periods:
+        return None
+    simulated_s = periods / rate
+    bits = (states * frame_bits(dbc.message("State").dlc)
+            + commands * frame_bits(dbc.message("Command").dlc))
     return {
-        "frames": frames,
-        "span_s": span,
-        "frames_per_s": frames / span,
-        "bits_per_s_worst_case_stuffing": bits / span,
-        "load_at_1Mbit_percent": 100.0 * bits / span / 1e6,
-        "frames_by_id": per_id,
-        # The same traffic at the scenario's own rate (lockstep runs faster or
-        # slower than real time; this is what a real bus would have to carry).
-        "simulated_s": simulated_s,
+        "source": "senders' counters x frame lengths (worst-case bit stuffing)",
+        "states_sent": states, "states_resent": bus.get("states_resent"),
+        "commands_sent": commands, "periods": periods, "simulated_s": simulated_s,
+        "bits_per_s_at_scenario_rate": bits / simulated_s,
         "load_at_1Mbit_percent_at_scenario_rate": 100.0 * bits / simulated_s / 1e6,
     }
 
@@ -119,15 +156,24 @@ def main():
         metrics = json.load(f)
     rate = metrics.get("control_rate_hz", 1000.0)
     merged = merge_estimates(run_dir, rate)
-    load = bus_load(run_dir, float(metrics.get("duration_s", 0)) or 1.0)
-    if load is not None:
-        with open(os.path.join(run_dir, "bus.json"), "w") as f:
-            json.dump(load, f, indent=2)
     fw = {}
     fw_path = os.path.join(run_dir, "firmware.json")
     if os.path.exists(fw_path):
         with open(fw_path) as f:
             fw = json.load(f)
+    dbc = Dbc()
+    load = bus_load(metrics, fw, dbc)
+    counts = record_counts(run_dir, dbc)
+    record = check_record(counts, metrics, fw) if counts is not None else None
+    if record is not None:
+        metrics["bus_record"] = record
+        tmp = metrics_path + ".tmp"
+        with open(tmp, "w") as f:
+            json.dump(metrics, f, indent=2)
+        os.replace(tmp, metrics_path)
+    if load is not None or counts is not None:
+        with open(os.path.join(run_dir, "bus.json"), "w") as f:
+            json.dump(dict(load or {}, record=counts, record_check=record), f, indent=2)
 
     print(f"run: {metrics.get('scenario')} ({metrics.get('controller')}), {metrics.get('mode')}, "
           f"{rate:.0f} Hz, {metrics.get('duration_s')} s")
@@ -156,11 +202,18 @@ def main():
             print(f"  firmware wake latency p50 {w['p50_us']:.0f} us, p99 {w['p99_us']:.0f} us, "
                   f"p99.9 {w['p999_us']:.0f} us, max {w['max_us']:.0f} us; overrun periods "
                   f"{ft.get('overrun_periods')} of {ft.get('periods')}")
-    if load and "load_at_1Mbit_percent" in load:
+    if load:
         nominal = load["load_at_1Mbit_percent_at_scenario_rate"]
-        print(f"  bus: {load['frames']} frames, {load['frames_per_s']:.0f} frames/s as recorded "
-              f"({load['load_at_1Mbit_percent']:.1f} % of 1 Mbit/s); at the scenario's rate the "
-              f"same traffic is {nominal:.1f} % of a 1 Mbit/s CAN bus"
-              + (" - beyond what a real bus carries" if nominal > 100 else ""))
+        print(f"  bus: {load['states_sent']} States ({load['states_resent']} of them re-sent) "
+              f"+ {load['commands_sent']} Commands over {load['periods']} periods: at the "
+              f"scenario's rate {nominal:.1f} % of a 1 Mbit/s CAN bus (from the counters and "
+              f"frame lengths)" + (" - beyond what a real bus carries" if nominal > 100 else ""))
+    if record is not None:
+        if record["complete"]:
+            print(f"  bus record: complete, candump.log holds all {record['states_in_record']} "
+                  f"States and {record['commands_in_record']} Commands sent")
+        else:
+            print(f"hil-report: ERROR: {record['problem']}", file=sys.stderr)
     if merged:
         print(f"  merged firmware estimates into {merged} log rows")
+    return 1 if record is not None and not record["complete"] else 0

@@ -76,6 +76,13 @@ def read_columns(path, required, optional=(), keep_inf=False):
     return {name: table[:, i] for i, name in enumerate(wanted)}
 
 
+def _cell(text):
+    """A CSV cell as a number; an empty cell is a state the project writes (no value for
+    that row, e.g. latency_s of a period whose command never came): NaN, a gap."""
+    text = text.strip()
+    return float(text) if text else math.nan
+
+
 def _first_bad_field(path, header, indices):
     """(line number, column, text) of the first wanted field that is not a number, whether
     that line is the file's last non-empty one, and the number of data rows."""
@@ -88,11 +95,13 @@ def _first_bad_field(path, header, indices):
                 continue
             rows, last_line = rows + 1, line_no
             for i in indices if bad is None else ():
-                text = fields[i].strip() if i < len(fields) else ""
+                text = fields[i].strip() if i < len(fields) else None
                 try:
-                    float(text)
+                    if text is None:  # a short line: cut off, not an empty cell
+                        raise ValueError
+                    _cell(text)
                 except ValueError:
-                    bad = (line_no, header[i], text)
+                    bad = (line_no, header[i], text or "")
                     break
     return bad, bad is not None and bad[0] == last_line, rows
 
@@ -103,7 +112,8 @@ def _load_table(path, header, indices):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # "input contained no data": reported by caller
             return np.loadtxt(path, delimiter=",", skiprows=1, usecols=indices, ndmin=2,
-                              dtype=float, max_rows=max_rows)
+                              dtype=float, max_rows=max_rows,
+                              converters={i: _cell for i in indices})
     try:
         return load()
     except ValueError as e:
