@@ -245,7 +245,7 @@ struct RunControlMsg {
 inline constexpr std::array<FieldInfo, 4> kRunControlFields = {{
     internal::kCrcField,
     internal::kCounterField,
-    internal::Integer("Command", 12, 4, static_cast<uint8_t>(RunCommand::kStartLockstep),
+    internal::Integer("RunCommand", 12, 4, static_cast<uint8_t>(RunCommand::kStartLockstep),
                       static_cast<uint8_t>(RunCommand::kStop)),
     internal::Integer("PeriodNs", 16, 32, 1, std::numeric_limits<uint32_t>::max()),
 }};

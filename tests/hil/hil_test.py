@@ -173,6 +173,81 @@ def compare_candump(out):
     check(worst_u <= 1e-6, f"candump commands match the plant's u (worst {worst_u:.2e} N*m)")
 
 
+# --- the record as a third-party tool reads it: python-can's log reader and a DBC
+# reading of our own (not tools/hilbench's codec) --------------------------------------
+
+def read_dbc_independently(path):
+    """{node-0 id: (name, [(signal, start, length, signed, factor, offset)])} from the BO_
+    and SG_ lines (Intel byte order only, which is all the bench uses)."""
+    import re
+    bo = re.compile(r"^BO_\s+(\d+)\s+(\w+)\s*:")
+    sg = re.compile(r"^\s+SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@1([+-])\s*\(([^,]+),([^)]+)\)")
+    messages, current = {}, None
+    with open(path) as f:
+        for line in f:
+            m = bo.match(line)
+            if m:
+                current = messages[int(m.group(1))] = (m.group(2), [])
+                continue
+            m = sg.match(line)
+            if m and current is not None:
+                current[1].append((m.group(1), int(m.group(2)), int(m.group(3)),
+                                   m.group(4) == "-", float(m.group(5)), float(m.group(6))))
+            elif not line.strip():
+                current = None
+    return messages
+
+
+def decode_independently(messages, can_id, data):
+    name, signals = messages[can_id & ~0xF]
+    word = int.from_bytes(bytes(data), "little")
+    values = {}
+    for sig, start, length, signed, factor, offset in signals:
+        raw = (word >> start) & ((1 << length) - 1)
+        if signed and raw >> (length - 1):
+            raw -= 1 << length
+        values[sig] = raw * factor + offset
+    return name, values
+
+
+def compare_candump_python_can(out):
+    """candump.log read with python-can (can.LogReader) and decoded with the DBC read above
+    matches log.csv within half an LSB for every State and Command signal log.csv holds
+    (Position ~ x_rad, Velocity ~ xdot_rad_s, U ~ u_Nm); Counter = period mod 16,
+    EchoCounter = the State's Counter, the Command flags clear; re-sends (same Counter
+    again) skipped."""
+    import can
+    messages = read_dbc_independently(os.path.join(ARGS.root, "common", "protocol",
+                                                   "hil_bench.dbc"))
+    lsb = {(n, sig[0]): sig[4] for n, sigs in messages.values() for sig in sigs}
+    states, commands = [], []
+    for msg in can.LogReader(os.path.join(out, "candump.log")):
+        if msg.is_error_frame or msg.is_remote_frame or (msg.arbitration_id & ~0xF) not in messages:
+            continue
+        name, values = decode_independently(messages, msg.arbitration_id, msg.data)
+        seq = states if name == "State" else commands if name == "Command" else None
+        if seq is not None and (not seq or seq[-1]["Counter"] != values["Counter"]):
+            seq.append(values)
+    log = read_rows(os.path.join(out, "log.csv"))
+    n = len(log)
+    check(len(states) >= n and len(commands) >= n, f"python-can: {len(states)} new States, "
+          f"{len(commands)} new Commands for {n} periods")
+    pairs = (("State", "Position", states, "x_rad"), ("State", "Velocity", states, "xdot_rad_s"),
+             ("Command", "U", commands, "u_Nm"))
+    for msg_name, sig, seq, column in pairs:
+        half = 0.5 * lsb[(msg_name, sig)]
+        worst = max(abs(seq[i][sig] - float(log[i][column])) for i in range(n))
+        check(worst <= half * (1 + 1e-6), f"python-can + own DBC reading: {msg_name}.{sig} "
+              f"matches log.csv {column} within half an LSB ({half:g}): worst {worst:.3g}")
+    check(all(int(states[i]["Counter"]) == i % 16 for i in range(n)),
+          "State.Counter = period mod 16 in every period")
+    check(all(int(commands[i]["EchoCounter"]) == int(states[i]["Counter"]) for i in range(n)),
+          "Command.EchoCounter = the State's Counter in every period")
+    flags = ("SafeState", "StateStale", "InputRejected", "Overrun")
+    check(all(commands[i][f] == 0 for i in range(n) for f in flags),
+          "Command flags clear in every period (lockstep, no fault)")
+
+
 def cmd_lockstep(a):
     work = tempfile.mkdtemp(prefix="hil-lockstep-")
     sim = os.path.join(work, "sim")
@@ -209,6 +284,7 @@ def cmd_lockstep(a):
           f"firmware: 0 heap allocations over {fw['loop_periods']} periods")
     if a.candump:
         compare_candump(hil)
+        compare_candump_python_can(hil)
     shutil.rmtree(work, ignore_errors=True)
 
 

@@ -29,3 +29,7 @@ add_test(NAME decode_candump_matches_cpp_decoder
     ${PROJECT_SOURCE_DIR}/common/protocol/hil_bench.dbc
     ${CMAKE_CURRENT_BINARY_DIR}/decode_candump ${PROJECT_SOURCE_DIR}/tools/fault-frame)
 set_tests_properties(decode_candump_matches_cpp_decoder PROPERTIES LABELS unit)
+add_test(NAME dbc_tool_writes_other_nodes
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dbc_nodes_test.py
+    ${PROJECT_SOURCE_DIR}/tools/dbc ${PROJECT_SOURCE_DIR}/common/protocol/hil_bench.dbc)
+set_tests_properties(dbc_tool_writes_other_nodes PROPERTIES LABELS unit)

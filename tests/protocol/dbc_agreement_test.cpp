@@ -60,8 +60,8 @@ struct Dbc {
 
 /// The words of a DBC line: white space and the punctuation : | @ ( ) [ ] , ;
 /// separate them; a "quoted string" is one word (without the quotes, possibly
-/// empty). `SG_ U : 16|32@1- (1E-006,0) [-2147.483648|2147.483647] "N.m" PLANT`
-/// gives SG_, U, 16, 32, 1-, 1E-006, 0, -2147.483648, 2147.483647, N.m, PLANT.
+/// empty). `SG_ U : 16|32@1- (0.000001,0) [-2147.483648|2147.483647] "N.m" PLANT`
+/// gives SG_, U, 16, 32, 1-, 0.000001, 0, -2147.483648, 2147.483647, N.m, PLANT.
 std::vector<std::string> Tokens(std::string_view line) {
   constexpr std::string_view kSeparators = ":|@()[],;";
   std::vector<std::string> tokens;
@@ -142,9 +142,9 @@ const Dbc& TheDbc() {
 
 TEST(DbcTokensTest, SplitsOnPunctuationAndKeepsQuotedWords) {
   const std::vector<std::string> t =
-      Tokens(R"( SG_ U : 16|32@1- (1E-006,0) [-2147.483648|2147.483647] "N.m" PLANT,TOOL)");
+      Tokens(R"( SG_ U : 16|32@1- (0.000001,0) [-2147.483648|2147.483647] "N.m" PLANT,TOOL)");
   const std::vector<std::string> expected = {"SG_",          "U",           "16",  "32",
-                                             "1-",           "1E-006",      "0",   "-2147.483648",
+                                             "1-",           "0.000001",      "0",   "-2147.483648",
                                              "2147.483647", "N.m",         "PLANT", "TOOL"};
   EXPECT_EQ(t, expected);
   EXPECT_EQ(Tokens(R"(BA_ "E2EDataId" BO_ 16 45313;)"),
@@ -272,7 +272,7 @@ Signals Expected(const CanFrame& f, const FaultInjectMsg& m) {
 Signals Expected(const CanFrame& f, const RunControlMsg& m) {
   return {{"Crc", f.data[0]},
           {"Counter", m.counter},
-          {"Command", static_cast<double>(m.command)},
+          {"RunCommand", static_cast<double>(m.command)},
           {"PeriodNs", m.period_ns}};
 }
 Signals Expected(const CanFrame& f, const PlantStatusMsg& m) {
@@ -367,6 +367,86 @@ TEST(DbcAgreementTest, RandomMessagesDecodeTheSameThroughTheDbc) {
         node());
     if (HasFatalFailure()) return;
   }
+}
+
+// --- the DBC as third-party tools read it ------------------------------------
+
+std::vector<std::string> DbcLines() {
+  std::ifstream in(HIL_DBC_PATH);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// A plain decimal: [-]digits[.digits] (parsers that do not take 1E-006 exist:
+// they dropped State.Position and Command.U).
+bool PlainDecimal(const std::string& w) {
+  std::size_t i = (!w.empty() && w[0] == '-') ? 1 : 0;
+  bool digits = false, dot = false;
+  for (; i < w.size(); ++i) {
+    if (std::isdigit(static_cast<unsigned char>(w[i])) != 0) {
+      digits = true;
+    } else if (w[i] == '.' && !dot) {
+      dot = true;
+    } else {
+      return false;
+    }
+  }
+  return digits;
+}
+
+TEST(DbcForThirdPartyToolsTest, FactorsOffsetsAndLimitsArePlainDecimals) {
+  EXPECT_TRUE(PlainDecimal("0.000001"));
+  EXPECT_FALSE(PlainDecimal("1E-006"));
+  for (const std::string& line : DbcLines()) {
+    const std::vector<std::string> t = Tokens(line);
+    if (t.empty() || t[0] != "SG_" || t.size() < 9) continue;
+    for (std::size_t i = 5; i <= 8; ++i) {
+      EXPECT_TRUE(PlainDecimal(t[i])) << "'" << t[i] << "' in: " << line;
+    }
+  }
+}
+
+TEST(DbcForThirdPartyToolsTest, EveryMessageAndSignalHasAComment) {
+  std::set<std::string> commented;  // "16" for a message, "16 Crc" for a signal
+  for (const std::string& line : DbcLines()) {
+    const std::vector<std::string> t = Tokens(line);
+    if (t.size() >= 4 && t[0] == "CM_" && t[1] == "BO_") commented.insert(t[2]);
+    if (t.size() >= 5 && t[0] == "CM_" && t[1] == "SG_") commented.insert(t[2] + " " + t[3]);
+  }
+  for (const auto& [id, msg] : TheDbc().messages) {
+    EXPECT_EQ(commented.count(std::to_string(id)), 1U) << msg.name << " has no CM_ BO_";
+    for (const DbcSignal& sig : msg.signals) {
+      EXPECT_EQ(commented.count(std::to_string(id) + " " + sig.name), 1U)
+          << msg.name << "." << sig.name << " has no CM_ SG_";
+    }
+  }
+}
+
+TEST(DbcForThirdPartyToolsTest, NamesAreUniqueAndNoSignalIsNamedLikeAMessage) {
+  std::set<std::string> messages;
+  for (const auto& [id, msg] : TheDbc().messages) {
+    EXPECT_TRUE(messages.insert(msg.name).second) << "message name " << msg.name << " twice";
+  }
+  for (const auto& [id, msg] : TheDbc().messages) {
+    std::set<std::string> signals;
+    for (const DbcSignal& sig : msg.signals) {
+      EXPECT_TRUE(signals.insert(sig.name).second) << msg.name << "." << sig.name << " twice";
+      EXPECT_EQ(messages.count(sig.name), 0U)
+          << msg.name << "." << sig.name << " is also a message's name";
+    }
+  }
+}
+
+TEST(DbcForThirdPartyToolsTest, TheNodeIdSchemeIsExplainedInTheFileComment) {
+  bool explained = false;
+  for (const std::string& line : DbcLines()) {
+    if (line.rfind("CM_ \"", 0) == 0 && line.find("message_id * 16 + node_id") != std::string::npos &&
+        line.find("0..15") != std::string::npos) {
+      explained = true;
+    }
+  }
+  EXPECT_TRUE(explained) << "no CM_ \"...\" explains id = message_id * 16 + node_id";
 }
 
 }  // namespace
