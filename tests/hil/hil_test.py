@@ -19,6 +19,7 @@ import csv
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -67,23 +68,50 @@ def read_metrics(d):
         return json.load(f)
 
 
+def fig(m, key, spec=".3e"):
+    """A metrics.json figure as text; "n/a" when null (its window holds no period)."""
+    return "n/a" if m.get(key) is None else f"{m[key]:{spec}}"
+
+
 def read_rows(path):
     with open(path) as f:
         return list(csv.DictReader(f))
 
 
+def drain_candump(cap, path, quiet_s=1.0, limit_s=300):
+    """Stops candump once it has written its backlog: its output has not grown for quiet_s
+    (at most limit_s), then SIGINT, on which it closes its output."""
+    last, still_since, t_end = -1, None, time.monotonic() + limit_s
+    while cap.poll() is None and time.monotonic() < t_end:
+        size = os.path.getsize(path)
+        if size != last:
+            last, still_since = size, time.monotonic()
+        elif time.monotonic() - still_since >= quiet_s:
+            break
+        time.sleep(0.2)
+    if cap.poll() is None:
+        cap.send_signal(signal.SIGINT)
+    try:
+        cap.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        cap.kill()
+        cap.wait()
+
+
 def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_extra=(),
-             scalar="double", rate=None, fw_extra=()):
-    """Starts hil-firmware then hil-plant on vcan0; returns (plant_rc, fw_rc)."""
+             scalar="double", rate=None, fw_extra=(), during_candump=None):
+    """Starts hil-firmware then hil-plant on vcan0; returns (plant_rc, fw_rc).
+
+    candump records for the whole run (no -T: a stall must not end it) and is stopped once
+    both processes ended and it drained its backlog; during_candump(candump_popen) runs
+    while the loop does (tests that stall or kill the recorder)."""
     rate_args = ["--rate", str(rate)] if rate else []
     os.makedirs(out, exist_ok=True)
     cap = None
     if candump:
         cap_path = os.path.join(out, "candump.log")
         cap_file = open(cap_path, "w")
-        # -T: candump ends by itself 3 s after the last frame, so it drains
-        # its socket backlog (it lags under load) before exiting.
-        cap = subprocess.Popen(["candump", "-L", "-r", "16777216", "-T", "3000", "vcan0"],
+        cap = subprocess.Popen(["candump", "-L", "-r", "16777216", "vcan0"],
                                stdout=cap_file, stderr=subprocess.DEVNULL)
         time.sleep(0.3)
     fw = subprocess.Popen([binary("hil-firmware"), scenario, "--iface", "vcan0", f"--{mode}",
@@ -96,6 +124,8 @@ def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_ex
     plant = subprocess.Popen(plant_cmd)
     if during:
         during()
+    if during_candump and cap:
+        during_candump(cap)
     plant_rc = plant.wait(timeout=3600)
     try:
         fw_rc = fw.wait(timeout=20)
@@ -103,11 +133,7 @@ def run_pair(scenario, out, mode, duration, candump=False, during=None, plant_ex
         fw.kill()
         fw_rc = fw.wait()
     if cap:
-        try:
-            cap.wait(timeout=300)
-        except subprocess.TimeoutExpired:
-            cap.terminate()
-            cap.wait()
+        drain_candump(cap, cap_path)
         cap_file.close()
     return plant_rc, fw_rc
 
@@ -147,6 +173,81 @@ def compare_candump(out):
     check(worst_u <= 1e-6, f"candump commands match the plant's u (worst {worst_u:.2e} N*m)")
 
 
+# --- the record as a third-party tool reads it: python-can's log reader and a DBC
+# reading of our own (not tools/hilbench's codec) --------------------------------------
+
+def read_dbc_independently(path):
+    """{node-0 id: (name, [(signal, start, length, signed, factor, offset)])} from the BO_
+    and SG_ lines (Intel byte order only, which is all the bench uses)."""
+    import re
+    bo = re.compile(r"^BO_\s+(\d+)\s+(\w+)\s*:")
+    sg = re.compile(r"^\s+SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@1([+-])\s*\(([^,]+),([^)]+)\)")
+    messages, current = {}, None
+    with open(path) as f:
+        for line in f:
+            m = bo.match(line)
+            if m:
+                current = messages[int(m.group(1))] = (m.group(2), [])
+                continue
+            m = sg.match(line)
+            if m and current is not None:
+                current[1].append((m.group(1), int(m.group(2)), int(m.group(3)),
+                                   m.group(4) == "-", float(m.group(5)), float(m.group(6))))
+            elif not line.strip():
+                current = None
+    return messages
+
+
+def decode_independently(messages, can_id, data):
+    name, signals = messages[can_id & ~0xF]
+    word = int.from_bytes(bytes(data), "little")
+    values = {}
+    for sig, start, length, signed, factor, offset in signals:
+        raw = (word >> start) & ((1 << length) - 1)
+        if signed and raw >> (length - 1):
+            raw -= 1 << length
+        values[sig] = raw * factor + offset
+    return name, values
+
+
+def compare_candump_python_can(out):
+    """candump.log read with python-can (can.LogReader) and decoded with the DBC read above
+    matches log.csv within half an LSB for every State and Command signal log.csv holds
+    (Position ~ x_rad, Velocity ~ xdot_rad_s, U ~ u_Nm); Counter = period mod 16,
+    EchoCounter = the State's Counter, the Command flags clear; re-sends (same Counter
+    again) skipped."""
+    import can
+    messages = read_dbc_independently(os.path.join(ARGS.root, "common", "protocol",
+                                                   "hil_bench.dbc"))
+    lsb = {(n, sig[0]): sig[4] for n, sigs in messages.values() for sig in sigs}
+    states, commands = [], []
+    for msg in can.LogReader(os.path.join(out, "candump.log")):
+        if msg.is_error_frame or msg.is_remote_frame or (msg.arbitration_id & ~0xF) not in messages:
+            continue
+        name, values = decode_independently(messages, msg.arbitration_id, msg.data)
+        seq = states if name == "State" else commands if name == "Command" else None
+        if seq is not None and (not seq or seq[-1]["Counter"] != values["Counter"]):
+            seq.append(values)
+    log = read_rows(os.path.join(out, "log.csv"))
+    n = len(log)
+    check(len(states) >= n and len(commands) >= n, f"python-can: {len(states)} new States, "
+          f"{len(commands)} new Commands for {n} periods")
+    pairs = (("State", "Position", states, "x_rad"), ("State", "Velocity", states, "xdot_rad_s"),
+             ("Command", "U", commands, "u_Nm"))
+    for msg_name, sig, seq, column in pairs:
+        half = 0.5 * lsb[(msg_name, sig)]
+        worst = max(abs(seq[i][sig] - float(log[i][column])) for i in range(n))
+        check(worst <= half * (1 + 1e-6), f"python-can + own DBC reading: {msg_name}.{sig} "
+              f"matches log.csv {column} within half an LSB ({half:g}): worst {worst:.3g}")
+    check(all(int(states[i]["Counter"]) == i % 16 for i in range(n)),
+          "State.Counter = period mod 16 in every period")
+    check(all(int(commands[i]["EchoCounter"]) == int(states[i]["Counter"]) for i in range(n)),
+          "Command.EchoCounter = the State's Counter in every period")
+    flags = ("SafeState", "StateStale", "InputRejected", "Overrun")
+    check(all(commands[i][f] == 0 for i in range(n) for f in flags),
+          "Command flags clear in every period (lockstep, no fault)")
+
+
 def cmd_lockstep(a):
     work = tempfile.mkdtemp(prefix="hil-lockstep-")
     sim = os.path.join(work, "sim")
@@ -183,6 +284,7 @@ def cmd_lockstep(a):
           f"firmware: 0 heap allocations over {fw['loop_periods']} periods")
     if a.candump:
         compare_candump(hil)
+        compare_candump_python_can(hil)
     shutil.rmtree(work, ignore_errors=True)
 
 
@@ -204,9 +306,9 @@ def cmd_realtime(a):
     report(f"real time: command latency p50 {t['command_latency_p50_us']:.0f} us, p99 {p99:.0f} us, "
           f"p99.9 {t['command_latency_p999_us']:.0f} us, max {t['command_latency_max_us']:.0f} us "
           f"over {t['command_latency_samples']} commands")
-    report(f"real time: RMS after 5 s {m['rms_error_after_5s_rad']:.3e} rad (lockstep/hil-sim "
-          f"{ms['rms_error_after_5s_rad']:.3e}), peak |tau| {m['peak_abs_tau_Nm']:.3f}, saturated "
-          f"{100 * m['saturated_fraction']:.2f} %")
+    report(f"real time: RMS after 5 s {fig(m, 'rms_error_after_5s_rad')} rad (lockstep/hil-sim "
+          f"{fig(ms, 'rms_error_after_5s_rad')}), peak |tau| {fig(m, 'peak_abs_tau_Nm', '.3f')} "
+          f"N*m, saturated {100 * m['saturated_fraction']:.2f} %")
     with open(os.path.join(hil, "firmware.json")) as f:
         fw = json.load(f)
     ft = fw["timing"]
@@ -220,10 +322,10 @@ def cmd_realtime(a):
     if a.report:
         with open(os.path.join(hil, "bus.json")) as f:
             bus = json.load(f)
-        report(f"real time: bus {bus['frames_per_s']:.0f} frames/s = "
-              f"{bus['load_at_1Mbit_percent']:.1f} % of a 1 Mbit/s CAN bus at the rate run "
-              f"({a.rate or 'scenario'} Hz); the scenario's own rate would need "
-              f"{bus['load_at_1Mbit_percent_at_scenario_rate']:.0f} % (lockstep-equivalent)")
+        report(f"real time: bus {bus['load_at_1Mbit_percent_at_scenario_rate']:.1f} % of a "
+              f"1 Mbit/s CAN bus at the rate run ({a.rate or 'scenario'} Hz; from the "
+              f"senders' counters: {bus['states_sent']} States, {bus['commands_sent']} "
+              "Commands)")
         print("real time: report only (the rate this environment sustains; no acceptance gate)")
         return
     if p99 >= 600:
@@ -232,7 +334,8 @@ def cmd_realtime(a):
               "(paper-notes.md: Example 2 loses stability near 0.7 ms)")
         sys.exit(77)
     check(m["saturated_fraction"] == 0.0, "never saturates with p99 latency under 0.6 ms")
-    check(m["rms_error_after_5s_rad"] <= 2 * ms["rms_error_after_5s_rad"],
+    check(m["rms_error_after_5s_rad"] is not None and ms["rms_error_after_5s_rad"] is not None
+          and m["rms_error_after_5s_rad"] <= 2 * ms["rms_error_after_5s_rad"],
           "RMS x_err after 5 s within 2x the lockstep figure")
     shutil.rmtree(work, ignore_errors=True)
 
@@ -316,13 +419,60 @@ def cmd_faults(a):
     shutil.rmtree(work, ignore_errors=True)
 
 
+def cmd_record(a):
+    """The bus record is complete or the run says it is not: candump stopped (SIGSTOP)
+    for 4 s mid-run (longer than the 3 s after which `candump -T 3000` used to quit)
+    resumes and drains, so the record is complete; candump killed mid-run leaves a cut
+    record, which hil-report names with both counts (exit 1) and never turns into a
+    load figure."""
+    work = tempfile.mkdtemp(prefix="hil-record-")
+
+    def stall(cap):
+        time.sleep(2.0)
+        cap.send_signal(signal.SIGSTOP)
+        time.sleep(4.0)
+        cap.send_signal(signal.SIGCONT)
+
+    def kill(cap):
+        time.sleep(2.0)
+        cap.kill()
+
+    for name, during, complete in (("stalled", stall, True), ("killed", kill, False)):
+        out = os.path.join(work, name)
+        prc, frc = run_pair(a.scenario, out, "lockstep", a.duration, candump=True,
+                            during_candump=during)
+        check(prc == 0 and frc == 0, f"{name}: plant and firmware exit 0 (got {prc}, {frc})")
+        r = subprocess.run([tool("internal/hil-report"), out], capture_output=True, text=True)
+        print(r.stdout + r.stderr)
+        rec = read_metrics(out)["bus_record"]
+        with open(os.path.join(out, "bus.json")) as f:
+            bus = json.load(f)
+        check("as recorded" not in r.stdout and "frames_per_s" not in bus,
+              f"{name}: no load figure from the record")
+        check(bus["states_sent"] == rec["states_sent"] and "counters" in bus["source"],
+              f"{name}: load from the counters ({bus['load_at_1Mbit_percent_at_scenario_rate']:.1f} %)")
+        if complete:
+            check(r.returncode == 0 and rec["complete"],
+                  f"{name}: record complete after a 4 s stall: {rec['states_in_record']} States "
+                  f"of {rec['states_sent']}, {rec['commands_in_record']} Commands of "
+                  f"{rec['commands_sent']}")
+        else:
+            check(r.returncode == 1 and not rec["complete"], f"{name}: hil-report exits 1 "
+                  f"(got {r.returncode}), metrics.json bus_record.complete false")
+            numbers = (f"holds {rec['states_in_record']} State frames, the plant sent "
+                       f"{rec['states_sent']}")
+            check(rec["states_in_record"] < rec["states_sent"] and numbers in r.stderr,
+                  f"{name}: the error names both numbers ({numbers})")
+    shutil.rmtree(work, ignore_errors=True)
+
+
 def main():
     global ARGS
     p = argparse.ArgumentParser()
     p.add_argument("--bin", required=True)
     p.add_argument("--root", required=True)
     sub = p.add_subparsers(dest="cmd", required=True)
-    for name in ("lockstep", "realtime", "faults"):
+    for name in ("lockstep", "realtime", "faults", "record"):
         s = sub.add_parser(name)
         s.add_argument("scenario")
         s.add_argument("duration", type=float)
@@ -334,7 +484,8 @@ def main():
         s.add_argument("--report", action="store_true",
                        help="realtime: record the bus and report; no acceptance gate")
     ARGS = p.parse_args()
-    {"lockstep": cmd_lockstep, "realtime": cmd_realtime, "faults": cmd_faults}[ARGS.cmd](ARGS)
+    {"lockstep": cmd_lockstep, "realtime": cmd_realtime, "faults": cmd_faults,
+     "record": cmd_record}[ARGS.cmd](ARGS)
 
 
 if __name__ == "__main__":
