@@ -15,7 +15,7 @@
 namespace hil::control {
 namespace {
 
-bool Degraded(const plant::MetricsSummary& m) {
+bool Degraded(const hil::testing::Figures& m) {
   return m.saturated_fraction > 0.0 || m.rms_error_after_5s_rad > 3 * 5.6e-3;
 }
 
