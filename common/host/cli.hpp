@@ -23,14 +23,13 @@ inline CLI::Validator FiniteIn(double lo, double hi, bool lo_included = true) {
   const std::string desc = std::string(lo_included ? "[" : "(") + CLI::detail::to_string(lo) +
                            " - " + CLI::detail::to_string(hi) + "]";
   return CLI::Validator(
-      [lo, hi, lo_included](std::string& text) -> std::string {
+      [lo, hi, lo_included, desc](std::string& text) -> std::string {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
         if (end == text.c_str() || *end != '\0') return "not a number: " + text;
         if (!std::isfinite(v)) return "not a finite number: " + text;
         if (v < lo || v > hi || (!lo_included && v == lo)) {
-          return "out of range " + std::string(lo_included ? "[" : "(") +
-                 CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]: " + text;
+          return "out of range " + desc + ": " + text;
         }
         return std::string{};
       },

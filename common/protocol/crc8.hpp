@@ -54,27 +54,9 @@ inline constexpr std::array<std::array<uint8_t, 256>, 8> kCrc8Slices = MakeCrc8S
 
 }  // namespace internal
 
-/// Folds up to 8 bytes into the register in one step (see kCrc8Slices):
-/// reg' = S[n-1][reg] ^ S[n-1][b0] ^ S[n-2][b1] ^ ... ^ S[0][b(n-1)],
-/// unrolled, every lookup independent of the others.
-constexpr uint8_t Crc8Fold(uint8_t reg, const uint8_t* bytes, std::size_t n) {
-  const auto& s = internal::kCrc8Slices;
-  const uint8_t* end = bytes + n;
-  unsigned f = s[n - 1][reg];
-  switch (n) {
-    case 8: f ^= s[7][end[-8]]; [[fallthrough]];
-    case 7: f ^= s[6][end[-7]]; [[fallthrough]];
-    case 6: f ^= s[5][end[-6]]; [[fallthrough]];
-    case 5: f ^= s[4][end[-5]]; [[fallthrough]];
-    case 4: f ^= s[3][end[-4]]; [[fallthrough]];
-    case 3: f ^= s[2][end[-3]]; [[fallthrough]];
-    case 2: f ^= s[1][end[-2]]; [[fallthrough]];
-    default: f ^= s[0][end[-1]];
-  }
-  return static_cast<uint8_t>(f);
-}
-
-/// Crc8Fold for a length known at compile time: straight-line code.
+/// Folds N (1..8) bytes into the register in one step (see kCrc8Slices):
+/// reg' = S[N-1][reg] ^ S[N-1][b0] ^ S[N-2][b1] ^ ... ^ S[0][b(N-1)], every
+/// lookup independent of the others; N is known at compile time.
 template <std::size_t N>
 constexpr uint8_t Crc8FoldN(uint8_t reg, const uint8_t* bytes) {
   static_assert(N >= 1 && N <= 8, "one fold takes 1..8 bytes");
@@ -84,12 +66,12 @@ constexpr uint8_t Crc8FoldN(uint8_t reg, const uint8_t* bytes) {
   return static_cast<uint8_t>(f);
 }
 
+/// The classic byte-at-a-time update, for any length (tools, tests, short
+/// frames); the periodic path folds 8-byte payloads with the slices
+/// (E2eCrcOfWord in e2e.hpp).
 constexpr uint8_t Crc8Update(uint8_t reg, const uint8_t* bytes, std::size_t length) {
-  while (length > 0) {
-    const std::size_t n = length < 8 ? length : 8;
-    reg = Crc8Fold(reg, bytes, n);
-    bytes += n;
-    length -= n;
+  for (std::size_t i = 0; i < length; ++i) {
+    reg = internal::kCrc8Table[static_cast<uint8_t>(reg ^ bytes[i])];
   }
   return reg;
 }

@@ -30,17 +30,11 @@ PlantNode::PlantNode(const config::Scenario& scenario, const PlantNodeOptions& o
       node_(static_cast<uint8_t>(options.node_id)),
       n_(PeriodCount(options.sim)),
       period_ns_(std::llround(1e9 / options.sim.control_rate_hz)),
-      lockstep_(PlantConfigFor(scenario, 1.0 / options.sim.control_rate_hz), node_,
-                options.sim.command_latency_s),
-      emulator_(PlantConfigFor(scenario, 1.0 / options.sim.control_rate_hz)),
-      port_(node_),
+      plant_(PlantConfigFor(scenario, 1.0 / options.sim.control_rate_hz), node_,
+             options.sim.command_latency_s),
       progress_("hil-plant", options.quiet, 0.0),
       period_latency_s_(std::nan("")) {
   if (!o_.lockstep) latencies_.reserve(static_cast<std::size_t>(n_) + 16);
-}
-
-const PlantEmulator& PlantNode::emulator() const {
-  return o_.lockstep ? lockstep_.emulator() : emulator_;
 }
 
 void PlantNode::Send(const protocol::CanFrame& f) {
@@ -49,13 +43,13 @@ void PlantNode::Send(const protocol::CanFrame& f) {
 
 void PlantNode::SendState() {
   if (o_.lockstep) {
-    Send(lockstep_.StateFrame());
+    Send(plant_.StateFrame());
   } else {
     // Real time: +1 per State sent, so that periods the plant integrated
     // without publishing (it woke late) do not look like lost frames to the
     // firmware's E2E check.
     const uint8_t c = protocol::CounterOf(state_frames_++);
-    Send(StateFrameOf(emulator_, node_, c));
+    Send(StateFrameOf(plant_.emulator(), node_, c));
   }
   ++own_.states_sent;
 }
@@ -73,11 +67,11 @@ void PlantNode::SendPlantStatus(bool saturated) {
   const PlantNodeStats st = stats();
   protocol::PlantStatusMsg m{};
   m.mode = o_.lockstep ? protocol::PlantMode::kLockstep : protocol::PlantMode::kRealTime;
-  m.step = static_cast<uint32_t>(emulator().step());
+  m.step = static_cast<uint32_t>(plant_.emulator().step());
   const uint64_t rejected = st.command_e2e.Rejected() + st.fault_e2e.Rejected() + st.unknown_ids;
   m.flags = static_cast<uint8_t>(
       (saturated ? protocol::kPlantFlagActuatorSaturated : 0) |
-      (emulator().delta_override_active() ? protocol::kPlantFlagDeltaOverride : 0) |
+      (plant_.emulator().delta_override_active() ? protocol::kPlantFlagDeltaOverride : 0) |
       (rejected > 0 ? protocol::kPlantFlagE2eErrors : 0));
   m.counter = status_counter_;
   status_counter_ = protocol::NextCounter(status_counter_);
@@ -108,15 +102,15 @@ void PlantNode::Finish(PlantRunStatus s) {
 
 void PlantNode::AcceptRealTime(const protocol::CanFrame& f) {
   protocol::CommandMsg c{};
-  if (!port_.Accept(f, emulator_, c)) return;
+  if (!plant_.port().Accept(f, plant_.emulator(), c)) return;
   if (phase_ != Phase::kRunning) return;  // a Command before the start answers nothing
   const int64_t rx_ns = f.rx_timestamp_ns
                             ? static_cast<int64_t>(f.rx_timestamp_ns) - realtime_offset_ns_
                             : host::MonotonicNs();
   // Applied at its receive time, clamped into the period about to be integrated.
   const double at_s =
-      std::max(emulator_.time_s(), static_cast<double>(rx_ns - t0_ns_) * 1e-9);
-  (void)emulator_.ScheduleCommand(c.u_Nm, at_s);
+      std::max(plant_.emulator().time_s(), static_cast<double>(rx_ns - t0_ns_) * 1e-9);
+  (void)plant_.emulator().ScheduleCommand(c.u_Nm, at_s);
   const double lat =
       static_cast<double>(rx_ns - state_sent_ns_[c.echo_counter % protocol::kCounterModulus]) *
       1e-9;
@@ -130,7 +124,7 @@ void PlantNode::Poll() {
   protocol::CanFrame f{};
   while (bus_.Receive(f)) {
     if (o_.lockstep) {
-      (void)lockstep_.Offer(f);
+      (void)plant_.Offer(f);
     } else {
       AcceptRealTime(f);
     }
@@ -140,7 +134,7 @@ void PlantNode::Poll() {
 void PlantNode::ServiceStart(bool /*waited_out*/, int64_t now_ns) {
   if (phase_ != Phase::kHello) return;
   if (hello_began_ns_ == 0) hello_began_ns_ = now_ns;
-  const PlantPortCounters& pc = o_.lockstep ? lockstep_.port_counters() : port_.counters();
+  const PlantPortCounters& pc = plant_.port_counters();
   if (!pc.firmware_seen) {
     if (now_ns - hello_began_ns_ > static_cast<int64_t>(o_.start_timeout_s * 1e9)) {
       Finish(PlantRunStatus::kStartTimeout);
@@ -175,13 +169,13 @@ void PlantNode::ServiceStart(bool /*waited_out*/, int64_t now_ns) {
 
 void PlantNode::ServiceLockstep(bool waited_out) {
   if (phase_ != Phase::kRunning) return;
-  if (lockstep_.answered()) {
-    const PeriodRecord rec = lockstep_.Advance();
-    recorder_.Record(rec, lockstep_.command_Nm(), nullptr, std::nan(""));
+  if (plant_.answered()) {
+    const PeriodRecord rec = plant_.Advance();
+    recorder_.Record(rec, plant_.command_Nm(), nullptr, std::nan(""));
     ++own_.periods;
     if (rec.step % kPlantStatusEvery == kPlantStatusEvery - 1) SendPlantStatus(rec.saturated);
-    progress_.Show(lockstep_.step(), n_, "lockstep");
-    if (lockstep_.step() >= n_) {
+    progress_.Show(plant_.step(), n_, "lockstep");
+    if (plant_.step() >= n_) {
       Finish(PlantRunStatus::kOk);
       return;
     }
@@ -192,7 +186,7 @@ void PlantNode::ServiceLockstep(bool waited_out) {
   if (!waited_out) return;
   // No clock reads on the fast path (each is a system call under UML): time
   // is counted in unanswered waits of wait_slice_s each.
-  const bool first = lockstep_.step() == 0;
+  const bool first = plant_.step() == 0;
   const double limit_s = first ? o_.start_timeout_s : o_.peer_timeout_s;
   if (++waits_ > static_cast<int64_t>(limit_s / o_.wait_slice_s) + 1) {
     Finish(first ? PlantRunStatus::kStartTimeout : PlantRunStatus::kPeerTimeout);
@@ -207,7 +201,7 @@ void PlantNode::ServiceLockstep(bool waited_out) {
 }
 
 int64_t PlantNode::next_tick_ns() const {
-  return t0_ns_ + static_cast<int64_t>(emulator_.step() + 1) * period_ns_;
+  return t0_ns_ + static_cast<int64_t>(plant_.emulator().step() + 1) * period_ns_;
 }
 
 void PlantNode::TickRealTime(int64_t now_ns) {
@@ -216,16 +210,17 @@ void PlantNode::TickRealTime(int64_t now_ns) {
   // Integrate every period the wall clock has passed (the plant is physics:
   // it never skips time), then publish the newest state.
   const uint64_t elapsed = static_cast<uint64_t>((now_ns - t0_ns_) / period_ns_);
-  const uint64_t target = std::min<uint64_t>(n_, std::max<uint64_t>(elapsed, emulator_.step() + 1));
-  while (emulator_.step() < target) {
-    const PeriodRecord rec = emulator_.AdvancePeriod();
+  const uint64_t target =
+      std::min<uint64_t>(n_, std::max<uint64_t>(elapsed, plant_.emulator().step() + 1));
+  while (plant_.emulator().step() < target) {
+    const PeriodRecord rec = plant_.emulator().AdvancePeriod();
     recorder_.Record(rec, rec.u_Nm, nullptr, period_latency_s_);
     period_latency_s_ = std::nan("");
     ++own_.periods;
     if (rec.step % kPlantStatusEvery == kPlantStatusEvery - 1) SendPlantStatus(rec.saturated);
   }
-  progress_.Show(emulator_.step(), n_, "real time");
-  if (emulator_.step() >= n_) {
+  progress_.Show(plant_.emulator().step(), n_, "real time");
+  if (plant_.emulator().step() >= n_) {
     Finish(PlantRunStatus::kOk);
     return;
   }
@@ -238,10 +233,10 @@ void PlantNode::TickRealTime(int64_t now_ns) {
 
 PlantNodeStats PlantNode::stats() const {
   PlantNodeStats s = own_;
-  const PlantPortCounters& pc = o_.lockstep ? lockstep_.port_counters() : port_.counters();
+  const PlantPortCounters& pc = plant_.port_counters();
   if (o_.lockstep) {
-    s.commands_applied = lockstep_.commands_applied();
-    s.commands_stale = lockstep_.commands_stale();
+    s.commands_applied = plant_.commands_applied();
+    s.commands_stale = plant_.commands_stale();
   }
   s.fault_frames_applied = pc.fault_frames_applied;
   s.frames_other = pc.frames_other;

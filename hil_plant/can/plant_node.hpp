@@ -110,7 +110,6 @@ class PlantNode {
  private:
   enum class Phase { kHello, kRunning, kDone };
 
-  const PlantEmulator& emulator() const;
   void Send(const protocol::CanFrame& f);
   void SendState();
   void SendRunControl(protocol::RunCommand cmd);
@@ -124,9 +123,7 @@ class PlantNode {
   uint8_t node_;
   uint64_t n_;           // periods in the run
   int64_t period_ns_;
-  LockstepPlant lockstep_;   // lockstep: emulator + port + the stepper
-  PlantEmulator emulator_;   // real time: the emulator the port acts on
-  PlantPort port_;           // real time
+  LockstepPlant plant_;      // the emulator and its port; lockstep also steps it
   host::ProgressLine progress_;
   Phase phase_ = Phase::kHello;
   PlantRunStatus status_ = PlantRunStatus::kRunning;

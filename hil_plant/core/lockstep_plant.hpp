@@ -69,6 +69,11 @@ class LockstepPlant {
   }
 
   [[nodiscard]] uint64_t step() const { return emulator_.step(); }
+  /// A real-time driver (hil-plant --realtime) owns time itself and applies
+  /// each Command at its receive time: it uses the emulator and the port
+  /// directly instead of Offer()/Advance().
+  [[nodiscard]] PlantEmulator& emulator() { return emulator_; }
+  [[nodiscard]] PlantPort& port() { return port_; }
   [[nodiscard]] const PlantEmulator& emulator() const { return emulator_; }
   [[nodiscard]] const PlantPortCounters& port_counters() const { return port_.counters(); }
   [[nodiscard]] uint64_t commands_applied() const { return commands_applied_; }
