@@ -21,6 +21,8 @@ namespace hil::config {
   l.pd = c.pd;
   l.reference = c.reference;
   l.period_s = period_s;
+  l.compensation = c.compensation;
+  l.compensation_latency_s = c.compensation_latency_s;
   return l;
 }
 

@@ -255,6 +255,10 @@ control::Vec4<double> ToVec4(const std::vector<double>& v) {
   return out;
 }
 
+// Longest latency the compensation may predict over [s]: 10 ms, ten periods
+// at 1 kHz; beyond it a kinematic prediction is no longer a small correction.
+constexpr double kMaxCompensationS = 0.01;
+
 void ReadController(Table& root, ControllerSide& c) {
   Table t = root.Sub("controller", true);
   const std::string kind = t.String("kind", {"spsd", "z00", "pd"});
@@ -317,6 +321,23 @@ void ReadController(Table& root, ControllerSide& c) {
     c.pd.beta = beta;
     c.pd.g = g;
     p.RejectUnknown();
+  }
+  // Latency compensation (beyond the paper; control/latency_predictor.hpp).
+  const std::string comp = t.String("latency_compensation", {"off", "fixed", "measured"}, "off");
+  c.compensation = comp == "off"     ? control::LatencyCompensation::kOff
+                   : comp == "fixed" ? control::LatencyCompensation::kFixed
+                                     : control::LatencyCompensation::kMeasured;
+  if (c.compensation == control::LatencyCompensation::kFixed) {
+    c.compensation_latency_s = t.Positive("latency_compensation_s");
+  } else {
+    c.compensation_latency_s = t.NonNegative("latency_compensation_s", 0.0);
+    if (c.compensation == control::LatencyCompensation::kOff && t.Has("latency_compensation_s") &&
+        c.compensation_latency_s > 0.0) {
+      t.Fail("latency_compensation_s", "set, but latency_compensation = \"off\"");
+    }
+  }
+  if (c.compensation_latency_s > kMaxCompensationS) {
+    t.Fail("latency_compensation_s", "must be <= " + Table::Str(kMaxCompensationS) + " s");
   }
   // Only the selected controller's table may be present: a stray table is
   // more likely a mistake than an intent.

@@ -46,6 +46,9 @@ struct ControllerSide {
   control::PdConfig<double> pd{};
   model::ReferenceTrajectory<double> reference{};
   RunSettings run{};
+  // [controller] latency_compensation / latency_compensation_s (default off).
+  control::LatencyCompensation compensation = control::LatencyCompensation::kOff;
+  double compensation_latency_s = 0.0;  // L [s]
 };
 
 struct PlantSide {

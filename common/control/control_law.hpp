@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "common/control/latency_predictor.hpp"
 #include "common/control/pd_controller.hpp"
 #include "common/control/spsd_controller.hpp"
 #include "common/control/z00_controller.hpp"
@@ -29,6 +30,8 @@ struct ControlLawConfig {
   control::PdConfig<double> pd{};
   model::ReferenceTrajectory<double> reference{};
   double period_s = 1e-3;
+  LatencyCompensation compensation = LatencyCompensation::kOff;
+  double compensation_latency_s = 0.0;  // L [s]
 };
 
 struct ControlLawOutput {
@@ -51,25 +54,35 @@ class ControlLaw {
         pd_(c.pd.Cast<S>()),
         reference_(c.reference.Cast<R>()),
         period_r_(static_cast<R>(c.period_s)),
-        period_s_(math::FromDouble<S>(c.period_s)) {
+        period_s_(math::FromDouble<S>(c.period_s)),
+        compensate_(c.compensation != LatencyCompensation::kOff),
+        latency_r_(static_cast<R>(c.compensation_latency_s)) {
     spsd_.SetPeriod(c.period_s);
+    predictor_.SetPeriod(c.period_s);
   }
 
   void Reset() {
     spsd_.Reset();
     z00_.Reset();
+    predictor_.Reset();
   }
+
+  // The latency the compensation uses from now on [s] (kMeasured: the
+  // platform's estimate). No effect with compensation off.
+  void SetLatency(double latency_s) { latency_r_ = static_cast<R>(latency_s); }
+  [[nodiscard]] bool compensating() const { return compensate_; }
 
   // One control period: the measurement sampled at t_k = step·T_s.
   [[nodiscard]] ControlLawOutput Compute(uint32_t step, double position_rad,
                                          double velocity_rad_s) {
-    const R t = static_cast<R>(step) * period_r_;
+    const R t = static_cast<R>(step) * period_r_ + (compensate_ ? latency_r_ : R{0});
     const control::ReferenceSample<R> ref_r = reference_.At(t);
     const control::ReferenceSample<S> ref{math::FromDouble<S>(ref_r.position_rad),
                                           math::FromDouble<S>(ref_r.velocity_rad_s),
                                           math::FromDouble<S>(ref_r.acceleration_rad_s2)};
-    const control::Measurement<S> meas{math::FromDouble<S>(position_rad),
-                                       math::FromDouble<S>(velocity_rad_s)};
+    control::Measurement<S> meas{math::FromDouble<S>(position_rad),
+                                 math::FromDouble<S>(velocity_rad_s)};
+    if (compensate_) meas = predictor_.Predict(step, meas, static_cast<S>(latency_r_));
     ControlLawOutput out{};
     out.reference_rad = static_cast<double>(ref_r.position_rad);
     out.reference_rad_s = static_cast<double>(ref_r.velocity_rad_s);
@@ -107,6 +120,9 @@ class ControlLaw {
   model::ReferenceTrajectory<R> reference_;
   R period_r_;
   S period_s_;
+  bool compensate_;
+  R latency_r_;  // L [s]
+  control::KinematicPredictor<S> predictor_{};
 };
 
 }  // namespace hil::control

@@ -45,6 +45,22 @@ enum class ControllerKind : uint8_t { kSpsd = 0, kZ00 = 1, kPd = 2 };
   return "?";
 }
 
+// Latency compensation of the law (control_law.hpp, latency_predictor.hpp).
+enum class LatencyCompensation : uint8_t {
+  kOff = 0,
+  kFixed = 1,     // L = compensation_latency_s
+  kMeasured = 2,  // L = the platform's running estimate (starts at compensation_latency_s)
+};
+
+[[nodiscard]] inline const char* ToString(LatencyCompensation c) {
+  switch (c) {
+    case LatencyCompensation::kOff: return "off";
+    case LatencyCompensation::kFixed: return "fixed";
+    case LatencyCompensation::kMeasured: return "measured";
+  }
+  return "?";
+}
+
 /// The guard every Step() applies first (PX4 style: a NaN from the bus never
 /// reaches an integrator): finite measurement, reference and dt, and dt in
 /// [kMinPeriodS, kMaxPeriodS]. False: the step is rejected, nothing touched.

@@ -85,6 +85,8 @@ void SocketCanBus::Close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
   has_pending_ = false;
+  round_ended_ = false;
+  batch_count_ = batch_next_ = 0;
   receive_timeout_ns_ = -2;
 }
 
@@ -241,6 +243,7 @@ SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
   stats_ = bus::BusStats{};
   socket_drops_ = 0;
   controller_overflows_ = 0;
+  system_calls_ = 0;
   last_send_errno_ = 0;
   last_receive_errno_ = 0;
   return SocketCanError{};
@@ -251,65 +254,130 @@ bool SocketCanBus::DoReceive(protocol::CanFrame& frame) {
   if (has_pending_) {
     frame = pending_;
     has_pending_ = false;
+    round_ended_ = true;
     return true;
   }
-  return ReceiveOne(MSG_DONTWAIT, frame);
+  if (round_ended_) {  // act on the frame(s) read; the next wait or Receive() reads the rest
+    round_ended_ = false;
+    return false;
+  }
+  return ReceiveBatched(frame);
+}
+
+namespace {
+
+// Room for SCM_TIMESTAMPNS (timespec) and SO_RXQ_OVFL (uint32_t).
+constexpr std::size_t kControlBytes = CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(uint32_t));
+static_assert(kControlBytes <= 64, "SocketCanBus::kBatchControlBytes too small");
+
+}  // namespace
+
+// One received datagram: `n` bytes of `raw` with its control messages.
+// True if it is a frame for the caller (then in `frame`); error frames and
+// frames that are not 11-bit classic data frames are counted and dropped.
+bool SocketCanBus::Accept(const can_frame& raw, ssize_t n, msghdr& msg,
+                          protocol::CanFrame& frame) {
+  uint64_t timestamp_ns = 0;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level != SOL_SOCKET) continue;
+    if (c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec ts{};
+      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+      timestamp_ns = ToNs(ts);
+    } else if (c->cmsg_type == SO_RXQ_OVFL) {
+      std::memcpy(&socket_drops_, CMSG_DATA(c), sizeof socket_drops_);
+    }
+  }
+  stats_.rx_overruns = socket_drops_ + controller_overflows_;
+
+  if (n != static_cast<ssize_t>(CAN_MTU)) {  // CAN FD/XL or truncated: not ours
+    ++stats_.rx_ignored;
+    return false;
+  }
+  if ((raw.can_id & CAN_ERR_FLAG) != 0) {
+    ++stats_.rx_error_frames;
+    stats_.last_error_class = raw.can_id & CAN_ERR_MASK;
+    if ((raw.can_id & CAN_ERR_CRTL) != 0 && (raw.data[1] & (CAN_ERR_CRTL_RX_OVERFLOW)) != 0) {
+      ++controller_overflows_;
+      stats_.rx_overruns = socket_drops_ + controller_overflows_;
+    }
+    return false;
+  }
+  if ((raw.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) != 0 || raw.len > CAN_MAX_DLEN) {
+    ++stats_.rx_ignored;
+    return false;
+  }
+  frame.id = raw.can_id & CAN_SFF_MASK;
+  frame.dlc = raw.len;
+  frame.data = {};
+  std::memcpy(frame.data.data(), raw.data, raw.len);
+  frame.rx_timestamp_ns = timestamp_ns;
+  ++stats_.rx;
+  return true;
 }
 
 bool SocketCanBus::ReceiveOne(int flags, protocol::CanFrame& frame) {
   for (int attempt = 0; attempt < kMaxSkippedPerReceive; ++attempt) {
     can_frame raw{};
     iovec iov{&raw, sizeof raw};
-    // Room for SCM_TIMESTAMPNS (timespec) and SO_RXQ_OVFL (uint32_t).
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(uint32_t))];
+    alignas(cmsghdr) char control[kControlBytes];
     msghdr msg{};
     msg.msg_iov = &iov;
     msg.msg_iovlen = 1;
     msg.msg_control = control;
     msg.msg_controllen = sizeof control;
+    ++system_calls_;
     const ssize_t n = ::recvmsg(fd_, &msg, flags);
     if (n < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) last_receive_errno_ = errno;
       return false;
     }
+    if (Accept(raw, n, msg, frame)) return true;
+  }
+  return false;
+}
 
-    uint64_t timestamp_ns = 0;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level != SOL_SOCKET) continue;
-      if (c->cmsg_type == SCM_TIMESTAMPNS) {
-        timespec ts{};
-        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-        timestamp_ns = ToNs(ts);
-      } else if (c->cmsg_type == SO_RXQ_OVFL) {
-        std::memcpy(&socket_drops_, CMSG_DATA(c), sizeof socket_drops_);
+// Non-blocking: up to kBatch queued frames in one recvmmsg, handed out one
+// per call. A batch that did not fill up emptied the queue: the round ends
+// after its last frame (the next call returns false without a system call),
+// so a Poll() loop costs one system call, not one per frame plus an EAGAIN.
+bool SocketCanBus::ReceiveBatched(protocol::CanFrame& frame) {
+  for (int refills = 0; refills < kMaxSkippedPerReceive; ++refills) {
+    while (batch_next_ < batch_count_) {
+      const std::size_t i = batch_next_++;
+      msghdr& msg = batch_headers_[i].msg_hdr;
+      if (Accept(batch_raw_[i], static_cast<ssize_t>(batch_headers_[i].msg_len), msg, frame)) {
+        if (batch_next_ == batch_count_ && batch_short_) {
+          round_ended_ = true;
+          batch_count_ = batch_next_ = 0;
+        }
+        return true;
       }
     }
-    stats_.rx_overruns = socket_drops_ + controller_overflows_;
-
-    if (n != static_cast<ssize_t>(CAN_MTU)) {  // CAN FD/XL or truncated: not ours
-      ++stats_.rx_ignored;
-      continue;
+    if (batch_short_ && batch_count_ > 0) {  // the queue was empty after this batch
+      batch_count_ = batch_next_ = 0;
+      return false;
     }
-    if ((raw.can_id & CAN_ERR_FLAG) != 0) {
-      ++stats_.rx_error_frames;
-      stats_.last_error_class = raw.can_id & CAN_ERR_MASK;
-      if ((raw.can_id & CAN_ERR_CRTL) != 0 && (raw.data[1] & (CAN_ERR_CRTL_RX_OVERFLOW)) != 0) {
-        ++controller_overflows_;
-        stats_.rx_overruns = socket_drops_ + controller_overflows_;
+    batch_count_ = batch_next_ = 0;
+    for (std::size_t i = 0; i < kBatch; ++i) {
+      batch_iov_[i] = iovec{&batch_raw_[i], sizeof(can_frame)};
+      msghdr& msg = batch_headers_[i].msg_hdr;
+      msg = msghdr{};
+      msg.msg_iov = &batch_iov_[i];
+      msg.msg_iovlen = 1;
+      msg.msg_control = batch_control_[i].bytes;
+      msg.msg_controllen = sizeof batch_control_[i].bytes;
+    }
+    ++system_calls_;
+    const int got = ::recvmmsg(fd_, batch_headers_.data(), kBatch, MSG_DONTWAIT, nullptr);
+    if (got <= 0) {
+      if (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+        last_receive_errno_ = errno;
       }
-      continue;
+      return false;
     }
-    if ((raw.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) != 0 || raw.len > CAN_MAX_DLEN) {
-      ++stats_.rx_ignored;
-      continue;
-    }
-    frame.id = raw.can_id & CAN_SFF_MASK;
-    frame.dlc = raw.len;
-    frame.data = {};
-    std::memcpy(frame.data.data(), raw.data, raw.len);
-    frame.rx_timestamp_ns = timestamp_ns;
-    ++stats_.rx;
-    return true;
+    batch_count_ = static_cast<std::size_t>(got);
+    batch_short_ = batch_count_ < kBatch;
   }
   return false;
 }
@@ -324,6 +392,7 @@ bool SocketCanBus::DoSend(const protocol::CanFrame& frame) {
   raw.can_id = frame.id;
   raw.len = frame.dlc;
   std::memcpy(raw.data, frame.data.data(), frame.dlc);
+  ++system_calls_;
   const ssize_t n = ::send(fd_, &raw, sizeof raw, MSG_DONTWAIT);
   if (n == static_cast<ssize_t>(sizeof raw)) {
     ++stats_.tx;
@@ -345,7 +414,9 @@ bool SocketCanBus::DoSend(const protocol::CanFrame& frame) {
 // (User-Mode Linux: ~0.1 ms each), and changes nothing else.
 bool SocketCanBus::DoWaitReadable(int64_t timeout_ns) {
   if (fd_ < 0) return false;
+  round_ended_ = false;
   if (has_pending_) return true;
+  if (batch_next_ < batch_count_) return true;  // frames of the last batch still to hand out
   if (timeout_ns == 0) {
     has_pending_ = ReceiveOne(MSG_DONTWAIT, pending_);
     return has_pending_;
@@ -357,6 +428,7 @@ bool SocketCanBus::DoWaitReadable(int64_t timeout_ns) {
       tv.tv_usec = static_cast<suseconds_t>((timeout_ns % 1000000000LL) / 1000);
       if (tv.tv_sec == 0 && tv.tv_usec == 0) tv.tv_usec = 1;
     }
+    ++system_calls_;
     if (::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) != 0) return false;
     receive_timeout_ns_ = timeout_ns;
   }

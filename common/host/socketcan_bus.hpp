@@ -14,7 +14,15 @@
 //  - SO_RXQ_OVFL: frames the kernel dropped because our socket queue was full
 //    are counted in rx_overruns
 //  - WaitReadable: a blocking recvmsg under SO_RCVTIMEO; the frame that ends
-//    the wait is held for the next Receive() (one syscall per frame, not two)
+//    the wait is held for the next Receive(), and that Receive() round ends
+//    with it: the Receive() after it returns false without a system call
+//    (no EAGAIN re-poll). Frames queued behind it are read by the next wait,
+//    which returns at once. Steady state: one recvmsg per frame received.
+//  - Receive() without a wait reads up to 8 queued frames with one recvmmsg
+//    (MSG_DONTWAIT) and hands them out one per call; a batch that did not fill
+//    up ends the round after its last frame, so a Poll() costs one call
+//  - system_calls(): every recvmsg/send/setsockopt since Open(), so tests and
+//    benchmarks can count them per period
 //
 // Open() reports errors as values with errno and a message that says what to
 // do. Nothing allocates after Open() (nor in it).
@@ -23,6 +31,11 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+
+#include <linux/can.h>
+#include <sys/socket.h>
+#include <sys/types.h>
+#include <sys/uio.h>
 
 #include "common/bus/can_bus.hpp"
 
@@ -82,6 +95,8 @@ class SocketCanBus final : public bus::CanBus {
   [[nodiscard]] int last_send_errno() const { return last_send_errno_; }
   /// errno of the last failed receive other than EAGAIN (0 if none).
   [[nodiscard]] int last_receive_errno() const { return last_receive_errno_; }
+  /// System calls made on the socket since Open() (recvmsg, send, setsockopt).
+  [[nodiscard]] uint64_t system_calls() const { return system_calls_; }
 
  private:
   bool DoReceive(protocol::CanFrame& frame) override;
@@ -90,10 +105,27 @@ class SocketCanBus final : public bus::CanBus {
   bus::BusStats DoStats() const override;
 
   bool ReceiveOne(int flags, protocol::CanFrame& frame);
+  bool ReceiveBatched(protocol::CanFrame& frame);
+  bool Accept(const can_frame& raw, ssize_t n, msghdr& msg, protocol::CanFrame& frame);
+
+  // Non-blocking receives read up to kBatch frames per recvmmsg.
+  static constexpr std::size_t kBatch = 8;
+  static constexpr std::size_t kBatchControlBytes = 64;  // timestamp + drop count cmsgs
+  std::array<can_frame, kBatch> batch_raw_{};
+  std::array<iovec, kBatch> batch_iov_{};
+  std::array<mmsghdr, kBatch> batch_headers_{};
+  struct alignas(cmsghdr) ControlBuffer {
+    char bytes[kBatchControlBytes];
+  };
+  std::array<ControlBuffer, kBatch> batch_control_{};
+  std::size_t batch_count_ = 0, batch_next_ = 0;
+  bool batch_short_ = false;  // the last batch did not fill up: the queue was empty
 
   int fd_ = -1;
   protocol::CanFrame pending_{};   // frame that ended a WaitReadable
   bool has_pending_ = false;
+  bool round_ended_ = false;       // the pending frame was handed out: next Receive() is empty
+  uint64_t system_calls_ = 0;
   int64_t receive_timeout_ns_ = -2;  // SO_RCVTIMEO currently set (-2: unknown)
   int last_send_errno_ = 0;
   int last_receive_errno_ = 0;

@@ -139,6 +139,20 @@ class ControlTask {
     MaybeSendStatus();
   }
 
+  // Real time, event-triggered: serve the fresh State at once, as the
+  // sample of period `sample_step` (the platform derives it from the State's
+  // receive stamp, so the reference follows the plant's clock even when the
+  // plant published late or skipped a State). Otherwise as TickRealTime:
+  // overruns are the platform's to count; only missing States (stale) lead
+  // to the safe state.
+  void ServeState(uint32_t sample_step) {
+    step_ = sample_step;
+    TickRealTime(false);
+  }
+
+  // The latency the law's compensation predicts over [s] (kMeasured).
+  void SetLatencyEstimate(double latency_s) { law_.SetLatency(latency_s); }
+
   // Before the run starts: tell the plant we are listening (FirmwareStatus,
   // task state init). The platform calls it every ~100 ms while waiting.
   void AnnounceWaiting() { SendStatus(protocol::TaskState::kInit); }

@@ -181,6 +181,29 @@ class RoundTripMeter {
   uint64_t unmatched_ = 0;
 };
 
+// Running median of a stream of durations [ns] without storing it: each
+// sample moves the estimate one step towards itself (stochastic
+// approximation; it settles where half the samples lie on each side). The
+// event-triggered firmware tracks its State → Command time with it for the
+// measured latency compensation. Integer only, MCU-safe.
+class RunningMedian {
+ public:
+  explicit RunningMedian(int64_t initial_ns = 0, int64_t step_ns = 1000)
+      : median_ns_(initial_ns), step_ns_(step_ns) {}
+  void Add(int64_t ns) {
+    if (ns > median_ns_) {
+      median_ns_ += step_ns_ < ns - median_ns_ ? step_ns_ : ns - median_ns_;
+    } else if (ns < median_ns_) {
+      median_ns_ -= step_ns_ < median_ns_ - ns ? step_ns_ : median_ns_ - ns;
+    }
+  }
+  [[nodiscard]] int64_t median_ns() const { return median_ns_; }
+
+ private:
+  int64_t median_ns_;
+  int64_t step_ns_;
+};
+
 // Everything the task measures per period. Host: 1 µs bins up to 20 ms.
 template <std::size_t kBins = 20000, uint32_t kBinNs = 1000>
 struct LoopTiming {

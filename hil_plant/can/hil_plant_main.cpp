@@ -78,8 +78,10 @@ hil::plant::PlantNodeOptions OptionsFor(const hil::config::Scenario& s, const Ar
 
 // Drives the node: waits on the bus (lockstep, and before the start) or on
 // the period clock (real time), until it is done or a signal arrives.
+// `loop_wall_s`: wall time from the start to the end of the run loop (two
+// clock reads, outside the periods).
 void Drive(hil::plant::PlantNode& node, hil::bus::CanBus& bus,
-           const hil::plant::PlantNodeOptions& o) {
+           const hil::plant::PlantNodeOptions& o, double& loop_wall_s) {
   const int64_t slice_ns = static_cast<int64_t>(o.wait_slice_s * 1e9);
   while (!node.done() && !node.started()) {
     if (g_stop) node.Interrupt();
@@ -87,6 +89,7 @@ void Drive(hil::plant::PlantNode& node, hil::bus::CanBus& bus,
     node.Poll();
     node.ServiceStart(!got, hil::host::MonotonicNs());
   }
+  const int64_t loop_began_ns = hil::host::MonotonicNs();
   while (!node.done()) {
     if (g_stop) {
       node.Interrupt();
@@ -102,10 +105,12 @@ void Drive(hil::plant::PlantNode& node, hil::bus::CanBus& bus,
       node.TickRealTime(hil::host::MonotonicNs());
     }
   }
+  loop_wall_s = 1e-9 * static_cast<double>(hil::host::MonotonicNs() - loop_began_ns);
 }
 
-hil::host::Json TimingJson(const hil::plant::PlantNodeStats& st, const hil::bus::BusStats& bs,
-                           bool lockstep) {
+hil::host::Json TimingJson(const hil::plant::PlantNodeStats& st,
+                           const hil::host::SocketCanBus& bus, bool lockstep) {
+  const hil::bus::BusStats bs = bus.Stats();
   using hil::protocol::E2eResult;
   hil::host::Json timing;
   if (!lockstep) {
@@ -114,7 +119,13 @@ hil::host::Json TimingJson(const hil::plant::PlantNodeStats& st, const hil::bus:
     timing["command_latency_p99_us"] = st.latency_p99_s * 1e6;
     timing["command_latency_p999_us"] = st.latency_p999_s * 1e6;
     timing["command_latency_max_us"] = st.latency_max_s * 1e6;
+    timing["plant_wake_latency"] = hil::host::Json{
+        {"count", st.wake_samples},          {"p50_us", st.wake_p50_s * 1e6},
+        {"p99_us", st.wake_p99_s * 1e6},     {"p999_us", st.wake_p999_s * 1e6},
+        {"max_us", st.wake_max_s * 1e6},     {"overruns", st.plant_overruns},
+        {"late_ticks_integrated", st.late_ticks_integrated}};
   }
+  timing["bus_system_calls"] = bus.system_calls();
   timing["bus"] = hil::host::Json{
       {"states_sent", st.states_sent},
       {"states_resent", st.states_resent},
@@ -185,7 +196,8 @@ int main(int argc, char** argv) {
   log.Reserve(static_cast<std::size_t>(hil::plant::PeriodCount(o.sim) / stride + 1));
   hil::plant::RunRecorder recorder(s.controller.reference, stride, metrics, &log);
   hil::plant::PlantNode node(s, o, bus, recorder);
-  Drive(node, bus, o);
+  double loop_wall_s = 0;
+  Drive(node, bus, o, loop_wall_s);
   const hil::plant::PlantNodeStats st = node.stats();
   if (node.status() != hil::plant::PlantRunStatus::kOk) {
     std::fprintf(stderr, "\nhil-plant: stopped after %llu periods: %s\n",
@@ -193,7 +205,9 @@ int main(int argc, char** argv) {
   }
 
   const hil::plant::MetricsSummary m = metrics.Summary();
-  const hil::host::Json timing = TimingJson(st, bus.Stats(), o.lockstep);
+  hil::host::Json timing = TimingJson(st, bus, o.lockstep);
+  timing["loop_wall_s"] = loop_wall_s;
+  timing["loop_periods_per_s"] = loop_wall_s > 0 ? static_cast<double>(st.periods) / loop_wall_s : 0.0;
   const hil::plant::RunDescription run{o.lockstep ? "lockstep" : "realtime", "",
                                        o.sim.control_rate_hz, o.sim.command_latency_s,
                                        o.sim.duration_s};
@@ -208,6 +222,11 @@ int main(int argc, char** argv) {
       std::printf("command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us (%llu)\n",
                   st.latency_p50_s * 1e6, st.latency_p99_s * 1e6, st.latency_p999_s * 1e6,
                   st.latency_max_s * 1e6, static_cast<unsigned long long>(st.latency_samples));
+      std::printf("plant wake latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; %llu "
+                  "overruns, %llu late ticks integrated over the elapsed time\n",
+                  st.wake_p50_s * 1e6, st.wake_p99_s * 1e6, st.wake_p999_s * 1e6,
+                  st.wake_max_s * 1e6, static_cast<unsigned long long>(st.plant_overruns),
+                  static_cast<unsigned long long>(st.late_ticks_integrated));
     }
   }
   return ToInt(ExitFor(node.status()));

@@ -34,8 +34,30 @@ PlantNode::PlantNode(const config::Scenario& scenario, const PlantNodeOptions& o
              options.sim.command_latency_s),
       progress_("hil-plant", options.quiet, 0.0),
       period_latency_s_(std::nan("")) {
-  if (!o_.lockstep) latencies_.reserve(static_cast<std::size_t>(n_) + 16);
+  if (!o_.lockstep) {
+    latencies_.reserve(static_cast<std::size_t>(n_) + 16);
+    wake_latencies_.reserve(static_cast<std::size_t>(n_) + 16);
+  }
 }
+
+namespace {
+
+// p50/p99/p99.9/max of `v` (sorted in place) [s].
+void Quantiles(std::vector<double>& v, uint64_t& n, double& p50, double& p99, double& p999,
+               double& max) {
+  if (v.empty()) return;
+  std::sort(v.begin(), v.end());
+  const auto q = [&v](double p) {
+    return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+  };
+  n = v.size();
+  p50 = q(0.5);
+  p99 = q(0.99);
+  p999 = q(0.999);
+  max = v.back();
+}
+
+}  // namespace
 
 void PlantNode::Send(const protocol::CanFrame& f) {
   if (!bus_.Send(f)) ++own_.send_failures;
@@ -87,17 +109,10 @@ void PlantNode::Finish(PlantRunStatus s) {
   if (s == PlantRunStatus::kOk) {
     for (int i = 0; i < kStopFrames; ++i) SendRunControl(protocol::RunCommand::kStop);
   }
-  if (!latencies_.empty()) {
-    std::sort(latencies_.begin(), latencies_.end());
-    const auto q = [this](double p) {
-      return latencies_[static_cast<std::size_t>(p * static_cast<double>(latencies_.size() - 1))];
-    };
-    own_.latency_samples = latencies_.size();
-    own_.latency_p50_s = q(0.5);
-    own_.latency_p99_s = q(0.99);
-    own_.latency_p999_s = q(0.999);
-    own_.latency_max_s = latencies_.back();
-  }
+  Quantiles(latencies_, own_.latency_samples, own_.latency_p50_s, own_.latency_p99_s,
+            own_.latency_p999_s, own_.latency_max_s);
+  Quantiles(wake_latencies_, own_.wake_samples, own_.wake_p50_s, own_.wake_p99_s,
+            own_.wake_p999_s, own_.wake_max_s);
 }
 
 void PlantNode::AcceptRealTime(const protocol::CanFrame& f) {
@@ -207,11 +222,15 @@ int64_t PlantNode::next_tick_ns() const {
 void PlantNode::TickRealTime(int64_t now_ns) {
   if (phase_ != Phase::kRunning) return;
   if (now_ns - next_tick_ns() > period_ns_) ++own_.plant_overruns;
+  if (wake_latencies_.size() < wake_latencies_.capacity()) {
+    wake_latencies_.push_back(static_cast<double>(now_ns - next_tick_ns()) * 1e-9);
+  }
   // Integrate every period the wall clock has passed (the plant is physics:
   // it never skips time), then publish the newest state.
   const uint64_t elapsed = static_cast<uint64_t>((now_ns - t0_ns_) / period_ns_);
   const uint64_t target =
       std::min<uint64_t>(n_, std::max<uint64_t>(elapsed, plant_.emulator().step() + 1));
+  if (target > plant_.emulator().step() + 1) ++own_.late_ticks_integrated;
   while (plant_.emulator().step() < target) {
     const PeriodRecord rec = plant_.emulator().AdvancePeriod();
     recorder_.Record(rec, rec.u_Nm, nullptr, period_latency_s_);

@@ -61,6 +61,10 @@ struct PlantNodeStats {
   protocol::E2eCounters fault_e2e{};
   uint64_t latency_samples = 0;
   double latency_p50_s = 0, latency_p99_s = 0, latency_p999_s = 0, latency_max_s = 0;
+  // Real time: the plant's own wake latency (woken − planned tick) [s].
+  uint64_t wake_samples = 0;
+  double wake_p50_s = 0, wake_p99_s = 0, wake_p999_s = 0, wake_max_s = 0;
+  uint64_t late_ticks_integrated = 0;  // ticks that integrated more than one period
 };
 
 enum class PlantRunStatus {
@@ -140,6 +144,7 @@ class PlantNode {
   int64_t state_sent_ns_[protocol::kCounterModulus] = {};
   double period_latency_s_ = 0;        // latency of the period's Command (NaN: none)
   std::vector<double> latencies_;      // reserved before the run
+  std::vector<double> wake_latencies_;  // reserved before the run [s]
 };
 
 }  // namespace hil::plant

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,7 @@ struct Args {
   hil::host::ScalarKind scalar = hil::host::ScalarKind::kDouble;
   double rate = 0, latency = -1, duration = 0, log_rate = 0;
   bool check = false, json = false, sweep = false, quiet = false;
+  std::string compensate;  // "", "off", "matched" or L [s]
   std::vector<double> rates, latencies;
 };
 
@@ -66,6 +68,18 @@ void DefineFlags(CLI::App& app, Args& a) {
       ->delimiter(',')
       ->check(FiniteIn(0.0, kMaxLatencyS));
   app.add_flag("--quiet", a.quiet, "no design report or progress");
+  app.add_option("--compensate", a.compensate,
+                 "latency compensation instead of the scenario's [controller] setting: off, "
+                 "matched (L = the simulated latency, per sweep cell) or L [s]")
+      ->check([](const std::string& v) -> std::string {
+        if (v == "off" || v == "matched") return "";
+        char* end = nullptr;
+        const double l = std::strtod(v.c_str(), &end);
+        if (end == v.c_str() || *end != '\0' || !(l >= 0.0 && l <= 0.01)) {
+          return "--compensate: off, matched, or a latency in [0, 0.01] s";
+        }
+        return "";
+      });
 }
 
 // Cross-flag rules CLI11 cannot express; "" when the arguments are usable.
@@ -91,7 +105,23 @@ hil::plant::SimOptions OptionsFor(const hil::config::Scenario& s, const Args& a)
   return opt;
 }
 
-int RunSweep(const hil::config::Scenario& s, const Args& a) {
+// The scenario with --compensate applied for a run at `latency_s` (the
+// scenario itself when the flag is absent).
+hil::config::Scenario WithCompensation(const hil::config::Scenario& s, const Args& a,
+                                       double latency_s) {
+  hil::config::Scenario c = s;
+  if (a.compensate.empty()) return c;
+  const double l = a.compensate == "off"       ? 0.0
+                   : a.compensate == "matched" ? latency_s
+                                               : std::strtod(a.compensate.c_str(), nullptr);
+  c.controller.compensation =
+      l > 0.0 ? hil::control::LatencyCompensation::kFixed : hil::control::LatencyCompensation::kOff;
+  c.controller.compensation_latency_s = l;
+  return c;
+}
+
+int RunSweep(const hil::config::Scenario& scenario, const Args& a) {
+  const hil::config::Scenario& s = scenario;  // --compensate applied per cell
   std::string rows = "rate_hz,latency_s,rms_error_after_5s_rad,peak_abs_tau_Nm,saturated_fraction\n";
   std::printf("%10s %12s %14s %12s %10s %s\n", "rate_hz", "latency_ms", "rms_after_5s",
               "peak_tau", "sat_%", "design");
@@ -101,7 +131,8 @@ int RunSweep(const hil::config::Scenario& s, const Args& a) {
       opt.control_rate_hz = rate;
       opt.command_latency_s = lat;
       hil::plant::RunMetrics metrics;
-      if (!hil::plant::RunWithScalar(a.scalar, s, opt, metrics, nullptr, {})) {
+      if (!hil::plant::RunWithScalar(a.scalar, WithCompensation(s, a, lat), opt, metrics, nullptr,
+                                     {})) {
         std::fprintf(stderr, "hil-sim: the loop failed at %g Hz, %g s\n", rate, lat);
         return ToInt(ExitCode::kRunFailed);
       }
@@ -182,8 +213,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hil-sim: %s\n", loaded.error.Message().c_str());
     return ToInt(ExitCode::kBadInput);
   }
-  const hil::config::Scenario& s = *loaded.value;
-  const hil::plant::SimOptions opt = OptionsFor(s, a);
+  const hil::plant::SimOptions opt = OptionsFor(*loaded.value, a);
+  const hil::config::Scenario s = WithCompensation(*loaded.value, a, opt.command_latency_s);
 
   const auto d = hil::control::CheckDesign(
       hil::plant::DesignInputsFor(s, opt.control_rate_hz, opt.command_latency_s));

@@ -1,7 +1,20 @@
 // vcan-pingpong: the transport's floor. Two processes on one CAN interface:
-// the parent sends an 8-byte frame (id 0x7A0), the child echoes it (id 0x7A1)
+// the parent sends an 8-byte frame (id 0x7A0), the child echoes it (id 0x7A2)
 // as soon as it reads it; N rounds, one every --interval-us (default 1000, the
-// control loop's pace; 0 = back to back). Reported per round:
+// control loop's pace; 0 = back to back).
+//
+// Default (minimal) mode, the floor the control loop is compared with: one
+// write and one blocking recvmsg per side per round, no poll, no clock read
+// on the echo side; the parent reads the clock once per round, just before
+// its write. Reported per round:
+//   rtt       that clock read → kernel receive stamp of the echo (the same
+//             definition as hil-plant's command latency: clock read before the
+//             State is sent → kernel receive stamp of the Command)
+// and round_trips_per_s (rounds / wall time of the loop; with --interval-us 0
+// the lockstep throughput floor).
+//
+// --rich: the former measurement, poll + timed reads + clock reads, two
+// frames per echo (the echo reports its residence). Reported per round:
 //   rtt_user  parent send → parent has read the echo (user space to user space)
 //   rtt_wire  parent's send call returned → kernel receive stamp of the echo,
 //             minus the child's residence (kernel receive stamp → its send call
@@ -11,7 +24,7 @@
 // Prints min/p50/p99/p99.9/max [µs] of both, optionally as JSON (--json FILE).
 //
 //   vcan-pingpong [--iface vcan0] [--rounds N] [--interval-us US] [--rt]
-//                 [--priority N] [--json FILE]
+//                 [--priority N] [--json FILE] [--rich]
 // Exit: 0 ok, 2 bad arguments, 3 socket error, 4 timeout (an echo lost).
 #include <linux/can.h>
 #include <linux/can/raw.h>
@@ -70,10 +83,18 @@ int OpenSocket(const char* iface, canid_t listen_id, canid_t listen_mask) {
   return s;
 }
 
-// Reads one frame; kernel receive stamp (CLOCK_REALTIME) into *stamp_ns.
+bool ReadBlocking(int s, can_frame& f, int64_t* stamp_ns);
+
+// Reads one frame within timeout_ms (poll, then recvmsg); kernel receive
+// stamp (CLOCK_REALTIME) into *stamp_ns.
 bool Read(int s, can_frame& f, int64_t* stamp_ns, int timeout_ms) {
   pollfd p{s, POLLIN, 0};
   if (poll(&p, 1, timeout_ms) <= 0) return false;
+  return ReadBlocking(s, f, stamp_ns);
+}
+
+// One blocking recvmsg; the kernel receive stamp (CLOCK_REALTIME, 0 if none).
+bool ReadBlocking(int s, can_frame& f, int64_t* stamp_ns) {
   char ctrl[CMSG_SPACE(sizeof(timespec))];
   iovec iov{&f, sizeof f};
   msghdr m{};
@@ -124,6 +145,30 @@ void RealTime(bool rt, int priority) {
   _exit(4);
 }
 
+// Blocking reads end after this long without a frame (SO_RCVTIMEO, set once).
+void SetReceiveTimeout(int s, int seconds) {
+  timeval tv{seconds, 0};
+  setsockopt(s, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+}
+
+// Minimal echo: one blocking recvmsg, one write per round; no clock.
+[[noreturn]] void EchoMinimal(const char* iface, bool rt, int priority) {
+  RealTime(rt, priority);
+  const int s = OpenSocket(iface, kPingId, CAN_SFF_MASK);
+  if (s < 0) _exit(3);
+  SetReceiveTimeout(s, 10);
+  can_frame f{};
+  int64_t stamp = 0;
+  while (ReadBlocking(s, f, &stamp)) {
+    uint32_t seq = 0;
+    std::memcpy(&seq, &f.data[0], 4);
+    if (seq == kStopSeq) _exit(0);
+    f.can_id = kPongId;
+    if (write(s, &f, sizeof f) != static_cast<ssize_t>(sizeof f)) _exit(3);
+  }
+  _exit(4);
+}
+
 struct Stats {
   double min, p50, p99, p999, max;
 };
@@ -141,7 +186,7 @@ Stats Summarize(std::vector<int64_t> v) {
 int main(int argc, char** argv) {
   std::string iface = "vcan0", json;
   long rounds = 10000, interval_us = 1000;
-  bool rt = false;
+  bool rt = false, rich = false;
   int priority = 80;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -154,6 +199,8 @@ int main(int argc, char** argv) {
       interval_us = std::atol(argv[++i]);
     } else if (a == "--rt") {
       rt = true;
+    } else if (a == "--rich") {
+      rich = true;
     } else if (a == "--priority" && has) {
       priority = std::atoi(argv[++i]);
     } else if (a == "--json" && has) {
@@ -161,7 +208,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: vcan-pingpong [--iface vcan0] [--rounds N] [--interval-us US] [--rt]\n"
-                   "                     [--priority N] [--json FILE]\n");
+                   "                     [--priority N] [--json FILE] [--rich]\n");
       return 2;
     }
   }
@@ -170,7 +217,10 @@ int main(int argc, char** argv) {
   const int s = OpenSocket(iface.c_str(), kPongId, CAN_SFF_MASK & ~1u);  // pong + report
   if (s < 0) return 3;
   const pid_t child = fork();
-  if (child == 0) Echo(iface.c_str(), rt, priority);
+  if (child == 0) {
+    if (rich) Echo(iface.c_str(), rt, priority);
+    EchoMinimal(iface.c_str(), rt, priority);
+  }
   RealTime(rt, priority);
   usleep(200000);  // let the child bind
 
@@ -180,6 +230,8 @@ int main(int argc, char** argv) {
   const int64_t offset = Now(CLOCK_REALTIME) - Now();
   int64_t next = Now() + interval_us * 1000;
   int status = 0;
+  if (!rich) SetReceiveTimeout(s, 2);
+  const int64_t began = Now();
   for (long k = 0; k < rounds; ++k) {
     if (interval_us > 0) {
       timespec ts{static_cast<time_t>(next / 1000000000LL), static_cast<long>(next % 1000000000LL)};
@@ -195,6 +247,28 @@ int main(int argc, char** argv) {
     const uint32_t seq = static_cast<uint32_t>(k);
     std::memcpy(&f.data[0], &seq, 4);
     const int64_t sent = Now();
+    if (!rich) {  // one write, one blocking read
+      can_frame r{};
+      int64_t stamp = 0;
+      bool got = false;
+      if (write(s, &f, sizeof f) != static_cast<ssize_t>(sizeof f)) {
+        std::fprintf(stderr, "vcan-pingpong: write: %s\n", std::strerror(errno));
+        status = 3;
+        break;
+      }
+      while (!got && ReadBlocking(s, r, &stamp)) {
+        uint32_t rseq = 0;
+        std::memcpy(&rseq, &r.data[0], 4);
+        got = rseq == seq && r.can_id == kPongId;
+      }
+      if (!got) {
+        std::fprintf(stderr, "vcan-pingpong: echo of round %ld lost (2 s)\n", k);
+        status = 4;
+        break;
+      }
+      user.push_back((stamp ? stamp - offset : Now()) - sent);
+      continue;
+    }
     if (write(s, &f, sizeof f) != static_cast<ssize_t>(sizeof f)) {
       std::fprintf(stderr, "vcan-pingpong: write: %s\n", std::strerror(errno));
       status = 3;
@@ -232,17 +306,26 @@ int main(int argc, char** argv) {
   stop.len = 8;
   std::memcpy(&stop.data[0], &kStopSeq, 4);
   (void)!write(s, &stop, sizeof stop);
+  const double wall_s = static_cast<double>(Now() - began) * 1e-9;
   int wstatus = 0;
   waitpid(child, &wstatus, 0);
   if (user.empty()) return status ? status : 4;
+  if (wire.empty()) wire = user;  // minimal mode: one figure
 
   const Stats u = Summarize(user), w = Summarize(wire);
-  std::printf("vcan-pingpong: %s, %zu rounds every %ld us%s\n", iface.c_str(), user.size(),
-              interval_us, rt ? ", SCHED_FIFO + mlockall" : "");
-  std::printf("  rtt_user [us]: min %.1f p50 %.1f p99 %.1f p99.9 %.1f max %.1f\n", u.min, u.p50,
-              u.p99, u.p999, u.max);
-  std::printf("  rtt_wire [us]: min %.1f p50 %.1f p99 %.1f p99.9 %.1f max %.1f\n", w.min, w.p50,
-              w.p99, w.p999, w.max);
+  const double per_s = static_cast<double>(user.size()) / wall_s;
+  std::printf("vcan-pingpong: %s, %zu rounds every %ld us%s, %s mode, %.0f round trips/s\n",
+              iface.c_str(), user.size(), interval_us, rt ? ", SCHED_FIFO + mlockall" : "",
+              rich ? "rich" : "minimal", per_s);
+  if (!rich) {
+    std::printf("  rtt [us]: min %.1f p50 %.1f p99 %.1f p99.9 %.1f max %.1f\n", u.min, u.p50,
+                u.p99, u.p999, u.max);
+  } else {
+    std::printf("  rtt_user [us]: min %.1f p50 %.1f p99 %.1f p99.9 %.1f max %.1f\n", u.min,
+                u.p50, u.p99, u.p999, u.max);
+    std::printf("  rtt_wire [us]: min %.1f p50 %.1f p99 %.1f p99.9 %.1f max %.1f\n", w.min,
+                w.p50, w.p99, w.p999, w.max);
+  }
   if (!json.empty()) {
     FILE* out = std::fopen(json.c_str(), "w");
     if (!out) {
@@ -255,8 +338,11 @@ int main(int argc, char** argv) {
                    "\"p999_us\": %.3f, \"max_us\": %.3f}%s\n",
                    name, x.min, x.p50, x.p99, x.p999, x.max, tail);
     };
-    std::fprintf(out, "{\n  \"rounds\": %zu,\n  \"interval_us\": %ld,\n  \"rt\": %s,\n",
-                 user.size(), interval_us, rt ? "true" : "false");
+    std::fprintf(out,
+                 "{\n  \"rounds\": %zu,\n  \"interval_us\": %ld,\n  \"rt\": %s,\n"
+                 "  \"mode\": \"%s\",\n  \"round_trips_per_s\": %.3f,\n",
+                 user.size(), interval_us, rt ? "true" : "false", rich ? "rich" : "minimal", per_s);
+    obj("rtt", u, ",");
     obj("rtt_user", u, ",");
     obj("rtt_wire", w, "");
     std::fprintf(out, "}\n");

@@ -188,6 +188,14 @@ def main():
         lines.append(f"  throughput (sim s / wall s): lockstep over vcan0 "
                      f"{tp['lockstep_sim_s_per_wall_s']:.3g}, hil-sim "
                      f"{tp['hil_sim_sim_s_per_wall_s']:.3g}, ratio {r:.3g}")
+    b2b = load_json(os.path.join(d, "pingpong_b2b.json"), required=False)
+    lm = load_json(os.path.join(d, "lockstep", "metrics.json"), required=False)
+    if b2b and lm and lm.get("timing", {}).get("loop_periods_per_s"):
+        lp = lm["timing"]["loop_periods_per_s"]
+        r = lp / b2b["round_trips_per_s"]
+        out["ratios"]["lockstep_periods_over_pingpong_round_trips"] = r
+        lines.append(f"  lockstep {lp:.0f} periods/s vs raw vcan-pingpong (back to back, minimal) "
+                     f"{b2b['round_trips_per_s']:.0f} round trips/s: ratio {r:.2f} (goal >= 0.85)")
     cb = load_json(os.path.join(d, "controller_bench.json"), required=False)
     if cb:
         out["controller_bench"] = {b["name"]: b["cpu_time"] for b in cb.get("benchmarks", [])

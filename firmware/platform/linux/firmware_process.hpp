@@ -48,6 +48,11 @@ inline constexpr std::size_t kRtStackBytes = 256 * 1024;
 inline constexpr double kRecordMargin = 1.05;
 inline constexpr std::size_t kRecordSlack = 1024;
 
+// What starts a real-time period: the State's arrival (event-triggered, the
+// default on Linux: the firmware blocks on the bus and answers each fresh
+// State at once) or the firmware's own timer (an MCU sampling its sensors).
+enum class Trigger { kState, kTimer };
+
 struct FirmwareOptions {
   std::string scenario, out;
   host::BusNodeFlags bus;
@@ -61,6 +66,7 @@ struct FirmwareOptions {
   // bench on a host that cannot keep the period (User-Mode Linux) may turn it
   // off to study the controller under jitter instead.
   bool overrun_safe_state = true;
+  Trigger trigger = Trigger::kState;
 };
 
 // What the loop did, for the summary and the records.
@@ -72,12 +78,16 @@ struct LoopReport {
   int64_t first_wake_ns = 0, next_wake_ns = 0, last_done_ns = 0;
   uint64_t allocations = 0;  // heap allocations inside the loop
   long page_faults = 0;      // page faults inside the loop
+  uint64_t stale_waits = 0;  // event-triggered: waits of 1.5 T that ended without a State
+  int64_t latency_estimate_ns = 0;  // event-triggered: the last L the compensation used
+  uint64_t system_calls = 0;  // on the socket, inside the loop
 };
 
 struct PeriodTrace {
   uint64_t period;
   int64_t wake_latency_ns, compute_ns, period_ns;
   uint32_t skipped;
+  bool safe;  // event-triggered: the task was in its safe state after this period
 };
 
 [[nodiscard]] inline host::Json HistogramJson(const HostTiming::Histogram& h) {
@@ -112,11 +122,15 @@ class FirmwareProcess {
     LoopReport r;
     const uint64_t allocs_before = host::AllocationCount();
     const long faults_before = host::PageFaults();
+    const uint64_t calls_before = bus_.system_calls();
     if (o_.bus.lockstep) {
       RunLockstep(r);
+    } else if (o_.trigger == Trigger::kState) {
+      RunEventTriggered(r);
     } else {
       RunRealTime(r);
     }
+    r.system_calls = bus_.system_calls() - calls_before;
     r.allocations = host::AllocationCount() - allocs_before;
     r.page_faults = host::PageFaults() - faults_before;
     PrintSummary(r);
@@ -247,7 +261,7 @@ class FirmwareProcess {
         task_.EnterSafeState();
       }
       if (trace_.size() < trace_.capacity()) {
-        trace_.push_back({r.periods, woke - planned, done - woke, p, skipped});
+        trace_.push_back({r.periods, woke - planned, done - woke, p, skipped, task_.safe()});
       }
       ++r.periods;
       // Peer watchdog on States received (the controller does not step
@@ -267,6 +281,75 @@ class FirmwareProcess {
     r.next_wake_ns = sched.next_wake_ns();
   }
 
+  // Event-triggered real time: block on the bus; each fresh State is served
+  // at once (ServeState) and its Command sent. Per period: one blocking
+  // recvmsg, one send, and one clock read after the send (off the State →
+  // Command path) that dates the Command for the deadline and the measured
+  // latency. The sample period of a State is (its kernel receive stamp − the
+  // start frame's) / T, so the reference follows the plant's clock. Deadline:
+  // the Command is out before the next State is due (receive stamp + T); a
+  // period overruns when it is not, or when the next State arrived while it
+  // was still being served. Overruns are counted and flagged, never a reason
+  // for the safe state: that is for a blind controller, no fresh State for
+  // stale_limit waits of 1.5 T (ControlTask).
+  void RunEventTriggered(LoopReport& r) {
+    HostTiming& timing = Timing();
+    rt_bus_.Arm(host::RealtimeMinusMonotonicNs());
+    const int64_t t0 = rt_bus_.start_rx_ns() ? rt_bus_.start_rx_ns() : host::MonotonicNs();
+    const int64_t wait_ns = period_ns_ + period_ns_ / 2;
+    const int64_t max_silent_waits = static_cast<int64_t>(o_.bus.peer_timeout_s * 1e9) / wait_ns + 1;
+    const bool measured = c_.compensation == control::LatencyCompensation::kMeasured;
+    app::RunningMedian compute_median(0);
+    int64_t silent_waits = 0, prev_rx = -1, prev_done = -1;
+    int64_t prev_step = -1;
+    bool prev_overran = false;
+    uint64_t last_states = task_.counters().states_received;
+    while (!task_.stop_requested()) {
+      if (!bus_.WaitReadable(wait_ns)) {
+        if (++silent_waits > max_silent_waits) {
+          r.status = ExitCode::kPeerTimeout;
+          break;
+        }
+        ++r.stale_waits;
+        task_.TickRealTime(false);  // held command, flagged stale; safe after stale_limit
+        continue;
+      }
+      task_.Poll();
+      if (task_.counters().states_received == last_states) continue;  // RunControl, repeat
+      last_states = task_.counters().states_received;
+      silent_waits = 0;
+      const int64_t rx = rt_bus_.last_state_rx_ns();
+      // A State that came while the previous one was still being served: that
+      // period overran (once).
+      if (prev_done >= 0 && rx <= prev_done && !prev_overran) ++r.overrun_periods;
+      int64_t k = (rx - t0) / period_ns_;
+      if (k <= prev_step) k = prev_step + 1;
+      const int64_t sampled = t0 + k * period_ns_;
+      if (measured) {
+        r.latency_estimate_ns = rx - sampled + compute_median.median_ns();
+        task_.SetLatencyEstimate(1e-9 * static_cast<double>(r.latency_estimate_ns));
+      }
+      task_.ServeState(static_cast<uint32_t>(k));
+      const int64_t done = host::MonotonicNs();
+      rt_bus_.CommitSend(done);
+      compute_median.Add(done - rx);
+      const int64_t p = timing.Record(sampled, rx, done);
+      prev_overran = done >= rx + period_ns_;
+      if (prev_overran) ++r.overrun_periods;
+      if (trace_.size() < trace_.capacity()) {
+        trace_.push_back({static_cast<uint64_t>(k), rx - sampled, done - rx,
+                          prev_rx >= 0 ? rx - prev_rx : p, prev_overran ? 1u : 0u, task_.safe()});
+      }
+      prev_rx = rx;
+      prev_done = done;
+      prev_step = k;
+      r.last_done_ns = done;
+      ++r.periods;
+    }
+    r.safe_state_entries = task_.counters().safe_entries;
+    r.first_wake_ns = t0;
+  }
+
   void PrintSummary(const LoopReport& r) const {
     if (r.status == ExitCode::kPeerTimeout) {
       std::fprintf(stderr, "hil-firmware: no frame from the plant for %.0f s: giving up\n",
@@ -280,6 +363,20 @@ class FirmwareProcess {
         k.safe_periods, r.allocations, r.page_faults);
     if (o_.bus.lockstep) return;
     const HostTiming& t = Timing();
+    if (o_.trigger == Trigger::kState) {
+      Say("event-triggered: %" PRIu64 " States served, %" PRIu64 " overrun periods, %" PRIu64
+          " stale waits, %" PRIu64 " safe-state entries, %.2f socket calls per period\n",
+          r.periods, r.overrun_periods, r.stale_waits, r.safe_state_entries,
+          r.periods ? static_cast<double>(r.system_calls) / static_cast<double>(r.periods) : 0.0);
+      const auto line = [this](const char* what, const HostTiming::Histogram& h) {
+        Say("%s p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n", what,
+            h.Quantile(0.5) / 1e3, h.Quantile(0.99) / 1e3, h.Quantile(0.999) / 1e3,
+            h.max() / 1e3);
+      };
+      line("state -> command", t.compute);
+      line("sample age at receipt", t.wake_latency);
+      return;
+    }
     Say("wake latency p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us; overrun periods "
         "%" PRIu64 " (skipped %" PRIu64 ")\n",
         t.wake_latency.Quantile(0.5) / 1e3, t.wake_latency.Quantile(0.99) / 1e3,
@@ -321,10 +418,31 @@ class FirmwareProcess {
                  {"loop_periods", r.periods},
                  {"log_rows_dropped", recorder_.dropped()},
                  {"rt_memory_locked", rt_.memory_locked},
-                 {"rt_sched_fifo", rt_.fifo}};
+                 {"rt_sched_fifo", rt_.fifo},
+                 {"bus_system_calls_in_loop", r.system_calls},
+                 {"latency_compensation", control::ToString(c_.compensation)},
+                 {"latency_compensation_s", c_.compensation_latency_s}};
     host::AddBusStats(j, bs, "bus_");
     if (o_.bus.lockstep) return j;
     const HostTiming& t = Timing();
+    if (o_.trigger == Trigger::kState) {
+      j["trigger"] = "state";
+      j["timing"] = host::Json{
+          {"state_to_command", HistogramJson(t.compute)},
+          {"sample_age_at_receipt", HistogramJson(t.wake_latency)},
+          {"state_interval", HistogramJson(t.period)},
+          {"round_trip", HistogramJson(t.round_trip)},
+          {"period_target_ns", period_ns_},
+          {"periods", r.periods},
+          {"overrun_periods", r.overrun_periods},
+          {"stale_waits", r.stale_waits},
+          {"safe_state_entries", r.safe_state_entries},
+          {"latency_estimate_us", 1e-3 * static_cast<double>(r.latency_estimate_ns)},
+          {"system_calls_per_period",
+           r.periods ? static_cast<double>(r.system_calls) / static_cast<double>(r.periods) : 0.0}};
+      return j;
+    }
+    j["trigger"] = "timer";
     j["timing"] = host::Json{
         {"wake_latency", HistogramJson(t.wake_latency)},
         {"compute", HistogramJson(t.compute)},
@@ -363,10 +481,16 @@ class FirmwareProcess {
     bool ok = host::WriteTextFile(o_.out + "/firmware.csv", csv, &err) &&
               host::WriteJsonFile(o_.out + "/firmware.json", FirmwareJson(r), &err);
     if (ok && !o_.bus.lockstep) {
-      std::string timing_csv = "period,wake_latency_ns,compute_ns,period_ns,overrun";
+      // Event-triggered: the sample's period, its age when received, State →
+      // Command, the interval since the previous State, overrun (0/1).
+      std::string timing_csv = o_.trigger == Trigger::kState
+                                   ? "period,sample_age_ns,state_to_command_ns,state_interval_ns,"
+                                     "overrun,safe"
+                                   : "period,wake_latency_ns,compute_ns,period_ns,overrun,safe";
       for (const PeriodTrace& t : trace_) {
-        std::snprintf(line, sizeof line, "\n%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%u",
-                      t.period, t.wake_latency_ns, t.compute_ns, t.period_ns, t.skipped);
+        std::snprintf(line, sizeof line, "\n%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%u,%d",
+                      t.period, t.wake_latency_ns, t.compute_ns, t.period_ns, t.skipped,
+                      t.safe ? 1 : 0);
         timing_csv += line;
       }
       ok = host::WriteTextFile(o_.out + "/timing.csv", timing_csv, &err);

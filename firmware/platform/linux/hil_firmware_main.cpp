@@ -6,7 +6,10 @@
 //   hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep | --realtime] [--rt]
 //                [--priority N] [--scalar double|float|fixed] [--rate HZ] [--out DIR]
 //                [--start-timeout S] [--peer-timeout S] [--phase-us US]
-//                [--no-overrun-safe-state] [--quiet]
+//                [--trigger state|timer] [--no-overrun-safe-state] [--quiet]
+//
+// Real time is event-triggered by default (--trigger state: each fresh State
+// is answered at once); --trigger timer keeps the firmware's own period timer.
 //
 // Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error writing
 // outputs, 2 bad arguments/scenario, 3 bus error, 4 peer timeout or protocol
@@ -42,6 +45,12 @@ void DefineFlags(CLI::App& app, hil::firmware::FirmwareOptions& o, double& phase
                  "real time: first wake this long after the start frame [us]")
       ->check(FiniteIn(0.0, kMaxPhaseUs))
       ->capture_default_str();
+  app.add_option("--trigger", o.trigger,
+                 "real time: what starts a period: state (each fresh State, at once) or timer "
+                 "(the firmware's own clock_nanosleep grid)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, hil::firmware::Trigger>{{"state", hil::firmware::Trigger::kState},
+                                                        {"timer", hil::firmware::Trigger::kTimer}}));
   app.add_flag_callback(
       "--no-overrun-safe-state", [&o] { o.overrun_safe_state = false; },
       "real time: do not enter the safe state after consecutive overruns");

@@ -27,6 +27,14 @@ class RoundTripBus final : public bus::CanBus {
     armed_ = true;
   }
 
+  /// Kernel receive stamp of the newest State [ns, CLOCK_MONOTONIC] (armed).
+  [[nodiscard]] int64_t last_state_rx_ns() const { return last_state_rx_ns_; }
+  /// Kernel receive stamp of the plant's start frame [ns, CLOCK_MONOTONIC]
+  /// (0 if it had none): t = 0 of the plant's clock, as seen here.
+  [[nodiscard]] int64_t start_rx_ns() const {
+    return control_rx_realtime_ns_ ? control_rx_realtime_ns_ - offset_ns_ : 0;
+  }
+
   /// The Command sent this period (if any) left at `sent_ns` [CLOCK_MONOTONIC].
   void CommitSend(int64_t sent_ns) {
     if (!send_pending_) return;
@@ -41,11 +49,15 @@ class RoundTripBus final : public bus::CanBus {
 
   bool DoReceive(protocol::CanFrame& f) override {
     if (!inner_.Receive(f)) return false;
+    if (Is(f, protocol::MessageId::kRunControl) && control_rx_realtime_ns_ == 0) {
+      control_rx_realtime_ns_ = static_cast<int64_t>(f.rx_timestamp_ns);  // the start frame
+    }
     protocol::StateMsg s{};
     if (armed_ && Is(f, protocol::MessageId::kState) &&
         protocol::Decode(f, s) == protocol::DecodeStatus::kOk) {
       const int64_t rx = f.rx_timestamp_ns ? static_cast<int64_t>(f.rx_timestamp_ns) - offset_ns_
                                            : host::MonotonicNs();
+      last_state_rx_ns_ = rx;
       const int64_t rt = meter_.OnStateReceived(s.counter, rx);
       if (rt >= 0) timing_.round_trip.Add(rt);
     }
@@ -70,6 +82,8 @@ class RoundTripBus final : public bus::CanBus {
   HostTiming& timing_;
   app::RoundTripMeter meter_{};
   int64_t offset_ns_ = 0;
+  int64_t last_state_rx_ns_ = 0;
+  int64_t control_rx_realtime_ns_ = 0;
   uint8_t sent_echo_ = 0;
   bool send_pending_ = false;
   bool armed_ = false;
