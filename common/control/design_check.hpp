@@ -58,6 +58,7 @@ struct DesignInputs {
   double duration_s = 10.0;     // horizon for sup over the trajectory [s]
   double period_s = 1e-3;       // control period T_s [s]
   double latency_s = 0.0;       // command latency L [s]
+  double compensation_latency_s = 0.0;  // L_c the law predicts over [s]; 0: no compensation
 };
 
 // Where the X_4 = g(x) entry of the input bounds was bounded.
@@ -117,6 +118,12 @@ struct DesignReport {
   bool sampling_ok = false;
   double max_period_s = 0.0;              // largest T_s with lag ≤ limit at this L
   double max_latency_s = 0.0;             // largest L with lag ≤ limit at this T_s
+  // Latency compensation (control/latency_predictor.hpp): the prediction
+  // removes L_c of the sample's age, so what is left is |L − L_c|.
+  double compensation_latency_s = 0.0;    // L_c as given [s]
+  bool compensation_needed = false;       // the uncompensated loop warns (!sampling_ok)
+  double compensated_phase_lag_rad = 0.0; // ω·(T_s + |L − L_c|)
+  bool compensation_enough = false;       // that is within the limit
 };
 
 inline constexpr double kMaxPhaseLagRad = 0.32;  // [rad]
@@ -316,6 +323,14 @@ namespace design_detail {
   const double lag_budget_s = kMaxPhaseLagRad / r.loop_pole_rad_s;
   r.max_period_s = std::max(0.0, lag_budget_s - in.latency_s);
   r.max_latency_s = std::max(0.0, lag_budget_s - in.period_s);
+  // With compensation (hil-sim sweeps, docs/timing.md: Example 2 at 1 kHz,
+  // L_c = L holds RMS 5.71e-3 up to 4 ms; L_c = 0.7 ms fixed holds for L in
+  // 0–1.3 ms and saturates at 1.5 ms): the residual age |L − L_c| counts.
+  r.compensation_latency_s = in.compensation_latency_s;
+  r.compensation_needed = !r.sampling_ok;
+  r.compensated_phase_lag_rad =
+      r.loop_pole_rad_s * (in.period_s + std::fabs(in.latency_s - in.compensation_latency_s));
+  r.compensation_enough = !(r.compensated_phase_lag_rad > kMaxPhaseLagRad);
   return r;
 }
 

@@ -22,6 +22,9 @@ control::DesignInputs DesignInputsFor(const config::Scenario& s, double control_
   in.duration_s = s.controller.run.duration_s;
   in.period_s = 1.0 / control_rate_hz;
   in.latency_s = latency_s;
+  if (s.controller.compensation != control::LatencyCompensation::kOff) {
+    in.compensation_latency_s = s.controller.compensation_latency_s;
+  }
   return in;
 }
 
@@ -118,6 +121,10 @@ host::Json DesignJson(const control::DesignReport& r) {
   j["sampling_calibration_misses"] = misses;
   j["max_period_s"] = NumberOrNull(r.max_period_s);
   j["max_latency_s"] = NumberOrNull(r.max_latency_s);
+  j["compensation_latency_s"] = r.compensation_latency_s;
+  j["compensation_needed"] = r.compensation_needed;
+  j["compensated_phase_lag_rad"] = NumberOrNull(r.compensated_phase_lag_rad);
+  j["compensation_enough"] = r.compensation_enough;
   return j;
 }
 
@@ -273,6 +280,19 @@ void AppendSampling(std::ostringstream& o, const control::DesignReport& r, char*
                 r.sampling_ok ? "ok" : "WARNING: rate/latency outside the loop's range",
                 r.max_period_s * 1e3, r.max_latency_s * 1e3);
   o << b;
+  if (r.compensation_latency_s > 0.0 || r.compensation_needed) {
+    std::snprintf(b, n,
+                  "design: latency compensation %s: %s; with L_c = %.3g ms the residual age "
+                  "|L - L_c| gives w*(Ts+|L-L_c|) = %.3g rad: %s\n",
+                  r.compensation_latency_s > 0.0 ? "on" : "off",
+                  r.compensation_needed ? "needed at this latency" : "not needed at this latency",
+                  r.compensation_latency_s * 1e3, r.compensated_phase_lag_rad,
+                  r.compensation_latency_s > 0.0
+                      ? (r.compensation_enough ? "enough" : "NOT enough")
+                      : (r.compensation_enough ? "ok" : "compensate ([controller] "
+                                                        "latency_compensation)"));
+    o << b;
+  }
   const auto misses = SamplingMisses();
   std::snprintf(b, n,
                 "design:   the sampling check is a heuristic (the paper is continuous-time): "

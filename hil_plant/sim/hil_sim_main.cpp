@@ -137,7 +137,8 @@ int RunSweep(const hil::config::Scenario& scenario, const Args& a) {
         return ToInt(ExitCode::kRunFailed);
       }
       const hil::plant::MetricsSummary m = metrics.Summary();
-      const auto d = hil::control::CheckDesign(hil::plant::DesignInputsFor(s, rate, lat));
+      const auto d =
+          hil::control::CheckDesign(hil::plant::DesignInputsFor(WithCompensation(s, a, lat), rate, lat));
       // A run shorter than 5 s has no RMS after 5 s: an empty cell, "n/a".
       const double peak = m.peak_abs_tau_Nm.value_or(NAN);
       const double sat = m.saturated_fraction.value_or(NAN);
@@ -151,7 +152,9 @@ int RunSweep(const hil::config::Scenario& scenario, const Args& a) {
                     sat);
       rows += line;
       std::printf("%10.0f %12.3f %14s %12.4g %10.2f %s\n", rate, lat * 1e3, rms_text, peak,
-                  100 * sat, d.sampling_ok ? "ok" : "warn");
+                  100 * sat,
+                  (d.compensation_latency_s > 0 ? d.compensation_enough : d.sampling_ok) ? "ok"
+                                                                                         : "warn");
     }
   }
   std::string err;

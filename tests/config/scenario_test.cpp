@@ -416,3 +416,43 @@ TEST_F(ScenarioFiles, HilSimExitsWithTwoOnMissingFile) {
 
 }  // namespace
 }  // namespace hil::config
+
+namespace hil::config {
+namespace {
+
+// [controller] latency_compensation (issue 9): off by default, validated.
+class CompensationConfig : public ScenarioFiles {
+ protected:
+  std::string WithKeys(const std::string& name, const std::string& keys) {
+    return Edited(name, "[controller]\n", "[controller]\n" + keys);
+  }
+};
+
+TEST_F(CompensationConfig, OffByDefaultAndReadWhenGiven) {
+  const auto plain = LoadScenario(PaperScenario("example1"));
+  ASSERT_TRUE(plain) << plain.error.Message();
+  EXPECT_EQ(plain.value->controller.compensation, control::LatencyCompensation::kOff);
+  const auto fixed = LoadScenario(WithKeys(
+      "fixed", "latency_compensation = \"fixed\"\nlatency_compensation_s = 0.0007\n"));
+  ASSERT_TRUE(fixed) << fixed.error.Message();
+  EXPECT_EQ(fixed.value->controller.compensation, control::LatencyCompensation::kFixed);
+  EXPECT_DOUBLE_EQ(fixed.value->controller.compensation_latency_s, 0.0007);
+  const auto measured = LoadScenario(WithKeys("measured", "latency_compensation = \"measured\"\n"));
+  ASSERT_TRUE(measured) << measured.error.Message();
+  EXPECT_EQ(measured.value->controller.compensation, control::LatencyCompensation::kMeasured);
+}
+
+TEST_F(CompensationConfig, BadValuesNameTheKey) {
+  ExpectError(WithKeys("bogus", "latency_compensation = \"smith\"\n"),
+              "controller.latency_compensation", "");
+  ExpectError(WithKeys("fixed_no_l", "latency_compensation = \"fixed\"\n"),
+              "controller.latency_compensation_s", "missing");
+  ExpectError(WithKeys("too_long", "latency_compensation = \"fixed\"\n"
+                                   "latency_compensation_s = 0.5\n"),
+              "controller.latency_compensation_s", "must be <=");
+  ExpectError(WithKeys("l_but_off", "latency_compensation_s = 0.0007\n"),
+              "controller.latency_compensation_s", "latency_compensation = \"off\"");
+}
+
+}  // namespace
+}  // namespace hil::config

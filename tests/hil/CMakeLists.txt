@@ -11,8 +11,17 @@ add_test(NAME hil_lockstep_example2_z00_bit_identical_to_sim
          COMMAND /usr/bin/python3 ${_hil} lockstep ${_paper}/example2_z00.toml 60)
 add_test(NAME hil_lockstep_example1_first_35s_bit_identical_to_sim
          COMMAND /usr/bin/python3 ${_hil} lockstep ${_paper}/example1.toml 35)
-add_test(NAME hil_realtime_example2_spsd_20s
-         COMMAND /usr/bin/python3 ${_hil} realtime ${_paper}/example2_spsd.toml 20)
+# Issue 9's acceptance, event-triggered at 1 kHz, 60 s each: SP-SD (compensated when the
+# same boot's minimal round trip is above the latency edge) and Z00 in the same conditions,
+# against a minimal paced vcan round trip of this boot. The runs stay in realtime_out for
+# timing_vcan_overruns_within_1pct (tests/timing).
+add_test(NAME hil_realtime_example2_spsd_z00_60s
+         COMMAND /usr/bin/python3 ${_hil} realtime ${_paper}/example2_spsd.toml 60
+                 --z00 ${_paper}/example2_z00.toml --out ${CMAKE_CURRENT_BINARY_DIR}/realtime_out)
+# Latency compensation on, lockstep: still bit-identical to hil-sim (same law, same L).
+add_test(NAME hil_lockstep_example2_spsd_compensated_bit_identical_to_sim
+         COMMAND /usr/bin/python3 ${_hil} lockstep
+                 ${PROJECT_SOURCE_DIR}/scenarios/variants/example2_spsd_compensated.toml 10)
 add_test(NAME hil_lockstep_example2_spsd_fixed_point_bit_identical_to_sim
          COMMAND /usr/bin/python3 ${_hil} lockstep ${_paper}/example2_spsd.toml 15 --scalar fixed)
 # Example 1 needs 10 kHz, which neither a real CAN bus (270 % load) nor UML's
@@ -27,7 +36,8 @@ add_test(NAME hil_faults_cansend_changes_delta_bad_frames_ignored
          COMMAND /usr/bin/python3 ${_hil} faults ${_paper}/example2_spsd.toml 10)
 set_tests_properties(
   hil_lockstep_example2_spsd_bit_identical_to_sim hil_lockstep_example2_z00_bit_identical_to_sim
-  hil_lockstep_example1_first_35s_bit_identical_to_sim hil_realtime_example2_spsd_20s
+  hil_lockstep_example1_first_35s_bit_identical_to_sim hil_realtime_example2_spsd_z00_60s
+  hil_lockstep_example2_spsd_compensated_bit_identical_to_sim
   hil_faults_cansend_changes_delta_bad_frames_ignored
   hil_lockstep_example2_spsd_fixed_point_bit_identical_to_sim
   hil_realtime_example1_report_at_sustained_rate

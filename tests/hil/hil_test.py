@@ -282,62 +282,113 @@ def cmd_lockstep(a):
         fw = json.load(f)
     check(fw["heap_allocations_in_loop"] == 0,
           f"firmware: 0 heap allocations over {fw['loop_periods']} periods")
+    # The lean period: one receive + one send per side (status frames every 100 periods and
+    # the start exchange are the rest).
+    fw_calls = fw["bus_system_calls_in_loop"] / max(fw["loop_periods"], 1)
+    plant_calls = mh["timing"]["bus_system_calls"] / max(mh["periods"], 1)
+    report(f"lockstep: socket system calls per period: firmware {fw_calls:.3f}, plant "
+           f"{plant_calls:.3f}")
+    check(fw_calls <= 2.02 and plant_calls <= 2.05,
+          f"2 socket system calls per side per period (firmware {fw_calls:.3f}, plant "
+          f"{plant_calls:.3f})")
     if a.candump:
         compare_candump(hil)
         compare_candump_python_can(hil)
     shutil.rmtree(work, ignore_errors=True)
 
 
-def cmd_realtime(a):
-    work = tempfile.mkdtemp(prefix="hil-realtime-")
-    sim = os.path.join(work, "sim")
-    hil = os.path.join(work, "hil")
-    rate_args = ["--rate", str(a.rate)] if a.rate else []
-    subprocess.run([binary("hil-sim"), a.scenario, "--out", sim, "--duration", str(a.duration),
+def with_compensation(scenario, work, latency_s):
+    """A copy of `scenario` with [controller] latency_compensation = "measured" (start value
+    latency_s), in work/."""
+    with open(scenario) as f:
+        text = f.read()
+    keys = (f'latency_compensation = "measured"\nlatency_compensation_s = {latency_s:.6f}\n')
+    assert "[controller]\n" in text, scenario
+    path = os.path.join(work, os.path.basename(scenario).replace(".toml", "_compensated.toml"))
+    with open(path, "w") as f:
+        f.write(text.replace("[controller]\n", "[controller]\n" + keys, 1))
+    return path
+
+
+def realtime_run(a, scenario, work, name, rate_args):
+    """hil-sim reference + one event-triggered real-time run; returns (run dir, sim dir)."""
+    sim = os.path.join(work, f"sim-{name}")
+    hil = os.path.join(work, name)
+    subprocess.run([binary("hil-sim"), scenario, "--out", sim, "--duration", str(a.duration),
                     "--quiet"] + rate_args, check=True, stdout=subprocess.DEVNULL)
-    prc, frc = run_pair(a.scenario, hil, "realtime", a.duration, candump=a.report,
-                        rate=a.rate,
+    prc, frc = run_pair(scenario, hil, "realtime", a.duration, candump=a.report, rate=a.rate,
                         fw_extra=["--no-overrun-safe-state"] if a.no_overrun_safe_state else [])
-    check(prc == 0 and frc == 0, f"plant and firmware exit 0 (got {prc}, {frc})")
+    check(prc == 0 and frc == 0, f"{name}: plant and firmware exit 0 (got {prc}, {frc})")
     hil_report(hil)
-    m, ms = read_metrics(hil), read_metrics(sim)
+    return hil, sim
+
+
+def cmd_realtime(a):
+    """Event-triggered real time against the same boot's minimal paced vcan round trip.
+    With --z00 Z00_SCENARIO (the acceptance of issue 9): SP-SD with latency compensation on
+    when the round trip's p99 is above the design check's latency edge, then Z00 in the same
+    conditions; gates: saturated <= 0.1 %, RMS after 5 s <= 2x lockstep's, SP-SD's RMS <= 1/5
+    of Z00's, latency p50/p99 <= 1.3x the round trip's. Overruns: timing_vcan_overruns_within_1pct
+    on --out."""
+    work = a.out or tempfile.mkdtemp(prefix="hil-realtime-")
+    os.makedirs(work, exist_ok=True)
+    rate_args = ["--rate", str(a.rate)] if a.rate else []
+    rate = a.rate or 1000
+    pingpong = os.path.join(work, "pingpong.json")
+    subprocess.run([binary("vcan-pingpong"), "--rounds", "5000", "--interval-us",
+                    str(int(round(1e6 / rate))), "--rt", "--json", pingpong], check=True)
+    with open(pingpong) as f:
+        pp = json.load(f)["rtt"]
+    report(f"real time: minimal {rate:g} Hz-paced vcan round trip p50 {pp['p50_us']:.0f} us, "
+           f"p99 {pp['p99_us']:.0f} us (same boot)")
+    scenario = a.scenario
+    if a.z00:
+        design = json.loads(subprocess.run([binary("hil-sim"), a.scenario, "--check", "--json"]
+                                           + rate_args, check=True, capture_output=True,
+                                           text=True).stdout)
+        edge_us = 1e6 * design["max_latency_s"]
+        compensate = pp["p99_us"] >= edge_us
+        report(f"real time: latency edge at this rate {edge_us:.0f} us (design check); round "
+               f"trip p99 {pp['p99_us']:.0f} us: compensation {'on' if compensate else 'off'}")
+        if compensate:
+            scenario = with_compensation(a.scenario, work, 1e-6 * pp["p50_us"])
+    hil, sim = realtime_run(a, scenario, work, "spsd" if a.z00 else "run", rate_args)
+    m = read_metrics(hil)
     t = m["timing"]
-    p99 = t["command_latency_p99_us"]
-    report(f"real time: command latency p50 {t['command_latency_p50_us']:.0f} us, p99 {p99:.0f} us, "
-          f"p99.9 {t['command_latency_p999_us']:.0f} us, max {t['command_latency_max_us']:.0f} us "
-          f"over {t['command_latency_samples']} commands")
-    report(f"real time: RMS after 5 s {fig(m, 'rms_error_after_5s_rad')} rad (lockstep/hil-sim "
-          f"{fig(ms, 'rms_error_after_5s_rad')}), peak |tau| {fig(m, 'peak_abs_tau_Nm', '.3f')} "
-          f"N*m, saturated {100 * m['saturated_fraction']:.2f} %")
-    with open(os.path.join(hil, "firmware.json")) as f:
-        fw = json.load(f)
-    ft = fw["timing"]
-    report(f"real time: firmware deadline misses: {ft['overrun_periods']} overrunning periods, "
-          f"{ft['skipped_periods']} skipped of {ft['periods']}; safe state entered "
-          f"{fw.get('safe_entries')} times ({fw['safe_periods']} periods); plant overruns "
-          f"{t['bus']['plant_overruns']}")
     check(t["command_latency_samples"] > 0,
           f"latency measured for {t['command_latency_samples']} commands over {m['periods']} "
           "plant periods")
+    gates = ["--max-saturated", "0.001", "--max-rms-ratio", "2",
+             "--max-latency-ratio", "1.3"]
+    if a.z00:
+        z_scenario = with_compensation(a.z00, work, 1e-6 * pp["p50_us"]) \
+            if scenario != a.scenario else a.z00
+        z_hil, z_sim = realtime_run(a, z_scenario, work, "z00", rate_args)
+        r = subprocess.run([tool("realtime-report"), z_hil, "--lockstep", z_sim, "--pingpong",
+                            pingpong], capture_output=True, text=True)
+        print(r.stdout + r.stderr)
+        gates += ["--rms-below", f"{z_hil}:0.2"]
+    if a.report:
+        gates = []
+    r = subprocess.run([tool("realtime-report"), hil, "--lockstep", sim, "--pingpong", pingpong,
+                        "--png", os.path.join(hil, "timing.png"),
+                        "--json", os.path.join(hil, "realtime_report.json")] + gates,
+                       capture_output=True, text=True)
+    print(r.stdout + r.stderr)
+    for line in r.stdout.splitlines():
+        report(f"real time: {line.strip()}")
     if a.report:
         with open(os.path.join(hil, "bus.json")) as f:
             bus = json.load(f)
         report(f"real time: bus {bus['load_at_1Mbit_percent_at_scenario_rate']:.1f} % of a "
-              f"1 Mbit/s CAN bus at the rate run ({a.rate or 'scenario'} Hz; from the "
-              f"senders' counters: {bus['states_sent']} States, {bus['commands_sent']} "
-              "Commands)")
+               f"1 Mbit/s CAN bus at the rate run ({a.rate or 'scenario'} Hz; from the "
+               f"senders' counters: {bus['states_sent']} States, {bus['commands_sent']} "
+               "Commands)")
         print("real time: report only (the rate this environment sustains; no acceptance gate)")
         return
-    if p99 >= 600:
-        report(f"SKIP: p99 command latency {p99:.0f} us >= 600 us in this environment: the "
-              "acceptance (no saturation, RMS within 2x lockstep) applies below 0.6 ms "
-              "(paper-notes.md: Example 2 loses stability near 0.7 ms)")
-        sys.exit(77)
-    check(m["saturated_fraction"] == 0.0, "never saturates with p99 latency under 0.6 ms")
-    check(m["rms_error_after_5s_rad"] is not None and ms["rms_error_after_5s_rad"] is not None
-          and m["rms_error_after_5s_rad"] <= 2 * ms["rms_error_after_5s_rad"],
-          "RMS x_err after 5 s within 2x the lockstep figure")
-    shutil.rmtree(work, ignore_errors=True)
+    check(r.returncode == 0, "real-time acceptance gates (realtime-report, above)")
+    if not a.out:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def cmd_faults(a):
@@ -483,6 +534,8 @@ def main():
                        help="realtime: firmware keeps controlling through overruns")
         s.add_argument("--report", action="store_true",
                        help="realtime: record the bus and report; no acceptance gate")
+        s.add_argument("--z00", help="realtime: the Z00 scenario of the acceptance comparison")
+        s.add_argument("--out", help="realtime: keep the runs in this directory")
     ARGS = p.parse_args()
     {"lockstep": cmd_lockstep, "realtime": cmd_realtime, "faults": cmd_faults,
      "record": cmd_record}[ARGS.cmd](ARGS)

@@ -3,8 +3,8 @@
 #    clock, the safe-state rule, the round-trip meter.
 #  - vcan-pingpong (build/host/bin): raw vcan round trip between two processes,
 #    the transport's floor (tools/bench-loop runs it).
-#  - timing_vcan (vcan): 1 kHz firmware + plant with --rt against cyclictest in
-#    the same UML boot; gates in tools/internal/timing-check.
+#  - timing_vcan (vcan): 1 kHz firmware (--trigger timer) + plant with --rt against
+#    cyclictest in the same UML boot; gates in tools/internal/timing-check.
 hil_add_gtest(loop_timing_test SOURCES loop_timing_test.cpp LABELS unit LIBS hil_firmware_app)
 
 add_executable(vcan-pingpong vcan_pingpong.cpp)
@@ -17,10 +17,11 @@ add_test(NAME timing_vcan_realtime_1khz
 set_tests_properties(timing_vcan_realtime_1khz PROPERTIES
   LABELS vcan TIMEOUT 240)
 
-# The 1 % overrun gate, on the run above: skipped (exit 77, with the reason) when
-# even an ideal loop with this task's compute would overrun > 0.5 % here (UML).
+# The 1 % overrun gate, live (no skip): the event-triggered SP-SD run of
+# hil_realtime_example2_spsd_z00_60s (tests/hil): States not answered before the next
+# was due <= 1 % of the periods.
 add_test(NAME timing_vcan_overruns_within_1pct
-  COMMAND ${PROJECT_SOURCE_DIR}/tools/internal/timing-check
-          ${CMAKE_CURRENT_BINARY_DIR}/timing_vcan_out --overrun-gate --quiet)
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/realtime-report
+          ${PROJECT_BINARY_DIR}/tests/hil/realtime_out/spsd --max-overrun 0.01)
 set_tests_properties(timing_vcan_overruns_within_1pct PROPERTIES
-  LABELS vcan TIMEOUT 60 SKIP_RETURN_CODE 77 DEPENDS timing_vcan_realtime_1khz)
+  LABELS vcan TIMEOUT 60 DEPENDS hil_realtime_example2_spsd_z00_60s)

@@ -129,3 +129,33 @@ def sweep_figure(sweep_dir):
     about = ", ".join(a for a in about if a) or os.path.basename(os.path.abspath(sweep_dir))
     fig.suptitle(f"Control rate × command latency — {about}", fontsize=10)
     return [style.save(fig, sweep_dir, "sweep.png")]
+
+
+def compensation_edge_figure(off_dir, on_dir, png):
+    """RMS x_err after 5 s against latency, one line per rate, without (off_dir) and with
+    (on_dir) latency compensation: where each line leaves the flat floor is the loop's
+    stability edge in latency. Returns the file written."""
+    fig, (ax, ax_sat) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for d, style_line, label in ((off_dir, "-o", "off"), (on_dir, "--s", "compensated")):
+        path = os.path.join(d, "sweep.csv")
+        cols = read_columns(path, SWEEP_COLUMNS)
+        for rate in np.unique(cols["rate_hz"][np.isfinite(cols["rate_hz"])]):
+            sel = cols["rate_hz"] == rate
+            order = np.argsort(cols["latency_s"][sel])
+            lat_ms = 1e3 * cols["latency_s"][sel][order]
+            ax.semilogy(lat_ms, cols["rms_error_after_5s_rad"][sel][order], style_line, ms=4,
+                        label=f"{rate:.0f} Hz, {label}")
+            ax_sat.plot(lat_ms, 100 * cols["saturated_fraction"][sel][order], style_line, ms=4,
+                        label=f"{rate:.0f} Hz, {label}")
+    ax.set_xlabel("command latency L [ms]")
+    ax.set_ylabel("RMS x_err after 5 s [rad]")
+    ax.set_title("stability edge in latency")
+    ax_sat.set_xlabel("command latency L [ms]")
+    ax_sat.set_ylabel("saturated periods [%]")
+    for a in (ax, ax_sat):
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return png
