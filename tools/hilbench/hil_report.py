@@ -197,7 +197,13 @@ def main():
               f"{fw.get('stale_periods')} stale periods, heap allocations in loop "
               f"{fw.get('heap_allocations_in_loop')}, page faults in loop {fw.get('page_faults_in_loop')}")
         ft = fw.get("timing")
-        if ft:
+        if ft and "state_to_command" in ft:  # event-triggered
+            w = ft["state_to_command"]
+            print(f"  firmware (event-triggered) State -> Command p50 {w['p50_us']:.0f} us, p99 "
+                  f"{w['p99_us']:.0f} us, max {w['max_us']:.0f} us; overrun periods "
+                  f"{ft.get('overrun_periods')} of {ft.get('periods')}, stale waits "
+                  f"{ft.get('stale_waits')}")
+        elif ft:
             w = ft["wake_latency"]
             print(f"  firmware wake latency p50 {w['p50_us']:.0f} us, p99 {w['p99_us']:.0f} us, "
                   f"p99.9 {w['p999_us']:.0f} us, max {w['max_us']:.0f} us; overrun periods "

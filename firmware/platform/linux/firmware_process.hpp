@@ -301,7 +301,6 @@ class FirmwareProcess {
     const bool measured = c_.compensation == control::LatencyCompensation::kMeasured;
     app::RunningMedian compute_median(0);
     int64_t silent_waits = 0, prev_rx = -1, prev_done = -1;
-    int64_t prev_step = -1;
     bool prev_overran = false;
     uint64_t last_states = task_.counters().states_received;
     while (!task_.stop_requested()) {
@@ -322,9 +321,12 @@ class FirmwareProcess {
       // A State that came while the previous one was still being served: that
       // period overran (once).
       if (prev_done >= 0 && rx <= prev_done && !prev_overran) ++r.overrun_periods;
-      int64_t k = (rx - t0) / period_ns_;
-      if (k <= prev_step) k = prev_step + 1;
-      const int64_t sampled = t0 + k * period_ns_;
+      // The sample period: the window of its receive stamp. Not forced above the previous
+      // one: a State whose send was delayed into the next window takes that window's index
+      // (one period off, once) and the next State, in the same window, repeats it rather
+      // than pushing every later index one period ahead.
+      const int64_t k = (rx - t0) / period_ns_;
+      const int64_t sampled = t0 + k * period_ns_;  // <= rx
       if (measured) {
         r.latency_estimate_ns = rx - sampled + compute_median.median_ns();
         task_.SetLatencyEstimate(1e-9 * static_cast<double>(r.latency_estimate_ns));
@@ -342,7 +344,6 @@ class FirmwareProcess {
       }
       prev_rx = rx;
       prev_done = done;
-      prev_step = k;
       r.last_done_ns = done;
       ++r.periods;
     }
