@@ -188,6 +188,13 @@ void WriteLaw(const hil::control::ControlLawConfig& law, Header& h) {
   h.Set("reference.goal_rad", r.goal_rad);
   h.Set("reference.t_start_s", r.t_start_s);
   h.Set("reference.duration_s", r.duration_s);
+  if (law.compensation != hil::control::LatencyCompensation::kOff) {  // off: the default
+    h.Set("compensation", std::string("control::LatencyCompensation::") +
+                              (law.compensation == hil::control::LatencyCompensation::kFixed
+                                   ? "kFixed"
+                                   : "kMeasured"));
+    h.Set("compensation_latency_s", law.compensation_latency_s);
+  }
 }
 
 void WritePlant(const hil::plant::PlantEmulatorConfig& plant, Header& h) {
