@@ -153,7 +153,15 @@ def main(argv=None):
         if rt_dir:
             written += runs.run_figures(data.Run(rt_dir), [], first_s=3.0)
             if os.path.isfile(os.path.join(rt_dir, "timing.csv")):
-                written += timing.timing_figures(rt_dir)
+                with open(os.path.join(rt_dir, "timing.csv")) as fh:
+                    event_triggered = "state_to_command_ns" in fh.readline()
+                if event_triggered:  # latency histogram + error with safe-state shading
+                    from .realtime_report import plot as realtime_plot
+                    png = os.path.join(rt_dir, "timing.png")
+                    realtime_plot(rt_dir, png)
+                    written.append(png)
+                else:
+                    written += timing.timing_figures(rt_dir)
         if len(loaded) > 1:
             written.append(demo.comparison_figure(loaded, a.out))
     print(text)
