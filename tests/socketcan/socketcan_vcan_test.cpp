@@ -338,3 +338,45 @@ TEST(SocketCanVcanTest, ReopeningAnOpenBusIsRefused) {
 
 }  // namespace
 }  // namespace hil::host
+
+namespace hil::host {
+namespace {
+
+// Issue 9, the lean period: the frame a wait returned is acted on without a
+// second (EAGAIN) read, and a Poll of queued frames costs one recvmmsg.
+TEST(SocketCanVcanTest, OneSystemCallPerFrameAfterAWaitAndOneBatchPerPoll) {
+  const IdFilter only_this[] = {{0x5A3, 0x7FF}};
+  SocketCanBus sender;
+  SocketCanBus receiver;
+  OPEN_OR_SKIP(sender, OptionsWith(only_this, 1));
+  OPEN_OR_SKIP(receiver, OptionsWith(only_this, 1));
+  constexpr int64_t kWaitNs = 1000000000;
+  EXPECT_FALSE(receiver.WaitReadable(1000000));  // sets SO_RCVTIMEO once, times out
+  EXPECT_FALSE(receiver.WaitReadable(kWaitNs / 1000));
+  CanFrame got;
+  for (int i = 0; i < 5; ++i) {  // wait, act on the frame: 1 recvmsg each
+    ASSERT_TRUE(sender.Send(Frame(0x5A3, 8, static_cast<uint8_t>(i))));
+    const uint64_t before = receiver.system_calls();
+    ASSERT_TRUE(receiver.WaitReadable(kWaitNs / 1000));
+    ASSERT_TRUE(receiver.Receive(got));
+    EXPECT_EQ(got.data[0], static_cast<uint8_t>(i));
+    EXPECT_FALSE(receiver.Receive(got)) << "round ends with the frame the wait returned";
+    EXPECT_EQ(receiver.system_calls() - before, 1U) << "frame " << i;
+  }
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(sender.Send(Frame(0x5A3, 8, static_cast<uint8_t>(10 + i))));
+  ::usleep(50000);  // let the three be queued
+  const uint64_t before = receiver.system_calls();
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(receiver.Receive(got)) << i;
+    EXPECT_EQ(got.data[0], static_cast<uint8_t>(10 + i));
+  }
+  EXPECT_FALSE(receiver.Receive(got));
+  EXPECT_EQ(receiver.system_calls() - before, 1U) << "three queued frames, one recvmmsg";
+  const uint64_t idle = receiver.system_calls();
+  EXPECT_FALSE(receiver.Receive(got));  // a new round on an empty queue: one call, EAGAIN
+  EXPECT_EQ(receiver.system_calls() - idle, 1U);
+  EXPECT_EQ(receiver.Stats().rx, 8U);
+}
+
+}  // namespace
+}  // namespace hil::host
