@@ -3,7 +3,7 @@
 # and the Lyapunov check of eqs. (10)–(12).
 
 hil_add_gtest(closed_loop_test
-  SOURCES acceptance_test.cpp lyapunov_test.cpp
+  SOURCES acceptance_test.cpp lyapunov_test.cpp latency_compensation_test.cpp
   LABELS slow
   LIBS hil_sim_lib)
 target_compile_definitions(closed_loop_test PRIVATE
