@@ -7,8 +7,9 @@ Linux where the host kernel has no CAN). Each subcommand is one CTest test:
   lockstep SCENARIO DURATION   firmware + plant over vcan0 in lockstep give a
                                log bit-identical to hil-sim's; candump's
                                record decodes to the plant's states/commands
-  realtime SCENARIO DURATION   both on their own clocks: latency measured and
-                               reported; the acceptance conditions checked
+  realtime SCENARIO DURATION   event-triggered real time against a minimal paced
+    [--z00 Z00] [--out DIR]    vcan round trip of the same boot; with --z00, issue 9's
+                               acceptance (tools/realtime-report gates, no skip)
   faults SCENARIO              cansend of FaultInject changes Δ live; frames
                                with a wrong CRC, counter, length or unknown id
                                are counted and never applied
