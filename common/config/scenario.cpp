@@ -6,6 +6,7 @@
 #define TOML_EXCEPTIONS 0
 #include "common/config/scenario.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -398,6 +399,14 @@ void ReadFault(Table& root, PlantSide& p) {
     p.schedule = model::FaultSchedule::Healthy();
     return;
   }
+  // [fault.bus] and [fault.sensor]: ReadLinkFaults. Without them the Δ schedule is required.
+  const bool link_faults = t.Node("bus") != nullptr;
+  const bool sensor_faults = t.Node("sensor") != nullptr;
+  if ((link_faults || sensor_faults) && !t.Has("schedule")) {
+    p.schedule = model::FaultSchedule::Healthy();
+    t.RejectUnknown();
+    return;
+  }
   model::FaultSchedule s;
   const toml::array* a = t.Array("schedule");
   if (!a || a->empty()) {
@@ -431,6 +440,86 @@ void ReadFault(Table& root, PlantSide& p) {
   }
   t.RejectUnknown();
   p.schedule = s;
+}
+
+// [fault.bus] and [fault.sensor] (ReadFault lets them through unread).
+void ReadLinkFaults(Table& root, PlantSide& p) {
+  Table fault = root.Sub("fault", false);
+  Table b = fault.Sub("bus", false);
+  if (b.present()) {
+    model::BusFaultConfig& c = p.bus_faults;
+    const double seed = b.NonNegative("seed", 1.0);
+    if (seed != std::floor(seed) || seed > 9007199254740992.0) {
+      b.Fail("seed", "must be a whole number in [0, 2^53]");
+    }
+    c.seed = static_cast<uint64_t>(seed);
+    const auto share = [&b](const char* k) {
+      const double v = b.NonNegative(k, 0.0);
+      if (v > 1.0) b.Fail(k, "must be a share in [0, 1] (got " + Table::Str(v) + ")");
+      return v;
+    };
+    c.loss_share = share("loss_share");
+    c.burst_share = share("burst_share");
+    const double burst = b.Positive("burst_periods", 1.0);
+    if (burst != std::floor(burst) || burst > 1e6) {
+      b.Fail("burst_periods", "must be a whole number of periods in [1, 1e6]");
+    }
+    c.burst_periods = static_cast<uint32_t>(std::min(burst, 1e6));
+    c.outage_start_s = b.NonNegative("outage_start_s", 0.0);
+    c.outage_s = b.NonNegative("outage_s", 0.0);
+    c.duplicate_share = share("duplicate_share");
+    c.corrupt_share = share("corrupt_share");
+    c.delay_s = b.NonNegative("delay_s", 0.0);
+    c.jitter_s = b.NonNegative("jitter_s", 0.0);
+    if (c.delay_s + c.jitter_s > 1.0) b.Fail("delay_s", "delay_s + jitter_s must be <= 1 s");
+    b.RejectUnknown();
+  }
+  Table s = fault.Sub("sensor", false);
+  if (s.present()) {
+    model::SensorFaultConfig& c = p.sensor;
+    c.stuck_from_s = s.NonNegative("stuck_from_s", 0.0);
+    c.stuck_s = s.NonNegative("stuck_s", 0.0);
+    c.spike_at_s = s.Has("spike_at_s") ? s.NonNegative("spike_at_s") : -1.0;
+    c.spike_rad = s.Number("spike_rad", 0.0);
+    if (std::fabs(c.spike_rad) > 100.0) s.Fail("spike_rad", "must be within +-100 rad");
+    s.RejectUnknown();
+  }
+}
+
+// [supervision]: the plant's (the drive's) command timeout and its reaction.
+void ReadSupervision(Table& root, PlantSide& p) {
+  Table t = root.Sub("supervision", false);
+  model::SupervisionConfig& c = p.supervision;
+  c.command_limit_Nm = 10.0 * p.params.torque_limit_Nm;  // default: 10 T
+  c.max_torque_Nm = 0.25 * p.params.torque_limit_Nm;     // default: T / 4
+  if (!t.present()) return;
+  const double n = t.Positive("timeout_periods", 3.0);
+  if (n != std::floor(n) || n > 1000.0) {
+    t.Fail("timeout_periods", "must be a whole number of periods in [1, 1000]");
+  }
+  c.timeout_periods = static_cast<uint32_t>(std::min(n, 1000.0));
+  const std::string r = t.String("reaction", {"torque_off", "damping"}, "torque_off");
+  c.reaction = r == "damping" ? model::SupervisionReaction::kDamping
+                              : model::SupervisionReaction::kTorqueOff;
+  c.damping_Nm_s_rad = t.NonNegative("damping_Nm_s_rad", c.damping_Nm_s_rad);
+  c.max_torque_Nm = t.NonNegative("max_torque_Nm", c.max_torque_Nm);
+  if (c.max_torque_Nm > p.params.torque_limit_Nm) {
+    t.Fail("max_torque_Nm", "must not exceed [plant] torque_limit_Nm");
+  }
+  c.command_limit_Nm = t.Positive("command_limit_Nm", c.command_limit_Nm);
+  t.RejectUnknown();
+}
+
+// [e2e]: read by both ends.
+void ReadE2e(Table& root, E2eSettings& e) {
+  Table t = root.Sub("e2e", false);
+  if (!t.present()) return;
+  const double g = t.Positive("max_counter_gap", 2.0);
+  if (g != std::floor(g) || g < 1.0 || g > 3.0) {
+    t.Fail("max_counter_gap", "must be 1, 2 or 3 (the largest accepted counter step)");
+  }
+  e.max_counter_gap = static_cast<int>(std::min(std::max(g, 1.0), 3.0));
+  t.RejectUnknown();
 }
 
 // The text of the scenario file at `path`, or why there is none to parse.
@@ -519,6 +608,7 @@ void FillControllerSide(Table& root, ControllerSide& c, const std::string& path)
   ReadController(root, c);
   ReadReference(root, c);
   ReadRun(root, c.run);
+  ReadE2e(root, c.e2e);
 }
 
 }  // namespace
@@ -529,6 +619,7 @@ Loaded<ControllerSide> LoadControllerSide(const std::string& path) {
     // [plant] and [fault] belong to the emulator: mark them consumed unread.
     root.Node("plant");
     root.Node("fault");
+    root.Node("supervision");
     root.RejectUnknown();
   });
 }
@@ -539,6 +630,8 @@ Loaded<Scenario> LoadScenario(const std::string& path) {
     FillControllerSide(root, s.controller, path);
     ReadPlant(root, s.plant);
     ReadFault(root, s.plant);
+    ReadLinkFaults(root, s.plant);
+    ReadSupervision(root, s.plant);
     root.RejectUnknown();
   });
 }

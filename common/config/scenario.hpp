@@ -1,4 +1,6 @@
-// Scenario files (TOML): [plant], [controller], [reference], [fault], [run].
+// Scenario files (TOML): [plant], [controller], [reference], [fault], [run],
+// and the optional [supervision] (the plant's command timeout), [fault.bus]
+// and [fault.sensor] (seeded link and sensor faults), [e2e] (both ends).
 //
 // Two loaders, so that the firmware can never see the plant's true values:
 //   LoadControllerSide(path): [controller], [reference], [run] only. [plant]
@@ -17,6 +19,7 @@
 #include "common/control/z00_controller.hpp"
 #include "common/model/actuator_model.hpp"
 #include "common/model/fault_schedule.hpp"
+#include "common/model/link_faults.hpp"
 #include "common/model/reference.hpp"
 
 namespace hil::config {
@@ -38,6 +41,11 @@ struct RunSettings {
   [[nodiscard]] double period_s() const { return 1.0 / control_rate_hz; }
 };
 
+// [e2e] (both ends read it): the receive state machine's tolerated counter step.
+struct E2eSettings {
+  int max_counter_gap = 2;  // largest accepted counter step, 1..3 (2: one lost frame)
+};
+
 struct ControllerSide {
   std::string name;                    // scenario name (file stem unless [scenario].name)
   control::ControllerKind kind = control::ControllerKind::kSpsd;
@@ -46,12 +54,16 @@ struct ControllerSide {
   control::PdConfig<double> pd{};
   model::ReferenceTrajectory<double> reference{};
   RunSettings run{};
+  E2eSettings e2e{};
 };
 
 struct PlantSide {
   model::PlantParams params{};
   model::PlantState initial{};
   model::FaultSchedule schedule = model::FaultSchedule::Healthy();
+  model::BusFaultConfig bus_faults{};      // [fault.bus]
+  model::SensorFaultConfig sensor{};       // [fault.sensor]
+  model::SupervisionConfig supervision{};  // [supervision]
 };
 
 struct Scenario {

@@ -59,9 +59,14 @@ enum class E2eResult : uint8_t {
   kBadLength = 5,      ///< rejected
   kUnknownId = 6,      ///< rejected
   kOutOfRange = 7,     ///< rejected
+  kNoNewData = 8,      ///< a receive cycle (period) ended with no new frame of the stream
 };
 
-inline constexpr std::size_t kE2eResultCount = 8;
+inline constexpr std::size_t kE2eResultCount = 9;
+
+/// Default largest accepted counter step: 2, i.e. one lost frame between two
+/// accepted ones is tolerated; a longer gap is kWrongSequence.
+inline constexpr uint8_t kDefaultMaxCounterGap = 2;
 
 /// Whether a frame with this result carries new data that may be applied.
 constexpr bool IsNewData(E2eResult result) {
@@ -69,9 +74,11 @@ constexpr bool IsNewData(E2eResult result) {
 }
 
 /// Whether this result counts as a rejected frame (bad frame on the bus). A
-/// repeated frame is not rejected: lockstep re-sends are repeats by design.
+/// repeated frame is not rejected: lockstep re-sends are repeats by design;
+/// kNoNewData is no frame at all.
 constexpr bool IsRejected(E2eResult result) {
-  return !IsNewData(result) && result != E2eResult::kRepeated;
+  return !IsNewData(result) && result != E2eResult::kRepeated &&
+         result != E2eResult::kNoNewData;
 }
 
 constexpr E2eResult ToE2eResult(DecodeStatus status) {
@@ -108,6 +115,8 @@ constexpr const char* ToString(E2eResult result) {
       return "unknown_id";
     case E2eResult::kOutOfRange:
       return "out_of_range";
+    case E2eResult::kNoNewData:
+      return "no_new_data";
   }
   return "?";
 }
@@ -225,7 +234,10 @@ constexpr bool E2eCrcMatches(uint16_t data_id, const CanFrame& frame) {
 /// one sender), with counts per result.
 ///
 /// Counter rule (profile 1): delta = (counter - last_accepted) mod 16.
-///   delta 0                        -> kRepeated
+///   delta 0, same CRC byte         -> kRepeated (the same frame again)
+///   delta 0, another CRC byte      -> kWrongSequence (a second, different frame
+///                                     under a counter already used: a conflict,
+///                                     never applied)
 ///   delta 1                        -> kOk
 ///   1 < delta <= max_delta_counter -> kOkSomeLost (delta - 1 frames lost)
 ///   delta > max_delta_counter      -> kWrongSequence; the frame is dropped. The
@@ -233,11 +245,14 @@ constexpr bool E2eCrcMatches(uint16_t data_id, const CanFrame& frame) {
 ///                                     continues from it (a sender that restarted
 ///                                     costs one frame; a stray frame, none).
 /// The first frame after construction or Reset() is accepted as kOk.
+/// NoNewData() ends a receive cycle (a period) in which no new frame came: it
+/// counts kNoNewData (the receiver's "no fresh data" state, AUTOSAR's
+/// E2E_P01STATUS_NONEWDATA).
 class E2eChecker {
  public:
   struct Config {
     /// Largest accepted counter step; 1 accepts no loss at all. 1..15.
-    uint8_t max_delta_counter = 3;
+    uint8_t max_delta_counter = kDefaultMaxCounterGap;
   };
 
   constexpr E2eChecker() = default;
@@ -250,13 +265,30 @@ class E2eChecker {
 
   /// Classifies one received frame from its decode status and its counter,
   /// counts the result and, for new data, remembers the counter.
-  [[nodiscard]] constexpr E2eResult Check(DecodeStatus status, uint8_t counter) {
+  /// `digest` is the frame's CRC byte (byte 0): it tells a true repeat from a
+  /// different frame that reuses the last counter.
+  [[nodiscard]] constexpr E2eResult Check(DecodeStatus status, uint8_t counter,
+                                          uint8_t digest) {
     E2eResult result = ToE2eResult(status);
     if (status == DecodeStatus::kOk) {
-      result = CheckCounter(CounterOf(counter));
+      result = CheckCounter(CounterOf(counter), digest);
     }
     counters_.Add(result);
     return result;
+  }
+  /// Without the content check (every same-counter frame is a repeat).
+  [[nodiscard]] constexpr E2eResult Check(DecodeStatus status, uint8_t counter) {
+    return Check(status, counter, last_digest_);
+  }
+  /// As above, for a frame (its counter and CRC byte).
+  [[nodiscard]] constexpr E2eResult Check(DecodeStatus status, const CanFrame& frame) {
+    return Check(status, E2eCounterOf(frame), frame.data[0]);
+  }
+
+  /// A receive cycle ended without new data: counted as kNoNewData.
+  constexpr E2eResult NoNewData() {
+    counters_.Add(E2eResult::kNoNewData);
+    return E2eResult::kNoNewData;
   }
 
   /// Forgets the last counter (e.g. at a RunControl start): the next good
@@ -272,17 +304,21 @@ class E2eChecker {
   constexpr uint8_t last_counter() const { return last_counter_; }
 
  private:
-  constexpr E2eResult CheckCounter(uint8_t counter) {
+  constexpr E2eResult CheckCounter(uint8_t counter, uint8_t digest) {
     if (!have_last_) {
       have_last_ = true;
       last_counter_ = counter;
+      last_digest_ = digest;
       return E2eResult::kOk;
     }
     const uint8_t delta = CounterDelta(last_counter_, counter);
-    if (delta == 0) return E2eResult::kRepeated;
+    if (delta == 0) {
+      return digest == last_digest_ ? E2eResult::kRepeated : E2eResult::kWrongSequence;
+    }
     if (delta <= config_.max_delta_counter) {
       // In sequence with the reference (a stray frame in between is ignored).
       last_counter_ = counter;
+      last_digest_ = digest;
       have_candidate_ = false;
       if (delta == 1) return E2eResult::kOk;
       counters_.lost_frames += static_cast<uint32_t>(delta - 1U);
@@ -293,6 +329,7 @@ class E2eChecker {
     // with a valid CRC cannot move the reference of the real stream.
     if (have_candidate_ && counter == NextCounter(candidate_)) {
       last_counter_ = counter;
+      last_digest_ = digest;
       have_candidate_ = false;
       return E2eResult::kOk;
     }
@@ -304,6 +341,7 @@ class E2eChecker {
   Config config_{};
   E2eCounters counters_{};
   uint8_t last_counter_ = 0;
+  uint8_t last_digest_ = 0;  // CRC byte of the last accepted frame
   bool have_last_ = false;
   uint8_t candidate_ = 0;        // counter of the last out-of-sequence frame
   bool have_candidate_ = false;

@@ -173,8 +173,8 @@ inline constexpr std::array<FieldInfo, 4> kStateFields = {{
 }};
 
 // ---------------------------------------------------------------------------
-// Command (firmware -> plant), id 0x02, DLC 8. Byte 7 is reserved (sent 0,
-// ignored on receive).
+// Command (firmware -> plant), id 0x02, DLC 8. Byte 7 = StateDigest, byte 0
+// (CRC) of the State answered (protocol 2).
 
 /// Firmware flag bits (Command byte 6, FirmwareStatus byte 6).
 inline constexpr uint8_t kFwFlagSafeState = 1U << 0;      ///< task is in its safe state (u = 0)
@@ -190,14 +190,18 @@ struct CommandMsg {
   uint8_t counter = 0;       // 0..15
   uint8_t echo_counter = 0;  // 0..15, counter of the State this command answers
   uint8_t flags = 0;         // kFwFlag* bits
+  /// Byte 0 (the E2E CRC) of the State this command answers: with the echo,
+  /// the binding of a Command to a State the plant actually sent (protocol 2).
+  uint8_t state_digest = 0;
 };
 
-inline constexpr std::array<FieldInfo, 5> kCommandFields = {{
+inline constexpr std::array<FieldInfo, 6> kCommandFields = {{
     internal::kCrcField,
     internal::kCounterField,
     internal::Integer("EchoCounter", 12, 4, 0, kCounterModulus - 1),
     internal::Scaled("U", 16, 32, true, kTorqueScale, kTorqueRawMin, kTorqueRawMax),
     internal::Flags(48, kFwFlagNames),
+    internal::Integer("StateDigest", 56, 8, 0, 0xFF),
 }};
 
 // ---------------------------------------------------------------------------
@@ -226,9 +230,10 @@ inline constexpr std::array<FieldInfo, 4> kFaultInjectFields = {{
 }};
 
 // ---------------------------------------------------------------------------
-// RunControl (plant -> firmware), id 0x04, DLC 8. Bits 48..63 reserved (sent
-// 0, ignored). The period must be > 0 for every command (stop carries the
-// run's period).
+// RunControl (plant -> firmware), id 0x04, DLC 8. Bits 48..63: the run's
+// nonce (protocol 2), chosen by the plant for each run and sent in its start;
+// the firmware accepts a stop only with the nonce of the start it took. The
+// period must be > 0 for every command (stop carries the run's period).
 
 enum class RunCommand : uint8_t {
   kStartLockstep = 1,  ///< plant owns time; one period per answered State
@@ -240,14 +245,16 @@ struct RunControlMsg {
   RunCommand command = RunCommand::kStop;
   uint32_t period_ns = 0;  // [ns], > 0 (the receiver rejects 0)
   uint8_t counter = 0;     // 0..15
+  uint16_t run_nonce = 0;  // the run's nonce (start: chosen by the plant; stop: the same)
 };
 
-inline constexpr std::array<FieldInfo, 4> kRunControlFields = {{
+inline constexpr std::array<FieldInfo, 5> kRunControlFields = {{
     internal::kCrcField,
     internal::kCounterField,
     internal::Integer("RunCommand", 12, 4, static_cast<uint8_t>(RunCommand::kStartLockstep),
                       static_cast<uint8_t>(RunCommand::kStop)),
     internal::Integer("PeriodNs", 16, 32, 1, std::numeric_limits<uint32_t>::max()),
+    internal::Integer("RunNonce", 48, 16, 0, 0xFFFF),
 }};
 
 // ---------------------------------------------------------------------------
@@ -263,9 +270,10 @@ enum class PlantMode : uint8_t {
 inline constexpr uint8_t kPlantFlagActuatorSaturated = 1U << 0;  ///< |tau| hit T last period
 inline constexpr uint8_t kPlantFlagDeltaOverride = 1U << 1;      ///< a FaultInject override is on
 inline constexpr uint8_t kPlantFlagE2eErrors = 1U << 2;          ///< rejected frames seen
+inline constexpr uint8_t kPlantFlagCommandTimeout = 1U << 3;  ///< supervision: safe reaction on
 /// Their DBC signal names, bit 0 first.
-inline constexpr std::array<const char*, 3> kPlantFlagNames = {
-    {"ActuatorSaturated", "DeltaOverride", "E2eErrors"}};
+inline constexpr std::array<const char*, 4> kPlantFlagNames = {
+    {"ActuatorSaturated", "DeltaOverride", "E2eErrors", "CommandTimeout"}};
 
 struct PlantStatusMsg {
   PlantMode mode = PlantMode::kIdle;
@@ -498,7 +506,7 @@ template <>
 struct Layout<CommandMsg> : LayoutOf<MessageId::kCommand> {
   template <typename M>
   static constexpr auto Members(M& m) {
-    return std::tie(m.counter, m.echo_counter, m.u_Nm, m.flags);
+    return std::tie(m.counter, m.echo_counter, m.u_Nm, m.flags, m.state_digest);
   }
 };
 
@@ -520,7 +528,7 @@ template <>
 struct Layout<RunControlMsg> : LayoutOf<MessageId::kRunControl> {
   template <typename M>
   static constexpr auto Members(M& m) {
-    return std::tie(m.counter, m.command, m.period_ns);
+    return std::tie(m.counter, m.command, m.period_ns, m.run_nonce);
   }
 };
 
@@ -680,7 +688,7 @@ template <typename Msg>
 [[nodiscard]] E2eResult Receive(const CanFrame& frame, E2eChecker& checker, Msg& msg) {
   Msg decoded{};
   const DecodeStatus status = Decode(frame, decoded);
-  const E2eResult result = checker.Check(status, E2eCounterOf(frame));
+  const E2eResult result = checker.Check(status, frame);
   if (IsNewData(result)) msg = decoded;
   return result;
 }

@@ -13,12 +13,16 @@
 //   1  First version: State 0x01, Command 0x02, FaultInject 0x03, RunControl 0x04,
 //      PlantStatus 0x10, FirmwareStatus 0x11; id = message_id << 4 | node_id;
 //      E2E profile-1-like CRC-8 SAE J1850 over the implicit data id + 4-bit counter.
+//   2  Command byte 7 (was reserved) = StateDigest: byte 0 (CRC) of the State it
+//      answers (binding with EchoCounter); RunControl bits 48..63 (were reserved)
+//      = RunNonce, chosen by the plant per run, a stop must carry the start's;
+//      PlantStatus flag bit 3 = CommandTimeout (the plant's supervision reacted).
 #pragma once
 
 #include <cstdint>
 
 namespace hil::protocol {
 
-inline constexpr uint8_t kProtocolVersion = 1;
+inline constexpr uint8_t kProtocolVersion = 2;
 
 }  // namespace hil::protocol

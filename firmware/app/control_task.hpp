@@ -51,6 +51,9 @@ struct ControlTaskConfig {
   uint32_t safe_recovery = 10;
   // Send a FirmwareStatus heartbeat every this many periods (0: never).
   uint32_t status_every = 100;
+  // E2E: the largest accepted counter step of State and RunControl frames
+  // (2: one lost frame tolerated). The scenario's [e2e] max_counter_gap.
+  uint8_t max_counter_gap = protocol::kDefaultMaxCounterGap;
 };
 
 struct TaskCounters {
@@ -65,6 +68,8 @@ struct TaskCounters {
   uint64_t safe_exits = 0;        // times it was left after safe_recovery healthy periods
   uint64_t rejected_by_controller = 0;
   uint64_t frames_ignored = 0;    // valid frames not meant for us (other ids)
+  uint64_t state_conflicts = 0;   // a second, different State under a counter already used
+  uint64_t stops_unbound = 0;     // RunControl stop/start frames with another run's nonce
   protocol::E2eCounters state_e2e{};  // per-result counts for State frames
   protocol::E2eCounters control_e2e{};  // RunControl frames
 };
@@ -129,6 +134,8 @@ class ControlTask {
       }
     } else {
       ++counters_.stale_periods;
+      (void)state_checker_.NoNewData();
+      counters_.state_e2e = state_checker_.counters();
       if (stale_count_ < config_.stale_limit) ++stale_count_;
       // Keep the reference clock moving with real time.
       ++step_;
@@ -155,6 +162,11 @@ class ControlTask {
   [[nodiscard]] bool stop_requested() const { return stop_; }
   [[nodiscard]] protocol::RunCommand start_command() const { return start_command_; }
   [[nodiscard]] uint32_t announced_period_ns() const { return period_ns_; }
+  [[nodiscard]] uint16_t run_nonce() const { return run_nonce_; }
+  /// Lockstep: a conflicting State arrived (two different States under one
+  /// counter): the two ends no longer agree on the run; the platform ends it
+  /// with an E2E error, never exit 0.
+  [[nodiscard]] bool e2e_fault() const { return e2e_fault_; }
   [[nodiscard]] bool safe() const { return safe_; }
   [[nodiscard]] uint32_t step() const { return step_; }
   [[nodiscard]] const TaskCounters& counters() const { return counters_; }
@@ -173,33 +185,46 @@ class ControlTask {
     if (msg == static_cast<uint8_t>(protocol::MessageId::kState)) {
       protocol::StateMsg s{};
       const protocol::DecodeStatus st = protocol::Decode(f, s);
-      const protocol::E2eResult r = state_checker_.Check(st, s.counter);
+      const protocol::E2eResult r = state_checker_.Check(st, f);
       counters_.state_e2e = state_checker_.counters();
       if (protocol::IsNewData(r)) {
-        // Lockstep: the period this State samples. The plant never skips a
-        // period in lockstep (it re-sends until answered), so each new State
-        // is the next period; the counter only tells new from repeated.
+        // Lockstep: the period this State samples. The plant's counter is
+        // its step mod 16; a State the fault stage dropped is a period this
+        // task never steps on, so the step index moves by the counter's step
+        // (right while fewer than 16 States in a row are lost).
         ++counters_.states_received;
-        if (have_any_state_) ++state_step_;
+        if (have_any_state_) state_step_ += protocol::CounterDelta(latest_.counter, s.counter);
         have_any_state_ = true;
         latest_ = s;
+        latest_digest_ = f.data[0];
         have_new_state_ = true;
         repeat_pending_ = false;
       } else if (r == protocol::E2eResult::kRepeated && steps_taken_ && !have_new_state_) {
         repeat_pending_ = true;
+      } else if (r == protocol::E2eResult::kWrongSequence && have_any_state_ &&
+                 s.counter == latest_.counter) {
+        ++counters_.state_conflicts;
+        if (start_command_ == protocol::RunCommand::kStartLockstep && started_) e2e_fault_ = true;
       }
     } else if (msg == static_cast<uint8_t>(protocol::MessageId::kRunControl)) {
       protocol::RunControlMsg rc{};
       const protocol::DecodeStatus st = protocol::Decode(f, rc);
-      const protocol::E2eResult r = control_checker_.Check(st, rc.counter);
+      // Bound to this run: once started, only frames with the start's nonce
+      // reach the counter check (a forged or stale frame cannot move it).
+      if (st == protocol::DecodeStatus::kOk && started_ && rc.run_nonce != run_nonce_) {
+        ++counters_.stops_unbound;
+        return;
+      }
+      const protocol::E2eResult r = control_checker_.Check(st, f);
       counters_.control_e2e = control_checker_.counters();
-      if (protocol::IsRejected(r)) return;
+      if (!protocol::IsNewData(r)) return;
       if (rc.command == protocol::RunCommand::kStop) {
-        stop_ = true;
+        if (started_) stop_ = true;  // a stop before any start ends nothing
       } else if (!started_) {
         started_ = true;
         start_command_ = rc.command;
         period_ns_ = rc.period_ns;
+        run_nonce_ = rc.run_nonce;
       }
     } else {
       ++counters_.frames_ignored;
@@ -223,6 +248,7 @@ class ControlTask {
       command_.u_Nm = out.u_Nm;
     }
     command_.echo_counter = s.counter;
+    command_.state_digest = latest_digest_;
     command_.counter = protocol::NextCounter(command_.counter);
     if (observer_) observer_->OnStep(lockstep ? step_ : step_ - 1, out);
   }
@@ -233,6 +259,7 @@ class ControlTask {
     ++step_;
     command_.u_Nm = 0.0;
     command_.echo_counter = s.counter;
+    command_.state_digest = latest_digest_;
     command_.counter = protocol::NextCounter(command_.counter);
   }
 
@@ -278,8 +305,8 @@ class ControlTask {
   CanBus& bus_;
   ControlLaw<S> law_;
   StepObserver* observer_ = nullptr;
-  protocol::E2eChecker state_checker_{};
-  protocol::E2eChecker control_checker_{protocol::E2eChecker::Config{15}};
+  protocol::E2eChecker state_checker_{protocol::E2eChecker::Config{config_.max_counter_gap}};
+  protocol::E2eChecker control_checker_{protocol::E2eChecker::Config{config_.max_counter_gap}};
   protocol::StateMsg latest_{};
   protocol::CommandMsg command_{};
   TaskCounters counters_{};
@@ -290,6 +317,8 @@ class ControlTask {
   uint32_t status_tick_ = 0;
   uint32_t period_ns_ = 0;
   uint8_t status_counter_ = 0;
+  uint8_t latest_digest_ = 0;  // CRC byte of latest_: the Command's StateDigest
+  uint16_t run_nonce_ = 0;     // from the start taken
   protocol::RunCommand start_command_ = protocol::RunCommand::kStartLockstep;
   bool have_new_state_ = false;
   bool have_any_state_ = false;
@@ -300,6 +329,7 @@ class ControlTask {
   bool safe_ = false;
   bool input_rejected_ = false;
   bool overrun_flag_ = false;
+  bool e2e_fault_ = false;
 };
 
 }  // namespace hil::app

@@ -15,6 +15,8 @@
 #include <cstdio>
 #include <string>
 
+#include <unistd.h>
+
 #include "common/config/scenario.hpp"
 #include "common/host/cli.hpp"
 #include "common/host/exit_codes.hpp"
@@ -58,6 +60,18 @@ void DefineFlags(CLI::App& app, Args& a) {
       ->check(FiniteIn(0.0, kMaxLatencyS));
 }
 
+// This run's RunControl nonce: fresh per run (clock and pid), never 0, so a
+// stop left on the bus by another run, or forged, does not end this one.
+uint16_t RunNonce() {
+  uint64_t z = static_cast<uint64_t>(hil::host::MonotonicNs()) ^
+               (static_cast<uint64_t>(::getpid()) << 32);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  const uint16_t n = static_cast<uint16_t>(z ^ (z >> 16) ^ (z >> 32) ^ (z >> 48));
+  return n ? n : 1;
+}
+
 hil::plant::PlantNodeOptions OptionsFor(const hil::config::Scenario& s, const Args& a) {
   hil::plant::PlantNodeOptions o;
   o.lockstep = a.bus.lockstep;
@@ -73,6 +87,7 @@ hil::plant::PlantNodeOptions OptionsFor(const hil::config::Scenario& s, const Ar
   o.peer_timeout_s = a.bus.peer_timeout_s;
   o.node_id = s.controller.run.node_id;
   o.quiet = a.bus.quiet;
+  o.run_nonce = RunNonce();
   return o;
 }
 
@@ -132,6 +147,25 @@ hil::host::Json TimingJson(const hil::plant::PlantNodeStats& st, const hil::bus:
       {"send_failures", st.send_failures},
       {"plant_overruns", st.plant_overruns}};
   hil::host::AddBusStats(timing["bus"], bs, "");
+  // The Command stream's E2E receive state machine, every result, and the binding.
+  hil::host::Json e2e;
+  for (std::size_t i = 0; i < hil::protocol::kE2eResultCount; ++i) {
+    const auto r = static_cast<E2eResult>(i);
+    e2e[hil::protocol::ToString(r)] = st.command_e2e.Of(r);
+  }
+  e2e["lost_frames"] = st.command_e2e.lost_frames;
+  e2e["unbound"] = st.commands_unbound;
+  e2e["over_limit"] = st.commands_over_limit;
+  e2e["bound_rejected"] = st.bound_commands_rejected;
+  e2e["states_lost_by_fault_stage"] = st.states_lost_by_stage;
+  timing["e2e_commands"] = e2e;
+  timing["supervision"] = hil::host::Json{
+      {"periods_without_command", st.periods_without_command},
+      {"safe_periods", st.safe_periods},
+      {"safe_entries", st.safe_entries},
+      {"first_safe_step", st.first_safe_step},
+      {"last_command_step", st.last_command_step}};
+  timing["run_nonce"] = st.run_nonce;
   return timing;
 }
 

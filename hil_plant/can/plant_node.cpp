@@ -18,6 +18,9 @@ const char* ToString(PlantRunStatus s) {
     case PlantRunStatus::kInterrupted: return "interrupted";
     case PlantRunStatus::kVersionMismatch:
       return "the firmware speaks another protocol version (see FirmwareStatus)";
+    case PlantRunStatus::kE2eDivergence:
+      return "E2E error: the firmware's answer to the current State was refused "
+             "(wrong sequence): the two ends no longer agree (see metrics.json e2e)";
   }
   return "?";
 }
@@ -33,7 +36,8 @@ PlantNode::PlantNode(const config::Scenario& scenario, const PlantNodeOptions& o
       plant_(PlantConfigFor(scenario, 1.0 / options.sim.control_rate_hz), node_,
              options.sim.command_latency_s),
       progress_("hil-plant", options.quiet, 0.0),
-      period_latency_s_(std::nan("")) {
+      period_latency_s_(std::nan("")),
+      nonce_(options.run_nonce) {
   if (!o_.lockstep) latencies_.reserve(static_cast<std::size_t>(n_) + 16);
 }
 
@@ -43,13 +47,17 @@ void PlantNode::Send(const protocol::CanFrame& f) {
 
 void PlantNode::SendState() {
   if (o_.lockstep) {
-    Send(plant_.StateFrame());
+    // Through the seeded fault stage: 0, 1 or 2 copies (LockstepPlant).
+    const StateOut out = plant_.StateFrames();
+    for (int i = 0; i < out.copies; ++i) Send(out.frame);
   } else {
     // Real time: +1 per State sent, so that periods the plant integrated
     // without publishing (it woke late) do not look like lost frames to the
-    // firmware's E2E check.
+    // firmware's E2E check. The last 16 stay answerable (binding).
     const uint8_t c = protocol::CounterOf(state_frames_++);
-    Send(StateFrameOf(plant_.emulator(), node_, c));
+    const protocol::CanFrame f = StateFrameOf(plant_.emulator(), node_, c);
+    plant_.port().NoteStateSent(c, f.data[0], false);
+    Send(f);
   }
   ++own_.states_sent;
 }
@@ -57,8 +65,9 @@ void PlantNode::SendState() {
 void PlantNode::SendRunControl(protocol::RunCommand cmd) {
   protocol::CanFrame f{};
   (void)protocol::Encode(
-      protocol::RunControlMsg{cmd, static_cast<uint32_t>(period_ns_), run_control_counter_}, node_,
-      f);
+      protocol::RunControlMsg{cmd, static_cast<uint32_t>(period_ns_), run_control_counter_,
+                              nonce_},
+      node_, f);
   run_control_counter_ = protocol::NextCounter(run_control_counter_);
   Send(f);
 }
@@ -72,7 +81,8 @@ void PlantNode::SendPlantStatus(bool saturated) {
   m.flags = static_cast<uint8_t>(
       (saturated ? protocol::kPlantFlagActuatorSaturated : 0) |
       (plant_.emulator().delta_override_active() ? protocol::kPlantFlagDeltaOverride : 0) |
-      (rejected > 0 ? protocol::kPlantFlagE2eErrors : 0));
+      (rejected > 0 ? protocol::kPlantFlagE2eErrors : 0) |
+      (plant_.emulator().safe_reaction() ? protocol::kPlantFlagCommandTimeout : 0));
   m.counter = status_counter_;
   status_counter_ = protocol::NextCounter(status_counter_);
   protocol::CanFrame f{};
@@ -111,6 +121,7 @@ void PlantNode::AcceptRealTime(const protocol::CanFrame& f) {
   const double at_s =
       std::max(plant_.emulator().time_s(), static_cast<double>(rx_ns - t0_ns_) * 1e-9);
   (void)plant_.emulator().ScheduleCommand(c.u_Nm, at_s);
+  fresh_command_ = true;
   const double lat =
       static_cast<double>(rx_ns - state_sent_ns_[c.echo_counter % protocol::kCounterModulus]) *
       1e-9;
@@ -118,6 +129,25 @@ void PlantNode::AcceptRealTime(const protocol::CanFrame& f) {
   period_latency_s_ = lat;
   ++own_.commands_applied;
   last_command_ns_ = rx_ns;
+}
+
+void PlantNode::NoteRecord(const PeriodRecord& rec, bool fresh) {
+  if (fresh) own_.last_command_step = static_cast<int64_t>(rec.step);
+  if (rec.plant_safe && own_.first_safe_step < 0) own_.first_safe_step = static_cast<int64_t>(rec.step);
+}
+
+// Lockstep, the firmware gone: the drive does what it would on its own
+// clock. A few more periods with no Command, under supervision (held, then
+// the safe reaction after timeout_periods), logged, before the run ends as
+// a peer timeout.
+void PlantNode::SuperviseAfterPeerLoss() {
+  const uint64_t extra = plant_.emulator().config().supervision.timeout_periods + 10U;
+  for (uint64_t i = 0; i < extra && plant_.step() < n_; ++i) {
+    const PeriodRecord rec = plant_.Advance();
+    recorder_.Record(rec, plant_.command_Nm(), nullptr, std::nan(""));
+    NoteRecord(rec, false);
+    ++own_.periods;
+  }
 }
 
 void PlantNode::Poll() {
@@ -154,6 +184,7 @@ void PlantNode::ServiceStart(bool /*waited_out*/, int64_t now_ns) {
   if (o_.lockstep) {
     SendRunControl(protocol::RunCommand::kStartLockstep);
     SendState();
+    ServiceLockstep(false);  // State 0 may be decided by the fault stage already
     return;
   }
   // Real time starts with the start frame: t = 0 is this instant on our
@@ -169,18 +200,29 @@ void PlantNode::ServiceStart(bool /*waited_out*/, int64_t now_ns) {
 
 void PlantNode::ServiceLockstep(bool waited_out) {
   if (phase_ != Phase::kRunning) return;
-  if (plant_.answered()) {
-    const PeriodRecord rec = plant_.Advance();
-    recorder_.Record(rec, plant_.command_Nm(), nullptr, std::nan(""));
-    ++own_.periods;
-    if (rec.step % kPlantStatusEvery == kPlantStatusEvery - 1) SendPlantStatus(rec.saturated);
-    progress_.Show(plant_.step(), n_, "lockstep");
-    if (plant_.step() >= n_) {
-      Finish(PlantRunStatus::kOk);
-      return;
+  if (plant_.bound_commands_rejected() > 0) {
+    Finish(PlantRunStatus::kE2eDivergence);
+    return;
+  }
+  if (plant_.ready()) {
+    // Answered, or decided by the fault stage (no answer can come): advance,
+    // and go on at once while the next period is decided too (no waiting
+    // for a frame that was never sent).
+    while (plant_.ready()) {
+      const bool fresh = plant_.answered();
+      const PeriodRecord rec = plant_.Advance();
+      recorder_.Record(rec, plant_.command_Nm(), nullptr, std::nan(""));
+      NoteRecord(rec, fresh);
+      ++own_.periods;
+      if (rec.step % kPlantStatusEvery == kPlantStatusEvery - 1) SendPlantStatus(rec.saturated);
+      progress_.Show(plant_.step(), n_, "lockstep");
+      if (plant_.step() >= n_) {
+        Finish(PlantRunStatus::kOk);
+        return;
+      }
+      waits_ = 0;
+      SendState();
     }
-    waits_ = 0;
-    SendState();
     return;
   }
   if (!waited_out) return;
@@ -189,6 +231,7 @@ void PlantNode::ServiceLockstep(bool waited_out) {
   const bool first = plant_.step() == 0;
   const double limit_s = first ? o_.start_timeout_s : o_.peer_timeout_s;
   if (++waits_ > static_cast<int64_t>(limit_s / o_.wait_slice_s) + 1) {
+    if (!first) SuperviseAfterPeerLoss();
     Finish(first ? PlantRunStatus::kStartTimeout : PlantRunStatus::kPeerTimeout);
     return;
   }
@@ -212,8 +255,20 @@ void PlantNode::TickRealTime(int64_t now_ns) {
   const uint64_t elapsed = static_cast<uint64_t>((now_ns - t0_ns_) / period_ns_);
   const uint64_t target =
       std::min<uint64_t>(n_, std::max<uint64_t>(elapsed, plant_.emulator().step() + 1));
+  const model::SupervisionConfig& sup = plant_.emulator().config().supervision;
   while (plant_.emulator().step() < target) {
+    // Supervision: a period with no bound, fresh Command counts toward the
+    // drive's timeout; at timeout_periods in a row, the safe reaction.
+    const bool fresh = fresh_command_;
+    fresh_command_ = false;
+    missed_ = fresh ? 0 : (missed_ < UINT32_MAX ? missed_ + 1 : missed_);
+    if (!fresh) ++own_.periods_without_command;
+    const bool safe = missed_ >= sup.timeout_periods;
+    if (safe && !plant_.emulator().safe_reaction()) ++own_.safe_entries;
+    plant_.emulator().SetSafeReaction(safe);
     const PeriodRecord rec = plant_.emulator().AdvancePeriod();
+    if (rec.plant_safe) ++own_.safe_periods;
+    NoteRecord(rec, fresh);
     recorder_.Record(rec, rec.u_Nm, nullptr, period_latency_s_);
     period_latency_s_ = std::nan("");
     ++own_.periods;
@@ -237,7 +292,15 @@ PlantNodeStats PlantNode::stats() const {
   if (o_.lockstep) {
     s.commands_applied = plant_.commands_applied();
     s.commands_stale = plant_.commands_stale();
+    s.periods_without_command = plant_.periods_without_command();
+    s.safe_periods = plant_.safe_periods();
+    s.safe_entries = plant_.safe_entries();
+    s.states_lost_by_stage = plant_.states_unanswerable();
+    s.bound_commands_rejected = plant_.bound_commands_rejected();
   }
+  s.commands_unbound = pc.commands_unbound;
+  s.commands_over_limit = pc.commands_over_limit;
+  s.run_nonce = nonce_;
   s.fault_frames_applied = pc.fault_frames_applied;
   s.frames_other = pc.frames_other;
   s.unknown_ids = pc.unknown_ids;

@@ -43,6 +43,7 @@ struct PlantNodeOptions {
   double wait_slice_s = 0.1;        // one wait of the shell; lockstep re-send interval [s]
   int node_id = 1;
   bool quiet = false;
+  uint16_t run_nonce = 0;           // RunControl nonce of this run (the shell draws it)
 };
 
 struct PlantNodeStats {
@@ -56,6 +57,16 @@ struct PlantNodeStats {
   uint64_t unknown_ids = 0;         // ids that are no message of the protocol
   uint64_t send_failures = 0;
   uint64_t plant_overruns = 0;      // real time: ticks woken later than a period
+  uint64_t commands_unbound = 0;    // CRC-valid Commands answering no State sent (binding)
+  uint64_t commands_over_limit = 0; // bound Commands with |u| above the limit: rejected
+  uint64_t bound_commands_rejected = 0;  // lockstep: a bound answer refused by E2E
+  uint64_t periods_without_command = 0;  // integrated without a fresh Command
+  uint64_t safe_periods = 0;        // supervision: periods under the safe reaction
+  uint64_t safe_entries = 0;        // times the safe reaction began
+  uint64_t states_lost_by_stage = 0;  // lockstep: States the fault stage kept from the firmware
+  int64_t first_safe_step = -1;     // first period under the safe reaction (-1: none)
+  int64_t last_command_step = -1;   // last period a fresh Command was applied in (-1: none)
+  uint16_t run_nonce = 0;           // this run's RunControl nonce
   uint8_t firmware_protocol_version = 0;  // from its FirmwareStatus (0: not seen)
   protocol::E2eCounters command_e2e{};
   protocol::E2eCounters fault_e2e{};
@@ -69,7 +80,8 @@ enum class PlantRunStatus {
   kStartTimeout,
   kPeerTimeout,
   kInterrupted,
-  kVersionMismatch
+  kVersionMismatch,
+  kE2eDivergence,  ///< lockstep: a bound Command refused by E2E: the ends disagree
 };
 
 [[nodiscard]] const char* ToString(PlantRunStatus s);
@@ -116,6 +128,8 @@ class PlantNode {
   void SendPlantStatus(bool saturated);
   void Finish(PlantRunStatus s);
   void AcceptRealTime(const protocol::CanFrame& f);
+  void NoteRecord(const PeriodRecord& rec, bool fresh);
+  void SuperviseAfterPeerLoss();
 
   const PlantNodeOptions& o_;
   bus::CanBus& bus_;
@@ -139,6 +153,9 @@ class PlantNode {
   uint32_t state_frames_ = 0;          // +1 per State sent: the E2E counter
   int64_t state_sent_ns_[protocol::kCounterModulus] = {};
   double period_latency_s_ = 0;        // latency of the period's Command (NaN: none)
+  bool fresh_command_ = false;         // real time: a bound Command arrived this period
+  uint32_t missed_ = 0;                // real time: periods in a row without one
+  uint16_t nonce_ = 0;                 // this run's RunControl nonce
   std::vector<double> latencies_;      // reserved before the run
 };
 

@@ -16,6 +16,7 @@
 
 #include "common/model/actuator_model.hpp"
 #include "common/model/fault_schedule.hpp"
+#include "common/model/link_faults.hpp"
 
 namespace hil::plant {
 
@@ -25,6 +26,10 @@ struct PlantEmulatorConfig {
   model::FaultSchedule schedule = model::FaultSchedule::Healthy();
   double period_s = 1e-3;
   double max_substep_s = 2.5e-4;
+  model::SensorFaultConfig sensor{};         // [fault.sensor]: what the State reports
+  model::SupervisionConfig supervision{};    // [plant.supervision]: the drive's timeout
+  model::BusFaultConfig bus_faults{};        // [fault.bus]: the seeded link fault stage
+  uint8_t max_counter_gap = 2;               // [e2e]: largest accepted counter step
 };
 
 // What happened over one period [t_k, t_{k+1}).
@@ -36,6 +41,7 @@ struct PeriodRecord {
   double tau_Nm;          // actuator output for it, eq. (3)
   double delta;           // Δ at the end of the period
   bool saturated;         // |Δ u| ≥ T for that command
+  bool plant_safe;        // the drive's safe reaction (supervision) held this period
 };
 
 class PlantEmulator {
@@ -79,6 +85,30 @@ class PlantEmulator {
   void ClearDeltaOverride() { override_active_ = false; }
   [[nodiscard]] bool delta_override_active() const { return override_active_; }
 
+  // Supervision: while on, the drive ignores the held command and applies its
+  // safe reaction torque (computed from its own state at each period's start).
+  void SetSafeReaction(bool on) { safe_reaction_ = on; }
+  [[nodiscard]] bool safe_reaction() const { return safe_reaction_; }
+
+  // What the position sensor reports now (the truth, unless a [fault.sensor]
+  // fault is on: stuck at the value it had when the fault began, or a spike).
+  [[nodiscard]] model::PlantState SensedState() {
+    model::PlantState s = state_;
+    const model::SensorFaultConfig& f = config_.sensor;
+    const double t = time_s();
+    if (f.stuck_s > 0 && t >= f.stuck_from_s && t < f.stuck_from_s + f.stuck_s) {
+      if (!stuck_captured_) {
+        stuck_value_ = state_;
+        stuck_captured_ = true;
+      }
+      s = stuck_value_;
+    }
+    if (f.spike_at_s >= 0 && t >= f.spike_at_s && t < f.spike_at_s + config_.period_s) {
+      s.position_rad += f.spike_rad;
+    }
+    return s;
+  }
+
   [[nodiscard]] double DeltaAt(double t_s) const {
     return override_active_ ? override_delta_ : config_.schedule.ValueAt(t_s);
   }
@@ -93,8 +123,11 @@ class PlantEmulator {
     rec.start = state_;
     double t = t0;
     double delta = DeltaAt(t0);
+    const bool safe = safe_reaction_;
+    const double safe_u = model::SafeReactionTorque(config_.supervision, state_.velocity_rad_s);
     while (t < t1) {
       ApplyDue(t);
+      const double u = safe ? safe_u : u_Nm_;
       double next = override_active_ ? t1 : config_.schedule.NextSwitchIn(t, t1);
       if (pending_count_ > 0 && pending_[0].at_s > t && pending_[0].at_s < next) {
         next = pending_[0].at_s;
@@ -102,17 +135,19 @@ class PlantEmulator {
       // A breakpoint within 1 ns of the period's end is the period's end.
       if (t1 - next < 1e-9) next = t1;
       delta = DeltaAt(t);
-      const double tau = model::ActuatorOutput(delta, u_Nm_, config_.params.torque_limit_Nm);
+      const double tau = model::ActuatorOutput(delta, u, config_.params.torque_limit_Nm);
       state_ = model::IntegrateSegment(config_.params, state_, tau, next - t,
                                        config_.max_substep_s);
       t = next;
     }
     ++step_;
     // Report the command and Δ of the period's last segment.
-    rec.u_Nm = u_Nm_;
+    const double u_end = safe ? safe_u : u_Nm_;
+    rec.u_Nm = u_end;
     rec.delta = delta;
-    rec.tau_Nm = model::ActuatorOutput(delta, u_Nm_, config_.params.torque_limit_Nm);
-    rec.saturated = model::IsSaturated(delta, u_Nm_, config_.params.torque_limit_Nm);
+    rec.tau_Nm = model::ActuatorOutput(delta, u_end, config_.params.torque_limit_Nm);
+    rec.saturated = model::IsSaturated(delta, u_end, config_.params.torque_limit_Nm);
+    rec.plant_safe = safe;
     return rec;
   }
 
@@ -142,6 +177,9 @@ class PlantEmulator {
   std::size_t pending_count_ = 0;
   bool override_active_ = false;
   double override_delta_ = 1.0;
+  bool safe_reaction_ = false;
+  bool stuck_captured_ = false;
+  model::PlantState stuck_value_{};
 };
 
 }  // namespace hil::plant

@@ -19,6 +19,7 @@ bool RunLog::WriteCsv(const std::string& path, std::string* error) const {
       "theta_hat1,theta_hat2,theta_hat3,theta_hat4",
       f);
   if (with_latency_) std::fputs(",latency_s", f);
+  std::fputs(",plant_safe", f);  // 1: the drive's supervision reaction (no fresh Command)
   std::fputc('\n', f);
   for (const LogRow& r : rows_) {
     std::fprintf(f, "%.6f,%.9g,%.9g,%.6e,%.9g,%.9g,%.9g,%.9g,%.4f,%.9g,%.9g,%.9g,%.9g", r.t_s,
@@ -32,6 +33,7 @@ bool RunLog::WriteCsv(const std::string& path, std::string* error) const {
         std::fputs(",", f);
       }
     }
+    std::fputs(r.plant_safe ? ",1" : ",0", f);
     std::fputc('\n', f);
   }
   const bool ok = std::fflush(f) == 0 && !std::ferror(f);

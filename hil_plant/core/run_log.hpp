@@ -27,6 +27,7 @@ struct LogRow {
   double delta;
   double theta_hat[4];
   double latency_s;  // command latency (real-time runs); NaN when not measured
+  bool plant_safe;   // the drive's supervision held its safe reaction this period
 };
 
 class RunLog {
@@ -67,12 +68,13 @@ class RunRecorder {
   /// on this side) and the measured command latency [s] (NaN: not measured).
   void Record(const PeriodRecord& rec, double u_Nm, const double* theta_hat, double latency_s) {
     const control::ReferenceSample<double> ref = reference_.At(rec.t_s);
+    if (rec.plant_safe) u_Nm = rec.u_Nm;  // the drive's own torque, not the held command
     AddPeriod(metrics_, rec, ref.position_rad, u_Nm);
     if (!log_ || rec.step % stride_ != 0) return;
     const double nan = std::nan("");
     LogRow row{rec.t_s, rec.start.position_rad, ref.position_rad, rec.start.velocity_rad_s,
                ref.velocity_rad_s, u_Nm, rec.tau_Nm, rec.delta, {nan, nan, nan, nan},
-               latency_s};
+               latency_s, rec.plant_safe};
     if (theta_hat) {
       for (int j = 0; j < 4; ++j) row.theta_hat[j] = theta_hat[j];
     }

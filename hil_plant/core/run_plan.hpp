@@ -40,6 +40,10 @@ struct SimOptions {
   c.schedule = s.plant.schedule;
   c.period_s = period_s;
   c.max_substep_s = s.controller.run.max_substep_s;
+  c.sensor = s.plant.sensor;
+  c.supervision = s.plant.supervision;
+  c.bus_faults = s.plant.bus_faults;
+  c.max_counter_gap = static_cast<uint8_t>(s.controller.e2e.max_counter_gap);
   return c;
 }
 

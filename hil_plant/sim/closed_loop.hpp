@@ -47,6 +47,7 @@ template <typename S>
   app::ControlTaskConfig task_config;
   task_config.law = config::LawConfigFor(scenario.controller, period_s);
   task_config.node_id = node;
+  task_config.max_counter_gap = scenario.controller.e2e.max_counter_gap;
   app::ControlTask<S> task(task_config, bus.a());
   LatestStep latest;
   task.set_observer(&latest);
@@ -61,16 +62,18 @@ template <typename S>
   protocol::CanFrame f{};
   (void)protocol::Encode(
       protocol::RunControlMsg{protocol::RunCommand::kStartLockstep,
-                              static_cast<uint32_t>(std::llround(period_s * 1e9)), 0},
+                              static_cast<uint32_t>(std::llround(period_s * 1e9)), 0, 0},
       node, f);
   (void)bus.b().Send(f);
   task.Poll();
   for (uint64_t k = 0; k < n; ++k) {
-    (void)bus.b().Send(plant.StateFrame());
+    // State k through the seeded fault stage (the same stage hil-plant runs).
+    const StateOut out = plant.StateFrames();
+    for (int c = 0; c < out.copies; ++c) (void)bus.b().Send(out.frame);
     task.Poll();
     (void)task.ServiceLockstep();
     while (bus.b().Receive(f)) (void)plant.Offer(f);
-    if (!plant.answered()) return false;
+    if (!plant.ready()) return false;
     const PeriodRecord rec = plant.Advance();
     recorder.Record(rec, plant.command_Nm(), latest.theta_hat, std::nan(""));
     if (progress && k % progress_every == 0) progress(k, n);

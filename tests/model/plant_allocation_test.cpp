@@ -44,7 +44,7 @@ TEST(PlantAllocation, LockstepPeriodsMakeNoHeapAllocation) {
     counter = hil::protocol::NextCounter(counter);
     hil::protocol::CanFrame cmd{};
     (void)hil::protocol::Encode(hil::protocol::CommandMsg{-0.5 * s.position_rad, counter,
-                                                           s.counter, 0},
+                                                           s.counter, 0, state.data[0]},
                                 0, cmd);
     ASSERT_TRUE(plant.Offer(cmd));
     const hil::plant::PeriodRecord rec = plant.Advance();

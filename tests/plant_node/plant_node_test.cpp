@@ -20,6 +20,7 @@ namespace {
 
 using hil::plant::PlantNode;
 using hil::plant::PlantNodeOptions;
+using hil::plant::PlantNodeStats;
 using hil::plant::PlantRunStatus;
 namespace protocol = hil::protocol;
 
@@ -176,9 +177,25 @@ TEST(PlantNodeTest, SilentFirmwareEndsWithPeerTimeout) {
   bench.firmware_alive = false;
   bench.RunToEnd(1000);
   EXPECT_EQ(bench.node.status(), PlantRunStatus::kPeerTimeout);
-  EXPECT_EQ(bench.node.stats().periods, 50u);
+  // 50 answered periods, then the drive's own: timeout_periods + 10 more
+  // without Commands, under supervision, before the run ends.
+  const uint32_t n = s.plant.supervision.timeout_periods;
+  const PlantNodeStats st = bench.node.stats();
+  EXPECT_EQ(st.periods, 50u + n + 10u);
   // Re-sent every slice until the peer timeout (0.5 s / 0.1 s + 1 waits).
-  EXPECT_EQ(bench.node.stats().states_resent, 6u);
+  EXPECT_EQ(st.states_resent, 6u);
+  // Safe state within N periods of the last good Command, from the log.
+  EXPECT_EQ(st.last_command_step, 49);
+  EXPECT_EQ(st.first_safe_step, 49 + static_cast<int64_t>(n));
+  const auto& rows = bench.log.rows();
+  ASSERT_EQ(rows.size(), 50u + n + 10u);
+  for (std::size_t k = 50; k < rows.size(); ++k) {
+    const bool safe = k >= 50 + n - 1;
+    EXPECT_EQ(rows[k].plant_safe, safe) << "period " << k;
+    if (safe) {
+      EXPECT_EQ(rows[k].tau_Nm, 0.0) << "STO: tau = 0 in period " << k;
+    }
+  }
 }
 
 TEST(PlantNodeTest, OtherProtocolVersionIsRefused) {
@@ -207,8 +224,13 @@ TEST(PlantNodeTest, CommandBeforeAnyStateIsNeverApplied) {
             protocol::EncodeStatus::kOk);
   EXPECT_FALSE(plant.Offer(f)) << "State 0 was never sent: nothing to answer";
   EXPECT_FALSE(plant.answered());
-  (void)plant.StateFrame();
-  ASSERT_EQ(protocol::Encode(protocol::CommandMsg{2.0, 2, 0, 0}, 0, f),
+  const protocol::CanFrame state = plant.StateFrame();
+  ASSERT_EQ(protocol::Encode(protocol::CommandMsg{2.0, 2, 0, 0, 0x5A}, 0, f),
+            protocol::EncodeStatus::kOk);
+  if (state.data[0] != 0x5A) {
+    EXPECT_FALSE(plant.Offer(f)) << "echo right, digest wrong: answers no State sent";
+  }
+  ASSERT_EQ(protocol::Encode(protocol::CommandMsg{2.0, 2, 0, 0, state.data[0]}, 0, f),
             protocol::EncodeStatus::kOk);
   EXPECT_TRUE(plant.Offer(f));
   EXPECT_EQ(plant.command_Nm(), 2.0);

@@ -261,7 +261,8 @@ Signals Expected(const CanFrame& f, const CommandMsg& m) {
           {"SafeState", Bit(m.flags, 0)},
           {"StateStale", Bit(m.flags, 1)},
           {"InputRejected", Bit(m.flags, 2)},
-          {"Overrun", Bit(m.flags, 3)}};
+          {"Overrun", Bit(m.flags, 3)},
+          {"StateDigest", m.state_digest}};
 }
 Signals Expected(const CanFrame& f, const FaultInjectMsg& m) {
   return {{"Crc", f.data[0]},
@@ -273,7 +274,8 @@ Signals Expected(const CanFrame& f, const RunControlMsg& m) {
   return {{"Crc", f.data[0]},
           {"Counter", m.counter},
           {"RunCommand", static_cast<double>(m.command)},
-          {"PeriodNs", m.period_ns}};
+          {"PeriodNs", m.period_ns},
+          {"RunNonce", m.run_nonce}};
 }
 Signals Expected(const CanFrame& f, const PlantStatusMsg& m) {
   return {{"Crc", f.data[0]},
@@ -283,6 +285,7 @@ Signals Expected(const CanFrame& f, const PlantStatusMsg& m) {
           {"ActuatorSaturated", Bit(m.flags, 0)},
           {"DeltaOverride", Bit(m.flags, 1)},
           {"E2eErrors", Bit(m.flags, 2)},
+          {"CommandTimeout", Bit(m.flags, 3)},
           {"ProtocolVersion", m.protocol_version}};
 }
 Signals Expected(const CanFrame& f, const FirmwareStatusMsg& m) {
@@ -350,16 +353,19 @@ TEST(DbcAgreementTest, RandomMessagesDecodeTheSameThroughTheDbc) {
   auto node = [&rng]() { return static_cast<uint8_t>(rng() % 16); };
   for (int i = 0; i < 3000; ++i) {
     ExpectDbcAgrees(StateMsg{uniform(-134.2, 134.2), uniform(-838.8, 838.8), nibble()}, node());
-    ExpectDbcAgrees(CommandMsg{uniform(-2147.0, 2147.0), nibble(), nibble(), nibble()}, node());
+    ExpectDbcAgrees(CommandMsg{uniform(-2147.0, 2147.0), nibble(), nibble(), nibble(),
+                               static_cast<uint8_t>(rng())},
+                    node());
     ExpectDbcAgrees(
         FaultInjectMsg{(rng() & 1) ? FaultMode::kOverrideDelta : FaultMode::kFollowSchedule,
                        uniform(1e-4, 1.0), nibble()},
         node());
     ExpectDbcAgrees(RunControlMsg{static_cast<RunCommand>(1 + rng() % 3),
-                                  static_cast<uint32_t>(1 + rng() % 0xFFFFFFFEULL), nibble()},
+                                  static_cast<uint32_t>(1 + rng() % 0xFFFFFFFEULL), nibble(),
+                                  static_cast<uint16_t>(rng())},
                     node());
     ExpectDbcAgrees(PlantStatusMsg{static_cast<PlantMode>(rng() % 4), static_cast<uint32_t>(rng()),
-                                   static_cast<uint8_t>(rng() & 0x07), kProtocolVersion, nibble()},
+                                   static_cast<uint8_t>(rng() & 0x0F), kProtocolVersion, nibble()},
                     node());
     ExpectDbcAgrees(
         FirmwareStatusMsg{static_cast<TaskState>(rng() % 3), static_cast<uint16_t>(rng()),

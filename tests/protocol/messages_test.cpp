@@ -385,8 +385,13 @@ TEST(ReceiveTest, AppliesOnlyNewDataAndCountsTheRest) {
   EXPECT_EQ(Receive(frame, checker, applied), E2eResult::kOk);
   EXPECT_EQ(applied.position_rad, 1.0);
 
+  CanFrame same = frame;
+  EXPECT_EQ(Receive(same, checker, applied), E2eResult::kRepeated);  // the same frame again
+  EXPECT_EQ(applied.position_rad, 1.0);
+
   ASSERT_EQ(Encode(StateMsg{2.0, 0.0, 15}, 0, frame), EncodeStatus::kOk);
-  EXPECT_EQ(Receive(frame, checker, applied), E2eResult::kRepeated);
+  EXPECT_EQ(Receive(frame, checker, applied), E2eResult::kWrongSequence)
+      << "another frame under a used counter is a conflict, not a repeat";
   EXPECT_EQ(applied.position_rad, 1.0);
 
   ASSERT_EQ(Encode(StateMsg{3.0, 0.0, 0}, 0, frame), EncodeStatus::kOk);  // wrap 15 -> 0
@@ -396,7 +401,7 @@ TEST(ReceiveTest, AppliesOnlyNewDataAndCountsTheRest) {
   frame.data[0] ^= 0x40;
   EXPECT_EQ(Receive(frame, checker, applied), E2eResult::kOk);
   EXPECT_EQ(applied.position_rad, 3.0);
-  EXPECT_EQ(checker.counters().Rejected(), 1U);
+  EXPECT_EQ(checker.counters().Rejected(), 2U);
 }
 
 }  // namespace

@@ -135,6 +135,7 @@ class FirmwareProcess {
     app::ControlTaskConfig tc;
     tc.law = config::LawConfigFor(c, 1.0 / rate_hz);
     tc.node_id = static_cast<uint8_t>(c.run.node_id);
+    tc.max_counter_gap = static_cast<uint8_t>(c.e2e.max_counter_gap);
     return tc;
   }
 
@@ -215,6 +216,16 @@ class FirmwareProcess {
       }
       silent_waits = 0;
       task_.Poll();
+      if (task_.e2e_fault()) {
+        // Two different States under one counter: not the run the plant
+        // runs (a forged or stray State got through). Stop, never exit 0.
+        std::fprintf(stderr,
+                     "hil-firmware: E2E error: conflicting States under one counter (%" PRIu64
+                     " conflicts, %u frames rejected): the run is not what the plant runs\n",
+                     task_.counters().state_conflicts, task_.rejected_frames());
+        r.status = ExitCode::kPeerTimeout;
+        return;
+      }
       if (task_.ServiceLockstep()) ++r.periods;
     }
   }
@@ -295,6 +306,15 @@ class FirmwareProcess {
     line_of("round trip (command -> next state)", t.round_trip);
   }
 
+  [[nodiscard]] static host::Json E2eJson(const protocol::E2eCounters& c) {
+    host::Json j;
+    for (std::size_t i = 0; i < protocol::kE2eResultCount; ++i) {
+      j[protocol::ToString(static_cast<protocol::E2eResult>(i))] = c.by_result[i];
+    }
+    j["lost_frames"] = c.lost_frames;
+    return j;
+  }
+
   [[nodiscard]] host::Json FirmwareJson(const LoopReport& r) const {
     const app::TaskCounters& k = task_.counters();
     const bus::BusStats bs = bus_.Stats();
@@ -316,6 +336,11 @@ class FirmwareProcess {
                  {"rejected_frames", task_.rejected_frames()},
                  {"frames_ignored", k.frames_ignored},
                  {"state_e2e", e2e},
+                 {"run_control_e2e", E2eJson(k.control_e2e)},
+                 {"state_conflicts", k.state_conflicts},
+                 {"run_control_unbound", k.stops_unbound},
+                 {"run_nonce", task_.run_nonce()},
+                 {"e2e_fault", task_.e2e_fault()},
                  {"heap_allocations_in_loop", r.allocations},
                  {"page_faults_in_loop", r.page_faults},
                  {"loop_periods", r.periods},

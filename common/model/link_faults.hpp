@@ -1,0 +1,142 @@
+// Seeded faults of the link between firmware and plant (the scenario's
+// [fault.bus] table) and of the plant's sensor ([fault.sensor]), and the
+// drive's command supervision ([plant.supervision]).
+//
+// The fault stage is stateless and counter-based: the fate of the frame of
+// direction d in period k is a pure function of (seed, d, k) (splitmix64 of
+// the three), never of a random generator's position. So hil-sim, hil-plant
+// over vcan0 and the MCU's SIL image decide the same fate for the same frame
+// whatever order they ask in, and a run with faults repeats exactly.
+//
+// MCU-safe: no heap, no exceptions, no I/O.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+namespace hil::model {
+
+/// Which way a frame travels.
+enum class LinkDirection : uint8_t {
+  kState = 1,    ///< plant -> firmware
+  kCommand = 2,  ///< firmware -> plant
+};
+
+/// [fault.bus]: what the fault stage does to the State and Command frames.
+/// Shares are probabilities per frame, in [0, 1]; all zero = a healthy link.
+struct BusFaultConfig {
+  uint64_t seed = 1;
+  double loss_share = 0.0;       ///< frames lost at random, each direction
+  double burst_share = 0.0;      ///< share of bursts: blocks of burst_periods lost together
+  uint32_t burst_periods = 1;    ///< length of one burst [periods], >= 1
+  double outage_start_s = 0.0;   ///< start of a total outage (both directions) [s]
+  double outage_s = 0.0;         ///< its length [s]; 0: none
+  double duplicate_share = 0.0;  ///< frames delivered twice
+  double corrupt_share = 0.0;    ///< frames delivered with one bit flipped (bits 0..63)
+  double delay_s = 0.0;          ///< fixed extra delay of every Command [s]
+  double jitter_s = 0.0;         ///< plus a uniform [0, jitter_s) per Command [s]
+
+  [[nodiscard]] bool active() const {
+    return loss_share > 0 || burst_share > 0 || outage_s > 0 || duplicate_share > 0 ||
+           corrupt_share > 0 || delay_s > 0 || jitter_s > 0;
+  }
+};
+
+/// What happens to one frame.
+struct FrameFate {
+  bool lost = false;       ///< never delivered
+  bool corrupt = false;    ///< delivered with bit `flip_bit` of its 8 data bytes inverted
+  uint8_t flip_bit = 0;    ///< 0..63 (bit n = bit n mod 8 of byte n / 8)
+  bool duplicate = false;  ///< delivered twice
+  double delay_s = 0.0;    ///< extra delay [s] (Commands)
+};
+
+namespace internal {
+
+constexpr uint64_t SplitMix64(uint64_t z) {
+  z += 0x9E3779B97F4A7C15ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+/// Uniform in [0, 1) from (seed, direction, index, salt): 53 bits of a hash.
+constexpr double UniformOf(uint64_t seed, LinkDirection d, uint64_t index, uint64_t salt) {
+  const uint64_t h = SplitMix64(SplitMix64(seed ^ (static_cast<uint64_t>(d) << 56) ^ salt) ^
+                                SplitMix64(index));
+  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
+}
+
+enum Salt : uint64_t { kLoss = 11, kBurst = 12, kCorrupt = 13, kFlip = 14, kDup = 15, kJitter = 16 };
+
+}  // namespace internal
+
+/// The fate of the frame of direction d sent in period k (t_s = its time).
+[[nodiscard]] constexpr FrameFate FateOf(const BusFaultConfig& c, LinkDirection d, uint64_t k,
+                                         double t_s) {
+  using internal::UniformOf;
+  FrameFate f{};
+  if (c.outage_s > 0 && t_s >= c.outage_start_s && t_s < c.outage_start_s + c.outage_s) {
+    f.lost = true;
+    return f;
+  }
+  const uint64_t block = k / (c.burst_periods ? c.burst_periods : 1);
+  if (c.burst_share > 0 && UniformOf(c.seed, d, block, internal::kBurst) < c.burst_share) {
+    f.lost = true;
+    return f;
+  }
+  if (c.loss_share > 0 && UniformOf(c.seed, d, k, internal::kLoss) < c.loss_share) {
+    f.lost = true;
+    return f;
+  }
+  if (c.corrupt_share > 0 && UniformOf(c.seed, d, k, internal::kCorrupt) < c.corrupt_share) {
+    f.corrupt = true;
+    f.flip_bit = static_cast<uint8_t>(UniformOf(c.seed, d, k, internal::kFlip) * 64.0);
+  }
+  f.duplicate =
+      c.duplicate_share > 0 && UniformOf(c.seed, d, k, internal::kDup) < c.duplicate_share;
+  if (d == LinkDirection::kCommand) {
+    f.delay_s = c.delay_s + c.jitter_s * UniformOf(c.seed, d, k, internal::kJitter);
+  }
+  return f;
+}
+
+/// [fault.sensor]: what the plant's position sensor reports instead of the
+/// truth. The State frame carries the faulty reading; the log keeps the truth.
+struct SensorFaultConfig {
+  double stuck_from_s = 0.0;   ///< the reading freezes at its value here ...
+  double stuck_s = 0.0;        ///< ... for this long [s]; 0: never
+  double spike_at_s = -1.0;    ///< one period whose reading is off by spike_rad; < 0: none
+  double spike_rad = 0.0;      ///< [rad]
+
+  [[nodiscard]] bool active() const { return stuck_s > 0 || spike_at_s >= 0; }
+};
+
+/// How the drive reacts when its commands stop (moteus' timeout modes,
+/// IEC 61800-5-2's STO and a damped stop).
+enum class SupervisionReaction : uint8_t {
+  kTorqueOff = 0,  ///< STO: u := 0, so τ = 0
+  kDamping = 1,    ///< u := clamp(−damping · ẋ, ±max_torque), from the plant's own state
+};
+
+/// [plant.supervision]: the drive's command timeout.
+struct SupervisionConfig {
+  /// Periods in a row without a valid, fresh, bound Command before the
+  /// reaction (the period whose Command is missing is the first).
+  uint32_t timeout_periods = 3;
+  SupervisionReaction reaction = SupervisionReaction::kTorqueOff;
+  double damping_Nm_s_rad = 1.0;  ///< [N·m·s/rad], kDamping only
+  double max_torque_Nm = 1.0;     ///< [N·m] bound of the damping torque
+  /// Commands with |u| above this are rejected and counted, never applied [N·m].
+  double command_limit_Nm = 1000.0;
+};
+
+/// The torque the drive applies on its own in the safe reaction [N·m].
+[[nodiscard]] inline double SafeReactionTorque(const SupervisionConfig& c, double velocity_rad_s) {
+  if (c.reaction == SupervisionReaction::kTorqueOff) return 0.0;
+  const double u = -c.damping_Nm_s_rad * velocity_rad_s;
+  if (!(u == u)) return 0.0;  // NaN: torque off
+  return u > c.max_torque_Nm ? c.max_torque_Nm : (u < -c.max_torque_Nm ? -c.max_torque_Nm : u);
+}
+
+}  // namespace hil::model
