@@ -54,10 +54,24 @@ void PlantNode::SendState() {
     // Real time: +1 per State sent, so that periods the plant integrated
     // without publishing (it woke late) do not look like lost frames to the
     // firmware's E2E check. The last 16 stay answerable (binding).
-    const uint8_t c = protocol::CounterOf(state_frames_++);
-    const protocol::CanFrame f = StateFrameOf(plant_.emulator(), node_, c);
+    const uint64_t index = state_frames_++;
+    const uint8_t c = protocol::CounterOf(index);
+    protocol::CanFrame f = StateFrameOf(plant_.emulator(), node_, c);
     plant_.port().NoteStateSent(c, f.data[0], false);
+    // The seeded fault stage, real time: the fate of the index-th State.
+    const model::BusFaultConfig& bf = plant_.emulator().config().bus_faults;
+    const model::FrameFate fate =
+        bf.active() ? model::FateOf(bf, model::LinkDirection::kState, index,
+                                    plant_.emulator().time_s())
+                    : model::FrameFate{};
+    if (fate.lost) {
+      ++own_.states_lost_by_stage;
+      ++own_.states_sent;
+      return;
+    }
+    if (fate.corrupt) LockstepPlant::FlipBit(f, fate.flip_bit);
     Send(f);
+    if (fate.duplicate) Send(f);
   }
   ++own_.states_sent;
 }
@@ -110,16 +124,39 @@ void PlantNode::Finish(PlantRunStatus s) {
   }
 }
 
-void PlantNode::AcceptRealTime(const protocol::CanFrame& f) {
+void PlantNode::AcceptRealTime(const protocol::CanFrame& frame) {
+  // The seeded fault stage, real time: the fate of the bound Command received
+  // in the plant's current period.
+  protocol::CanFrame f = frame;
+  model::FrameFate fate{};
+  const model::BusFaultConfig& bf = plant_.emulator().config().bus_faults;
+  if (bf.active() && phase_ == Phase::kRunning && plant_.IsBoundCommand(f)) {
+    fate = model::FateOf(bf, model::LinkDirection::kCommand, plant_.emulator().step(),
+                         plant_.emulator().time_s());
+    if (fate.lost) return;
+    if (fate.corrupt) LockstepPlant::FlipBit(f, fate.flip_bit);
+  }
   protocol::CommandMsg c{};
-  if (!plant_.port().Accept(f, plant_.emulator(), c)) return;
+  const bool accepted = plant_.port().Accept(f, plant_.emulator(), c);
+  if (fate.duplicate) {
+    protocol::CommandMsg again{};
+    (void)plant_.port().Accept(f, plant_.emulator(), again);  // a repeat: never applied twice
+  }
+  if (accepted) {
+    plant_.port().ForgetUpTo(c.echo_counter);
+    ApplyRealTime(f, c, fate.delay_s);
+  }
+}
+
+void PlantNode::ApplyRealTime(const protocol::CanFrame& f, const protocol::CommandMsg& c,
+                              double delay_s) {
   if (phase_ != Phase::kRunning) return;  // a Command before the start answers nothing
   const int64_t rx_ns = f.rx_timestamp_ns
                             ? static_cast<int64_t>(f.rx_timestamp_ns) - realtime_offset_ns_
                             : host::MonotonicNs();
   // Applied at its receive time, clamped into the period about to be integrated.
   const double at_s =
-      std::max(plant_.emulator().time_s(), static_cast<double>(rx_ns - t0_ns_) * 1e-9);
+      std::max(plant_.emulator().time_s(), static_cast<double>(rx_ns - t0_ns_) * 1e-9) + delay_s;
   (void)plant_.emulator().ScheduleCommand(c.u_Nm, at_s);
   fresh_command_ = true;
   const double lat =

@@ -127,7 +127,8 @@ class PlantNode {
   void SendRunControl(protocol::RunCommand cmd);
   void SendPlantStatus(bool saturated);
   void Finish(PlantRunStatus s);
-  void AcceptRealTime(const protocol::CanFrame& f);
+  void AcceptRealTime(const protocol::CanFrame& frame);
+  void ApplyRealTime(const protocol::CanFrame& f, const protocol::CommandMsg& c, double delay_s);
   void NoteRecord(const PeriodRecord& rec, bool fresh);
   void SuperviseAfterPeerLoss();
 

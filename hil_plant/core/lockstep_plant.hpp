@@ -87,9 +87,13 @@ class LockstepPlant {
       command_fate_ = FateOf(model::LinkDirection::kCommand);
       if (command_fate_.lost) {
         decided_ = true;
+        ++stage_gap_;
         return false;
       }
-      if (command_fate_.corrupt) FlipBit(g, command_fate_.flip_bit);
+      if (command_fate_.corrupt) {
+        FlipBit(g, command_fate_.flip_bit);
+        ++stage_gap_;
+      }
       if (command_fate_.duplicate) copies = 2;
     }
     bool took = false;
@@ -154,6 +158,21 @@ class LockstepPlant {
   /// in lockstep a sign the two ends no longer agree (the driver stops).
   [[nodiscard]] uint64_t bound_commands_rejected() const { return bound_rejected_; }
 
+  /// Inverts bit `bit` (0..63) of the frame's data (the fault stage's corruption).
+  static void FlipBit(protocol::CanFrame& f, uint8_t bit) {
+    f.data[bit / 8U] = static_cast<uint8_t>(f.data[bit / 8U] ^ (1U << (bit % 8U)));
+  }
+
+  /// A CRC-valid Command of this node bound to a State the plant sent.
+  [[nodiscard]] bool IsBoundCommand(const protocol::CanFrame& f) const {
+    if (protocol::NodeIdOf(f.id) != port_.node_id() ||
+        protocol::MessageIdOf(f.id) != static_cast<uint8_t>(protocol::MessageId::kCommand)) {
+      return false;
+    }
+    protocol::CommandMsg c{};
+    return protocol::Decode(f, c) == protocol::DecodeStatus::kOk && port_.IsBound(c);
+  }
+
  private:
   [[nodiscard]] bool stage_on() const { return emulator_.config().bus_faults.active(); }
 
@@ -162,9 +181,6 @@ class LockstepPlant {
     return model::FateOf(emulator_.config().bus_faults, d, emulator_.step(), emulator_.time_s());
   }
 
-  static void FlipBit(protocol::CanFrame& f, uint8_t bit) {
-    f.data[bit / 8U] = static_cast<uint8_t>(f.data[bit / 8U] ^ (1U << (bit % 8U)));
-  }
 
   // The firmware's E2E check of States, run on what the stage delivers:
   // whether the firmware will see new data (and so answer).
@@ -177,14 +193,6 @@ class LockstepPlant {
     return protocol::IsNewData(r);
   }
 
-  [[nodiscard]] bool IsBoundCommand(const protocol::CanFrame& f) const {
-    if (protocol::NodeIdOf(f.id) != port_.node_id() ||
-        protocol::MessageIdOf(f.id) != static_cast<uint8_t>(protocol::MessageId::kCommand)) {
-      return false;
-    }
-    protocol::CommandMsg c{};
-    return protocol::Decode(f, c) == protocol::DecodeStatus::kOk && port_.IsBound(c);
-  }
 
   bool OfferOne(const protocol::CanFrame& f) {
     protocol::CommandMsg c{};
@@ -198,12 +206,14 @@ class LockstepPlant {
       } else if (v == CommandVerdict::kNotNew || v == CommandVerdict::kOverLimit) {
         // The firmware's answer to State k, refused: a period without a fresh
         // Command. Over the limit is the firmware's fault (counted); an E2E
-        // refusal of a bound answer means the ends disagree.
+        // refusal of a bound answer that the stage's own losses since the
+        // last accepted Command do not explain means the ends disagree.
         decided_ = true;
-        if (v == CommandVerdict::kNotNew) ++bound_rejected_;
+        if (v == CommandVerdict::kNotNew && stage_gap_ == 0) ++bound_rejected_;
       }
       return false;
     }
+    stage_gap_ = 0;
     answered_ = true;
     command_Nm_ = c.u_Nm;
     return true;
@@ -222,6 +232,7 @@ class LockstepPlant {
   uint64_t states_unanswerable_ = 0;
   uint64_t bound_rejected_ = 0;
   uint32_t missed_ = 0;  // periods in a row without a fresh Command
+  uint32_t stage_gap_ = 0;  // Commands the stage dropped or corrupted since the last accepted
   model::FrameFate state_fate_{};
   model::FrameFate command_fate_{};
   uint8_t state_digest_ = 0;

@@ -74,6 +74,18 @@ class PlantPort {
     const uint8_t c = protocol::CounterOf(counter);
     digests_[c] = digest;
     bound_mask_ = static_cast<uint16_t>(bound_mask_ | (1U << c));
+    newest_ = c;
+  }
+  /// A Command answering the State with counter `echo` was applied: that
+  /// State and every older one may not be answered again (real time: a
+  /// Command re-sent for a State already answered is not fresh).
+  void ForgetUpTo(uint8_t echo) {
+    const uint8_t e = protocol::CounterOf(echo);
+    const unsigned n = protocol::CounterDelta(protocol::NextCounter(newest_), e) + 1U;
+    for (unsigned i = 0; i < n; ++i) {
+      const uint8_t c = protocol::CounterOf(static_cast<uint64_t>(e + protocol::kCounterModulus - i));
+      bound_mask_ = static_cast<uint16_t>(bound_mask_ & ~(1U << c));
+    }
   }
   /// No State may be answered any more (e.g. once its Command was applied).
   void ForgetStates() { bound_mask_ = 0; }
@@ -170,6 +182,7 @@ class PlantPort {
   protocol::E2eChecker fault_checker_{protocol::E2eChecker::Config{15}};
   std::array<uint8_t, protocol::kCounterModulus> digests_{};  // CRC byte of each State sent
   uint16_t bound_mask_ = 0;  // bit c: a State with counter c may be answered
+  uint8_t newest_ = 0;       // counter of the newest State sent
   CommandVerdict verdict_ = CommandVerdict::kNone;
 };
 

@@ -44,3 +44,22 @@ add_test(NAME hil_bus_record_stalled_or_killed_recorder
          COMMAND /usr/bin/python3 ${_hil} record ${_paper}/example2_spsd.toml 10)
 set_tests_properties(hil_bus_record_stalled_or_killed_recorder PROPERTIES LABELS vcan
                      TIMEOUT 600)
+# Link faults (issue 10): the seeded fault stage in lockstep (bit-identical to
+# hil-sim, 10 % loss), kill -9 of the firmware (the plant's supervision), a
+# 100 ms outage in real time, floods on unrelated and on the protocol's ids.
+set(_faults ${CMAKE_CURRENT_SOURCE_DIR}/link_faults_test.py --bin ${PROJECT_BINARY_DIR}/bin
+    --root ${PROJECT_SOURCE_DIR})
+set(_loss10 ${PROJECT_SOURCE_DIR}/scenarios/variants/example2_spsd_loss10.toml)
+add_test(NAME hil_faults_loss10_lockstep_repeats_and_matches_sim
+         COMMAND /usr/bin/python3 ${_faults} loss ${_loss10} ${_paper}/example2_spsd.toml 10)
+add_test(NAME hil_faults_firmware_killed_plant_torque_off_within_n
+         COMMAND /usr/bin/python3 ${_faults} kill ${_loss10} 10)
+add_test(NAME hil_faults_realtime_outage_100ms_safe_and_recovers
+         COMMAND /usr/bin/python3 ${_faults} outage ${_loss10} 6)
+add_test(NAME hil_faults_floods_never_diverge_silently
+         COMMAND /usr/bin/python3 ${_faults} flood ${_paper}/example2_spsd.toml 10)
+set_tests_properties(
+  hil_faults_loss10_lockstep_repeats_and_matches_sim
+  hil_faults_firmware_killed_plant_torque_off_within_n
+  hil_faults_realtime_outage_100ms_safe_and_recovers hil_faults_floods_never_diverge_silently
+  PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)

@@ -1,0 +1,413 @@
+// Issue 10, supervision and faults, without vcan0: the E2E receive state
+// machine, the Command binding and limit, the RunControl nonce, every
+// single-bit flip of State, Command and RunControl detected, duplicates never
+// applied twice, the seeded fault stage (repeatable, order-free, its shares),
+// and hil-sim's closed loop with 10 % loss: repeats exactly, no waiting,
+// never saturates, RMS within 3x of the fault-free run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "common/bus/memory_bus.hpp"
+#include "common/config/law_config.hpp"
+#include "common/model/link_faults.hpp"
+#include "common/protocol/e2e.hpp"
+#include "common/protocol/messages.hpp"
+#include "firmware/app/control_task.hpp"
+#include "hil_plant/core/lockstep_plant.hpp"
+#include "hil_plant/sim/closed_loop.hpp"
+
+namespace {
+
+namespace protocol = hil::protocol;
+namespace model = hil::model;
+using protocol::CanFrame;
+using protocol::DecodeStatus;
+using protocol::E2eChecker;
+using protocol::E2eResult;
+
+hil::config::Scenario Load(const char* rel) {
+  auto l = hil::config::LoadScenario(std::string(HIL_SOURCE_DIR) + "/" + rel);
+  EXPECT_TRUE(l) << l.error.Message();
+  return *l.value;
+}
+
+void Flip(CanFrame& f, unsigned bit) {
+  f.data[bit / 8] = static_cast<uint8_t>(f.data[bit / 8] ^ (1U << (bit % 8)));
+}
+
+// ---------------------------------------------------------------------------
+// The receive state machine.
+
+TEST(E2eStateMachineTest, DefaultToleratesOneLostFrameNotTwo) {
+  E2eChecker c;
+  ASSERT_EQ(c.Check(DecodeStatus::kOk, 0, 0xA0), E2eResult::kOk);
+  EXPECT_EQ(c.Check(DecodeStatus::kOk, 2, 0xA2), E2eResult::kOkSomeLost);  // 1 lost
+  EXPECT_EQ(c.Check(DecodeStatus::kOk, 5, 0xA5), E2eResult::kWrongSequence);  // 2 lost
+  EXPECT_EQ(c.counters().lost_frames, 1U);
+}
+
+TEST(E2eStateMachineTest, SameCounterOtherContentIsAConflictNotARepeat) {
+  E2eChecker c;
+  ASSERT_EQ(c.Check(DecodeStatus::kOk, 7, 0x11), E2eResult::kOk);
+  EXPECT_EQ(c.Check(DecodeStatus::kOk, 7, 0x11), E2eResult::kRepeated);
+  EXPECT_EQ(c.Check(DecodeStatus::kOk, 7, 0x12), E2eResult::kWrongSequence);
+  EXPECT_EQ(c.Check(DecodeStatus::kOk, 8, 0x13), E2eResult::kOk) << "the real stream goes on";
+}
+
+TEST(E2eStateMachineTest, NoNewDataIsCountedAndIsNoRejection) {
+  E2eChecker c;
+  (void)c.NoNewData();
+  (void)c.NoNewData();
+  EXPECT_EQ(c.counters().Of(E2eResult::kNoNewData), 2U);
+  EXPECT_EQ(c.counters().Rejected(), 0U);
+  EXPECT_STREQ(protocol::ToString(E2eResult::kNoNewData), "no_new_data");
+}
+
+// ---------------------------------------------------------------------------
+// Every single-bit flip is detected. The CRC is affine over GF(2): flipping
+// bit i of the payload changes it by a syndrome s_i that does not depend on
+// the payload. So "s_i != 0 for every i" (checked here for each data id, and
+// the independence from the payload on random frames) proves every single-bit
+// flip of every possible frame fails the CRC; flips of byte 0 change the CRC
+// byte itself. The receivers are then checked on the flipped frames.
+
+template <typename Msg>
+void ExpectEveryBitFlipDetected(uint16_t data_id, const Msg& sample) {
+  CanFrame zero{};
+  zero.dlc = 8;
+  for (unsigned bit = 8; bit < 64; ++bit) {
+    CanFrame e = zero;
+    Flip(e, bit);
+    const uint8_t syndrome = protocol::E2eCrc(data_id, e) ^ protocol::E2eCrc(data_id, zero);
+    ASSERT_NE(syndrome, 0) << "data id " << data_id << " bit " << bit;
+    std::mt19937_64 rng(bit);
+    for (int i = 0; i < 200; ++i) {
+      CanFrame f{};
+      f.dlc = 8;
+      for (auto& b : f.data) b = static_cast<uint8_t>(rng());
+      CanFrame g = f;
+      Flip(g, bit);
+      ASSERT_EQ(protocol::E2eCrc(data_id, g) ^ protocol::E2eCrc(data_id, f), syndrome);
+    }
+  }
+  CanFrame good{};
+  ASSERT_EQ(protocol::Encode(sample, 0, good), protocol::EncodeStatus::kOk);
+  for (unsigned bit = 0; bit < 64; ++bit) {
+    CanFrame bad = good;
+    Flip(bad, bit);
+    Msg out{};
+    EXPECT_EQ(protocol::Decode(bad, out), DecodeStatus::kBadCrc) << "bit " << bit;
+  }
+}
+
+TEST(BitFlipTest, EverySingleBitFlipOfStateCommandRunControlIsDetected) {
+  ExpectEveryBitFlipDetected(protocol::kStateDataId, protocol::StateMsg{1.0, -2.0, 3});
+  ExpectEveryBitFlipDetected(protocol::kCommandDataId,
+                             protocol::CommandMsg{2.5, 4, 3, 0, 0x5C});
+  ExpectEveryBitFlipDetected(
+      protocol::kRunControlDataId,
+      protocol::RunControlMsg{protocol::RunCommand::kStop, 1000000, 2, 0xBEEF});
+}
+
+// The plant never applies a flipped Command; the firmware never steps on a
+// flipped State nor stops on a flipped RunControl stop.
+TEST(BitFlipTest, ReceiversApplyNoFlippedFrame) {
+  const hil::config::Scenario s = Load("scenarios/paper/example2_spsd.toml");
+  for (unsigned bit = 0; bit < 64; ++bit) {
+    hil::plant::LockstepPlant plant(hil::plant::PlantConfigFor(s, 1e-3), 0, 0.0);
+    const CanFrame state = plant.StateFrame();
+    CanFrame cmd{};
+    ASSERT_EQ(protocol::Encode(protocol::CommandMsg{1.0, 1, 0, 0, state.data[0]}, 0, cmd),
+              protocol::EncodeStatus::kOk);
+    CanFrame bad = cmd;
+    Flip(bad, bit);
+    EXPECT_FALSE(plant.Offer(bad)) << "Command bit " << bit;
+    EXPECT_TRUE(plant.Offer(cmd)) << "the good one still is";
+
+    hil::bus::MemoryBus<8> bus;
+    hil::app::ControlTaskConfig tc;
+    tc.law = hil::config::LawConfigFor(s.controller, 1e-3);
+    tc.node_id = 0;
+    hil::app::ControlTask<double> task(tc, bus.a());
+    CanFrame start{};
+    ASSERT_EQ(protocol::Encode(protocol::RunControlMsg{protocol::RunCommand::kStartLockstep,
+                                                       1000000, 0, 77},
+                               0, start),
+              protocol::EncodeStatus::kOk);
+    ASSERT_TRUE(bus.b().Send(start));
+    CanFrame flipped_state = state;
+    Flip(flipped_state, bit);
+    ASSERT_TRUE(bus.b().Send(flipped_state));
+    CanFrame stop{};
+    ASSERT_EQ(protocol::Encode(protocol::RunControlMsg{protocol::RunCommand::kStop, 1000000, 1,
+                                                       77},
+                               0, stop),
+              protocol::EncodeStatus::kOk);
+    Flip(stop, bit);
+    ASSERT_TRUE(bus.b().Send(stop));
+    task.Poll();
+    EXPECT_TRUE(task.started());
+    EXPECT_FALSE(task.ServiceLockstep()) << "State bit " << bit << ": no step, no Command";
+    EXPECT_EQ(task.counters().steps, 0U);
+    EXPECT_FALSE(task.stop_requested()) << "RunControl bit " << bit;
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Binding, limit, nonce.
+
+TEST(BindingTest, CommandAnsweringNoSentStateIsNeverAppliedAndCounted) {
+  const hil::config::Scenario s = Load("scenarios/paper/example2_spsd.toml");
+  hil::plant::LockstepPlant plant(hil::plant::PlantConfigFor(s, 1e-3), 0, 0.0);
+  const CanFrame state = plant.StateFrame();
+  CanFrame f{};
+  // Right echo, wrong digest; then wrong echo, right digest.
+  ASSERT_EQ(protocol::Encode(protocol::CommandMsg{3.0, 1, 0, 0,
+                                                  static_cast<uint8_t>(state.data[0] ^ 1)},
+                             0, f),
+            protocol::EncodeStatus::kOk);
+  EXPECT_FALSE(plant.Offer(f));
+  ASSERT_EQ(protocol::Encode(protocol::CommandMsg{3.0, 1, 5, 0, state.data[0]}, 0, f),
+            protocol::EncodeStatus::kOk);
+  EXPECT_FALSE(plant.Offer(f));
+  EXPECT_EQ(plant.port_counters().commands_unbound, 2U);
+  EXPECT_EQ(plant.port_counters().command_e2e.Of(E2eResult::kOk), 0U)
+      << "unbound frames never reach the counter check";
+  ASSERT_EQ(protocol::Encode(protocol::CommandMsg{3.0, 1, 0, 0, state.data[0]}, 0, f),
+            protocol::EncodeStatus::kOk);
+  EXPECT_TRUE(plant.Offer(f));
+  EXPECT_EQ(plant.command_Nm(), 3.0);
+}
+
+TEST(BindingTest, CommandBeyondTheLimitIsRejectedCountedAndHeld) {
+  hil::config::Scenario s = Load("scenarios/paper/example2_spsd.toml");
+  s.plant.supervision.command_limit_Nm = 50.0;
+  hil::plant::LockstepPlant plant(hil::plant::PlantConfigFor(s, 1e-3), 0, 0.0);
+  const CanFrame state = plant.StateFrame();
+  CanFrame f{};
+  ASSERT_EQ(protocol::Encode(protocol::CommandMsg{618.5, 1, 0, 0, state.data[0]}, 0, f),
+            protocol::EncodeStatus::kOk);
+  EXPECT_FALSE(plant.Offer(f));
+  EXPECT_TRUE(plant.ready()) << "the firmware's answer, refused: a period without a Command";
+  EXPECT_EQ(plant.port_counters().commands_over_limit, 1U);
+  const hil::plant::PeriodRecord rec = plant.Advance();
+  EXPECT_EQ(rec.u_Nm, 0.0) << "618.5 N*m never applied";
+  EXPECT_EQ(plant.commands_applied(), 0U);
+}
+
+TEST(NonceTest, StopWithAnotherRunsNonceDoesNotEndTheRun) {
+  const hil::config::Scenario s = Load("scenarios/paper/example2_spsd.toml");
+  hil::bus::MemoryBus<32> bus;
+  hil::app::ControlTaskConfig tc;
+  tc.law = hil::config::LawConfigFor(s.controller, 1e-3);
+  tc.node_id = 0;
+  hil::app::ControlTask<double> task(tc, bus.a());
+  CanFrame f{};
+  ASSERT_EQ(protocol::Encode(protocol::RunControlMsg{protocol::RunCommand::kStartLockstep,
+                                                     1000000, 0, 0x4242},
+                             0, f),
+            protocol::EncodeStatus::kOk);
+  ASSERT_TRUE(bus.b().Send(f));
+  // Forged stops: every counter, valid CRC, another nonce.
+  for (uint8_t c = 0; c < 16; ++c) {
+    ASSERT_EQ(protocol::Encode(protocol::RunControlMsg{protocol::RunCommand::kStop, 1000000, c,
+                                                       0x1234},
+                               0, f),
+              protocol::EncodeStatus::kOk);
+    ASSERT_TRUE(bus.b().Send(f));
+  }
+  task.Poll();
+  EXPECT_TRUE(task.started());
+  EXPECT_FALSE(task.stop_requested());
+  EXPECT_EQ(task.counters().stops_unbound, 16U);
+  ASSERT_EQ(protocol::Encode(protocol::RunControlMsg{protocol::RunCommand::kStop, 1000000, 1,
+                                                     0x4242},
+                             0, f),
+            protocol::EncodeStatus::kOk);
+  ASSERT_TRUE(bus.b().Send(f));
+  task.Poll();
+  EXPECT_TRUE(task.stop_requested()) << "the run's own stop ends it";
+}
+
+// ---------------------------------------------------------------------------
+// The seeded fault stage.
+
+TEST(FaultStageTest, FateIsAPureFunctionOfSeedDirectionAndPeriod) {
+  model::BusFaultConfig c;
+  c.seed = 42;
+  c.loss_share = 0.1;
+  c.corrupt_share = 0.05;
+  c.duplicate_share = 0.05;
+  for (uint64_t k = 0; k < 1000; ++k) {
+    const model::FrameFate a = model::FateOf(c, model::LinkDirection::kState, k, 1e-3 * k);
+    const model::FrameFate b = model::FateOf(c, model::LinkDirection::kState, k, 1e-3 * k);
+    ASSERT_EQ(a.lost, b.lost);
+    ASSERT_EQ(a.corrupt, b.corrupt);
+    ASSERT_EQ(a.flip_bit, b.flip_bit);
+    ASSERT_EQ(a.duplicate, b.duplicate);
+  }
+  int same = 0;
+  model::BusFaultConfig other = c;
+  other.seed = 43;
+  for (uint64_t k = 0; k < 1000; ++k) {
+    same += model::FateOf(c, model::LinkDirection::kState, k, 0).lost ==
+            model::FateOf(other, model::LinkDirection::kState, k, 0).lost;
+  }
+  EXPECT_LT(same, 1000) << "another seed loses other frames";
+}
+
+TEST(FaultStageTest, SharesBurstsAndOutageAreWhatTheyAreConfigured) {
+  model::BusFaultConfig c;
+  c.seed = 7;
+  c.loss_share = 0.1;
+  const int n = 200000;
+  int lost_state = 0, lost_command = 0, both = 0;
+  for (int k = 0; k < n; ++k) {
+    const bool s = model::FateOf(c, model::LinkDirection::kState, k, 0).lost;
+    const bool m = model::FateOf(c, model::LinkDirection::kCommand, k, 0).lost;
+    lost_state += s;
+    lost_command += m;
+    both += s && m;
+  }
+  EXPECT_NEAR(lost_state / double(n), 0.1, 0.005);
+  EXPECT_NEAR(lost_command / double(n), 0.1, 0.005);
+  EXPECT_NEAR(both / double(n), 0.01, 0.002) << "the two directions are independent";
+
+  model::BusFaultConfig b;
+  b.burst_share = 0.05;
+  b.burst_periods = 20;
+  int bursts = 0;
+  for (int k = 0; k < n; k += 20) {
+    const bool first = model::FateOf(b, model::LinkDirection::kState, k, 0).lost;
+    for (int j = 1; j < 20; ++j) {
+      ASSERT_EQ(model::FateOf(b, model::LinkDirection::kState, k + j, 0).lost, first);
+    }
+    bursts += first;
+  }
+  EXPECT_NEAR(bursts / (n / 20.0), 0.05, 0.01);
+
+  model::BusFaultConfig o;
+  o.outage_start_s = 3.0;
+  o.outage_s = 0.1;
+  EXPECT_FALSE(model::FateOf(o, model::LinkDirection::kState, 2999, 2.999).lost);
+  EXPECT_TRUE(model::FateOf(o, model::LinkDirection::kCommand, 3000, 3.0).lost);
+  EXPECT_TRUE(model::FateOf(o, model::LinkDirection::kState, 3099, 3.099).lost);
+  EXPECT_FALSE(model::FateOf(o, model::LinkDirection::kState, 3100, 3.1).lost);
+}
+
+// ---------------------------------------------------------------------------
+// hil-sim's closed loop through the stage.
+
+struct SimRun {
+  hil::plant::RunMetrics metrics;
+  hil::plant::RunLog log;
+  bool ok = false;
+};
+
+void RunSim(const hil::config::Scenario& s, double duration_s, SimRun& r) {
+  hil::plant::SimOptions o = hil::plant::OptionsFrom(s.controller.run);
+  o.duration_s = duration_s;
+  r.ok = hil::plant::RunClosedLoop<double>(s, o, r.metrics, &r.log);
+}
+
+bool SameLog(const SimRun& a, const SimRun& b) {
+  if (a.log.rows().size() != b.log.rows().size()) return false;
+  return std::memcmp(a.log.rows().data(), b.log.rows().data(),
+                     a.log.rows().size() * sizeof(hil::plant::LogRow)) == 0;
+}
+
+TEST(FaultStageClosedLoopTest, TenPercentLossRepeatsExactlyAndStaysWithin3xOfFaultFree) {
+  const hil::config::Scenario lossy = Load("scenarios/variants/example2_spsd_loss10.toml");
+  hil::config::Scenario clean = lossy;
+  clean.plant.bus_faults = model::BusFaultConfig{};
+  SimRun a, b, c;
+  RunSim(lossy, 10.0, a);
+  RunSim(lossy, 10.0, b);
+  RunSim(clean, 10.0, c);
+  ASSERT_TRUE(a.ok && b.ok && c.ok) << "no period waited for a frame the stage kept";
+  EXPECT_TRUE(SameLog(a, b)) << "the seeded stage repeats exactly";
+  EXPECT_FALSE(SameLog(a, c)) << "and it did something";
+  const auto ma = a.metrics.Summary(), mc = c.metrics.Summary();
+  ASSERT_TRUE(ma.rms_error_after_5s_rad && mc.rms_error_after_5s_rad);
+  const double ratio = *ma.rms_error_after_5s_rad / *mc.rms_error_after_5s_rad;
+  std::printf("10 %% loss: RMS after 5 s %.4e rad vs %.4e fault-free (%.2fx)\n",
+              *ma.rms_error_after_5s_rad, *mc.rms_error_after_5s_rad, ratio);
+  EXPECT_LE(ratio, 3.0);
+  EXPECT_EQ(*ma.saturated_fraction, 0.0) << "never saturates";
+  std::size_t safe = 0;
+  for (const auto& row : a.log.rows()) safe += row.plant_safe;
+  EXPECT_GT(safe, 0U) << "runs of >= 3 periods without a Command happen at 10 % loss";
+  for (const auto& row : c.log.rows()) ASSERT_FALSE(row.plant_safe);
+}
+
+TEST(FaultStageClosedLoopTest, DuplicatesAreNeverAppliedTwiceAndCorruptionIsALostPeriod) {
+  hil::config::Scenario s = Load("scenarios/paper/example2_spsd.toml");
+  hil::config::Scenario dup = s;
+  dup.plant.bus_faults.duplicate_share = 1.0;  // every State and Command twice
+  SimRun clean, twice;
+  RunSim(s, 2.0, clean);
+  RunSim(dup, 2.0, twice);
+  ASSERT_TRUE(clean.ok && twice.ok);
+  EXPECT_TRUE(SameLog(clean, twice)) << "a duplicate changes nothing: never applied twice";
+
+  // The lockstep stepper directly: a duplicated Command counts as a repeat.
+  hil::plant::LockstepPlant plant(hil::plant::PlantConfigFor(dup, 1e-3), 0, 0.0);
+  const hil::plant::StateOut out = plant.StateFrames();
+  EXPECT_EQ(out.copies, 2);
+  CanFrame f{};
+  ASSERT_EQ(protocol::Encode(protocol::CommandMsg{1.0, 1, 0, 0, out.frame.data[0]}, 0, f),
+            protocol::EncodeStatus::kOk);
+  EXPECT_TRUE(plant.Offer(f));
+  EXPECT_EQ(plant.port_counters().command_e2e.Of(E2eResult::kRepeated), 1U);
+  (void)plant.Advance();
+  EXPECT_EQ(plant.commands_applied(), 1U);
+
+  hil::config::Scenario bad = s;
+  bad.plant.bus_faults.corrupt_share = 0.2;
+  bad.plant.bus_faults.seed = 5;
+  SimRun corrupt;
+  RunSim(bad, 2.0, corrupt);
+  ASSERT_TRUE(corrupt.ok) << "a corrupted frame is a period without fresh data, no waiting";
+  EXPECT_FALSE(SameLog(clean, corrupt));
+}
+
+TEST(FaultStageClosedLoopTest, SupervisionDampingBoundsTheDrivesOwnTorque) {
+  hil::config::Scenario s = Load("scenarios/variants/example2_spsd_loss10.toml");
+  s.plant.supervision.reaction = model::SupervisionReaction::kDamping;
+  s.plant.supervision.timeout_periods = 2;
+  s.plant.supervision.max_torque_Nm = 0.5;
+  SimRun r;
+  RunSim(s, 5.0, r);
+  ASSERT_TRUE(r.ok);
+  std::size_t safe = 0;
+  for (const auto& row : r.log.rows()) {
+    if (!row.plant_safe) continue;
+    ++safe;
+    ASSERT_LE(std::fabs(row.tau_Nm), 0.5 + 1e-12);
+    ASSERT_EQ(row.u_Nm, model::SafeReactionTorque(s.plant.supervision, row.xdot_rad_s))
+        << "the drive's damping torque from its own velocity";
+  }
+  EXPECT_GT(safe, 0U);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(BindingTest, RealTimeAnsweredStateAndOlderOnesAreNoLongerAnswerable) {
+  hil::plant::PlantPort port(0);
+  for (uint8_t c = 0; c < 16; ++c) port.NoteStateSent(c, static_cast<uint8_t>(0x40 + c), false);
+  // newest = 15; the Command for State 9 was applied: 9 and older (.., 0) go.
+  port.ForgetUpTo(9);
+  for (uint8_t c = 0; c < 16; ++c) {
+    hil::protocol::CommandMsg m{};
+    m.echo_counter = c;
+    m.state_digest = static_cast<uint8_t>(0x40 + c);
+    EXPECT_EQ(port.IsBound(m), c > 9) << "State " << int(c);
+  }
+}
+
+}  // namespace
