@@ -50,6 +50,8 @@ void PlantNode::SendState() {
     // Through the seeded fault stage: 0, 1 or 2 copies (LockstepPlant).
     const StateOut out = plant_.StateFrames();
     for (int i = 0; i < out.copies; ++i) Send(out.frame);
+    own_.states_sent += out.copies;  // frames on the bus (the record's count)
+    return;
   } else {
     // Real time: +1 per State sent, so that periods the plant integrated
     // without publishing (it woke late) do not look like lost frames to the
@@ -66,12 +68,14 @@ void PlantNode::SendState() {
                     : model::FrameFate{};
     if (fate.lost) {
       ++own_.states_lost_by_stage;
-      ++own_.states_sent;
       return;
     }
     if (fate.corrupt) LockstepPlant::FlipBit(f, fate.flip_bit);
     Send(f);
-    if (fate.duplicate) Send(f);
+    if (fate.duplicate) {
+      Send(f);
+      ++own_.states_sent;
+    }
   }
   ++own_.states_sent;
 }
@@ -312,15 +316,18 @@ void PlantNode::TickRealTime(int64_t now_ns) {
     if (rec.step % kPlantStatusEvery == kPlantStatusEvery - 1) SendPlantStatus(rec.saturated);
   }
   progress_.Show(plant_.emulator().step(), n_, "real time");
+  // The peer check first: a plant starved past the run's end (a loaded host)
+  // must not report a run whose firmware died long before as complete.
+  if (now_ns - last_command_ns_ > static_cast<int64_t>(o_.peer_timeout_s * 1e9)) {
+    Finish(PlantRunStatus::kPeerTimeout);
+    return;
+  }
   if (plant_.emulator().step() >= n_) {
     Finish(PlantRunStatus::kOk);
     return;
   }
   state_sent_ns_[protocol::CounterOf(state_frames_)] = now_ns;
   SendState();
-  if (now_ns - last_command_ns_ > static_cast<int64_t>(o_.peer_timeout_s * 1e9)) {
-    Finish(PlantRunStatus::kPeerTimeout);
-  }
 }
 
 PlantNodeStats PlantNode::stats() const {

@@ -340,6 +340,29 @@ def cmd_realtime(a):
     shutil.rmtree(work, ignore_errors=True)
 
 
+def wait_for_plant_step(step, timeout_s=60.0):
+    """Blocks until the plant's PlantStatus heartbeat reports `step`."""
+    import socket
+    import struct
+    sock = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+    sock.bind(("vcan0",))
+    sock.settimeout(1.0)
+    deadline = time.time() + timeout_s
+    try:
+        while time.time() < deadline:
+            try:
+                frame = sock.recv(16)
+            except socket.timeout:
+                continue
+            can_id, dlc = struct.unpack_from("<IB", frame)
+            if can_id == 0x100 and dlc == 8:  # PlantStatus, node 0
+                if struct.unpack_from("<I", frame, 8 + 2)[0] >= step:
+                    return
+    finally:
+        sock.close()
+    fail(f"the plant never reported step {step} (PlantStatus) within {timeout_s} s")
+
+
 def cmd_faults(a):
     """Live fault injection with cansend, and bad frames that must be ignored."""
     codec = load_codec()
@@ -355,28 +378,6 @@ def cmd_faults(a):
 
     fault_line = subprocess.run([tool("fault-frame"), "0.5", "--counter", "1"], check=True,
                                 capture_output=True, text=True).stdout.strip()
-
-    def wait_for_plant_step(step, timeout_s=60.0):
-        """Blocks until the plant's PlantStatus heartbeat reports `step`."""
-        import socket
-        import struct
-        sock = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
-        sock.bind(("vcan0",))
-        sock.settimeout(1.0)
-        deadline = time.time() + timeout_s
-        try:
-            while time.time() < deadline:
-                try:
-                    frame = sock.recv(16)
-                except socket.timeout:
-                    continue
-                can_id, dlc = struct.unpack_from("<IB", frame)
-                if can_id == 0x100 and dlc == 8:  # PlantStatus, node 0
-                    if struct.unpack_from("<I", frame, 8 + 2)[0] >= step:
-                        return
-        finally:
-            sock.close()
-        fail(f"the plant never reported step {step} (PlantStatus) within {timeout_s} s")
 
     def during():
         # Inject at a known simulated time (2 s) rather than a wall time:

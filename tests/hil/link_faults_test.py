@@ -23,8 +23,6 @@ import os
 import re
 import shutil
 import signal
-import socket
-import struct
 import subprocess
 import sys
 import tempfile
@@ -59,26 +57,6 @@ def derive(scenario, work, name, replace):
     with open(path, "w") as f:
         f.write(text)
     return path
-
-
-def wait_for_plant_step(step, timeout_s=120.0):
-    """Blocks until the plant's PlantStatus heartbeat (node 0) reports `step`."""
-    sock = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
-    sock.bind(("vcan0",))
-    sock.settimeout(1.0)
-    deadline = time.time() + timeout_s
-    try:
-        while time.time() < deadline:
-            try:
-                frame = sock.recv(16)
-            except socket.timeout:
-                continue
-            can_id, dlc = struct.unpack_from("<IB", frame)
-            if can_id == 0x100 and dlc == 8 and struct.unpack_from("<I", frame, 10)[0] >= step:
-                return
-    finally:
-        sock.close()
-    H.fail(f"the plant never reported step {step} within {timeout_s} s")
 
 
 def start_pair(scenario, out, mode, duration, plant_extra=()):
@@ -166,7 +144,7 @@ def cmd_kill(a):
     for mode in ("lockstep", "realtime"):
         out = os.path.join(work, mode)
         fw, plant = start_pair(scen, out, mode, a.duration, ["--peer-timeout", "1"])
-        wait_for_plant_step(2000)
+        H.wait_for_plant_step(2000)
         os.kill(fw.pid, signal.SIGKILL)
         fw.wait()
         prc = wait(plant, 120)
@@ -274,7 +252,7 @@ def cmd_flood(a):
         forged.append(codec.cansend_text(can_id, data))
 
     def send_forged():
-        wait_for_plant_step(2000)
+        H.wait_for_plant_step(2000)
         for f in forged:
             subprocess.run(["cansend", "vcan0", f], check=True)
 

@@ -34,6 +34,23 @@ hil::config::Scenario Load(const char* rel) {
   return *l.value;
 }
 
+hil::app::ControlTaskConfig TaskConfigFor(const hil::config::Scenario& s) {
+  hil::app::ControlTaskConfig tc;
+  tc.law = hil::config::LawConfigFor(s.controller, 1e-3);
+  tc.node_id = 0;
+  return tc;
+}
+
+// RunControl start, lockstep, 1 ms, counter 0, with this run's nonce.
+CanFrame StartFrame(uint16_t nonce) {
+  CanFrame f{};
+  EXPECT_EQ(protocol::Encode(protocol::RunControlMsg{protocol::RunCommand::kStartLockstep,
+                                                     1000000, 0, nonce},
+                             0, f),
+            protocol::EncodeStatus::kOk);
+  return f;
+}
+
 void Flip(CanFrame& f, unsigned bit) {
   f.data[bit / 8] = static_cast<uint8_t>(f.data[bit / 8] ^ (1U << (bit % 8)));
 }
@@ -128,16 +145,8 @@ TEST(BitFlipTest, ReceiversApplyNoFlippedFrame) {
     EXPECT_TRUE(plant.Offer(cmd)) << "the good one still is";
 
     hil::bus::MemoryBus<8> bus;
-    hil::app::ControlTaskConfig tc;
-    tc.law = hil::config::LawConfigFor(s.controller, 1e-3);
-    tc.node_id = 0;
-    hil::app::ControlTask<double> task(tc, bus.a());
-    CanFrame start{};
-    ASSERT_EQ(protocol::Encode(protocol::RunControlMsg{protocol::RunCommand::kStartLockstep,
-                                                       1000000, 0, 77},
-                               0, start),
-              protocol::EncodeStatus::kOk);
-    ASSERT_TRUE(bus.b().Send(start));
+    hil::app::ControlTask<double> task(TaskConfigFor(s), bus.a());
+    ASSERT_TRUE(bus.b().Send(StartFrame(77)));
     CanFrame flipped_state = state;
     Flip(flipped_state, bit);
     ASSERT_TRUE(bus.b().Send(flipped_state));
@@ -201,16 +210,9 @@ TEST(BindingTest, CommandBeyondTheLimitIsRejectedCountedAndHeld) {
 TEST(NonceTest, StopWithAnotherRunsNonceDoesNotEndTheRun) {
   const hil::config::Scenario s = Load("scenarios/paper/example2_spsd.toml");
   hil::bus::MemoryBus<32> bus;
-  hil::app::ControlTaskConfig tc;
-  tc.law = hil::config::LawConfigFor(s.controller, 1e-3);
-  tc.node_id = 0;
-  hil::app::ControlTask<double> task(tc, bus.a());
+  hil::app::ControlTask<double> task(TaskConfigFor(s), bus.a());
   CanFrame f{};
-  ASSERT_EQ(protocol::Encode(protocol::RunControlMsg{protocol::RunCommand::kStartLockstep,
-                                                     1000000, 0, 0x4242},
-                             0, f),
-            protocol::EncodeStatus::kOk);
-  ASSERT_TRUE(bus.b().Send(f));
+  ASSERT_TRUE(bus.b().Send(StartFrame(0x4242)));
   // Forged stops: every counter, valid CRC, another nonce.
   for (uint8_t c = 0; c < 16; ++c) {
     ASSERT_EQ(protocol::Encode(protocol::RunControlMsg{protocol::RunCommand::kStop, 1000000, c,

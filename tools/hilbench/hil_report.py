@@ -57,10 +57,16 @@ def merge_estimates(run_dir, rate_hz):
         fail(f"{log_path}: missing t_s/theta_hat1 column")
     merged = 0
     out = [lines[0]]
+    last = None
     for line in lines[1:]:
         parts = line.split(",")
         step = int(round(float(parts[t_col]) * rate_hz))
         est = by_step.get(step)
+        # A period the firmware did not step on (its State was lost: the fault
+        # stage) keeps the estimates of its last step, as they are in the task.
+        if est is None:
+            est = last
+        last = est
         if est is not None:
             parts[th_col:th_col + 4] = est
             merged += 1
