@@ -45,6 +45,13 @@ def log_bytes(d):
         return f.read()
 
 
+def show_first_difference(a, b):
+    for i, (x, y) in enumerate(zip(log_bytes(a).splitlines(), log_bytes(b).splitlines())):
+        if x != y:
+            print(f"first difference at line {i + 1}:\n  sim: {x[:200]}\n  hil: {y[:200]}")
+            return
+
+
 def derive(scenario, work, name, replace):
     """A copy of SCENARIO with [fault.bus] keys replaced ({key: value})."""
     with open(scenario) as f:
@@ -102,7 +109,9 @@ def cmd_loss(a):
     prc, frc = H.run_pair(a.scenario, hil, "lockstep", a.duration)
     wall = time.time() - t0
     check(prc == 0 and frc == 0, f"lockstep with faults: plant and firmware exit 0 ({prc}, {frc})")
+    H.hil_report(hil)  # merges the firmware's estimates into log.csv, checks the record
     same = log_bytes(hil) == log_bytes(s1)
+    show_first_difference(s1, hil)
     check(same, "lockstep over vcan0 with the seeded stage is bit-identical to hil-sim's")
     m = H.read_metrics(hil)
     e2e = m["timing"]["e2e_commands"]
@@ -206,6 +215,8 @@ def cmd_flood(a):
                           during=lambda: gens.extend(flood(["555", "7FF", "015", "025"])))
     stop_all(gens)
     check(prc == 0 and frc == 0, f"unrelated flood: both exit 0 ({prc}, {frc})")
+    H.hil_report(out)
+    show_first_difference(ref, out)
     check(log_bytes(out) == ref_log, "unrelated flood: log bit-identical to hil-sim's")
     report(f"flood: unrelated ids: bit-identical; plant frames_other "
            f"{H.read_metrics(out)['timing']['bus']['frames_other']}")
@@ -219,6 +230,8 @@ def cmd_flood(a):
                               plant_extra=["--peer-timeout", "2"],
                               fw_extra=["--peer-timeout", "2"])
         stop_all(gens)
+        subprocess.run([H.tool("internal/hil-report"), out], stdout=subprocess.DEVNULL)
+        show_first_difference(ref, out)
         log = log_bytes(out)
         m = H.read_metrics(out)
         e2e = m["timing"]["e2e_commands"]
@@ -227,10 +240,13 @@ def cmd_flood(a):
         counts = (f"plant Command E2E {json.dumps(e2e)}; firmware State E2E "
                   f"{json.dumps(fw['state_e2e'])}, conflicts {fw['state_conflicts']}, RunControl "
                   f"unbound {fw['run_control_unbound']}")
-        rows = log.splitlines()
+        # Every period up to the last Command the plant applied equals hil-sim's (after
+        # an E2E stop the plant's own periods follow: its supervision, not the loop).
+        last = m["timing"]["supervision"]["last_command_step"]
+        rows = log.splitlines()[:last + 2]
         prefix_ok = rows == ref_rows[:len(rows)]
-        check(prefix_ok, f"flood on {ids[0]}: every logged period equals hil-sim's "
-              f"({len(rows) - 1} rows): no silent divergence")
+        check(prefix_ok, f"flood on {ids[0]}: every period up to the last applied Command "
+              f"equals hil-sim's ({len(rows) - 1} periods): no silent divergence")
         if prc == 0 and frc == 0:
             check(log == ref_log, f"flood on {ids[0]}: run complete and bit-identical")
             report(f"flood: id {ids[0]}: bit-identical; {counts}")
@@ -259,6 +275,7 @@ def cmd_flood(a):
     out = os.path.join(work, "forged_stop")
     prc, frc = H.run_pair(a.scenario, out, "lockstep", a.duration, during=send_forged)
     check(prc == 0 and frc == 0, f"forged stops: both exit 0 ({prc}, {frc})")
+    H.hil_report(out)
     check(log_bytes(out) == ref_log, "forged stops: the run went on to its end, bit-identical")
     with open(os.path.join(out, "firmware.json")) as f:
         fw = json.load(f)

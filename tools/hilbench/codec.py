@@ -65,24 +65,28 @@ def counter_delta(a, b):
 class E2eChecker:
     """Receiver-side counter check of one stream (one id), as e2e.hpp's E2eChecker."""
 
-    def __init__(self, max_delta=3):
+    def __init__(self, max_delta=2):
         self.max_delta = max(1, min(max_delta, COUNTER_MODULUS - 1))
         self.last = None
+        self.last_digest = None  # CRC byte of the last accepted frame
         self.candidate = None  # counter of the last out-of-sequence frame
 
-    def check(self, counter):
+    def check(self, counter, digest=None):
+        """digest: the frame's CRC byte (byte 0); a same-counter frame with another one is a
+        conflict (wrong_sequence), not a repeat. None: no content check."""
         if self.last is None:
-            self.last = counter
+            self.last, self.last_digest = counter, digest
             return "ok"
         delta = counter_delta(self.last, counter)
         if delta == 0:
-            return "repeated"
+            same = digest is None or self.last_digest is None or digest == self.last_digest
+            return "repeated" if same else "wrong_sequence"
         if delta <= self.max_delta:
-            self.last, self.candidate = counter, None
+            self.last, self.last_digest, self.candidate = counter, digest, None
             return "ok" if delta == 1 else "ok_some_lost"
         # Resynchronise only when the next frame continues from the stray one.
         if self.candidate is not None and counter == next_counter(self.candidate):
-            self.last, self.candidate = counter, None
+            self.last, self.last_digest, self.candidate = counter, digest, None
             return "ok"
         self.candidate = counter
         return "wrong_sequence"
@@ -345,7 +349,7 @@ class Decoder:
         name, status, values = decode(self.dbc, can_id, data)
         if status == "ok" and "Counter" in values:
             checker = self.streams.setdefault(can_id, E2eChecker(self.max_delta))
-            status = checker.check(values["Counter"])
+            status = checker.check(values["Counter"], data[0])
         return name, status, values
 
 
