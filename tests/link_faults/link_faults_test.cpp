@@ -8,7 +8,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <random>
+#include <string>
 
 #include "common/bus/memory_bus.hpp"
 #include "common/config/law_config.hpp"
@@ -410,6 +413,57 @@ TEST(BindingTest, RealTimeAnsweredStateAndOlderOnesAreNoLongerAnswerable) {
     m.state_digest = static_cast<uint8_t>(0x40 + c);
     EXPECT_EQ(port.IsBound(m), c > 9) << "State " << int(c);
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The new scenario keys are validated on load, the error naming file, key, reason.
+std::string ErrorFor(const std::string& extra) {
+  std::ifstream in(std::string(HIL_SOURCE_DIR) + "/scenarios/paper/example2_spsd.toml");
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const std::string path = ::testing::TempDir() + "/link_faults_scenario.toml";
+  std::ofstream(path) << text << "\n" << extra << "\n";
+  const auto l = hil::config::LoadScenario(path);
+  return l ? std::string("ok") : l.error.key + ": " + l.error.reason;
+}
+
+TEST(LinkFaultConfigTest, BadValuesNameTheirKey) {
+  EXPECT_EQ(ErrorFor("[e2e]\nmax_counter_gap = 2"), "ok");
+  EXPECT_EQ(ErrorFor("[supervision]\nreaction = \"damping\"\nmax_torque_Nm = 2.0"), "ok");
+  EXPECT_NE(ErrorFor("[e2e]\nmax_counter_gap = 15").find("max_counter_gap"), std::string::npos);
+  EXPECT_NE(ErrorFor("[supervision]\nreaction = \"coast\"").find("supervision.reaction"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor("[supervision]\ntimeout_periods = 0").find("timeout_periods"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor("[supervision]\nmax_torque_Nm = 50").find("max_torque_Nm"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor("[supervision]\ntimeout = 3").find("supervision.timeout"),
+            std::string::npos);
+  // [fault] of the base scenario is extended in place through dotted tables.
+  EXPECT_NE(ErrorFor("[fault.bus]\nloss_share = 1.5").find("fault.bus.loss_share"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor("[fault.bus]\nseed = 1.5").find("fault.bus.seed"), std::string::npos);
+  EXPECT_NE(ErrorFor("[fault.bus]\nlose = 0.1").find("fault.bus.lose"), std::string::npos);
+  EXPECT_NE(ErrorFor("[fault.sensor]\nspike_rad = 1e9").find("fault.sensor.spike_rad"),
+            std::string::npos);
+}
+
+TEST(LinkFaultConfigTest, TheVariantLoadsWithItsFaultsAndSupervision) {
+  const hil::config::Scenario s = Load("scenarios/variants/example2_spsd_loss10.toml");
+  EXPECT_EQ(s.plant.bus_faults.seed, 42U);
+  EXPECT_EQ(s.plant.bus_faults.loss_share, 0.10);
+  EXPECT_TRUE(s.plant.bus_faults.active());
+  EXPECT_EQ(s.plant.supervision.timeout_periods, 3U);
+  EXPECT_EQ(s.plant.supervision.reaction, model::SupervisionReaction::kTorqueOff);
+  EXPECT_EQ(s.plant.supervision.command_limit_Nm, 120.0);
+  EXPECT_EQ(s.controller.e2e.max_counter_gap, 2);
+  EXPECT_EQ(s.plant.schedule.ValueAt(20.0), 0.5) << "the delta schedule is kept";
+  const auto fw = hil::config::LoadControllerSide(std::string(HIL_SOURCE_DIR) +
+                                                  "/scenarios/variants/example2_spsd_loss10.toml");
+  ASSERT_TRUE(fw) << fw.error.Message();
+  EXPECT_EQ(fw.value->e2e.max_counter_gap, 2) << "the firmware reads [e2e] too";
 }
 
 }  // namespace
