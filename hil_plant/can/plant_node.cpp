@@ -18,6 +18,9 @@ const char* ToString(PlantRunStatus s) {
     case PlantRunStatus::kInterrupted: return "interrupted";
     case PlantRunStatus::kVersionMismatch:
       return "the firmware speaks another protocol version (see FirmwareStatus)";
+    case PlantRunStatus::kE2eDivergence:
+      return "E2E error: the firmware's answer to the current State was refused "
+             "(wrong sequence): the two ends no longer agree (see metrics.json e2e)";
   }
   return "?";
 }
@@ -33,7 +36,8 @@ PlantNode::PlantNode(const config::Scenario& scenario, const PlantNodeOptions& o
       plant_(PlantConfigFor(scenario, 1.0 / options.sim.control_rate_hz), node_,
              options.sim.command_latency_s),
       progress_("hil-plant", options.quiet, 0.0),
-      period_latency_s_(std::nan("")) {
+      period_latency_s_(std::nan("")),
+      nonce_(options.run_nonce) {
   if (!o_.lockstep) {
     latencies_.reserve(static_cast<std::size_t>(n_) + 16);
     wake_latencies_.reserve(static_cast<std::size_t>(n_) + 16);
@@ -65,13 +69,35 @@ void PlantNode::Send(const protocol::CanFrame& f) {
 
 void PlantNode::SendState() {
   if (o_.lockstep) {
-    Send(plant_.StateFrame());
+    // Through the seeded fault stage: 0, 1 or 2 copies (LockstepPlant).
+    const StateOut out = plant_.StateFrames();
+    for (int i = 0; i < out.copies; ++i) Send(out.frame);
+    own_.states_sent += out.copies;  // frames on the bus (the record's count)
+    return;
   } else {
     // Real time: +1 per State sent, so that periods the plant integrated
     // without publishing (it woke late) do not look like lost frames to the
-    // firmware's E2E check.
-    const uint8_t c = protocol::CounterOf(state_frames_++);
-    Send(StateFrameOf(plant_.emulator(), node_, c));
+    // firmware's E2E check. The last 16 stay answerable (binding).
+    const uint64_t index = state_frames_++;
+    const uint8_t c = protocol::CounterOf(index);
+    protocol::CanFrame f = StateFrameOf(plant_.emulator(), node_, c);
+    plant_.port().NoteStateSent(c, f.data[0], false);
+    // The seeded fault stage, real time: the fate of the index-th State.
+    const model::BusFaultConfig& bf = plant_.emulator().config().bus_faults;
+    const model::FrameFate fate =
+        bf.active() ? model::FateOf(bf, model::LinkDirection::kState, index,
+                                    plant_.emulator().time_s())
+                    : model::FrameFate{};
+    if (fate.lost) {
+      ++own_.states_lost_by_stage;
+      return;
+    }
+    if (fate.corrupt) LockstepPlant::FlipBit(f, fate.flip_bit);
+    Send(f);
+    if (fate.duplicate) {
+      Send(f);
+      ++own_.states_sent;
+    }
   }
   ++own_.states_sent;
 }
@@ -79,8 +105,9 @@ void PlantNode::SendState() {
 void PlantNode::SendRunControl(protocol::RunCommand cmd) {
   protocol::CanFrame f{};
   (void)protocol::Encode(
-      protocol::RunControlMsg{cmd, static_cast<uint32_t>(period_ns_), run_control_counter_}, node_,
-      f);
+      protocol::RunControlMsg{cmd, static_cast<uint32_t>(period_ns_), run_control_counter_,
+                              nonce_},
+      node_, f);
   run_control_counter_ = protocol::NextCounter(run_control_counter_);
   Send(f);
 }
@@ -94,7 +121,8 @@ void PlantNode::SendPlantStatus(bool saturated) {
   m.flags = static_cast<uint8_t>(
       (saturated ? protocol::kPlantFlagActuatorSaturated : 0) |
       (plant_.emulator().delta_override_active() ? protocol::kPlantFlagDeltaOverride : 0) |
-      (rejected > 0 ? protocol::kPlantFlagE2eErrors : 0));
+      (rejected > 0 ? protocol::kPlantFlagE2eErrors : 0) |
+      (plant_.emulator().safe_reaction() ? protocol::kPlantFlagCommandTimeout : 0));
   m.counter = status_counter_;
   status_counter_ = protocol::NextCounter(status_counter_);
   protocol::CanFrame f{};
@@ -115,17 +143,41 @@ void PlantNode::Finish(PlantRunStatus s) {
             own_.wake_p999_s, own_.wake_max_s);
 }
 
-void PlantNode::AcceptRealTime(const protocol::CanFrame& f) {
+void PlantNode::AcceptRealTime(const protocol::CanFrame& frame) {
+  // The seeded fault stage, real time: the fate of the bound Command received
+  // in the plant's current period.
+  protocol::CanFrame f = frame;
+  model::FrameFate fate{};
+  const model::BusFaultConfig& bf = plant_.emulator().config().bus_faults;
+  if (bf.active() && phase_ == Phase::kRunning && plant_.IsBoundCommand(f)) {
+    fate = model::FateOf(bf, model::LinkDirection::kCommand, plant_.emulator().step(),
+                         plant_.emulator().time_s());
+    if (fate.lost) return;
+    if (fate.corrupt) LockstepPlant::FlipBit(f, fate.flip_bit);
+  }
   protocol::CommandMsg c{};
-  if (!plant_.port().Accept(f, plant_.emulator(), c)) return;
+  const bool accepted = plant_.port().Accept(f, plant_.emulator(), c);
+  if (fate.duplicate) {
+    protocol::CommandMsg again{};
+    (void)plant_.port().Accept(f, plant_.emulator(), again);  // a repeat: never applied twice
+  }
+  if (accepted) {
+    plant_.port().ForgetUpTo(c.echo_counter);
+    ApplyRealTime(f, c, fate.delay_s);
+  }
+}
+
+void PlantNode::ApplyRealTime(const protocol::CanFrame& f, const protocol::CommandMsg& c,
+                              double delay_s) {
   if (phase_ != Phase::kRunning) return;  // a Command before the start answers nothing
   const int64_t rx_ns = f.rx_timestamp_ns
                             ? static_cast<int64_t>(f.rx_timestamp_ns) - realtime_offset_ns_
                             : host::MonotonicNs();
   // Applied at its receive time, clamped into the period about to be integrated.
   const double at_s =
-      std::max(plant_.emulator().time_s(), static_cast<double>(rx_ns - t0_ns_) * 1e-9);
+      std::max(plant_.emulator().time_s(), static_cast<double>(rx_ns - t0_ns_) * 1e-9) + delay_s;
   (void)plant_.emulator().ScheduleCommand(c.u_Nm, at_s);
+  fresh_command_ = true;
   const double lat =
       static_cast<double>(rx_ns - state_sent_ns_[c.echo_counter % protocol::kCounterModulus]) *
       1e-9;
@@ -133,6 +185,25 @@ void PlantNode::AcceptRealTime(const protocol::CanFrame& f) {
   period_latency_s_ = lat;
   ++own_.commands_applied;
   last_command_ns_ = rx_ns;
+}
+
+void PlantNode::NoteRecord(const PeriodRecord& rec, bool fresh) {
+  if (fresh) own_.last_command_step = static_cast<int64_t>(rec.step);
+  if (rec.plant_safe && own_.first_safe_step < 0) own_.first_safe_step = static_cast<int64_t>(rec.step);
+}
+
+// Lockstep, the firmware gone: the drive does what it would on its own
+// clock. A few more periods with no Command, under supervision (held, then
+// the safe reaction after timeout_periods), logged, before the run ends as
+// a peer timeout.
+void PlantNode::SuperviseAfterPeerLoss() {
+  const uint64_t extra = plant_.emulator().config().supervision.timeout_periods + 10U;
+  for (uint64_t i = 0; i < extra && plant_.step() < n_; ++i) {
+    const PeriodRecord rec = plant_.Advance();
+    recorder_.Record(rec, plant_.command_Nm(), nullptr, std::nan(""));
+    NoteRecord(rec, false);
+    ++own_.periods;
+  }
 }
 
 void PlantNode::Poll() {
@@ -169,6 +240,7 @@ void PlantNode::ServiceStart(bool /*waited_out*/, int64_t now_ns) {
   if (o_.lockstep) {
     SendRunControl(protocol::RunCommand::kStartLockstep);
     SendState();
+    ServiceLockstep(false);  // State 0 may be decided by the fault stage already
     return;
   }
   // Real time starts with the start frame: t = 0 is this instant on our
@@ -184,18 +256,29 @@ void PlantNode::ServiceStart(bool /*waited_out*/, int64_t now_ns) {
 
 void PlantNode::ServiceLockstep(bool waited_out) {
   if (phase_ != Phase::kRunning) return;
-  if (plant_.answered()) {
-    const PeriodRecord rec = plant_.Advance();
-    recorder_.Record(rec, plant_.command_Nm(), nullptr, std::nan(""));
-    ++own_.periods;
-    if (rec.step % kPlantStatusEvery == kPlantStatusEvery - 1) SendPlantStatus(rec.saturated);
-    progress_.Show(plant_.step(), n_, "lockstep");
-    if (plant_.step() >= n_) {
-      Finish(PlantRunStatus::kOk);
-      return;
+  if (plant_.bound_commands_rejected() > 0) {
+    Finish(PlantRunStatus::kE2eDivergence);
+    return;
+  }
+  if (plant_.ready()) {
+    // Answered, or decided by the fault stage (no answer can come): advance,
+    // and go on at once while the next period is decided too (no waiting
+    // for a frame that was never sent).
+    while (plant_.ready()) {
+      const bool fresh = plant_.answered();
+      const PeriodRecord rec = plant_.Advance();
+      recorder_.Record(rec, plant_.command_Nm(), nullptr, std::nan(""));
+      NoteRecord(rec, fresh);
+      ++own_.periods;
+      if (rec.step % kPlantStatusEvery == kPlantStatusEvery - 1) SendPlantStatus(rec.saturated);
+      progress_.Show(plant_.step(), n_, "lockstep");
+      if (plant_.step() >= n_) {
+        Finish(PlantRunStatus::kOk);
+        return;
+      }
+      waits_ = 0;
+      SendState();
     }
-    waits_ = 0;
-    SendState();
     return;
   }
   if (!waited_out) return;
@@ -204,6 +287,7 @@ void PlantNode::ServiceLockstep(bool waited_out) {
   const bool first = plant_.step() == 0;
   const double limit_s = first ? o_.start_timeout_s : o_.peer_timeout_s;
   if (++waits_ > static_cast<int64_t>(limit_s / o_.wait_slice_s) + 1) {
+    if (!first) SuperviseAfterPeerLoss();
     Finish(first ? PlantRunStatus::kStartTimeout : PlantRunStatus::kPeerTimeout);
     return;
   }
@@ -231,23 +315,38 @@ void PlantNode::TickRealTime(int64_t now_ns) {
   const uint64_t target =
       std::min<uint64_t>(n_, std::max<uint64_t>(elapsed, plant_.emulator().step() + 1));
   if (target > plant_.emulator().step() + 1) ++own_.late_ticks_integrated;
+  const model::SupervisionConfig& sup = plant_.emulator().config().supervision;
   while (plant_.emulator().step() < target) {
+    // Supervision: a period with no bound, fresh Command counts toward the
+    // drive's timeout; at timeout_periods in a row, the safe reaction.
+    const bool fresh = fresh_command_;
+    fresh_command_ = false;
+    missed_ = fresh ? 0 : (missed_ < UINT32_MAX ? missed_ + 1 : missed_);
+    if (!fresh) ++own_.periods_without_command;
+    const bool safe = missed_ >= sup.timeout_periods;
+    if (safe && !plant_.emulator().safe_reaction()) ++own_.safe_entries;
+    plant_.emulator().SetSafeReaction(safe);
     const PeriodRecord rec = plant_.emulator().AdvancePeriod();
+    if (rec.plant_safe) ++own_.safe_periods;
+    NoteRecord(rec, fresh);
     recorder_.Record(rec, rec.u_Nm, nullptr, period_latency_s_);
     period_latency_s_ = std::nan("");
     ++own_.periods;
     if (rec.step % kPlantStatusEvery == kPlantStatusEvery - 1) SendPlantStatus(rec.saturated);
   }
   progress_.Show(plant_.emulator().step(), n_, "real time");
+  // The peer check first: a plant starved past the run's end (a loaded host)
+  // must not report a run whose firmware died long before as complete.
+  if (now_ns - last_command_ns_ > static_cast<int64_t>(o_.peer_timeout_s * 1e9)) {
+    Finish(PlantRunStatus::kPeerTimeout);
+    return;
+  }
   if (plant_.emulator().step() >= n_) {
     Finish(PlantRunStatus::kOk);
     return;
   }
   state_sent_ns_[protocol::CounterOf(state_frames_)] = now_ns;
   SendState();
-  if (now_ns - last_command_ns_ > static_cast<int64_t>(o_.peer_timeout_s * 1e9)) {
-    Finish(PlantRunStatus::kPeerTimeout);
-  }
 }
 
 PlantNodeStats PlantNode::stats() const {
@@ -256,7 +355,15 @@ PlantNodeStats PlantNode::stats() const {
   if (o_.lockstep) {
     s.commands_applied = plant_.commands_applied();
     s.commands_stale = plant_.commands_stale();
+    s.periods_without_command = plant_.periods_without_command();
+    s.safe_periods = plant_.safe_periods();
+    s.safe_entries = plant_.safe_entries();
+    s.states_lost_by_stage = plant_.states_unanswerable();
+    s.bound_commands_rejected = plant_.bound_commands_rejected();
   }
+  s.commands_unbound = pc.commands_unbound;
+  s.commands_over_limit = pc.commands_over_limit;
+  s.run_nonce = nonce_;
   s.fault_frames_applied = pc.fault_frames_applied;
   s.frames_other = pc.frames_other;
   s.unknown_ids = pc.unknown_ids;
