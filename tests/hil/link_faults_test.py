@@ -223,11 +223,12 @@ def cmd_flood(a):
     ref_log = log_bytes(ref)
     ref_rows = ref_log.splitlines()
 
-    # 1. unrelated ids: unknown message ids and the protocol's ids of another node
+    # 1. unrelated ids: an unknown message id at full rate (one cangen: four of them
+    # starved a loaded UML host for more than 20 minutes)
     out = os.path.join(work, "unrelated")
     gens = []
     prc, frc = H.run_pair(a.scenario, out, "lockstep", a.duration,
-                          during=lambda: gens.extend(flood(["555", "7FF", "015", "025"])))
+                          during=lambda: gens.extend(flood(["555"])))
     stop_all(gens)
     check(prc == 0 and frc == 0, f"unrelated flood: both exit 0 ({prc}, {frc})")
     H.hil_report(out)
