@@ -21,6 +21,10 @@ target_link_libraries(hil_stm32f4_runtime PUBLIC hil_firmware_app PRIVATE hil_wa
 add_library(hil_stm32f4_bxcan STATIC bxcan.cpp bxcan_bus.cpp board.cpp)
 target_link_libraries(hil_stm32f4_bxcan PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
+# USART driver (the SLCAN transport's serial line) and board bring-up.
+add_library(hil_stm32f4_usart STATIC usart.cpp board.cpp)
+target_link_libraries(hil_stm32f4_usart PUBLIC hil_firmware_app PRIVATE hil_warnings)
+
 # hil_stm32f4_image(NAME SOURCES... [LIBS...] [STACK_SIZE bytes])
 # An .elf image with the platform's linker script, a map file and the no-heap
 # check (tools/internal/check-no-heap) run after every link.

@@ -12,8 +12,12 @@ namespace hil::stm32f4 {
 
 inline constexpr std::uint32_t kCoreClockHz = 168'000'000;  // HCLK [Hz]
 inline constexpr std::uint32_t kApb1ClockHz = 42'000'000;   // PCLK1 = HCLK / 4 [Hz]
+inline constexpr std::uint32_t kApb2ClockHz = 84'000'000;   // PCLK2 = HCLK / 2 [Hz]
 
 /// Clocks CAN1 and GPIOB and puts PB8/PB9 in AF9 (CAN1).
 void EnableCan1();
+
+/// Clocks USART1 and GPIOA and puts PA9 (TX) / PA10 (RX) in AF7 (USART1).
+void EnableUsart1();
 
 }  // namespace hil::stm32f4
