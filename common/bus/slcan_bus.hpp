@@ -9,6 +9,10 @@
 //    under QEMU facing can-utils' slcanpty). It sends "Sn\r" then "O\r", each
 //    repeated every open_retry_ns until acknowledged (QEMU drops serial output
 //    until someone opens the pty, and slcanpty forwards nothing before "O").
+//    Acks carry no name: when a repeated "Sn" was in flight (not lost), its
+//    second ack is taken for O's, and IsOpen() runs one line ahead of the
+//    adapter; what the adapter receives from CAN in between is dropped, which
+//    the protocol above absorbs (the plant re-sends until answered).
 //  - kAdapter: this side is the adapter (facing the kernel's slcan driver,
 //    slcand). It answers every command with '\r' or '\a', forwards frames only
 //    while open, and replies "z\r" to every frame it takes off the line.
