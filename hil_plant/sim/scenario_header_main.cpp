@@ -232,6 +232,7 @@ std::string HeaderText(const hil::config::Scenario& s, const std::string& source
   h.Line("inline constexpr char kName[] = \"" + Escaped(s.controller.name) + "\";");
   h.Line("inline constexpr double kDurationS = " + Num(run.duration_s) + ";");
   h.Line("inline constexpr double kControlRateHz = " + Num(run.control_rate_hz) + ";");
+  h.Line("inline constexpr int kNodeId = " + std::to_string(run.node_id) + ";  // CAN node (0..15)");
   h.Line("inline constexpr double kCommandLatencyS = " + Num(run.command_latency_s) + ";");
   h.Line("inline constexpr double kMaxSubstepS = " + Num(run.max_substep_s) + ";");
   h.Line("inline constexpr double kTorqueLimitNm = " + Num(s.plant.params.torque_limit_Nm) + ";");

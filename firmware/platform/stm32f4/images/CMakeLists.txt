@@ -47,3 +47,23 @@ target_compile_definitions(hil-mcu-sil-fixed PRIVATE HIL_SIL_SCALAR_FIXED)
 hil_stm32f4_image(hil-mcu-firmware SOURCES firmware_main.cpp LIBS hil_stm32f4_bxcan)
 target_include_directories(hil-mcu-firmware PRIVATE ${_sil_header_dir})
 add_dependencies(hil-mcu-firmware hil_sil_scenario_header)
+
+# Processor in the loop: the control task on SLCAN over USART1 (no plant
+# inside), one image per controller scalar, the scenario HIL_PIL_SCENARIO's
+# controller side compiled in. tools/run-pil bridges the line to hil-plant.
+set(HIL_PIL_SCENARIO ${PROJECT_SOURCE_DIR}/scenarios/paper/example2_spsd.toml CACHE FILEPATH
+    "Scenario compiled into the hil-mcu-pil-* images")
+set(_pil_header_dir ${CMAKE_CURRENT_BINARY_DIR}/pil_generated)
+add_custom_target(hil_pil_scenario_header
+  COMMAND ${CMAKE_COMMAND} -DTOOL=${HIL_SCENARIO_HEADER_TOOL} -DSCENARIO=${HIL_PIL_SCENARIO}
+          -DOUT=${_pil_header_dir}/sil_scenario.hpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/scenario_header.cmake
+  BYPRODUCTS ${_pil_header_dir}/sil_scenario.hpp
+  COMMENT "PIL scenario header from ${HIL_PIL_SCENARIO}"
+  VERBATIM)
+foreach(_scalar float fixed)
+  hil_stm32f4_image(hil-mcu-pil-${_scalar} SOURCES pil_main.cpp LIBS hil_stm32f4_usart)
+  target_include_directories(hil-mcu-pil-${_scalar} PRIVATE ${_pil_header_dir})
+  add_dependencies(hil-mcu-pil-${_scalar} hil_pil_scenario_header)
+endforeach()
+target_compile_definitions(hil-mcu-pil-fixed PRIVATE HIL_PIL_SCALAR_FIXED)

@@ -1,0 +1,150 @@
+// The processor-in-the-loop image: the firmware's control task
+// (firmware/app/control_task.hpp, the code hil-firmware and hil-mcu-firmware
+// run) on a serial CAN link instead of bxCAN — bus::SlcanBus (Lawicel ASCII
+// lines, common/bus/slcan_bus.hpp) on USART1 at 115200 bit/s, in the
+// application role: the image opens the channel of whatever adapter is on
+// the line (can-utils' slcanpty inside User-Mode Linux under tools/run-pil,
+// or a USB-CAN adapter's host side on a real board). No plant inside: the
+// plant is hil-plant on the CAN side, unchanged.
+//
+// The scenario's controller side is compiled in (hil-scenario-header, as in
+// hil-mcu-firmware); the scalar is HIL_PIL_SCALAR_FIXED's (Q16 with a Q32
+// integrator) or float. Lockstep answers each State as soon as it is read;
+// real time steps once per SysTick at the period RunControl announces.
+//
+// Exit status: 0 after RunControl stop, 4 on an unusable period; before it
+// ends it flushes the line and prints its counters (frames, rejected frames,
+// malformed SLCAN lines, UART errors) on the semihosting console.
+#include <cstdint>
+
+#include "common/bus/slcan_bus.hpp"
+#include "firmware/app/control_task.hpp"
+#include "firmware/platform/stm32f4/board.hpp"
+#include "firmware/platform/stm32f4/console.hpp"
+#include "firmware/platform/stm32f4/instruction_counter.hpp"
+#include "firmware/platform/stm32f4/systick.hpp"
+#include "firmware/platform/stm32f4/usart.hpp"
+#include "sil_scenario.hpp"  // generated: hil::sil_scenario
+
+#ifdef HIL_PIL_SCALAR_FIXED
+#include "common/fixed/fixed_scalar_math.hpp"
+using Scalar = hil::fixed::ControlFixed;  // Q16 signals, Q32 integrator
+constexpr char kScalarName[] = "fixed-q16";
+#else
+using Scalar = float;
+constexpr char kScalarName[] = "float";
+#endif
+
+namespace {
+
+using hil::stm32f4::ConsoleLine;
+using hil::stm32f4::PrintLine;
+
+constexpr auto kNodeId = static_cast<std::uint8_t>(hil::sil_scenario::kNodeId);  // the scenario's
+constexpr int kExitBadPeriod = 4;
+constexpr std::uint64_t kAnnounceEveryNs = 100'000'000;  // FirmwareStatus while waiting [ns]
+
+// TIM2 widened to 64 bits: nanoseconds under QEMU (its timer model runs at
+// 1 GHz of virtual time), 84 MHz ticks on silicon — only differences are used,
+// for the open retries and the announce period, so a scale error is harmless.
+class WideClock {
+ public:
+  std::uint64_t NowNs() {
+    const std::uint32_t now = hil::stm32f4::InstructionCounter::Now();
+    high_ += now < last_ ? (1ULL << 32) : 0;
+    last_ = now;
+    return high_ | now;
+  }
+
+ private:
+  std::uint64_t high_ = 0;
+  std::uint32_t last_ = 0;
+};
+
+template <typename T>
+void PrintCount(const char* name, T value) {
+  ConsoleLine line;
+  line.Append("figure ").Append(name).Append(' ').AppendUnsigned(static_cast<unsigned>(value));
+  PrintLine(line);
+}
+
+}  // namespace
+
+int main() {
+  hil::stm32f4::InstructionCounter::Start();
+  WideClock clock;
+  hil::stm32f4::EnableUsart1();
+  static hil::stm32f4::Usart uart(
+      *reinterpret_cast<hil::stm32f4::usart::UsartRegisters*>(hil::stm32f4::usart::kUsart1Base));
+  hil::stm32f4::UsartConfig uart_config;
+  uart_config.clock_hz = hil::stm32f4::kApb2ClockHz;
+  (void)uart.Init(uart_config);  // 115200 from 84 MHz: reachable (static_assert in usart.hpp)
+  static hil::stm32f4::UsartSerialPort port(uart);
+  static hil::bus::SlcanBus<16, 512> bus(port, hil::bus::SlcanConfig{});
+
+  hil::app::ControlTaskConfig config;
+  config.law = hil::sil_scenario::MakeLawConfig(1.0 / hil::sil_scenario::kControlRateHz);
+  config.node_id = kNodeId;
+  static hil::app::ControlTask<Scalar> task(config, bus);
+  {
+    ConsoleLine line;
+    line.Append("[hil-pil] ").Append(hil::sil_scenario::kName).Append(", ").Append(kScalarName)
+        .Append(", SLCAN on USART1");
+    PrintLine(line);
+  }
+
+  // Open the channel (S8, O, repeated until acked), then announce ourselves
+  // until RunControl(start).
+  std::uint64_t next_announce_ns = 0;
+  while (!task.started()) {
+    const std::uint64_t now = clock.NowNs();
+    bus.Service(now);
+    if (bus.IsOpen() && now >= next_announce_ns) {
+      task.AnnounceWaiting();
+      next_announce_ns = now + kAnnounceEveryNs;
+    }
+    task.Poll();
+  }
+  const bool lockstep = task.start_command() == hil::protocol::RunCommand::kStartLockstep;
+  if (!lockstep) {
+    const std::uint32_t period_ns = task.announced_period_ns();
+    if (period_ns == 0 ||
+        hil::stm32f4::ControlTick::Start(hil::stm32f4::kCoreClockHz, 1'000'000'000U / period_ns) !=
+            hil::stm32f4::TickError::kNone) {
+      PrintLine("[hil-pil] unusable control period");
+      return kExitBadPeriod;
+    }
+  }
+  while (!task.stop_requested()) {
+    if (lockstep) {
+      task.Poll();
+      (void)task.ServiceLockstep();
+    } else {
+      const std::uint32_t elapsed = hil::stm32f4::ControlTick::WaitForRelease();
+      task.Poll();
+      task.TickRealTime(elapsed > 1);
+    }
+    bus.Service(clock.NowNs());
+  }
+  hil::stm32f4::ControlTick::Stop();
+  for (int i = 0; i < 1000; ++i) bus.Service(clock.NowNs());  // the last Command out
+
+  const auto& c = task.counters();
+  const auto& s = bus.slcan_stats();
+  const auto b = bus.Stats();
+  PrintCount("steps", c.steps);
+  PrintCount("states_received", c.states_received);
+  PrintCount("commands_sent", c.commands_sent);
+  PrintCount("states_repeated", c.states_repeated);
+  PrintCount("rejected_frames", task.rejected_frames());
+  PrintCount("state_bad_crc", c.state_e2e.Of(hil::protocol::E2eResult::kBadCrc));
+  PrintCount("slcan_frames_rx", s.frames_rx);
+  PrintCount("slcan_malformed_lines", s.malformed_lines);
+  PrintCount("slcan_nacks_rx", s.nacks_rx);
+  PrintCount("slcan_open_attempts", s.open_attempts);
+  PrintCount("bus_tx_dropped", b.tx_dropped_enobufs);
+  PrintCount("bus_rx_overruns", b.rx_overruns);
+  PrintCount("uart_overruns", uart.counters().overruns);
+  PrintCount("uart_dropped_bytes", uart.counters().dropped_bytes);
+  return 0;
+}
