@@ -20,6 +20,12 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# Same float bits on the host and the MCU: no contraction of a*b + c into a
+# fused multiply-add on either side (GCC contracts by default in C++, and the
+# Cortex-M4F's FPv4 has VFMA). With the project's own sin/cos/tanh
+# (common/math/portable_float.hpp) a float lockstep PIL run equals hil-sim.
+add_compile_options(-ffp-contract=off)
+
 # Warnings as errors for project code (not for third-party headers).
 add_library(hil_warnings INTERFACE)
 target_compile_options(hil_warnings INTERFACE

@@ -23,6 +23,8 @@
 
 #include <cmath>
 
+#include "common/math/portable_float.hpp"
+
 namespace hil::math {
 
 // Primary template: deliberately undefined. A missing specialization is a
@@ -50,8 +52,14 @@ struct IeeeScalarTraits {
 
 template <>
 struct ScalarTraits<double> : IeeeScalarTraits<double> {};
+// float: the project's own sin/cos/tanh (portable_float.hpp), so the host
+// and the Cortex-M4F compute the same bits (lockstep PIL = hil-sim).
 template <>
-struct ScalarTraits<float> : IeeeScalarTraits<float> {};
+struct ScalarTraits<float> : IeeeScalarTraits<float> {
+  [[nodiscard]] static float Tanh(float x) { return portable::Tanh(x); }
+  [[nodiscard]] static float Sin(float x) { return portable::Sin(x); }
+  [[nodiscard]] static float Cos(float x) { return portable::Cos(x); }
+};
 
 template <typename S>
 [[nodiscard]] inline S Tanh(const S& x) {

@@ -1,7 +1,7 @@
 # tests/control/: saturation functions, regressor, SP-SD / Z00 / PD steps,
 # and (own binary, global new/malloc replaced) the no-allocation check.
 hil_add_gtest(control_unit_test
-  SOURCES saturation_test.cpp controllers_test.cpp
+  SOURCES saturation_test.cpp controllers_test.cpp portable_float_test.cpp
   LABELS unit
   LIBS hil_common)
 

@@ -1,0 +1,125 @@
+// Single-precision sin, cos, tanh written in this project, so that a float
+// controller computes the same bits on the host (glibc, x86-64 SSE) and on
+// the Cortex-M4F (newlib, FPv4): libm's sinf/cosf/tanhf differ between the
+// two in the last bit, which is enough to make a lockstep PIL run drift from
+// hil-sim (a rounding step of Q16 or of the control law crossed differently).
+//
+// Determinism rests on three things, all checked by the build:
+//  - only +, -, ×, / and conversions, each correctly rounded binary32 on both
+//    targets (IEEE 754; no x87 excess precision on x86-64);
+//  - no contraction of a·b + c into a fused multiply-add on either side
+//    (-ffp-contract=off for every target, top-level CMakeLists.txt: FPv4
+//    has VFMA and GCC contracts by default in C++);
+//  - the same order of operations (the code below, one definition).
+// Accuracy: Cephes' single-precision minimax polynomials (Moshier), within
+// 2 ulp on the reduced ranges; sin/cos reduce by π/4 in three parts
+// (Cody–Waite), good for |x| < 8192 rad (beyond, the result degrades
+// gracefully; references here stay below ~300 rad). tanh: odd polynomial for
+// |x| < 0.625, 1 − 2/(e^{2x} + 1) with the project's own exp beyond, ±1 past 9.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+
+namespace hil::math::portable {
+
+namespace detail {
+
+// Round to nearest integer, ties away from zero, without libm.
+inline std::int32_t RoundToInt(float x) {
+  return static_cast<std::int32_t>(x < 0.0F ? x - 0.5F : x + 0.5F);
+}
+
+// 2^n for n in [-126, 127], built from its bits (exact).
+inline float Pow2(std::int32_t n) {
+  const std::uint32_t bits = static_cast<std::uint32_t>(n + 127) << 23;
+  float f = 0.0F;
+  std::memcpy(&f, &bits, sizeof(f));
+  return f;
+}
+
+// sin(r), cos(r) for |r| ≤ π/4 (Cephes sinf/cosf polynomials).
+inline float SinPoly(float r) {
+  const float z = r * r;
+  return ((-1.9515295891E-4F * z + 8.3321608736E-3F) * z - 1.6666654611E-1F) * z * r + r;
+}
+inline float CosPoly(float r) {
+  const float z = r * r;
+  return ((2.443315711809948E-5F * z - 1.388731625493765E-3F) * z + 4.166664568298827E-2F) * z *
+             z -
+         0.5F * z + 1.0F;
+}
+
+// x reduced to r in [-π/4, π/4] with x = r + j·π/2... expressed as octant j
+// (Cephes: j = round-up-to-even of x·4/π), r = x − j·π/4 in three parts.
+inline float Reduce(float ax, std::uint32_t& octant) {
+  auto j = static_cast<std::uint32_t>(ax * 1.27323954473516F);  // 4/π
+  j += j & 1U;                                                    // even octant
+  const auto y = static_cast<float>(j);
+  octant = j & 7U;
+  return ((ax - y * 0.78515625F) - y * 2.4187564849853515625E-4F) - y * 3.77489497744594108E-8F;
+}
+
+}  // namespace detail
+
+inline float Sin(float x) {
+  const bool negative = x < 0.0F;
+  std::uint32_t octant = 0;
+  const float r = detail::Reduce(negative ? -x : x, octant);
+  bool flip = negative;
+  if (octant >= 4) {
+    flip = !flip;
+    octant -= 4;
+  }
+  const float y = octant == 2 ? detail::CosPoly(r) : detail::SinPoly(r);
+  return flip ? -y : y;
+}
+
+inline float Cos(float x) {
+  std::uint32_t octant = 0;
+  const float r = detail::Reduce(x < 0.0F ? -x : x, octant);
+  bool flip = false;
+  if (octant >= 4) {
+    flip = true;
+    octant -= 4;
+  }
+  if (octant >= 2) flip = !flip;
+  const float y = octant == 2 ? detail::SinPoly(r) : detail::CosPoly(r);
+  return flip ? -y : y;
+}
+
+/// e^x for |x| ≤ 88 (Cephes expf polynomial after x = n·ln 2 + r).
+inline float Exp(float x) {
+  const std::int32_t n = detail::RoundToInt(x * 1.44269504088896341F);  // log2(e)
+  const auto fn = static_cast<float>(n);
+  const float r = (x - fn * 0.693359375F) - fn * -2.12194440E-4F;  // ln 2 in two parts
+  const float z = r * r;
+  const float p = ((((((1.9875691500E-4F * r + 1.3981999507E-3F) * r + 8.3334519073E-3F) * r +
+                      4.1665795894E-2F) *
+                         r +
+                     1.6666665459E-1F) *
+                        r +
+                    5.0000001201E-1F) *
+                       z +
+                   r) +
+                  1.0F;
+  return p * detail::Pow2(n);
+}
+
+inline float Tanh(float x) {
+  const float ax = x < 0.0F ? -x : x;
+  if (ax >= 9.0F) return x < 0.0F ? -1.0F : 1.0F;  // tanh(9) = 1 − 3e-8: rounds to 1
+  if (ax < 0.625F) {
+    const float z = x * x;
+    return ((((-5.70498872745E-3F * z + 2.06390887954E-2F) * z - 5.37397155531E-2F) * z +
+             1.33314422036E-1F) *
+                z -
+            3.33332819422E-1F) *
+               z * x +
+           x;
+  }
+  const float t = 1.0F - 2.0F / (Exp(2.0F * ax) + 1.0F);
+  return x < 0.0F ? -t : t;
+}
+
+}  // namespace hil::math::portable

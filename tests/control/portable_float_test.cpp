@@ -1,0 +1,53 @@
+// The project's own float sin/cos/tanh (common/math/portable_float.hpp): close
+// to the double-precision library over the ranges the law uses, odd/even as
+// the functions are, and saturating where tanh rounds to ±1.
+#include "common/math/portable_float.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace hil::math::portable {
+namespace {
+
+TEST(PortableFloatTest, SinAndCosWithinAFewUlpOverTheReferenceRange) {
+  double worst_sin = 0, worst_cos = 0;
+  for (int i = -300000; i <= 300000; ++i) {
+    const float x = static_cast<float>(i) * 1e-3F;  // ±300 rad
+    worst_sin = std::fmax(worst_sin, std::fabs(static_cast<double>(Sin(x)) - std::sin(static_cast<double>(x))));
+    worst_cos = std::fmax(worst_cos, std::fabs(static_cast<double>(Cos(x)) - std::cos(static_cast<double>(x))));
+  }
+  EXPECT_LT(worst_sin, 3e-7);  // a few ulp of 1.0f (6e-8)
+  EXPECT_LT(worst_cos, 3e-7);
+}
+
+TEST(PortableFloatTest, TanhWithinAFewUlpAndSaturates) {
+  double worst = 0;
+  for (int i = -20000; i <= 20000; ++i) {
+    const float x = static_cast<float>(i) * 1e-3F;  // ±20
+    worst = std::fmax(worst, std::fabs(static_cast<double>(Tanh(x)) - std::tanh(static_cast<double>(x))));
+  }
+  EXPECT_LT(worst, 2.5e-7);
+  EXPECT_EQ(Tanh(50.0F), 1.0F);
+  EXPECT_EQ(Tanh(-50.0F), -1.0F);
+  EXPECT_EQ(Tanh(0.0F), 0.0F);
+}
+
+TEST(PortableFloatTest, SymmetriesHoldBitForBit) {
+  for (float x : {0.1F, 0.7F, 1.3F, 2.0F, 3.14159F, 10.5F, 123.456F}) {
+    EXPECT_EQ(Sin(-x), -Sin(x)) << x;
+    EXPECT_EQ(Cos(-x), Cos(x)) << x;
+    EXPECT_EQ(Tanh(-x), -Tanh(x)) << x;
+  }
+}
+
+TEST(PortableFloatTest, ExpMatchesTheLibraryOnTheRangeTanhUses) {
+  for (int i = 0; i <= 1800; ++i) {
+    const float x = static_cast<float>(i) * 1e-2F;  // 0..18
+    const double want = std::exp(static_cast<double>(x));
+    EXPECT_NEAR(static_cast<double>(Exp(x)) / want, 1.0, 3e-7) << x;
+  }
+}
+
+}  // namespace
+}  // namespace hil::math::portable
