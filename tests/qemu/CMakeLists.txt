@@ -85,3 +85,22 @@ endif()
 hil_add_qemu_test(qemu_firmware_image_reports_missing_can_controller 3 hil-mcu-firmware.elf
   EXPECT "^\\[hil\\] bxCAN init failed: status 1 "
          "^\\[hil\\] stack high-water: [0-9]+ of 8192 bytes; exit 3$")
+
+# Processor in the loop (tools/run-pil: QEMU's USART as an SLCAN line, slcanpty
+# and hil-plant on vcan0 inside User-Mode Linux). Short runs: the serial path
+# costs 25-60 ms per period here (QEMU hands the USART one byte per main-loop
+# turn), so CI runs the first 2 s (fixed, faults injected on the serial side:
+# counted, never applied) and 1 s (float); the 10 s runs of the acceptance
+# are `tests/qemu/pil_test.py --duration 10` (docs/mcu.md has the figures).
+foreach(_pil fixed float)
+  if(_pil STREQUAL fixed)
+    set(_pil_args --duration 2 --inject-faults)
+  else()
+    set(_pil_args --duration 1)
+  endif()
+  add_test(NAME qemu_pil_lockstep_example2_${_pil}_bit_identical_to_sim
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_test.py --root ${PROJECT_SOURCE_DIR}
+            --scalar ${_pil} ${_pil_args})
+  set_tests_properties(qemu_pil_lockstep_example2_${_pil}_bit_identical_to_sim PROPERTIES
+    LABELS qemu TIMEOUT 900 RUN_SERIAL ON)
+endforeach()
