@@ -12,16 +12,20 @@
 // integrator) or float. Lockstep answers each State as soon as it is read;
 // real time steps once per SysTick at the period RunControl announces.
 //
-// Exit status: 0 after RunControl stop, 4 on an unusable period; before it
-// ends it flushes the line and prints its counters (frames, rejected frames,
-// malformed SLCAN lines, UART errors) on the semihosting console.
+// Exit status: 0 after RunControl stop, 4 on an unusable period, 3 when
+// `peer_wait=S` (semihosting argument; default: wait forever) passed without
+// an adapter acknowledging the channel (tools/size-report's stack probe runs
+// the image alone). Before it ends it flushes the line and prints its counters
+// (frames, rejected frames, malformed SLCAN lines, UART errors).
 #include <cstdint>
 
 #include "common/bus/slcan_bus.hpp"
 #include "firmware/app/control_task.hpp"
 #include "firmware/platform/stm32f4/board.hpp"
+#include "firmware/platform/stm32f4/command_line.hpp"
 #include "firmware/platform/stm32f4/console.hpp"
 #include "firmware/platform/stm32f4/instruction_counter.hpp"
+#include "firmware/platform/stm32f4/semihosting.hpp"
 #include "firmware/platform/stm32f4/systick.hpp"
 #include "firmware/platform/stm32f4/usart.hpp"
 #include "sil_scenario.hpp"  // generated: hil::sil_scenario
@@ -42,6 +46,7 @@ using hil::stm32f4::PrintLine;
 
 constexpr auto kNodeId = static_cast<std::uint8_t>(hil::sil_scenario::kNodeId);  // the scenario's
 constexpr int kExitBadPeriod = 4;
+constexpr int kExitNoPeer = 3;
 constexpr std::uint64_t kAnnounceEveryNs = 100'000'000;  // FirmwareStatus while waiting [ns]
 
 // TIM2 widened to 64 bits: nanoseconds under QEMU (its timer model runs at
@@ -70,9 +75,21 @@ void PrintCount(const char* name, T value) {
 
 }  // namespace
 
+// peer_wait=S from the semihosting command line [ns]; 0 = wait forever.
+std::uint64_t PeerWaitNs() {
+  char command_line[128];
+  double wait_s = 0.0;
+  if (hil::stm32f4::semihosting::CommandLine(command_line, sizeof(command_line))) {
+    (void)hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "peer_wait"),
+                                     wait_s);
+  }
+  return wait_s > 0.0 ? static_cast<std::uint64_t>(wait_s * 1e9) : 0;
+}
+
 int main() {
   hil::stm32f4::InstructionCounter::Start();
   WideClock clock;
+  const std::uint64_t peer_wait_ns = PeerWaitNs();
   hil::stm32f4::EnableUsart1();
   static hil::stm32f4::Usart uart(
       *reinterpret_cast<hil::stm32f4::usart::UsartRegisters*>(hil::stm32f4::usart::kUsart1Base));
@@ -98,6 +115,10 @@ int main() {
   std::uint64_t next_announce_ns = 0;
   while (!task.started()) {
     const std::uint64_t now = clock.NowNs();
+    if (peer_wait_ns != 0 && !bus.IsOpen() && now > peer_wait_ns) {
+      PrintLine("[hil-pil] no SLCAN adapter acknowledged the channel (peer_wait passed)");
+      return kExitNoPeer;
+    }
     bus.Service(now);
     if (bus.IsOpen() && now >= next_announce_ns) {
       task.AnnounceWaiting();
