@@ -92,15 +92,12 @@ hil_add_qemu_test(qemu_firmware_image_reports_missing_can_controller 3 hil-mcu-f
 # turn), so CI runs the first 2 s (fixed, faults injected on the serial side:
 # counted, never applied) and 1 s (float); the 10 s runs of the acceptance
 # are `tests/qemu/pil_test.py --duration 10` (docs/mcu.md has the figures).
-foreach(_pil fixed float)
-  if(_pil STREQUAL fixed)
-    set(_pil_args --duration 2 --inject-faults)
-  else()
-    set(_pil_args --duration 1)
-  endif()
-  add_test(NAME qemu_pil_lockstep_example2_${_pil}_bit_identical_to_sim
-    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_test.py --root ${PROJECT_SOURCE_DIR}
-            --scalar ${_pil} ${_pil_args})
-  set_tests_properties(qemu_pil_lockstep_example2_${_pil}_bit_identical_to_sim PROPERTIES
-    LABELS qemu TIMEOUT 900 RUN_SERIAL ON)
-endforeach()
+add_test(NAME qemu_pil_lockstep_example2_fixed_bit_identical_to_sim_with_faults_injected
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_test.py --root ${PROJECT_SOURCE_DIR}
+          --scalar fixed --duration 2 --inject-faults)
+add_test(NAME qemu_pil_lockstep_example2_float_within_1e-6_rad_of_sim
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_test.py --root ${PROJECT_SOURCE_DIR}
+          --scalar float --duration 1 --tolerance-rad 1e-6)
+set_tests_properties(qemu_pil_lockstep_example2_fixed_bit_identical_to_sim_with_faults_injected
+  qemu_pil_lockstep_example2_float_within_1e-6_rad_of_sim PROPERTIES
+  LABELS qemu TIMEOUT 900 RUN_SERIAL ON)

@@ -4,13 +4,16 @@ under QEMU, SLCAN over its USART, slcanpty and hil-plant on vcan0 inside
 User-Mode Linux) against hil-sim on the host.
 
   pil_test.py --root DIR --scalar fixed|float --duration S [--inject-faults]
+              [--tolerance-rad TOL]
 
 Checks: run-pil exits 0; the plant's log.csv equals hil-sim's byte for byte in
 every column the plant records (t, x, x_d, error, velocities, u, tau, delta;
 theta_hat is the firmware's and the plant logs it as nan); with
 --inject-faults, every malformed SLCAN line and bad-CRC State injected on the
 serial side is counted by the firmware and none is applied (the log is still
-hil-sim's). Prints the PIL lockstep throughput (periods per second of wall
+hil-sim's). --tolerance-rad: instead of bit identity, max |x_pil - x_sim| ≤ TOL
+(float: the host's Eigen sums 4-vectors in SSE packets, the M4F in order, so
+the last bit of u can differ; docs/mcu.md). Prints the PIL lockstep throughput (periods per second of wall
 time, from candump's time stamps of the first and last State).
 """
 import argparse
@@ -55,6 +58,7 @@ def main():
     ap.add_argument("--duration", type=float, required=True)
     ap.add_argument("--scenario", default="scenarios/paper/example2_spsd.toml")
     ap.add_argument("--inject-faults", action="store_true")
+    ap.add_argument("--tolerance-rad", type=float)
     a = ap.parse_args()
     scenario = os.path.join(a.root, a.scenario)
     with tempfile.TemporaryDirectory() as tmp:
@@ -78,9 +82,17 @@ def main():
                 if x != y:
                     print(f"first difference at row {i}:\n  sim: {x}\n  pil: {y}")
                     break
-        check(len(sim_rows) > 1 and sim_rows == pil_rows,
-              f"PIL {a.scalar} log.csv bit-identical to hil-sim --scalar {a.scalar} "
-              f"({len(sim_rows) - 1} rows, plant columns)")
+        if a.tolerance_rad is None:
+            check(len(sim_rows) > 1 and sim_rows == pil_rows,
+                  f"PIL {a.scalar} log.csv bit-identical to hil-sim --scalar {a.scalar} "
+                  f"({len(sim_rows) - 1} rows, plant columns)")
+        else:
+            x = sim_rows[0].index("x_rad")
+            worst = max((abs(float(p[x]) - float(q[x])) for p, q in zip(sim_rows[1:], pil_rows[1:])),
+                        default=float("inf"))
+            check(len(sim_rows) == len(pil_rows) > 1 and worst <= a.tolerance_rad,
+                  f"PIL {a.scalar}: max |x - x_sim| = {worst:.3g} rad <= {a.tolerance_rad:g} rad "
+                  f"over {len(sim_rows) - 1} rows ({'bit-identical' if sim_rows == pil_rows else 'not bit-identical'})")
         with open(os.path.join(pil, "firmware.json")) as f:
             fw = json.load(f)
         check(fw.get("steps") == len(sim_rows) - 1,
