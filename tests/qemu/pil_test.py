@@ -101,12 +101,14 @@ def main():
             with open(os.path.join(pil, "injected.json")) as f:
                 inj = json.load(f)
             check(inj["rounds"] > 0, f"faults injected ({inj})")
-            # The line may carry one partial line from before slcanpty opened it.
-            check(inj["malformed_lines"] <= fw["slcan_malformed_lines"]
+            # The line may carry one partial line from before slcanpty opened it,
+            # and the last round may land after the image ended (RunControl stop
+            # reaches it before the injector is stopped): that round is unread.
+            check(inj["malformed_lines"] - 4 <= fw["slcan_malformed_lines"]
                   <= inj["malformed_lines"] + 2,
                   f"malformed SLCAN lines counted: {fw['slcan_malformed_lines']} for "
                   f"{inj['malformed_lines']} injected")
-            check(fw["state_bad_crc"] == inj["bad_crc_states"],
+            check(inj["bad_crc_states"] - 1 <= fw["state_bad_crc"] <= inj["bad_crc_states"],
                   f"bad-CRC States counted: {fw['state_bad_crc']} for "
                   f"{inj['bad_crc_states']} injected")
         times = state_times(os.path.join(pil, "candump.log"))
