@@ -8,6 +8,8 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -42,6 +44,10 @@ class FirstError {
   void Record(const std::string& key, const std::string& reason) {
     if (!error_) error_ = ConfigError{file_, key, reason};
   }
+  void Record(const ConfigError& e) {
+    if (!error_) error_ = e;
+  }
+  [[nodiscard]] const std::string& file() const { return file_; }
   [[nodiscard]] const std::optional<ConfigError>& error() const { return error_; }
 
  private:
@@ -60,6 +66,21 @@ class Table {
   bool present() const { return t_ != nullptr; }
 
   std::string Key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
+
+  const std::string& file() const { return errors_->file(); }
+  void Record(const ConfigError& e) const { errors_->Record(e); }
+
+  // A number in [lo, hi] (a physically meaningful range; lo > 0 excludes 0).
+  double InRange(const std::string& k, double lo, double hi) {
+    const double v = Number(k);
+    if (!(v >= lo && v <= hi)) {
+      Fail(k, "must be in [" + Str(lo) + ", " + Str(hi) + "] (got " + Str(v) + ")");
+    }
+    return v;
+  }
+  double InRange(const std::string& k, double lo, double hi, double fallback) {
+    return Has(k) ? InRange(k, lo, hi) : (used_.insert(k), fallback);
+  }
 
   // Records the error (if it is the first); the caller carries on with a default.
   void Fail(const std::string& k, const std::string& reason) const {
@@ -358,17 +379,9 @@ void ReadRun(Table& root, RunSettings& run) {
   Table t = root.Sub("run", true);
   run.duration_s = t.Positive("duration_s");
   run.control_rate_hz = t.Positive("control_rate_hz");
-  if (1.0 / run.control_rate_hz < control::kMinPeriodS ||
-      1.0 / run.control_rate_hz > control::kMaxPeriodS) {
-    t.Fail("control_rate_hz", "must give a period between 1 us and 50 ms");
-  }
   run.command_latency_s = t.NonNegative("command_latency_s", 0.0);
-  if (run.command_latency_s > 0.1) t.Fail("command_latency_s", "must be <= 0.1 s");
   run.max_substep_s = t.Positive("max_substep_s", 2.5e-4);
   run.log_rate_hz = t.Positive("log_rate_hz", std::min(1000.0, run.control_rate_hz));
-  if (run.log_rate_hz > run.control_rate_hz) {
-    t.Fail("log_rate_hz", "must not exceed control_rate_hz");
-  }
   const double node = t.Number("node_id", 0.0);
   if (node != std::floor(node) || node < 0 || node > 15) {
     t.Fail("node_id", "must be an integer in 0..15");
@@ -376,19 +389,37 @@ void ReadRun(Table& root, RunSettings& run) {
     run.node_id = static_cast<int>(node);
   }
   t.RejectUnknown();
+  if (run.control_rate_hz > 0.0) {  // else already reported
+    if (auto e = CheckRun(run, t.file())) t.Record(*e);
+  }
 }
+
+// Physically meaningful ranges of the plant (a bench actuator, SI units):
+// beyond them the emulator's numbers mean nothing (or turn to NaN).
+constexpr double kMinInertiaKgM2 = 1e-7, kMaxInertiaKgM2 = 1e3;
+constexpr double kMaxFrictionNm = 1e4;  // [N·m] (f_v in N·m·s/rad, f_c, α)
+constexpr double kMaxBetaSRad = 1e6;    // [s/rad]
+constexpr double kMaxTorqueNm = 1e5;    // [N·m]
+constexpr double kMaxPositionRad = 1e6, kMaxVelocityRadS = 1e6;
 
 void ReadPlant(Table& root, PlantSide& p) {
   Table t = root.Sub("plant", true);
-  p.params.inertia_kg_m2 = t.Positive("inertia_kg_m2");
+  p.params.inertia_kg_m2 = t.InRange("inertia_kg_m2", kMinInertiaKgM2, kMaxInertiaKgM2);
   p.params.viscous_Nm_s_rad = t.Positive("viscous_Nm_s_rad");
-  p.params.coulomb_Nm = t.NonNegative("coulomb_Nm");
-  p.params.beta_s_rad = t.NonNegative("beta_s_rad");
-  p.params.alpha_Nm = t.NonNegative("alpha_Nm", 0.0);
+  if (p.params.viscous_Nm_s_rad > kMaxFrictionNm) {
+    t.Fail("viscous_Nm_s_rad", "must be <= " + Table::Str(kMaxFrictionNm));
+  }
+  p.params.coulomb_Nm = t.InRange("coulomb_Nm", 0.0, kMaxFrictionNm);
+  p.params.beta_s_rad = t.InRange("beta_s_rad", 0.0, kMaxBetaSRad);
+  p.params.alpha_Nm = t.InRange("alpha_Nm", 0.0, kMaxFrictionNm, 0.0);
   p.params.g = ReadRestoring(t);
   p.params.torque_limit_Nm = t.Positive("torque_limit_Nm");
-  p.initial.position_rad = t.Number("initial_position_rad", 0.0);
-  p.initial.velocity_rad_s = t.Number("initial_velocity_rad_s", 0.0);
+  if (p.params.torque_limit_Nm > kMaxTorqueNm) {
+    t.Fail("torque_limit_Nm", "must be <= " + Table::Str(kMaxTorqueNm));
+  }
+  p.initial.position_rad = t.InRange("initial_position_rad", -kMaxPositionRad, kMaxPositionRad, 0.0);
+  p.initial.velocity_rad_s =
+      t.InRange("initial_velocity_rad_s", -kMaxVelocityRadS, kMaxVelocityRadS, 0.0);
   t.RejectUnknown();
 }
 
@@ -470,11 +501,66 @@ std::optional<std::string> ReadScenarioText(const std::string& path, ConfigError
   return text;
 }
 
+// Where `text` breaks the character rules of TOML 1.0 (UTF-8; no control
+// character but tab, LF and CR), as "line L, column C: what", or "" when it
+// keeps them. Checked before toml++ sees the text: Debian's toml++ 3.3.0
+// reaches __builtin_unreachable on some invalid input and asserts on a NUL
+// byte (tests/data/toml_unreachable.toml), so such bytes must never get to it.
+std::string BadCharacter(const std::string& text) {
+  std::size_t line = 1, column = 1;
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  auto at = [&](const std::string& what) {
+    return "line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + what;
+  };
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = p[i];
+    if (c < 0x80) {
+      if (c == 0) return at("NUL byte (not allowed in TOML)");
+      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "0x%02X", c);
+        return at(std::string("control character ") + hex + " (not allowed in TOML)");
+      }
+      if (c == '\r' && (i + 1 >= n || p[i + 1] != '\n')) return at("CR not followed by LF");
+      if (c == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+      ++i;
+      continue;
+    }
+    // A multi-byte sequence: its length from the lead byte, then the
+    // continuation bytes, then no overlong form, surrogate or code point
+    // beyond U+10FFFF.
+    const std::size_t len = (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : (c & 0xF8) == 0xF0 ? 4 : 0;
+    if (len == 0 || i + len > n) return at("invalid UTF-8");
+    uint32_t cp = c & (len == 2 ? 0x1F : len == 3 ? 0x0F : 0x07);
+    for (std::size_t j = 1; j < len; ++j) {
+      if ((p[i + j] & 0xC0) != 0x80) return at("invalid UTF-8");
+      cp = (cp << 6) | (p[i + j] & 0x3F);
+    }
+    const uint32_t min_cp = len == 2 ? 0x80 : len == 3 ? 0x800 : 0x10000;
+    if (cp < min_cp || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) {
+      return at("invalid UTF-8");
+    }
+    i += len;
+    ++column;
+  }
+  return "";
+}
+
 template <typename T, typename Fill>
 Loaded<T> Load(const std::string& path, Fill fill) {
   Loaded<T> out;
   const std::optional<std::string> text = ReadScenarioText(path, &out.error);
   if (!text) return out;
+  if (const std::string bad = BadCharacter(*text); !bad.empty()) {
+    out.error = {path, "", bad};
+    return out;
+  }
   toml::parse_result parsed = toml::parse(*text, path);
   if (!parsed) {
     const auto& err = parsed.error();
@@ -523,6 +609,76 @@ void FillControllerSide(Table& root, ControllerSide& c, const std::string& path)
 
 }  // namespace
 
+std::optional<ConfigError> CheckRun(const RunSettings& run, const std::string& file,
+                                    const RunOrigin& origin) {
+  auto fail = [&](const std::string& key, const std::string& reason) {
+    return std::optional<ConfigError>(ConfigError{file, key, reason});
+  };
+  if (!(run.control_rate_hz > 0.0) || !std::isfinite(run.control_rate_hz)) {
+    return fail(origin.rate, "must be a finite number > 0 (got " + Table::Str(run.control_rate_hz) + ")");
+  }
+  const double period_s = 1.0 / run.control_rate_hz;
+  if (period_s < control::kMinPeriodS || period_s > control::kMaxPeriodS) {
+    return fail(origin.rate, "must give a period between 1 us and 50 ms (got " +
+                                 Table::Str(run.control_rate_hz) + " Hz)");
+  }
+  if (!(run.duration_s > 0.0) || !std::isfinite(run.duration_s)) {
+    return fail(origin.duration, "must be a finite number > 0 (got " + Table::Str(run.duration_s) + ")");
+  }
+  const double periods = run.duration_s * run.control_rate_hz;
+  if (periods < kMinRunPeriods - 1e-9) {
+    return fail(origin.duration, "must cover at least " + Table::Str(kMinRunPeriods) +
+                                     " control periods (got " + Table::Str(periods) + ")");
+  }
+  if (periods > kMaxRunPeriods) {
+    return fail(origin.duration, "must cover at most " + Table::Str(kMaxRunPeriods) +
+                                     " control periods, what the record holds (got " +
+                                     Table::Str(periods) + ")");
+  }
+  if (!(run.command_latency_s >= 0.0 && run.command_latency_s <= kMaxCommandLatencyS)) {
+    return fail(origin.latency, "must be in [0, " + Table::Str(kMaxCommandLatencyS) + "] s (got " +
+                                    Table::Str(run.command_latency_s) + ")");
+  }
+  if (!(run.max_substep_s >= period_s / kMaxSubstepsPerPeriod && run.max_substep_s <= kMaxSubstepS)) {
+    return fail(origin.max_substep, "must be in [period / " + Table::Str(kMaxSubstepsPerPeriod) +
+                                        " = " + Table::Str(period_s / kMaxSubstepsPerPeriod) +
+                                        ", " + Table::Str(kMaxSubstepS) + "] s (got " +
+                                        Table::Str(run.max_substep_s) + ")");
+  }
+  if (!(run.log_rate_hz > 0.0) || run.log_rate_hz > run.control_rate_hz) {
+    return fail(origin.log_rate, "must be > 0 and not exceed the control rate " +
+                                     Table::Str(run.control_rate_hz) + " Hz (got " +
+                                     Table::Str(run.log_rate_hz) + ")");
+  }
+  return std::nullopt;
+}
+
+std::optional<ConfigError> CheckIntegration(const model::PlantParams& p, const RunSettings& run,
+                                            const std::string& file, const RunOrigin& origin) {
+  if (!(p.inertia_kg_m2 > 0.0) || !(run.control_rate_hz > 0.0)) return std::nullopt;  // reported
+  const double g_slope = p.g.shape == model::RestoringShape::kNone         ? 0.0
+                         : p.g.shape == model::RestoringShape::kSaturating ? 1.0 / p.g.x_scale_rad
+                                                                           : 1.0;
+  const double rate_1_s = (p.viscous_Nm_s_rad + p.coulomb_Nm * p.beta_s_rad) / p.inertia_kg_m2 +
+                          std::sqrt(p.alpha_Nm * g_slope / p.inertia_kg_m2);
+  const double h_s = std::min(run.max_substep_s, 1.0 / run.control_rate_hz);
+  if (!(h_s * rate_1_s <= kMaxRk4StepStiffness)) {
+    return ConfigError{file, origin.max_substep,
+                       "the RK4 step " + Table::Str(h_s) + " s times the plant's fastest rate " +
+                           Table::Str(rate_1_s) + " 1/s (from plant.inertia_kg_m2, friction, " +
+                           "alpha) is " + Table::Str(h_s * rate_1_s) + " > " +
+                           Table::Str(kMaxRk4StepStiffness) +
+                           ": the integration diverges; lower max_substep_s or check the plant"};
+  }
+  return std::nullopt;
+}
+
+std::optional<ConfigError> CheckOverrides(const Scenario& s, const RunSettings& run,
+                                          const RunOrigin& origin) {
+  if (auto e = CheckRun(run, s.file, origin)) return e;
+  return CheckIntegration(s.plant.params, run, s.file, origin);
+}
+
 Loaded<ControllerSide> LoadControllerSide(const std::string& path) {
   return Load<ControllerSide>(path, [&](Table& root, ControllerSide& c) {
     FillControllerSide(root, c, path);
@@ -540,6 +696,7 @@ Loaded<Scenario> LoadScenario(const std::string& path) {
     ReadPlant(root, s.plant);
     ReadFault(root, s.plant);
     root.RejectUnknown();
+    if (auto e = CheckIntegration(s.plant.params, s.controller.run, path)) root.Record(*e);
   });
 }
 

@@ -60,6 +60,52 @@ struct Scenario {
   PlantSide plant;
 };
 
+// Limits of [run] (and of every command-line flag that overrides a [run]
+// value: the programs apply the flag, then call CheckRun, so a flag can never
+// reach a value the scenario file could not).
+inline constexpr double kMinRunPeriods = 10;          // a run covers at least this many periods
+inline constexpr double kMaxRunPeriods = 5e6;         // what the record holds (~1.4 h at 1 kHz)
+inline constexpr double kMaxCommandLatencyS = 0.1;    // [s]
+inline constexpr double kMaxSubstepsPerPeriod = 1e4;  // RK4 substeps per control period
+inline constexpr double kMaxSubstepS = 1.0;           // [s]
+inline constexpr double kMaxRk4StepStiffness = 2.5;   // h·λ bound (RK4 is stable to ~2.78)
+
+// Where each [run] value came from: its scenario key, or the flag that
+// overrode it (named in the error, e.g. "--rate (overrides run.control_rate_hz)").
+struct RunOrigin {
+  std::string duration = "run.duration_s";
+  std::string rate = "run.control_rate_hz";
+  std::string latency = "run.command_latency_s";
+  std::string max_substep = "run.max_substep_s";
+  std::string log_rate = "run.log_rate_hz";
+  /// The name of a value that `flag` set instead of the scenario's `key`.
+  static std::string Flag(const std::string& flag, const std::string& key) {
+    return flag + " (overrides " + key + ")";
+  }
+};
+
+/// The ranges and cross-rules of [run]: duration covers at least
+/// kMinRunPeriods and at most kMaxRunPeriods periods, period in [1 us, 50 ms],
+/// latency <= 0.1 s, max substep in [period / 1e4, 1 s], log rate <= control
+/// rate. The first broken rule, or nothing.
+[[nodiscard]] std::optional<ConfigError> CheckRun(const RunSettings& run, const std::string& file,
+                                                  const RunOrigin& origin = {});
+
+/// The plant's integration is meaningful at this run's step: the RK4 substep
+/// h = min(max_substep, period) times the plant's fastest rate
+/// λ = (f_v + f_c β) / m + sqrt(α g'max / m) stays within kMaxRk4StepStiffness
+/// (otherwise the emulator diverges to NaN).
+[[nodiscard]] std::optional<ConfigError> CheckIntegration(const model::PlantParams& p,
+                                                          const RunSettings& run,
+                                                          const std::string& file,
+                                                          const RunOrigin& origin = {});
+
+/// `run` (the scenario's [run] with command-line overrides applied, named in
+/// `origin`) checked as the loader checks the file: CheckRun, then
+/// CheckIntegration with the scenario's plant.
+[[nodiscard]] std::optional<ConfigError> CheckOverrides(const Scenario& s, const RunSettings& run,
+                                                        const RunOrigin& origin);
+
 template <typename T>
 struct Loaded {
   std::optional<T> value;

@@ -24,6 +24,7 @@
 #include "common/host/socketcan_bus.hpp"
 #include "hil_plant/can/plant_node.hpp"
 #include "hil_plant/core/run_output.hpp"
+#include "hil_plant/core/run_plan.hpp"
 
 namespace {
 
@@ -58,17 +59,22 @@ void DefineFlags(CLI::App& app, Args& a) {
       ->check(FiniteIn(0.0, kMaxLatencyS));
 }
 
+// The scenario's [run] with the flags applied (hil::plant::ApplyOverrides).
+// Lockstep may simulate a command latency (as hil-sim does); in real time the
+// latency is physical, measured, and nothing is added.
+hil::config::RunSettings RunFor(const hil::config::Scenario& s, const Args& a,
+                                hil::config::RunOrigin* origin) {
+  hil::config::RunSettings run = hil::plant::ApplyOverrides(
+      s.controller.run, {a.rate, a.duration, a.bus.lockstep ? a.latency : -1, 0}, origin);
+  if (!a.bus.lockstep) run.command_latency_s = 0.0;
+  return run;
+}
+
 hil::plant::PlantNodeOptions OptionsFor(const hil::config::Scenario& s, const Args& a) {
   hil::plant::PlantNodeOptions o;
   o.lockstep = a.bus.lockstep;
-  o.sim = hil::plant::OptionsFrom(s.controller.run);
-  if (a.rate > 0) o.sim.control_rate_hz = a.rate;
-  if (a.duration > 0) o.sim.duration_s = a.duration;
-  if (o.sim.log_rate_hz > o.sim.control_rate_hz) o.sim.log_rate_hz = o.sim.control_rate_hz;
-  // Lockstep may simulate a command latency (as hil-sim does); in real time
-  // the latency is physical, measured, and nothing is added.
-  o.sim.command_latency_s =
-      a.bus.lockstep ? (a.latency >= 0 ? a.latency : o.sim.command_latency_s) : 0.0;
+  hil::config::RunOrigin origin;
+  o.sim = hil::plant::OptionsFrom(RunFor(s, a, &origin));
   o.start_timeout_s = a.bus.start_timeout_s;
   o.peer_timeout_s = a.bus.peer_timeout_s;
   o.node_id = s.controller.run.node_id;
@@ -156,6 +162,14 @@ int main(int argc, char** argv) {
     return ToInt(ExitCode::kBadInput);
   }
   const hil::config::Scenario& s = *loaded.value;
+  {
+    hil::config::RunOrigin origin;
+    const hil::config::RunSettings run = RunFor(s, a, &origin);
+    if (auto e = hil::config::CheckOverrides(s, run, origin)) {
+      std::fprintf(stderr, "hil-plant: %s\n", e->Message().c_str());
+      return ToInt(ExitCode::kBadInput);
+    }
+  }
   const hil::plant::PlantNodeOptions o = OptionsFor(s, a);
 
   hil::host::SocketCanBus bus;

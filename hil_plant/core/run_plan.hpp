@@ -22,6 +22,42 @@ struct SimOptions {
   return SimOptions{run.control_rate_hz, run.command_latency_s, run.duration_s, run.log_rate_hz};
 }
 
+// Command-line values that replace the scenario's [run] ones (0, or -1 for
+// the latency: not given).
+struct RunOverrides {
+  double rate_hz = 0, duration_s = 0, latency_s = -1, log_rate_hz = 0;
+};
+
+// The scenario's [run] with the flags applied; `origin` then names each flag
+// that set a value, so that config::CheckOverrides reports it as such (a flag
+// is checked exactly as the scenario key it overrides). A log rate the user
+// did not give follows a lower --rate down.
+[[nodiscard]] inline config::RunSettings ApplyOverrides(config::RunSettings run,
+                                                        const RunOverrides& o,
+                                                        config::RunOrigin* origin) {
+  using config::RunOrigin;
+  if (o.rate_hz > 0) {
+    run.control_rate_hz = o.rate_hz;
+    origin->rate = RunOrigin::Flag("--rate", origin->rate);
+    if (o.log_rate_hz <= 0 && run.log_rate_hz > run.control_rate_hz) {
+      run.log_rate_hz = run.control_rate_hz;
+    }
+  }
+  if (o.latency_s >= 0) {
+    run.command_latency_s = o.latency_s;
+    origin->latency = RunOrigin::Flag("--latency", origin->latency);
+  }
+  if (o.duration_s > 0) {
+    run.duration_s = o.duration_s;
+    origin->duration = RunOrigin::Flag("--duration", origin->duration);
+  }
+  if (o.log_rate_hz > 0) {
+    run.log_rate_hz = o.log_rate_hz;
+    origin->log_rate = RunOrigin::Flag("--log-rate", origin->log_rate);
+  }
+  return run;
+}
+
 [[nodiscard]] inline uint64_t PeriodCount(const SimOptions& o) {
   return static_cast<uint64_t>(std::llround(o.duration_s * o.control_rate_hz));
 }

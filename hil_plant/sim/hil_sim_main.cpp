@@ -81,14 +81,37 @@ std::string CheckFlags(const Args& a) {
   return "";
 }
 
+hil::config::RunSettings RunFor(const hil::config::Scenario& s, const Args& a,
+                                hil::config::RunOrigin* origin) {
+  return hil::plant::ApplyOverrides(s.controller.run, {a.rate, a.duration, a.latency, a.log_rate},
+                                    origin);
+}
+
+// Every run the command line asks for passes the scenario's rules; the
+// first that does not is the error ("" when all do).
+std::string CheckRuns(const hil::config::Scenario& s, const Args& a) {
+  hil::config::RunOrigin origin;
+  const hil::config::RunSettings run = RunFor(s, a, &origin);
+  if (auto e = hil::config::CheckOverrides(s, run, origin)) return e->Message();
+  if (!a.sweep) return "";
+  for (double rate : a.rates) {
+    for (double lat : a.latencies) {
+      hil::config::RunSettings r = run;
+      hil::config::RunOrigin o = origin;
+      r.control_rate_hz = rate;
+      r.command_latency_s = lat;
+      if (r.log_rate_hz > rate) r.log_rate_hz = rate;
+      o.rate = hil::config::RunOrigin::Flag("--rates", "run.control_rate_hz");
+      o.latency = hil::config::RunOrigin::Flag("--latencies", "run.command_latency_s");
+      if (auto e = hil::config::CheckOverrides(s, r, o)) return e->Message();
+    }
+  }
+  return "";
+}
+
 hil::plant::SimOptions OptionsFor(const hil::config::Scenario& s, const Args& a) {
-  hil::plant::SimOptions opt = hil::plant::OptionsFrom(s.controller.run);
-  if (a.rate > 0) opt.control_rate_hz = a.rate;
-  if (a.latency >= 0) opt.command_latency_s = a.latency;
-  if (a.duration > 0) opt.duration_s = a.duration;
-  if (a.log_rate > 0) opt.log_rate_hz = a.log_rate;
-  if (opt.log_rate_hz > opt.control_rate_hz) opt.log_rate_hz = opt.control_rate_hz;
-  return opt;
+  hil::config::RunOrigin origin;
+  return hil::plant::OptionsFrom(RunFor(s, a, &origin));
 }
 
 int RunSweep(const hil::config::Scenario& s, const Args& a) {
@@ -100,6 +123,7 @@ int RunSweep(const hil::config::Scenario& s, const Args& a) {
       hil::plant::SimOptions opt = OptionsFor(s, a);
       opt.control_rate_hz = rate;
       opt.command_latency_s = lat;
+      if (opt.log_rate_hz > rate) opt.log_rate_hz = rate;
       hil::plant::RunMetrics metrics;
       if (!hil::plant::RunWithScalar(a.scalar, s, opt, metrics, nullptr, {})) {
         std::fprintf(stderr, "hil-sim: the loop failed at %g Hz, %g s\n", rate, lat);
@@ -183,6 +207,10 @@ int main(int argc, char** argv) {
     return ToInt(ExitCode::kBadInput);
   }
   const hil::config::Scenario& s = *loaded.value;
+  if (const std::string bad = CheckRuns(s, a); !bad.empty()) {
+    std::fprintf(stderr, "hil-sim: %s\n", bad.c_str());
+    return ToInt(ExitCode::kBadInput);
+  }
   const hil::plant::SimOptions opt = OptionsFor(s, a);
 
   const auto d = hil::control::CheckDesign(

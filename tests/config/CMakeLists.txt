@@ -8,3 +8,16 @@ target_compile_definitions(config_unit_test PRIVATE
   HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HIL_SIM_PATH="$<TARGET_FILE:hil-sim>")
 add_dependencies(config_unit_test hil-sim)
+
+# Bad scenario fields and command-line overrides of the three programs: rc 2,
+# file + key + reason, nothing written, within a second (table-driven).
+hil_add_gtest(bad_input_test
+  SOURCES bad_input_test.cpp
+  LABELS unit
+  LIBS hil_config)
+target_compile_definitions(bad_input_test PRIVATE
+  HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HIL_SIM_PATH="$<TARGET_FILE:hil-sim>"
+  HIL_PLANT_PATH="$<TARGET_FILE:hil-plant>"
+  HIL_FIRMWARE_PATH="$<TARGET_FILE:hil-firmware>")
+add_dependencies(bad_input_test hil-sim hil-plant hil-firmware)

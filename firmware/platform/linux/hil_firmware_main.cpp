@@ -62,6 +62,17 @@ int main(int argc, char** argv) {
     return ToInt(ExitCode::kBadInput);
   }
   const hil::config::ControllerSide& c = *loaded.value;
+  if (o.rate_hz > 0) {  // checked exactly as the scenario key it overrides
+    hil::config::RunSettings run = c.run;
+    hil::config::RunOrigin origin;
+    run.control_rate_hz = o.rate_hz;
+    origin.rate = hil::config::RunOrigin::Flag("--rate", origin.rate);
+    if (run.log_rate_hz > run.control_rate_hz) run.log_rate_hz = run.control_rate_hz;
+    if (auto e = hil::config::CheckRun(run, o.scenario, origin)) {
+      std::fprintf(stderr, "hil-firmware: %s\n", e->Message().c_str());
+      return ToInt(ExitCode::kBadInput);
+    }
+  }
   return ToInt(hil::host::WithScalar(o.scalar, [&](auto tag) {
     using S = typename decltype(tag)::type;
     hil::firmware::FirmwareProcess<S> process(o, c);
