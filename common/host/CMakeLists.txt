@@ -7,8 +7,9 @@
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
-add_library(hil_host STATIC socketcan_bus.cpp rt_setup.cpp output_files.cpp)
-target_link_libraries(hil_host PUBLIC hil_common nlohmann_json::nlohmann_json CLI11::CLI11
+add_library(hil_host STATIC socketcan_bus.cpp rt_setup.cpp output_files.cpp csv_stream.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(hil_host PUBLIC hil_common nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
                       PRIVATE hil_warnings)
 
 # Linking this replaces operator new and wraps malloc/calloc/realloc so the

@@ -11,6 +11,7 @@
 // Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error, 2 bad
 // arguments/scenario, 3 bus error, 4 firmware timeout or protocol mismatch,
 // 130 interrupted.
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -193,10 +194,20 @@ int main(int argc, char** argv) {
   }
 
   hil::plant::RunMetrics metrics;
-  hil::plant::RunLog log;
-  log.set_with_latency(!o.lockstep);
+  // log.csv streams from a preallocated queue through a writer thread (the
+  // loop never waits on the disk); a queue of a second of rows rides out
+  // a stalled writer.
+  const std::size_t queue_rows = static_cast<std::size_t>(
+      std::min(std::max(o.sim.log_rate_hz, 4096.0), static_cast<double>(1 << 18)));
+  hil::plant::LogStream log(queue_rows, !o.lockstep);
+  std::string werr;
+  if (!hil::host::MakeDirectory(a.out, &werr) ||
+      !hil::host::ClearOutputs(a.out, hil::plant::RunDirectoryFiles(), &werr) ||
+      !log.Start(a.out + "/log.csv", &werr)) {
+    std::fprintf(stderr, "hil-plant: %s\n", werr.c_str());
+    return ToInt(ExitCode::kIoError);
+  }
   const uint64_t stride = hil::plant::LogStride(o.sim);
-  log.Reserve(static_cast<std::size_t>(hil::plant::PeriodCount(o.sim) / stride + 1));
   hil::plant::RunRecorder recorder(s.controller.reference, stride, metrics, &log);
   hil::plant::PlantNode node(s, o, bus, recorder);
   Drive(node, bus, o);
@@ -210,9 +221,9 @@ int main(int argc, char** argv) {
   const hil::host::Json timing = TimingJson(st, bus.Stats(), o.lockstep);
   const hil::plant::RunDescription run{o.lockstep ? "lockstep" : "realtime", "",
                                        o.sim.control_rate_hz, o.sim.command_latency_s,
-                                       o.sim.duration_s};
-  std::string werr;
-  if (!hil::plant::WriteRunDirectory(a.out, s, run, m, log, &timing, &werr)) {
+                                       o.sim.duration_s, hil::plant::ToString(node.status())};
+  if (!log.Finish(&werr) ||
+      !hil::plant::WriteRunDirectory(a.out, s, run, m, log.counts(), &timing, &werr)) {
     std::fprintf(stderr, "hil-plant: %s\n", werr.c_str());
     return ToInt(ExitCode::kIoError);
   }
@@ -224,5 +235,13 @@ int main(int argc, char** argv) {
                   st.latency_max_s * 1e6, static_cast<unsigned long long>(st.latency_samples));
     }
   }
-  return ToInt(ExitFor(node.status()));
+  const ExitCode status = ExitFor(node.status());
+  if (status == ExitCode::kOk && log.counts().dropped > 0) {
+    // The record is incomplete: the run did not do what log.csv reports.
+    std::fprintf(stderr, "hil-plant: log.csv is incomplete: %llu of %llu rows dropped (queue full)\n",
+                 static_cast<unsigned long long>(log.counts().dropped),
+                 static_cast<unsigned long long>(log.counts().dropped + log.counts().rows));
+    return ToInt(ExitCode::kRunFailed);
+  }
+  return ToInt(status);
 }

@@ -8,37 +8,33 @@
 
 namespace hil::plant {
 
-bool RunLog::WriteCsv(const std::string& path, std::string* error) const {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) {
-    if (error) *error = path + ": " + std::strerror(errno);
-    return false;
-  }
-  std::fputs(
+std::string LogCsvHeader(bool with_latency) {
+  std::string h =
       "t_s,x_rad,x_d_rad,x_err_rad,xdot_rad_s,xdot_d_rad_s,u_Nm,tau_Nm,delta,"
-      "theta_hat1,theta_hat2,theta_hat3,theta_hat4",
-      f);
-  if (with_latency_) std::fputs(",latency_s", f);
-  std::fputc('\n', f);
-  for (const LogRow& r : rows_) {
-    std::fprintf(f, "%.6f,%.9g,%.9g,%.6e,%.9g,%.9g,%.9g,%.9g,%.4f,%.9g,%.9g,%.9g,%.9g", r.t_s,
-                 r.x_rad, r.x_d_rad, r.x_rad - r.x_d_rad, r.xdot_rad_s, r.xdot_d_rad_s, r.u_Nm,
-                 r.tau_Nm, r.delta, r.theta_hat[0], r.theta_hat[1], r.theta_hat[2],
-                 r.theta_hat[3]);
-    if (with_latency_) {
-      if (std::isfinite(r.latency_s)) {
-        std::fprintf(f, ",%.9g", r.latency_s);
-      } else {
-        std::fputs(",", f);
-      }
-    }
-    std::fputc('\n', f);
+      "theta_hat1,theta_hat2,theta_hat3,theta_hat4";
+  if (with_latency) h += ",latency_s";
+  return h;
+}
+
+char* FormatLogRow(const LogRow& r, bool with_latency, char* out, char* end) {
+  using host::AppendDouble;
+  const double values[] = {r.t_s,          r.x_rad,          r.x_d_rad,
+                           r.x_rad - r.x_d_rad, r.xdot_rad_s, r.xdot_d_rad_s,
+                           r.u_Nm,         r.tau_Nm,         r.delta,
+                           r.theta_hat[0], r.theta_hat[1],   r.theta_hat[2],
+                           r.theta_hat[3]};
+  bool first = true;
+  for (const double v : values) {
+    if (!first) *out++ = ',';
+    first = false;
+    out = AppendDouble(out, end, v);
   }
-  const bool ok = std::fflush(f) == 0 && !std::ferror(f);
-  const int saved = errno;
-  std::fclose(f);
-  if (!ok && error) *error = path + ": " + std::strerror(saved);
-  return ok;
+  if (with_latency) {
+    *out++ = ',';
+    if (std::isfinite(r.latency_s)) out = AppendDouble(out, end, r.latency_s);  // else empty
+  }
+  *out++ = '\n';
+  return out;
 }
 
 namespace {

@@ -1,6 +1,8 @@
 // log.csv and metrics.json: the run's record, in one format for hil-sim and
-// hil-plant. Rows are kept in memory (reserved before the run) and written at
-// the end, so the loop does no I/O and a failed run leaves nothing half-written.
+// hil-plant. Rows go to a LogSink: in memory (RunLog: tests, the sweep), or
+// log.csv as the run goes (LogFile: hil-sim, synchronously; LogStream:
+// hil-plant, through the allocation-free queue of common/host/csv_stream.hpp),
+// so that a killed run keeps every row but the last ~50 ms.
 #pragma once
 
 #include <cmath>
@@ -9,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/host/csv_stream.hpp"
 #include "common/host/output_files.hpp"
 #include "common/model/reference.hpp"
 #include "hil_plant/core/plant_emulator.hpp"
@@ -29,11 +32,28 @@ struct LogRow {
   double latency_s;  // command latency (real-time runs); NaN when not measured
 };
 
-class RunLog {
+/// Where RunRecorder puts the log's rows. Push must not allocate (after a
+/// Reserve of the run's rows, for a sink in memory).
+class LogSink {
  public:
-  void Reserve(std::size_t rows) { rows_.reserve(rows); }
+  virtual ~LogSink() = default;
+  virtual void Reserve(std::size_t /*rows*/) {}
+  virtual void Push(const LogRow& r) = 0;
+};
+
+/// log.csv's header and one row (newline included), shortest round-trip
+/// text for every double (std::to_chars), so that two runs' logs are
+/// bit-identical exactly when their numbers are. `end` bounds the row
+/// (CsvFile::kMaxRowBytes is ample).
+[[nodiscard]] std::string LogCsvHeader(bool with_latency);
+char* FormatLogRow(const LogRow& r, bool with_latency, char* out, char* end);
+
+/// The rows in memory, reserved before the run.
+class RunLog final : public LogSink {
+ public:
+  void Reserve(std::size_t rows) override { rows_.reserve(rows); }
   // Never reallocates past the reservation: extra rows are counted, dropped.
-  void Push(const LogRow& r) {
+  void Push(const LogRow& r) override {
     if (rows_.size() < rows_.capacity()) {
       rows_.push_back(r);
     } else {
@@ -42,15 +62,61 @@ class RunLog {
   }
   [[nodiscard]] const std::vector<LogRow>& rows() const { return rows_; }
   [[nodiscard]] uint64_t dropped() const { return dropped_; }
-  void set_with_latency(bool on) { with_latency_ = on; }
-
-  // Writes the CSV; false (with errno-based reason in *error) on failure.
-  [[nodiscard]] bool WriteCsv(const std::string& path, std::string* error) const;
 
  private:
   std::vector<LogRow> rows_;
   uint64_t dropped_ = 0;
-  bool with_latency_ = false;
+};
+
+/// What the run directory's metrics.json says of log.csv.
+struct LogCounts {
+  uint64_t rows = 0;     // rows in log.csv
+  uint64_t dropped = 0;  // rows lost (a full queue, an I/O error)
+};
+
+/// log.csv written synchronously as the run goes (hil-sim: no thread, no
+/// up-front reservation, so any duration streams in constant memory).
+class LogFile final : public LogSink {
+ public:
+  explicit LogFile(bool with_latency) : with_latency_(with_latency) {}
+  [[nodiscard]] bool Open(const std::string& path, std::string* error) {
+    return file_.Open(path, LogCsvHeader(with_latency_), error);
+  }
+  void Push(const LogRow& r) override {
+    char* out = file_.Row();
+    file_.Commit(FormatLogRow(r, with_latency_, out, out + host::CsvFile::kMaxRowBytes));
+  }
+  /// Writes the rest and gives the file its final name.
+  [[nodiscard]] bool Finish(std::string* error) { return file_.Finish(error); }
+  [[nodiscard]] LogCounts counts() const { return {file_.rows(), 0}; }
+
+ private:
+  bool with_latency_;
+  host::CsvFile file_;
+};
+
+/// log.csv written by a writer thread from a preallocated queue (hil-plant:
+/// the loop never blocks on the disk). A full queue drops the row, counted.
+class LogStream final : public LogSink {
+ public:
+  struct Format {
+    bool with_latency;
+    char* Append(const LogRow& r, char* out, char* end) const {
+      return FormatLogRow(r, with_latency, out, end);
+    }
+  };
+  LogStream(std::size_t queue_rows, bool with_latency)
+      : with_latency_(with_latency), writer_(queue_rows, Format{with_latency}) {}
+  [[nodiscard]] bool Start(const std::string& path, std::string* error) {
+    return writer_.Start(path, LogCsvHeader(with_latency_), error);
+  }
+  void Push(const LogRow& r) override { (void)writer_.Push(r); }
+  [[nodiscard]] bool Finish(std::string* error) { return writer_.Finish(error); }
+  [[nodiscard]] LogCounts counts() const { return {writer_.rows(), writer_.dropped()}; }
+
+ private:
+  bool with_latency_;
+  host::RowWriter<LogRow, Format> writer_;
 };
 
 // Records each period of a run into its metrics (every period) and log
@@ -59,7 +125,7 @@ class RunLog {
 class RunRecorder {
  public:
   RunRecorder(const model::ReferenceTrajectory<double>& reference, uint64_t log_stride,
-              RunMetrics& metrics, RunLog* log)
+              RunMetrics& metrics, LogSink* log)
       : reference_(reference), stride_(log_stride ? log_stride : 1), metrics_(metrics),
         log_(log) {}
 
@@ -85,7 +151,7 @@ class RunRecorder {
   const model::ReferenceTrajectory<double>& reference_;
   uint64_t stride_;
   RunMetrics& metrics_;
-  RunLog* log_;
+  LogSink* log_;
 };
 
 // Adds the standard metrics keys (see README) to `json`.

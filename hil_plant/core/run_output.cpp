@@ -346,7 +346,7 @@ std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm) {
 }
 
 bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
-                       const RunDescription& run, const MetricsSummary& m, const RunLog& log,
+                       const RunDescription& run, const MetricsSummary& m, const LogCounts& log,
                        const host::Json* timing, std::string* error) {
   if (!host::MakeDirectory(dir, error)) return false;
   host::Json j;
@@ -358,15 +358,16 @@ bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
   j["control_rate_hz"] = run.control_rate_hz;
   j["command_latency_s"] = run.command_latency_s;
   j["duration_s"] = run.duration_s;
+  j["run_status"] = run.status;
   j["T_Nm"] = s.plant.params.torque_limit_Nm;
   AddMetrics(j, m);
-  j["log_rows"] = log.rows().size();
-  j["log_rows_dropped"] = log.dropped();
+  j["log_rows"] = log.rows;
+  j["log_rows_dropped"] = log.dropped;
+  j["record_complete"] = log.dropped == 0;
   j["design"] = DesignJson(
       control::CheckDesign(DesignInputsFor(s, run.control_rate_hz, run.command_latency_s)));
   if (timing) j["timing"] = *timing;
-  return log.WriteCsv(dir + "/log.csv", error) &&
-         host::WriteJsonFile(dir + "/metrics.json", j, error);
+  return host::WriteJsonFile(dir + "/metrics.json", j, error);
 }
 
 }  // namespace hil::plant

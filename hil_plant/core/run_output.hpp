@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "common/config/scenario.hpp"
 #include "common/control/design_check.hpp"
@@ -17,6 +18,7 @@ struct RunDescription {
   double control_rate_hz = 0;
   double command_latency_s = 0;
   double duration_s = 0;
+  std::string status = "completed";  // or what ended the run ("interrupted", ...)
 };
 
 // The design checker's inputs for a scenario at a rate and latency (every
@@ -31,11 +33,18 @@ struct RunDescription {
 // every figure. DesignJson holds the same for --check --json and metrics.json.
 [[nodiscard]] std::string DesignText(const control::DesignReport& r);
 
-// Creates `dir` if needed and writes log.csv and metrics.json (with a
-// "timing" block if given). False + reason on error.
+// The files a run directory of hil-sim / hil-plant holds (ClearOutputs
+// removes them, and their .part/.tmp, before a run).
+inline const std::vector<std::string>& RunDirectoryFiles() {
+  static const std::vector<std::string> files = {"log.csv", "metrics.json"};
+  return files;
+}
+
+// Writes metrics.json (tmp + rename) beside the log.csv streamed during the
+// run, with a "timing" block if given. False + reason on error.
 [[nodiscard]] bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
                                      const RunDescription& run, const MetricsSummary& m,
-                                     const RunLog& log, const host::Json* timing,
+                                     const LogCounts& log, const host::Json* timing,
                                      std::string* error);
 
 [[nodiscard]] std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm);

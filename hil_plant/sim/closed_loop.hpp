@@ -39,7 +39,7 @@ class LatestStep final : public app::StepObserver {
 // with a healthy task: it means the loop did not run what it reports).
 template <typename S>
 [[nodiscard]] bool RunClosedLoop(const config::Scenario& scenario, const SimOptions& opt,
-                                 RunMetrics& metrics, RunLog* log,
+                                 RunMetrics& metrics, LogSink* log,
                                  const std::function<void(uint64_t, uint64_t)>& progress = {}) {
   const double period_s = 1.0 / opt.control_rate_hz;
   const uint8_t node = static_cast<uint8_t>(scenario.controller.run.node_id);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/config/scenario.hpp"
+#include "common/host/csv_stream.hpp"
 #include "common/host/cli.hpp"
 #include "common/host/exit_codes.hpp"
 #include "common/host/output_files.hpp"
@@ -162,7 +163,16 @@ int RunSweep(const hil::config::Scenario& s, const Args& a) {
 
 int RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimOptions& opt) {
   hil::plant::RunMetrics metrics;
-  hil::plant::RunLog log;
+  // log.csv streams as the run goes (as log.csv.part, renamed at the end):
+  // constant memory whatever the duration, and a killed run keeps its rows.
+  hil::plant::LogFile log(false);
+  std::string err;
+  if (!hil::host::MakeDirectory(a.out, &err) ||
+      !hil::host::ClearOutputs(a.out, hil::plant::RunDirectoryFiles(), &err) ||
+      !log.Open(a.out + "/log.csv", &err)) {
+    std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
+    return ToInt(ExitCode::kIoError);
+  }
   hil::host::ProgressLine progress("hil-sim", a.quiet);
   const auto t0 = std::chrono::steady_clock::now();
   const bool completed = hil::plant::RunWithScalar(
@@ -170,14 +180,20 @@ int RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimO
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!completed) {
-    std::fprintf(stderr, "hil-sim: the control task did not answer a State: run not written\n");
+    std::fprintf(stderr,
+                 "hil-sim: the control task did not answer a State: run cut (%s/log.csv.part "
+                 "holds its rows; no metrics.json)\n",
+                 a.out.c_str());
     return ToInt(ExitCode::kRunFailed);
+  }
+  if (!log.Finish(&err)) {
+    std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
+    return ToInt(ExitCode::kIoError);
   }
   const hil::plant::MetricsSummary m = metrics.Summary();
   const hil::plant::RunDescription run{"sim", hil::host::ToString(a.scalar), opt.control_rate_hz,
                                        opt.command_latency_s, opt.duration_s};
-  std::string err;
-  if (!hil::plant::WriteRunDirectory(a.out, s, run, m, log, nullptr, &err)) {
+  if (!hil::plant::WriteRunDirectory(a.out, s, run, m, log.counts(), nullptr, &err)) {
     std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
     return ToInt(ExitCode::kIoError);
   }

@@ -3,7 +3,7 @@
 namespace hil::plant {
 
 bool RunWithScalar(host::ScalarKind scalar, const config::Scenario& s, const SimOptions& opt,
-                   RunMetrics& metrics, RunLog* log,
+                   RunMetrics& metrics, LogSink* log,
                    const std::function<void(uint64_t, uint64_t)>& progress) {
   return host::WithScalar(scalar, [&](auto tag) {
     using S = typename decltype(tag)::type;

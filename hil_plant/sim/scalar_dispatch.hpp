@@ -13,7 +13,7 @@ namespace hil::plant {
 
 /// RunClosedLoop<S> for S = the type of `scalar`; false if the loop failed.
 [[nodiscard]] bool RunWithScalar(host::ScalarKind scalar, const config::Scenario& s,
-                                 const SimOptions& opt, RunMetrics& metrics, RunLog* log,
+                                 const SimOptions& opt, RunMetrics& metrics, LogSink* log,
                                  const std::function<void(uint64_t, uint64_t)>& progress);
 
 }  // namespace hil::plant

@@ -44,3 +44,17 @@ add_test(NAME hil_bus_record_stalled_or_killed_recorder
          COMMAND /usr/bin/python3 ${_hil} record ${_paper}/example2_spsd.toml 10)
 set_tests_properties(hil_bus_record_stalled_or_killed_recorder PROPERTIES LABELS vcan
                      TIMEOUT 600)
+# Crash-safe records (docs/records.md): kill -9 of either process, lockstep and
+# real time, leaves every period up to <= 100 ms before the kill as complete rows;
+# SIGTERM/SIGINT end both with exit 130 and complete outputs.
+set(_records ${CMAKE_CURRENT_SOURCE_DIR}/records_test.py --bin ${PROJECT_BINARY_DIR}/bin
+    --root ${PROJECT_SOURCE_DIR})
+foreach(_mode lockstep realtime)
+  add_test(NAME hil_records_kill9_${_mode}_keeps_rows
+           COMMAND /usr/bin/python3 ${_records} kill ${_mode} ${_paper}/example2_spsd.toml)
+  add_test(NAME hil_records_sigterm_sigint_${_mode}_complete_outputs
+           COMMAND /usr/bin/python3 ${_records} signal ${_mode} ${_paper}/example2_spsd.toml)
+  set_tests_properties(hil_records_kill9_${_mode}_keeps_rows
+                       hil_records_sigterm_sigint_${_mode}_complete_outputs
+                       PROPERTIES LABELS vcan TIMEOUT 300)
+endforeach()

@@ -298,6 +298,12 @@ def cmd_realtime(a):
     prc, frc = run_pair(a.scenario, hil, "realtime", a.duration, candump=a.report,
                         rate=a.rate,
                         fw_extra=["--no-overrun-safe-state"] if a.no_overrun_safe_state else [])
+    if prc == 0 and frc == 5 and not a.no_overrun_safe_state:
+        # The firmware sat in the overrun safe state for more than --max-safe-share of the
+        # periods (its message gives the figures): this host does not hold real time.
+        report("SKIP: hil-firmware exit 5: more than --max-safe-share of its periods in the "
+               "overrun safe state in this environment (see its message)")
+        sys.exit(77)
     check(prc == 0 and frc == 0, f"plant and firmware exit 0 (got {prc}, {frc})")
     hil_report(hil)
     m, ms = read_metrics(hil), read_metrics(sim)

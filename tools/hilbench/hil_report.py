@@ -11,7 +11,13 @@
   from the record, which a stalled recorder can cut), into bus.json;
 - prints a summary of metrics.json, firmware.json and bus.json.
 
-Exit codes: 0 ok, 1 the bus record is incomplete, 2 missing/bad input (message names the file).
+A killed run (docs/records.md) has no metrics.json: its log.csv.part (and
+firmware.csv.part) hold every row up to ~50 ms before the kill. hil-report then
+recomputes the metrics from those rows (over the logged periods), writes them to
+metrics.json with "run_status": "cut", says so, and exits 5.
+
+Exit codes: 0 ok, 1 the bus record is incomplete, 2 missing/bad input (message names the
+file), 5 the run was cut (metrics recomputed from its rows).
 """
 import json
 import os
@@ -33,22 +39,70 @@ def figure(metrics, key, spec, unit=""):
     return f"{value:{spec}}" + (f" {unit}" if unit else "")
 
 
+def record_path(run_dir, name):
+    """DIR/NAME, or DIR/NAME.part when only a cut run's record exists (None if neither)."""
+    for candidate in (name, name + ".part"):
+        path = os.path.join(run_dir, candidate)
+        if os.path.exists(path):
+            return path
+    return None
+
+
+def complete_lines(path):
+    """The file's lines, without a last line cut mid-row (no newline at its end)."""
+    with open(path) as f:
+        text = f.read()
+    if text and not text.endswith("\n"):
+        text = text[:text.rfind("\n") + 1]
+    return text.splitlines()
+
+
+def recompute_metrics(run_dir):
+    """metrics.json's figures from a cut run's log rows (every logged period), or fail."""
+    log_path = record_path(run_dir, "log.csv")
+    if log_path is None:
+        fail(f"{os.path.join(run_dir, 'metrics.json')}: no such file, and no log.csv(.part) "
+             f"to recompute it from (did the plant run?)")
+    lines = complete_lines(log_path)
+    if len(lines) < 2:
+        fail(f"{log_path}: no complete row")
+    cols = lines[0].split(",")
+    rows = [dict(zip(cols, line.split(","))) for line in lines[1:]]
+    t = [float(r["t_s"]) for r in rows]
+    err = [float(r["x_err_rad"]) for r in rows]
+    u = [abs(float(r["u_Nm"])) for r in rows]
+    tau = [abs(float(r["tau_Nm"])) for r in rows]
+    after = [e for ti, e in zip(t, err) if ti >= 5.0]
+    rate = 1.0 / (t[1] - t[0]) if len(t) > 1 and t[1] > t[0] else None
+    m = {"scenario": None, "controller": None, "mode": None, "control_rate_hz": rate,
+         "duration_s": None, "run_status": "cut",
+         "cut_after_s": t[-1], "log_rows": len(rows),
+         "recomputed_from": os.path.basename(log_path),
+         "rms_error_rad": (sum(e * e for e in err) / len(err)) ** 0.5,
+         "rms_error_after_5s_rad": (sum(e * e for e in after) / len(after)) ** 0.5 if after else None,
+         "max_abs_error_after_5s_rad": max(abs(e) for e in after) if after else None,
+         "peak_abs_u_Nm": max(u), "peak_abs_tau_Nm": max(tau),
+         "final_abs_error_rad": abs(err[-1]), "T_Nm": None}
+    if not after:
+        m["rms_error_after_5s_rad_reason"] = "no period after 5 s"
+    return m
+
+
 def merge_estimates(run_dir, rate_hz):
-    fw_path = os.path.join(run_dir, "firmware.csv")
-    log_path = os.path.join(run_dir, "log.csv")
-    if not os.path.exists(fw_path):
+    fw_path = record_path(run_dir, "firmware.csv")
+    log_path = record_path(run_dir, "log.csv")
+    if fw_path is None or log_path is None:
         return 0
     by_step = {}
-    with open(fw_path) as f:
-        header = f.readline().strip().split(",")
-        if header[:2] != ["step", "u_Nm"]:
-            fail(f"{fw_path}: unexpected header {header}")
-        for line in f:
-            parts = line.rstrip("\n").split(",")
-            if len(parts) == 6:
-                by_step[int(parts[0])] = parts[2:6]
-    with open(log_path) as f:
-        lines = f.read().splitlines()
+    fw_lines = complete_lines(fw_path)
+    header = fw_lines[0].split(",") if fw_lines else []
+    if header[:2] != ["step", "u_Nm"]:
+        fail(f"{fw_path}: unexpected header {header}")
+    for line in fw_lines[1:]:
+        parts = line.split(",")
+        if len(parts) == 6:
+            by_step[int(parts[0])] = parts[2:6]
+    lines = complete_lines(log_path)
     cols = lines[0].split(",")
     try:
         t_col = cols.index("t_s")
@@ -150,11 +204,17 @@ def main():
         sys.exit(2)
     run_dir = sys.argv[1]
     metrics_path = os.path.join(run_dir, "metrics.json")
-    if not os.path.exists(metrics_path):
-        fail(f"{metrics_path}: no such file (did the plant run?)")
-    with open(metrics_path) as f:
-        metrics = json.load(f)
-    rate = metrics.get("control_rate_hz", 1000.0)
+    cut = not os.path.exists(metrics_path)
+    if cut:
+        metrics = recompute_metrics(run_dir)
+        tmp = metrics_path + ".tmp"
+        with open(tmp, "w") as f:
+            json.dump(metrics, f, indent=2)
+        os.replace(tmp, metrics_path)
+    else:
+        with open(metrics_path) as f:
+            metrics = json.load(f)
+    rate = metrics.get("control_rate_hz") or 1000.0
     merged = merge_estimates(run_dir, rate)
     fw = {}
     fw_path = os.path.join(run_dir, "firmware.json")
@@ -216,4 +276,9 @@ def main():
             print(f"hil-report: ERROR: {record['problem']}", file=sys.stderr)
     if merged:
         print(f"  merged firmware estimates into {merged} log rows")
+    if cut:
+        print(f"hil-report: the run was cut at t = {metrics['cut_after_s']} s (no metrics.json: "
+              f"a process was killed); metrics recomputed from the {metrics['log_rows']} rows of "
+              f"{metrics['recomputed_from']}", file=sys.stderr)
+        return 5
     return 1 if record is not None and not record["complete"] else 0

@@ -10,7 +10,9 @@
 // [reference], [run]); the plant's true values are never loaded.
 #pragma once
 
+#include <algorithm>
 #include <cinttypes>
+#include <csignal>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
@@ -47,6 +49,19 @@ inline constexpr std::size_t kRtStackBytes = 256 * 1024;
 // Records reserved beyond the scenario's periods (VM stalls, re-sends).
 inline constexpr double kRecordMargin = 1.05;
 inline constexpr std::size_t kRecordSlack = 1024;
+// firmware.csv's queue to its writer thread: a second of steps (at least
+// 4096, at most 2^18 rows) rides out a stalled writer.
+inline constexpr double kRecordQueueS = 1.0;
+// The files hil-firmware writes in --out (a reused --out is cleared of them).
+inline const std::vector<std::string>& FirmwareFiles() {
+  static const std::vector<std::string> files = {"firmware.csv", "firmware.json", "timing.csv"};
+  return files;
+}
+
+// SIGINT/SIGTERM: the loop ends at its next period, the records are written
+// complete, and the exit code is 130 (ExitCode::kInterrupted).
+inline volatile std::sig_atomic_t g_stop_signal = 0;
+inline void OnStopSignal(int) { g_stop_signal = 1; }
 
 struct FirmwareOptions {
   std::string scenario, out;
@@ -61,6 +76,9 @@ struct FirmwareOptions {
   // bench on a host that cannot keep the period (User-Mode Linux) may turn it
   // off to study the controller under jitter instead.
   bool overrun_safe_state = true;
+  // Real time: a run with more than this share of its periods in the safe
+  // state did not run the controller it reports: it exits 5 (kRunFailed).
+  double max_safe_share = 0.25;
 };
 
 // What the loop did, for the summary and the records.
@@ -99,16 +117,26 @@ class FirmwareProcess {
         period_ns_(std::llround(1e9 / rate_hz_)),
         rt_bus_(bus_, Timing()),
         task_(TaskConfig(c, rate_hz_), rt_bus_),
-        recorder_(static_cast<std::size_t>(c.run.duration_s * rate_hz_ * kRecordMargin) +
-                  kRecordSlack) {
+        recorder_(static_cast<std::size_t>(
+            std::min(std::max(rate_hz_ * kRecordQueueS, 4096.0), static_cast<double>(1 << 18)))) {
     task_.set_observer(&recorder_);
     Timing().period_target_ns = period_ns_;
-    if (!o.bus.lockstep) trace_.reserve(recorder_.rows().capacity());
+    if (!o.bus.lockstep) {
+      trace_.reserve(static_cast<std::size_t>(c.run.duration_s * rate_hz_ * kRecordMargin) +
+                     kRecordSlack);
+    }
   }
 
   [[nodiscard]] ExitCode Run() {
     if (const ExitCode e = OpenBus(); e != ExitCode::kOk) return e;
-    if (const ExitCode e = WaitForStart(); e != ExitCode::kOk) return e;
+    std::signal(SIGINT, OnStopSignal);
+    std::signal(SIGTERM, OnStopSignal);
+    if (const ExitCode e = StartRecords(); e != ExitCode::kOk) return e;
+    if (const ExitCode e = WaitForStart(); e != ExitCode::kOk) {
+      std::string ignored;
+      (void)recorder_.Finish(&ignored);
+      return e;
+    }
     LoopReport r;
     const uint64_t allocs_before = host::AllocationCount();
     const long faults_before = host::PageFaults();
@@ -119,10 +147,11 @@ class FirmwareProcess {
     }
     r.allocations = host::AllocationCount() - allocs_before;
     r.page_faults = host::PageFaults() - faults_before;
+    if (g_stop_signal && r.status == ExitCode::kOk) r.status = ExitCode::kInterrupted;
     PrintSummary(r);
-    if (o_.out.empty()) return r.status;
-    const ExitCode w = WriteRecords(r);
-    return w != ExitCode::kOk ? w : r.status;
+    const ExitCode w = o_.out.empty() ? ExitCode::kOk : WriteRecords(r);
+    if (w != ExitCode::kOk) return w;
+    return r.status != ExitCode::kOk ? r.status : Verdict(r);
   }
 
  private:
@@ -145,6 +174,43 @@ class FirmwareProcess {
     std::fputs("hil-firmware: ", stderr);
     std::vfprintf(stderr, fmt, args);
     va_end(args);
+  }
+
+  // A reused --out is cleared of the files this run writes; firmware.csv
+  // streams from the start.
+  ExitCode StartRecords() {
+    if (o_.out.empty()) return ExitCode::kOk;
+    std::string err;
+    if (!host::MakeDirectory(o_.out, &err) || !host::ClearOutputs(o_.out, FirmwareFiles(), &err) ||
+        !recorder_.Start(o_.out + "/firmware.csv", &err)) {
+      std::fprintf(stderr, "hil-firmware: %s\n", err.c_str());
+      return ExitCode::kIoError;
+    }
+    return ExitCode::kOk;
+  }
+
+  // A run that ran to its end may still not have done what it reports: its
+  // record lost rows, or (real time) the controller sat in the safe state
+  // for more than max_safe_share of the periods. Both exit 5 with figures.
+  [[nodiscard]] ExitCode Verdict(const LoopReport& r) const {
+    if (recorder_.dropped() > 0) {
+      std::fprintf(stderr,
+                   "hil-firmware: firmware.csv is incomplete: %" PRIu64 " of %" PRIu64
+                   " rows dropped (queue full)\n",
+                   recorder_.dropped(), recorder_.dropped() + recorder_.rows());
+      return ExitCode::kRunFailed;
+    }
+    const uint64_t safe = task_.counters().safe_periods;
+    if (!o_.bus.lockstep && r.periods > 0 &&
+        static_cast<double>(safe) > o_.max_safe_share * static_cast<double>(r.periods)) {
+      std::fprintf(stderr,
+                   "hil-firmware: %" PRIu64 " of %" PRIu64 " periods (%.1f %%) in the safe state, "
+                   "more than the %.1f %% allowed (--max-safe-share): the run failed\n",
+                   safe, r.periods, 100.0 * static_cast<double>(safe) / static_cast<double>(r.periods),
+                   100.0 * o_.max_safe_share);
+      return ExitCode::kRunFailed;
+    }
+    return ExitCode::kOk;
   }
 
   ExitCode OpenBus() {
@@ -172,6 +238,7 @@ class FirmwareProcess {
   ExitCode WaitForStart() {
     const int64_t began = host::MonotonicNs();
     while (!task_.started()) {
+      if (g_stop_signal) return ExitCode::kInterrupted;
       if (host::MonotonicNs() - began > static_cast<int64_t>(o_.bus.start_timeout_s * 1e9)) {
         std::fprintf(stderr,
                      "hil-firmware: no RunControl start from the plant on %s (node %d) within "
@@ -205,7 +272,7 @@ class FirmwareProcess {
   void RunLockstep(LoopReport& r) {
     const int max_silent_waits = static_cast<int>(o_.bus.peer_timeout_s / kWaitSliceS) + 1;
     int silent_waits = 0;
-    while (!task_.stop_requested()) {
+    while (!task_.stop_requested() && !g_stop_signal) {
       if (!bus_.WaitReadable(kWaitSliceNs)) {
         if (++silent_waits > max_silent_waits) {
           r.status = ExitCode::kPeerTimeout;
@@ -230,7 +297,7 @@ class FirmwareProcess {
     bool overran = false;
     int64_t last_state_ns = host::MonotonicNs();
     uint64_t last_states = 0;
-    while (!task_.stop_requested()) {
+    while (!task_.stop_requested() && !g_stop_signal) {
       const int64_t planned = sched.next_wake_ns();
       host::SleepUntilNs(planned);
       const int64_t woke = host::MonotonicNs();
@@ -319,7 +386,13 @@ class FirmwareProcess {
                  {"heap_allocations_in_loop", r.allocations},
                  {"page_faults_in_loop", r.page_faults},
                  {"loop_periods", r.periods},
+                 {"run_status", r.status == ExitCode::kOk            ? "completed"
+                                : r.status == ExitCode::kInterrupted ? "interrupted"
+                                                                     : "peer_timeout"},
+                 {"log_rows", recorder_.rows()},
                  {"log_rows_dropped", recorder_.dropped()},
+                 {"record_complete", recorder_.dropped() == 0},
+                 {"max_safe_share", o_.max_safe_share},
                  {"rt_memory_locked", rt_.memory_locked},
                  {"rt_sched_fifo", rt_.fifo}};
     host::AddBusStats(j, bs, "bus_");
@@ -347,20 +420,10 @@ class FirmwareProcess {
     return j;
   }
 
-  [[nodiscard]] ExitCode WriteRecords(const LoopReport& r) const {
+  [[nodiscard]] ExitCode WriteRecords(const LoopReport& r) {
     std::string err;
-    if (!host::MakeDirectory(o_.out, &err)) {
-      std::fprintf(stderr, "hil-firmware: %s\n", err.c_str());
-      return ExitCode::kIoError;
-    }
-    std::string csv = "step,u_Nm,theta_hat1,theta_hat2,theta_hat3,theta_hat4";
     char line[256];
-    for (const StepRow& row : recorder_.rows()) {
-      std::snprintf(line, sizeof line, "\n%u,%.9g,%.9g,%.9g,%.9g,%.9g", row.step, row.u_Nm,
-                    row.theta_hat[0], row.theta_hat[1], row.theta_hat[2], row.theta_hat[3]);
-      csv += line;
-    }
-    bool ok = host::WriteTextFile(o_.out + "/firmware.csv", csv, &err) &&
+    bool ok = recorder_.Finish(&err) &&
               host::WriteJsonFile(o_.out + "/firmware.json", FirmwareJson(r), &err);
     if (ok && !o_.bus.lockstep) {
       std::string timing_csv = "period,wake_latency_ns,compute_ns,period_ns,overrun";

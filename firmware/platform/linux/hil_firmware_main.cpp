@@ -10,7 +10,9 @@
 //
 // Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error writing
 // outputs, 2 bad arguments/scenario, 3 bus error, 4 peer timeout or protocol
-// mismatch.
+// mismatch, 5 the record is incomplete or (real time) more than
+// --max-safe-share of the periods were in the safe state, 130 SIGINT/SIGTERM
+// (outputs complete).
 #include <cstdio>
 #include <map>
 #include <string>
@@ -41,6 +43,10 @@ void DefineFlags(CLI::App& app, hil::firmware::FirmwareOptions& o, double& phase
   app.add_option("--phase-us", phase_us,
                  "real time: first wake this long after the start frame [us]")
       ->check(FiniteIn(0.0, kMaxPhaseUs))
+      ->capture_default_str();
+  app.add_option("--max-safe-share", o.max_safe_share,
+                 "real time: exit 5 when more than this share of periods were in the safe state")
+      ->check(FiniteIn(0.0, 1.0))
       ->capture_default_str();
   app.add_flag_callback(
       "--no-overrun-safe-state", [&o] { o.overrun_safe_state = false; },

@@ -1,11 +1,15 @@
-// hil-firmware's per-step record (firmware.csv: step, u, θ̂), kept in a
-// buffer reserved before the loop: OnStep never allocates; rows beyond the
-// reservation are counted and dropped, never grown into.
+// hil-firmware's per-step record (firmware.csv: step, u, θ̂), written as the
+// run goes: OnStep hands each row to a preallocated queue (never allocates,
+// never blocks; a full queue counts the row as dropped) and a writer thread
+// appends it to firmware.csv.part, renamed firmware.csv by Finish()
+// (common/host/csv_stream.hpp). A killed firmware leaves firmware.csv.part
+// with every step but the last ~50 ms, as complete rows.
 #pragma once
 
 #include <cstdint>
-#include <vector>
+#include <string>
 
+#include "common/host/csv_stream.hpp"
 #include "firmware/app/control_task.hpp"
 
 namespace hil::firmware {
@@ -16,25 +20,49 @@ struct StepRow {
   double theta_hat[4];
 };
 
+inline constexpr const char* kStepCsvHeader = "step,u_Nm,theta_hat1,theta_hat2,theta_hat3,theta_hat4";
+
+/// One firmware.csv row, newline included (shortest round-trip doubles).
+struct StepRowFormat {
+  char* Append(const StepRow& r, char* out, char* end) const {
+    out = host::AppendUint(out, end, r.step);
+    *out++ = ',';
+    out = host::AppendDouble(out, end, r.u_Nm);
+    for (const double v : r.theta_hat) {
+      *out++ = ',';
+      out = host::AppendDouble(out, end, v);
+    }
+    *out++ = '\n';
+    return out;
+  }
+};
+
 class StepRecorder final : public app::StepObserver {
  public:
-  explicit StepRecorder(std::size_t capacity) { rows_.reserve(capacity); }
+  explicit StepRecorder(std::size_t queue_rows) : writer_(queue_rows, StepRowFormat{}) {}
 
-  void OnStep(uint32_t step, const control::ControlLawOutput& out) override {
-    if (rows_.size() == rows_.capacity()) {
-      ++dropped_;
-      return;
-    }
-    rows_.push_back({step, out.u_Nm,
-                     {out.theta_hat[0], out.theta_hat[1], out.theta_hat[2], out.theta_hat[3]}});
+  /// Opens DIR/firmware.csv(.part) and starts the writer; without a Start
+  /// nothing is recorded (no --out) and nothing counts as dropped.
+  [[nodiscard]] bool Start(const std::string& path, std::string* error) {
+    started_ = writer_.Start(path, kStepCsvHeader, error);
+    return started_;
   }
 
-  [[nodiscard]] const std::vector<StepRow>& rows() const { return rows_; }
-  [[nodiscard]] uint64_t dropped() const { return dropped_; }
+  void OnStep(uint32_t step, const control::ControlLawOutput& out) override {
+    if (!started_) return;
+    (void)writer_.Push({step, out.u_Nm,
+                        {out.theta_hat[0], out.theta_hat[1], out.theta_hat[2], out.theta_hat[3]}});
+  }
+
+  /// Writes the queued rows and renames the file; false + reason on error.
+  [[nodiscard]] bool Finish(std::string* error) { return writer_.Finish(error); }
+
+  [[nodiscard]] uint64_t rows() const { return writer_.rows(); }
+  [[nodiscard]] uint64_t dropped() const { return writer_.dropped(); }
 
  private:
-  std::vector<StepRow> rows_;
-  uint64_t dropped_ = 0;
+  host::RowWriter<StepRow, StepRowFormat> writer_;
+  bool started_ = false;
 };
 
 }  // namespace hil::firmware

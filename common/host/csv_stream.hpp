@@ -1,0 +1,230 @@
+// Run records written as the run goes, so that nothing recorded is lost when
+// a process dies (docs/records.md). HOST-ONLY.
+//
+//   CsvFile       a CSV file appended in complete rows. It is written as
+//                 PATH.part and renamed to PATH by Finish(): a file under its
+//                 final name is always complete, and a killed run leaves
+//                 PATH.part holding complete rows only (a write error cuts the
+//                 file back to its last complete row).
+//   RowWriter<R>  the periodic loop's end of it: rows leave the loop through a
+//                 bounded single-producer single-consumer ring, preallocated
+//                 and prefaulted before the loop (Push never allocates, never
+//                 blocks, never makes a system call; a full ring counts the
+//                 row as dropped), to a writer thread at normal priority that
+//                 formats them (std::to_chars) and writes them out at least
+//                 every kFlushEveryNs: at most ~kFlushEveryNs of rows are lost
+//                 with the process.
+#pragma once
+
+#include <pthread.h>
+#include <sched.h>
+#include <time.h>
+
+#include <atomic>
+#include <charconv>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hil::host {
+
+/// Appends the shortest text that reads back as exactly `v` (std::to_chars:
+/// round-trip exact, locale-free, no allocation); "nan"/"inf" when not finite.
+/// Returns the end of the text; `end` bounds it.
+inline char* AppendDouble(char* out, char* end, double v) {
+  return std::to_chars(out, end, v).ptr;
+}
+inline char* AppendUint(char* out, char* end, uint64_t v) { return std::to_chars(out, end, v).ptr; }
+inline char* AppendInt(char* out, char* end, int64_t v) { return std::to_chars(out, end, v).ptr; }
+
+class CsvFile {
+ public:
+  static constexpr std::size_t kBufferBytes = 1 << 16;
+  static constexpr std::size_t kMaxRowBytes = 1024;
+
+  CsvFile() = default;
+  CsvFile(const CsvFile&) = delete;
+  CsvFile& operator=(const CsvFile&) = delete;
+  ~CsvFile();
+
+  /// Creates PATH.part (truncating), writes `header` and a newline. False and
+  /// "PATH.part: reason" in *error on failure.
+  [[nodiscard]] bool Open(const std::string& path, const std::string& header, std::string* error);
+
+  /// Room for one row of at most kMaxRowBytes (newline included).
+  [[nodiscard]] char* Row() {
+    if (used_ + kMaxRowBytes > kBufferBytes) (void)Flush();
+    return buffer_.get() + used_;
+  }
+  /// Commits the row that Row() returned, ending at `end` (newline included).
+  void Commit(const char* end) {
+    used_ = static_cast<std::size_t>(end - buffer_.get());
+    ++rows_;
+  }
+
+  /// Writes every committed row out. False after a write error (kept: later
+  /// rows are counted but not written).
+  bool Flush();
+  /// Flushes, closes and renames PATH.part to PATH. False and the first
+  /// error ("PATH: reason") in *error; the .part file is then left in place,
+  /// cut back to its last complete row.
+  [[nodiscard]] bool Finish(std::string* error);
+
+  [[nodiscard]] bool failed() const { return !error_.empty(); }
+  [[nodiscard]] const std::string& error() const { return error_; }
+  [[nodiscard]] uint64_t rows() const { return rows_; }
+  [[nodiscard]] const std::string& path() const { return path_; }
+
+ private:
+  void Fail(const std::string& what, int err);
+
+  int fd_ = -1;
+  std::string path_, part_, error_;
+  std::unique_ptr<char[]> buffer_;
+  std::size_t used_ = 0;
+  long long committed_bytes_ = 0;  // bytes of complete rows in the file
+  uint64_t rows_ = 0;
+};
+
+/// Removes the files of `names` under `dir` (and their .part and .tmp),
+/// so that a reused --out never shows an older run's file beside the new
+/// ones. False and "DIR/NAME: reason" on the first failure.
+[[nodiscard]] bool ClearOutputs(const std::string& dir, const std::vector<std::string>& names,
+                                std::string* error);
+
+/// Writes each row (formatted by Format::Append(row, out, end) -> end, the
+/// newline included) to a CsvFile from a writer thread.
+template <typename Row, typename Format>
+class RowWriter {
+ public:
+  static constexpr int64_t kFlushEveryNs = 50'000'000;  // rows at risk: at most ~50 ms
+  static constexpr int64_t kPollNs = 5'000'000;         // the writer looks every 5 ms
+
+  /// `capacity`: rows the ring holds (the rows the writer may lag behind).
+  RowWriter(std::size_t capacity, Format format)
+      : ring_(capacity + 1), format_(format) {}
+  RowWriter(const RowWriter&) = delete;
+  RowWriter& operator=(const RowWriter&) = delete;
+  ~RowWriter() {
+    std::string ignored;
+    (void)Finish(&ignored);
+  }
+
+  /// Opens the file and starts the writer thread (SCHED_OTHER whatever the
+  /// caller's policy: it must never compete with a SCHED_FIFO loop).
+  [[nodiscard]] bool Start(const std::string& path, const std::string& header,
+                           std::string* error) {
+    if (!file_.Open(path, header, error)) return false;
+    for (Row& r : ring_) std::memset(static_cast<void*>(&r), 0, sizeof r);  // prefault
+    pthread_attr_t attr;
+    pthread_attr_init(&attr);
+    pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+    pthread_attr_setschedpolicy(&attr, SCHED_OTHER);
+    sched_param param{};
+    param.sched_priority = 0;
+    pthread_attr_setschedparam(&attr, &param);
+    const int rc = pthread_create(&thread_, &attr, &RowWriter::Main, this);
+    pthread_attr_destroy(&attr);
+    if (rc != 0) {
+      *error = path + ": cannot start its writer thread: " + std::strerror(rc);
+      return false;
+    }
+    running_ = true;
+    return true;
+  }
+
+  /// The loop's side: never blocks, never allocates. False (and counted) when
+  /// the ring is full or the writer is not running.
+  bool Push(const Row& r) noexcept {
+    const std::size_t head = head_.load(std::memory_order_relaxed);
+    const std::size_t next = head + 1 == ring_.size() ? 0 : head + 1;
+    if (!running_ || next == tail_.load(std::memory_order_acquire)) {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    ring_[head] = r;
+    head_.store(next, std::memory_order_release);
+    return true;
+  }
+
+  /// Stops the writer after it has written every queued row, and finishes the
+  /// file (renamed to its final name). False with the reason in *error after
+  /// an I/O error. Idempotent.
+  [[nodiscard]] bool Finish(std::string* error) {
+    if (running_) {
+      stop_.store(true, std::memory_order_release);
+      pthread_join(thread_, nullptr);
+      running_ = false;
+      finished_ok_ = file_.Finish(&finish_error_);
+      finished_ = true;
+    }
+    if (finished_ && !finished_ok_) *error = finish_error_;
+    return !finished_ || finished_ok_;
+  }
+
+  [[nodiscard]] uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+  /// Rows handed to the file (written, or lost to an I/O error: see failed()).
+  [[nodiscard]] uint64_t rows() const { return rows_.load(std::memory_order_relaxed); }
+  [[nodiscard]] bool failed() const { return failed_.load(std::memory_order_relaxed); }
+
+ private:
+  static void* Main(void* self) {
+    static_cast<RowWriter*>(self)->Loop();
+    return nullptr;
+  }
+
+  static int64_t NowNs() {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  }
+
+  // Drains what the ring holds; true if it held anything.
+  bool Drain() {
+    std::size_t tail = tail_.load(std::memory_order_relaxed);
+    const std::size_t head = head_.load(std::memory_order_acquire);
+    if (tail == head) return false;
+    while (tail != head) {
+      char* out = file_.Row();
+      file_.Commit(format_.Append(ring_[tail], out, out + CsvFile::kMaxRowBytes));
+      tail = tail + 1 == ring_.size() ? 0 : tail + 1;
+      tail_.store(tail, std::memory_order_release);
+      rows_.fetch_add(1, std::memory_order_relaxed);
+    }
+    return true;
+  }
+
+  void Loop() {
+    int64_t last_flush = NowNs();
+    for (;;) {
+      const bool stopping = stop_.load(std::memory_order_acquire);
+      const bool got = Drain();
+      const int64_t now = NowNs();
+      if (got && now - last_flush >= kFlushEveryNs) {
+        if (!file_.Flush()) failed_.store(true, std::memory_order_relaxed);
+        last_flush = now;
+      }
+      if (stopping) {
+        Drain();
+        return;  // Finish() flushes the rest
+      }
+      timespec pause{0, kPollNs};
+      nanosleep(&pause, nullptr);
+    }
+  }
+
+  std::vector<Row> ring_;
+  Format format_;
+  CsvFile file_;
+  std::atomic<std::size_t> head_{0}, tail_{0};
+  std::atomic<bool> stop_{false}, failed_{false};
+  std::atomic<uint64_t> dropped_{0}, rows_{0};
+  pthread_t thread_{};
+  bool running_ = false, finished_ = false, finished_ok_ = true;
+  std::string finish_error_;
+};
+
+}  // namespace hil::host
