@@ -199,13 +199,15 @@ class RowWriter {
 
   void Loop() {
     int64_t last_flush = NowNs();
+    bool pending = false;  // rows formatted but not yet written
     for (;;) {
       const bool stopping = stop_.load(std::memory_order_acquire);
-      const bool got = Drain();
+      pending |= Drain();
       const int64_t now = NowNs();
-      if (got && now - last_flush >= kFlushEveryNs) {
+      if (pending && now - last_flush >= kFlushEveryNs) {
         if (!file_.Flush()) failed_.store(true, std::memory_order_relaxed);
         last_flush = now;
+        pending = false;
       }
       if (stopping) {
         Drain();
