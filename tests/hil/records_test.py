@@ -90,13 +90,18 @@ def kill_case(victim, mode):
     part = os.path.join(out, "log.csv.part" if victim == "plant" else "firmware.csv.part")
     # Let the loop run ~2000 periods first, then kill; the wall rate of periods is
     # measured from the record's growth over the last second before the kill.
+    # The wall rate of lockstep periods: the survivor's record's growth over the 2 s
+    # before the kill (its own writer lags by the same <= 50 ms at both ends).
+    other = os.path.join(out, "firmware.csv.part" if victim == "plant" else "log.csv.part")
     wait_for_rows(part, 1000 if mode == "lockstep" else 100)
-    with open(part, "rb") as f:
+    wait_for_rows(other, 100)
+    t0 = time.monotonic()
+    with open(other, "rb") as f:
         before = f.read().count(b"\n")
-    time.sleep(1.0)
-    with open(part, "rb") as f:
+    time.sleep(2.0)
+    with open(other, "rb") as f:
         after = f.read().count(b"\n")
-    wall_rate = max(after - before, 1) / 1.0  # periods per wall second (lockstep)
+    wall_rate = max(after - before, 1) / (time.monotonic() - t0)  # periods per wall second
     kill_ns = time.monotonic_ns()  # CLOCK_MONOTONIC, the clock of firmware.json's times
     target.send_signal(signal.SIGKILL)
     end(target)

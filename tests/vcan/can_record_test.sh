@@ -11,13 +11,18 @@ trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; echo "--- record:" >&2; cat "$work/rec.log" >&2; cat "$work/rec.err" >&2; exit 1; }
 "$rec" vcan0 "$work/rec.log" 2> "$work/rec.err" &
 pid=$!
-sleep 0.5
+# Wait (up to 10 s: a loaded VM) for candump to run and open its socket.
+for _ in $(seq 1 100); do pgrep -f "candump -L -r 16777216 vcan0" >/dev/null && break; sleep 0.1; done
+sleep 1
 cansend vcan0 123#0102 || fail "cansend before the outage"
 sleep 0.3
 ip link set vcan0 down || fail "ip link set vcan0 down"
 sleep 0.5
 ip link set vcan0 up || fail "ip link set vcan0 up"
-sleep 0.5
+# Wait (up to 10 s: a loaded VM) for the recorder to report its restart, and
+# for the new candump to open its socket.
+for _ in $(seq 1 100); do grep -q "restart" "$work/rec.err" && break; sleep 0.1; done
+sleep 1
 cansend vcan0 124#0304 || fail "cansend after the outage"
 sleep 0.5
 kill -TERM "$pid"
