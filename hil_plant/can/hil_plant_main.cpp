@@ -11,6 +11,7 @@
 // Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error, 2 bad
 // arguments/scenario, 3 bus error, 4 firmware timeout or protocol mismatch,
 // 130 interrupted.
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -26,6 +27,7 @@
 #include "common/host/socketcan_bus.hpp"
 #include "hil_plant/can/plant_node.hpp"
 #include "hil_plant/core/run_output.hpp"
+#include "hil_plant/core/run_plan.hpp"
 
 namespace {
 
@@ -72,17 +74,22 @@ uint16_t RunNonce() {
   return n ? n : 1;
 }
 
+// The scenario's [run] with the flags applied (hil::plant::ApplyOverrides).
+// Lockstep may simulate a command latency (as hil-sim does); in real time the
+// latency is physical, measured, and nothing is added.
+hil::config::RunSettings RunFor(const hil::config::Scenario& s, const Args& a,
+                                hil::config::RunOrigin* origin) {
+  hil::config::RunSettings run = hil::plant::ApplyOverrides(
+      s.controller.run, {a.rate, a.duration, a.bus.lockstep ? a.latency : -1, 0}, origin);
+  if (!a.bus.lockstep) run.command_latency_s = 0.0;
+  return run;
+}
+
 hil::plant::PlantNodeOptions OptionsFor(const hil::config::Scenario& s, const Args& a) {
   hil::plant::PlantNodeOptions o;
   o.lockstep = a.bus.lockstep;
-  o.sim = hil::plant::OptionsFrom(s.controller.run);
-  if (a.rate > 0) o.sim.control_rate_hz = a.rate;
-  if (a.duration > 0) o.sim.duration_s = a.duration;
-  if (o.sim.log_rate_hz > o.sim.control_rate_hz) o.sim.log_rate_hz = o.sim.control_rate_hz;
-  // Lockstep may simulate a command latency (as hil-sim does); in real time
-  // the latency is physical, measured, and nothing is added.
-  o.sim.command_latency_s =
-      a.bus.lockstep ? (a.latency >= 0 ? a.latency : o.sim.command_latency_s) : 0.0;
+  hil::config::RunOrigin origin;
+  o.sim = hil::plant::OptionsFrom(RunFor(s, a, &origin));
   o.start_timeout_s = a.bus.start_timeout_s;
   o.peer_timeout_s = a.bus.peer_timeout_s;
   o.node_id = s.controller.run.node_id;
@@ -201,6 +208,14 @@ int main(int argc, char** argv) {
     return ToInt(ExitCode::kBadInput);
   }
   const hil::config::Scenario& s = *loaded.value;
+  {
+    hil::config::RunOrigin origin;
+    const hil::config::RunSettings run = RunFor(s, a, &origin);
+    if (auto e = hil::config::CheckOverrides(s, run, origin)) {
+      std::fprintf(stderr, "hil-plant: %s\n", e->Message().c_str());
+      return ToInt(ExitCode::kBadInput);
+    }
+  }
   const hil::plant::PlantNodeOptions o = OptionsFor(s, a);
 
   hil::host::SocketCanBus bus;
@@ -224,10 +239,20 @@ int main(int argc, char** argv) {
   }
 
   hil::plant::RunMetrics metrics;
-  hil::plant::RunLog log;
-  log.set_with_latency(!o.lockstep);
+  // log.csv streams from a preallocated queue through a writer thread (the
+  // loop never waits on the disk); a queue of a second of rows rides out
+  // a stalled writer.
+  const std::size_t queue_rows = static_cast<std::size_t>(
+      std::min(std::max(o.sim.log_rate_hz, 4096.0), static_cast<double>(1 << 18)));
+  hil::plant::LogStream log(queue_rows, !o.lockstep);
+  std::string werr;
+  if (!hil::host::MakeDirectory(a.out, &werr) ||
+      !hil::host::ClearOutputs(a.out, hil::plant::RunDirectoryFiles(), &werr) ||
+      !log.Start(a.out + "/log.csv", &werr)) {
+    std::fprintf(stderr, "hil-plant: %s\n", werr.c_str());
+    return ToInt(ExitCode::kIoError);
+  }
   const uint64_t stride = hil::plant::LogStride(o.sim);
-  log.Reserve(static_cast<std::size_t>(hil::plant::PeriodCount(o.sim) / stride + 1));
   hil::plant::RunRecorder recorder(s.controller.reference, stride, metrics, &log);
   hil::plant::PlantNode node(s, o, bus, recorder);
   double loop_wall_s = 0;
@@ -244,9 +269,9 @@ int main(int argc, char** argv) {
   timing["loop_periods_per_s"] = loop_wall_s > 0 ? static_cast<double>(st.periods) / loop_wall_s : 0.0;
   const hil::plant::RunDescription run{o.lockstep ? "lockstep" : "realtime", "",
                                        o.sim.control_rate_hz, o.sim.command_latency_s,
-                                       o.sim.duration_s};
-  std::string werr;
-  if (!hil::plant::WriteRunDirectory(a.out, s, run, m, log, &timing, &werr)) {
+                                       o.sim.duration_s, hil::plant::ToString(node.status())};
+  if (!log.Finish(&werr) ||
+      !hil::plant::WriteRunDirectory(a.out, s, run, m, log.counts(), &timing, &werr)) {
     std::fprintf(stderr, "hil-plant: %s\n", werr.c_str());
     return ToInt(ExitCode::kIoError);
   }
@@ -263,5 +288,13 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(st.late_ticks_integrated));
     }
   }
-  return ToInt(ExitFor(node.status()));
+  const ExitCode status = ExitFor(node.status());
+  if (status == ExitCode::kOk && log.counts().dropped > 0) {
+    // The record is incomplete: the run did not do what log.csv reports.
+    std::fprintf(stderr, "hil-plant: log.csv is incomplete: %llu of %llu rows dropped (queue full)\n",
+                 static_cast<unsigned long long>(log.counts().dropped),
+                 static_cast<unsigned long long>(log.counts().dropped + log.counts().rows));
+    return ToInt(ExitCode::kRunFailed);
+  }
+  return ToInt(status);
 }

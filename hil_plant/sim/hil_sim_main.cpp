@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "common/config/scenario.hpp"
+#include "common/host/csv_stream.hpp"
 #include "common/host/cli.hpp"
 #include "common/host/exit_codes.hpp"
 #include "common/host/output_files.hpp"
@@ -95,14 +96,37 @@ std::string CheckFlags(const Args& a) {
   return "";
 }
 
+hil::config::RunSettings RunFor(const hil::config::Scenario& s, const Args& a,
+                                hil::config::RunOrigin* origin) {
+  return hil::plant::ApplyOverrides(s.controller.run, {a.rate, a.duration, a.latency, a.log_rate},
+                                    origin);
+}
+
+// Every run the command line asks for passes the scenario's rules; the
+// first that does not is the error ("" when all do).
+std::string CheckRuns(const hil::config::Scenario& s, const Args& a) {
+  hil::config::RunOrigin origin;
+  const hil::config::RunSettings run = RunFor(s, a, &origin);
+  if (auto e = hil::config::CheckOverrides(s, run, origin)) return e->Message();
+  if (!a.sweep) return "";
+  for (double rate : a.rates) {
+    for (double lat : a.latencies) {
+      hil::config::RunSettings r = run;
+      hil::config::RunOrigin o = origin;
+      r.control_rate_hz = rate;
+      r.command_latency_s = lat;
+      if (r.log_rate_hz > rate) r.log_rate_hz = rate;
+      o.rate = hil::config::RunOrigin::Flag("--rates", "run.control_rate_hz");
+      o.latency = hil::config::RunOrigin::Flag("--latencies", "run.command_latency_s");
+      if (auto e = hil::config::CheckOverrides(s, r, o)) return e->Message();
+    }
+  }
+  return "";
+}
+
 hil::plant::SimOptions OptionsFor(const hil::config::Scenario& s, const Args& a) {
-  hil::plant::SimOptions opt = hil::plant::OptionsFrom(s.controller.run);
-  if (a.rate > 0) opt.control_rate_hz = a.rate;
-  if (a.latency >= 0) opt.command_latency_s = a.latency;
-  if (a.duration > 0) opt.duration_s = a.duration;
-  if (a.log_rate > 0) opt.log_rate_hz = a.log_rate;
-  if (opt.log_rate_hz > opt.control_rate_hz) opt.log_rate_hz = opt.control_rate_hz;
-  return opt;
+  hil::config::RunOrigin origin;
+  return hil::plant::OptionsFrom(RunFor(s, a, &origin));
 }
 
 // The scenario with --compensate applied for a run at `latency_s` (the
@@ -130,6 +154,7 @@ int RunSweep(const hil::config::Scenario& scenario, const Args& a) {
       hil::plant::SimOptions opt = OptionsFor(s, a);
       opt.control_rate_hz = rate;
       opt.command_latency_s = lat;
+      if (opt.log_rate_hz > rate) opt.log_rate_hz = rate;
       hil::plant::RunMetrics metrics;
       if (!hil::plant::RunWithScalar(a.scalar, WithCompensation(s, a, lat), opt, metrics, nullptr,
                                      {})) {
@@ -172,7 +197,16 @@ int RunSweep(const hil::config::Scenario& scenario, const Args& a) {
 
 int RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimOptions& opt) {
   hil::plant::RunMetrics metrics;
-  hil::plant::RunLog log;
+  // log.csv streams as the run goes (as log.csv.part, renamed at the end):
+  // constant memory whatever the duration, and a killed run keeps its rows.
+  hil::plant::LogFile log(false);
+  std::string err;
+  if (!hil::host::MakeDirectory(a.out, &err) ||
+      !hil::host::ClearOutputs(a.out, hil::plant::RunDirectoryFiles(), &err) ||
+      !log.Open(a.out + "/log.csv", &err)) {
+    std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
+    return ToInt(ExitCode::kIoError);
+  }
   hil::host::ProgressLine progress("hil-sim", a.quiet);
   const auto t0 = std::chrono::steady_clock::now();
   const bool completed = hil::plant::RunWithScalar(
@@ -180,14 +214,20 @@ int RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimO
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!completed) {
-    std::fprintf(stderr, "hil-sim: the control task did not answer a State: run not written\n");
+    std::fprintf(stderr,
+                 "hil-sim: the control task did not answer a State: run cut (%s/log.csv.part "
+                 "holds its rows; no metrics.json)\n",
+                 a.out.c_str());
     return ToInt(ExitCode::kRunFailed);
+  }
+  if (!log.Finish(&err)) {
+    std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
+    return ToInt(ExitCode::kIoError);
   }
   const hil::plant::MetricsSummary m = metrics.Summary();
   const hil::plant::RunDescription run{"sim", hil::host::ToString(a.scalar), opt.control_rate_hz,
                                        opt.command_latency_s, opt.duration_s};
-  std::string err;
-  if (!hil::plant::WriteRunDirectory(a.out, s, run, m, log, nullptr, &err)) {
+  if (!hil::plant::WriteRunDirectory(a.out, s, run, m, log.counts(), nullptr, &err)) {
     std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
     return ToInt(ExitCode::kIoError);
   }
@@ -216,8 +256,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hil-sim: %s\n", loaded.error.Message().c_str());
     return ToInt(ExitCode::kBadInput);
   }
-  const hil::plant::SimOptions opt = OptionsFor(*loaded.value, a);
-  const hil::config::Scenario s = WithCompensation(*loaded.value, a, opt.command_latency_s);
+  const hil::config::Scenario& as_loaded = *loaded.value;
+  if (const std::string bad = CheckRuns(as_loaded, a); !bad.empty()) {
+    std::fprintf(stderr, "hil-sim: %s\n", bad.c_str());
+    return ToInt(ExitCode::kBadInput);
+  }
+  const hil::plant::SimOptions opt = OptionsFor(as_loaded, a);
+  const hil::config::Scenario s = WithCompensation(as_loaded, a, opt.command_latency_s);
 
   const auto d = hil::control::CheckDesign(
       hil::plant::DesignInputsFor(s, opt.control_rate_hz, opt.command_latency_s));

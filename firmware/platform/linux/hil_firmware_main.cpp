@@ -13,7 +13,9 @@
 //
 // Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error writing
 // outputs, 2 bad arguments/scenario, 3 bus error, 4 peer timeout or protocol
-// mismatch.
+// mismatch, 5 the record is incomplete or (real time) more than
+// --max-safe-share of the periods were in the safe state, 130 SIGINT/SIGTERM
+// (outputs complete).
 #include <cstdio>
 #include <map>
 #include <string>
@@ -51,6 +53,10 @@ void DefineFlags(CLI::App& app, hil::firmware::FirmwareOptions& o, double& phase
       ->transform(CLI::CheckedTransformer(
           std::map<std::string, hil::firmware::Trigger>{{"state", hil::firmware::Trigger::kState},
                                                         {"timer", hil::firmware::Trigger::kTimer}}));
+  app.add_option("--max-safe-share", o.max_safe_share,
+                 "real time: exit 5 when more than this share of periods were in the safe state")
+      ->check(FiniteIn(0.0, 1.0))
+      ->capture_default_str();
   app.add_flag_callback(
       "--no-overrun-safe-state", [&o] { o.overrun_safe_state = false; },
       "real time: do not enter the safe state after consecutive overruns");
@@ -71,6 +77,17 @@ int main(int argc, char** argv) {
     return ToInt(ExitCode::kBadInput);
   }
   const hil::config::ControllerSide& c = *loaded.value;
+  if (o.rate_hz > 0) {  // checked exactly as the scenario key it overrides
+    hil::config::RunSettings run = c.run;
+    hil::config::RunOrigin origin;
+    run.control_rate_hz = o.rate_hz;
+    origin.rate = hil::config::RunOrigin::Flag("--rate", origin.rate);
+    if (run.log_rate_hz > run.control_rate_hz) run.log_rate_hz = run.control_rate_hz;
+    if (auto e = hil::config::CheckRun(run, o.scenario, origin)) {
+      std::fprintf(stderr, "hil-firmware: %s\n", e->Message().c_str());
+      return ToInt(ExitCode::kBadInput);
+    }
+  }
   return ToInt(hil::host::WithScalar(o.scalar, [&](auto tag) {
     using S = typename decltype(tag)::type;
     hil::firmware::FirmwareProcess<S> process(o, c);
