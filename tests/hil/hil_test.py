@@ -324,6 +324,15 @@ def realtime_run(a, scenario, work, name, rate_args):
     return hil, sim
 
 
+def measure_round_trip(path, rate_hz):
+    """vcan-pingpong's minimal paced round trip (one write, one blocking read per side),
+    5000 rounds at rate_hz; returns its "rtt" figures [us] (the JSON stays at path)."""
+    subprocess.run([binary("vcan-pingpong"), "--rounds", "5000", "--interval-us",
+                    str(int(round(1e6 / rate_hz))), "--rt", "--json", path], check=True)
+    with open(path) as f:
+        return json.load(f)["rtt"]
+
+
 def cmd_realtime(a):
     """Event-triggered real time against the same boot's minimal paced vcan round trip.
     With --z00 Z00_SCENARIO (the acceptance of issue 9): SP-SD with latency compensation on
@@ -335,13 +344,9 @@ def cmd_realtime(a):
     os.makedirs(work, exist_ok=True)
     rate_args = ["--rate", str(a.rate)] if a.rate else []
     rate = a.rate or 1000
-    pingpong = os.path.join(work, "pingpong.json")
-    subprocess.run([binary("vcan-pingpong"), "--rounds", "5000", "--interval-us",
-                    str(int(round(1e6 / rate))), "--rt", "--json", pingpong], check=True)
-    with open(pingpong) as f:
-        pp = json.load(f)["rtt"]
+    pp = measure_round_trip(os.path.join(work, "pingpong_before.json"), rate)
     report(f"real time: minimal {rate:g} Hz-paced vcan round trip p50 {pp['p50_us']:.0f} us, "
-           f"p99 {pp['p99_us']:.0f} us (same boot)")
+           f"p99 {pp['p99_us']:.0f} us (same boot, before the runs)")
     scenario = a.scenario
     if a.z00:
         design = json.loads(subprocess.run([binary("hil-sim"), a.scenario, "--check", "--json"]
@@ -354,6 +359,16 @@ def cmd_realtime(a):
         if compensate:
             scenario = with_compensation(a.scenario, work, 1e-6 * pp["p50_us"])
     hil, sim = realtime_run(a, scenario, work, "spsd" if a.z00 else "run", rate_args)
+    # The floor the loop's latency is compared with: the minimal round trip measured just
+    # before and just after the run, averaged, so that the VM's load drifting during the
+    # run's minutes moves both sides of the ratio alike.
+    after = measure_round_trip(os.path.join(work, "pingpong_after.json"), rate)
+    report(f"real time: minimal round trip after the run p50 {after['p50_us']:.0f} us, "
+           f"p99 {after['p99_us']:.0f} us")
+    pingpong = os.path.join(work, "pingpong.json")
+    with open(pingpong, "w") as f:
+        json.dump({"rtt": {k: 0.5 * (pp[k] + after[k]) for k in ("p50_us", "p99_us")},
+                   "before": pp, "after": after}, f, indent=1)
     m = read_metrics(hil)
     t = m["timing"]
     check(t["command_latency_samples"] > 0,

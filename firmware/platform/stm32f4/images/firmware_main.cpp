@@ -17,6 +17,7 @@
 #include "firmware/platform/stm32f4/bxcan.hpp"
 #include "firmware/platform/stm32f4/bxcan_bus.hpp"
 #include "firmware/platform/stm32f4/console.hpp"
+#include "firmware/platform/stm32f4/images/run_task.hpp"
 #include "firmware/platform/stm32f4/systick.hpp"
 #include "sil_scenario.hpp"  // generated: hil::sil_scenario
 
@@ -58,26 +59,9 @@ int main() {
 
   // Wait for RunControl(start), polling.
   while (!task.started()) task.Poll();
-  const bool lockstep = task.start_command() == hil::protocol::RunCommand::kStartLockstep;
-  if (!lockstep) {
-    const std::uint32_t period_ns = task.announced_period_ns();
-    if (period_ns == 0 ||
-        hil::stm32f4::ControlTick::Start(hil::stm32f4::kCoreClockHz, 1'000'000'000U / period_ns) !=
-            hil::stm32f4::TickError::kNone) {
-      PrintLine("[hil] unusable control period");
-      return kExitBadPeriod;
-    }
+  if (hil::stm32f4::RunStartedTask(task, "[hil] unusable control period", [] {}) !=
+      hil::stm32f4::RunTaskResult::kStopped) {
+    return kExitBadPeriod;
   }
-  while (!task.stop_requested()) {
-    if (lockstep) {
-      task.Poll();
-      (void)task.ServiceLockstep();
-    } else {
-      const std::uint32_t elapsed = hil::stm32f4::ControlTick::WaitForRelease();
-      task.Poll();
-      task.TickRealTime(elapsed > 1);
-    }
-  }
-  hil::stm32f4::ControlTick::Stop();
   return 0;
 }

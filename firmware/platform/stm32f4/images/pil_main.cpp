@@ -24,6 +24,7 @@
 #include "firmware/platform/stm32f4/board.hpp"
 #include "firmware/platform/stm32f4/command_line.hpp"
 #include "firmware/platform/stm32f4/console.hpp"
+#include "firmware/platform/stm32f4/images/run_task.hpp"
 #include "firmware/platform/stm32f4/instruction_counter.hpp"
 #include "firmware/platform/stm32f4/semihosting.hpp"
 #include "firmware/platform/stm32f4/systick.hpp"
@@ -80,8 +81,7 @@ std::uint64_t PeerWaitNs() {
   char command_line[128];
   double wait_s = 0.0;
   if (hil::stm32f4::semihosting::CommandLine(command_line, sizeof(command_line))) {
-    (void)hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "peer_wait"),
-                                     wait_s);
+    (void)hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "peer_wait"), wait_s);
   }
   return wait_s > 0.0 ? static_cast<std::uint64_t>(wait_s * 1e9) : 0;
 }
@@ -105,7 +105,10 @@ int main() {
   static hil::app::ControlTask<Scalar> task(config, bus);
   {
     ConsoleLine line;
-    line.Append("[hil-pil] ").Append(hil::sil_scenario::kName).Append(", ").Append(kScalarName)
+    line.Append("[hil-pil] ")
+        .Append(hil::sil_scenario::kName)
+        .Append(", ")
+        .Append(kScalarName)
         .Append(", SLCAN on USART1");
     PrintLine(line);
   }
@@ -126,28 +129,11 @@ int main() {
     }
     task.Poll();
   }
-  const bool lockstep = task.start_command() == hil::protocol::RunCommand::kStartLockstep;
-  if (!lockstep) {
-    const std::uint32_t period_ns = task.announced_period_ns();
-    if (period_ns == 0 ||
-        hil::stm32f4::ControlTick::Start(hil::stm32f4::kCoreClockHz, 1'000'000'000U / period_ns) !=
-            hil::stm32f4::TickError::kNone) {
-      PrintLine("[hil-pil] unusable control period");
-      return kExitBadPeriod;
-    }
+  if (hil::stm32f4::RunStartedTask(task, "[hil-pil] unusable control period", [&clock] {
+        bus.Service(clock.NowNs());
+      }) != hil::stm32f4::RunTaskResult::kStopped) {
+    return kExitBadPeriod;
   }
-  while (!task.stop_requested()) {
-    if (lockstep) {
-      task.Poll();
-      (void)task.ServiceLockstep();
-    } else {
-      const std::uint32_t elapsed = hil::stm32f4::ControlTick::WaitForRelease();
-      task.Poll();
-      task.TickRealTime(elapsed > 1);
-    }
-    bus.Service(clock.NowNs());
-  }
-  hil::stm32f4::ControlTick::Stop();
   for (int i = 0; i < 1000; ++i) bus.Service(clock.NowNs());  // the last Command out
 
   const auto& c = task.counters();
