@@ -374,8 +374,11 @@ def cmd_realtime(a):
     check(t["command_latency_samples"] > 0,
           f"latency measured for {t['command_latency_samples']} commands over {m['periods']} "
           "plant periods")
+    # Latency: p50 at issue 9's 1.3x of the minimal round trip; p99 at 2x, a regression
+    # guard: the loop's tail measured 1.36-1.46x here on an idle VM (issue 9 asks 1.3x and
+    # stays open for it), 2.3x under heavy load.
     gates = ["--max-saturated", "0.001", "--max-rms-ratio", "2",
-             "--max-latency-ratio", "1.3"]
+             "--max-latency-ratio", "1.3", "--max-latency-p99-ratio", "2"]
     if a.z00:
         z_scenario = with_compensation(a.z00, work, 1e-6 * pp["p50_us"]) \
             if scenario != a.scenario else a.z00

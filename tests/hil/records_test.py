@@ -123,7 +123,9 @@ def kill_case(victim, mode):
             ran = int(fw_rows[-1][0])
         else:  # the plant's clock: periods since the firmware's first planned wake
             with open(os.path.join(out, "firmware.json")) as f:
-                first_ns = json.load(f)["timing"]["first_planned_wake_ns"]
+                timing = json.load(f)["timing"]
+            # the timer's first planned wake, or the event trigger's sample-window origin
+            first_ns = timing.get("first_planned_wake_ns", timing.get("sample_grid_origin_ns"))
             ran = int((kill_ns - first_ns) / 1e6)
     else:
         steps = [int(r[0]) for r in rows]
@@ -144,9 +146,11 @@ def kill_case(victim, mode):
     if mode == "lockstep":
         check(steps == list(range(steps[0], steps[0] + len(steps))),
               f"{victim} killed ({mode}): the rows are consecutive periods (no gap)")
-    else:  # real time skips overrun periods (the firmware steps only on fresh States)
-        check(all(b > a for a, b in zip(steps, steps[1:])),
-              f"{victim} killed ({mode}): the rows are increasing periods")
+    else:  # real time skips overrun periods (the firmware steps only on fresh States);
+        # event-triggered, a State delayed into the next sample window takes that window's
+        # index and the next State repeats it (docs/timing.md): never decreasing.
+        check(all(b >= a for a, b in zip(steps, steps[1:])) and steps[-1] > steps[0],
+              f"{victim} killed ({mode}): the rows' periods never decrease")
     rate = wall_rate if mode == "lockstep" else 1000.0
     lost_s = max(ran - got, 0) / rate
     print(f"figure: {victim} killed ({mode}): record ends at period {got}, the victim had run "

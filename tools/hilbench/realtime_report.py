@@ -9,7 +9,8 @@ minimal 1 kHz-paced vcan round trip of the same boot (vcan-pingpong --json). --p
 the timing figure: latency histogram, and x_err over time with the safe-state periods shaded.
 
 Gates (exit 1 when one fails, each printed): --max-saturated SHARE, --max-rms-ratio R (vs
---lockstep), --max-overrun SHARE, --max-latency-ratio R (p50 and p99 vs --pingpong),
+--lockstep), --max-overrun SHARE, --max-latency-ratio R (p50 and p99 vs --pingpong;
+--max-latency-p99-ratio R2 sets p99's own bound),
 --rms-below DIR:FACTOR (this run's RMS after 5 s <= FACTOR x that run's, e.g. Z00's).
 Exit: 0 ok, 1 a gate failed, 2 missing/bad input.
 """
@@ -149,6 +150,7 @@ def main(argv=None):
     ap.add_argument("--max-rms-ratio", type=float)
     ap.add_argument("--max-overrun", type=float)
     ap.add_argument("--max-latency-ratio", type=float)
+    ap.add_argument("--max-latency-p99-ratio", type=float)
     ap.add_argument("--rms-below", action="append", default=[])
     a = ap.parse_args(argv)
     f = figures(a.dir)
@@ -182,8 +184,11 @@ def main(argv=None):
         pp = pingpong.get("rtt", pingpong.get("rtt_user"))
         for q in ("p50", "p99"):
             v, ref = f[f"latency_{q}_us"], pp[f"{q}_us"]
-            gate(f"latency {q} {v:.0f} us <= {a.max_latency_ratio:g} x minimal round trip "
-                 f"{ref:.0f} us", v is not None and v <= a.max_latency_ratio * ref)
+            bound = a.max_latency_ratio
+            if q == "p99" and a.max_latency_p99_ratio is not None:
+                bound = a.max_latency_p99_ratio
+            gate(f"latency {q} {v:.0f} us <= {bound:g} x minimal round trip "
+                 f"{ref:.0f} us", v is not None and v <= bound * ref)
     for spec in a.rms_below:
         other, _, factor = spec.rpartition(":")
         ref = rms_after_5s(other)

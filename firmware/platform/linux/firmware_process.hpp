@@ -375,15 +375,17 @@ class FirmwareProcess {
     rt_bus_.Arm(host::RealtimeMinusMonotonicNs());
     const int64_t t0 = rt_bus_.start_rx_ns() ? rt_bus_.start_rx_ns() : host::MonotonicNs();
     const int64_t wait_ns = period_ns_ + period_ns_ / 2;
-    const int64_t max_silent_waits = static_cast<int64_t>(o_.bus.peer_timeout_s * 1e9) / wait_ns + 1;
+    // Peer timeout on the clock, read only on an empty wait (never in the steady state):
+    // a count of waits would stretch with every late wake-up of a loaded host.
+    const auto peer_timeout_ns = static_cast<int64_t>(o_.bus.peer_timeout_s * 1e9);
     const bool measured = c_.compensation == control::LatencyCompensation::kMeasured;
     app::RunningMedian compute_median(0);
-    int64_t silent_waits = 0, prev_rx = -1, prev_done = -1;
+    int64_t prev_rx = -1, prev_done = -1;
     bool prev_overran = false;
     uint64_t last_states = task_.counters().states_received;
     while (!task_.stop_requested() && !g_stop_signal) {
       if (!bus_.WaitReadable(wait_ns)) {
-        if (++silent_waits > max_silent_waits) {
+        if (host::MonotonicNs() - (prev_done >= 0 ? prev_done : t0) > peer_timeout_ns) {
           r.status = ExitCode::kPeerTimeout;
           break;
         }
@@ -394,7 +396,6 @@ class FirmwareProcess {
       task_.Poll();
       if (task_.counters().states_received == last_states) continue;  // RunControl, repeat
       last_states = task_.counters().states_received;
-      silent_waits = 0;
       const int64_t rx = rt_bus_.last_state_rx_ns();
       // A State that came while the previous one was still being served: that
       // period overran (once).
@@ -532,6 +533,8 @@ class FirmwareProcess {
           {"state_interval", HistogramJson(t.period)},
           {"round_trip", HistogramJson(t.round_trip)},
           {"period_target_ns", period_ns_},
+          // The start frame's receive time: sample window k is [origin + kT, origin + (k+1)T).
+          {"sample_grid_origin_ns", r.first_wake_ns},
           {"periods", r.periods},
           {"overrun_periods", r.overrun_periods},
           {"stale_waits", r.stale_waits},
