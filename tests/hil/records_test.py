@@ -55,12 +55,15 @@ def start(out, mode, duration=30, fw_extra=()):
 
 
 def rows_of(path):
-    """(complete data rows, whether the file ends with a complete row)."""
+    """(complete data rows, the bytes after the last newline).
+    A kill -9 can land inside the writer's write(): the kernel stops a write to a file
+    between two pages, so the file may end in the first part of one row. No writer can
+    prevent that; readers (hil-report) drop what follows the last newline."""
     with open(path, "rb") as f:
         data = f.read()
-    ends_complete = data.endswith(b"\n")
-    lines = data.decode().splitlines()
-    return [line.split(",") for line in lines[1:]], ends_complete
+    cut = data.rfind(b"\n") + 1
+    lines = data[:cut].decode().splitlines()
+    return [line.split(",") for line in lines[1:]], data[cut:]
 
 
 def wait_for_rows(path, n, timeout=60):
@@ -106,8 +109,12 @@ def kill_case(victim, mode):
     target.send_signal(signal.SIGKILL)
     end(target)
     survivor_rc = end(fw if victim == "plant" else plant)
-    rows, complete = rows_of(part)
-    check(complete, f"{victim} killed ({mode}): {os.path.basename(part)} ends with a complete row")
+    rows, torn = rows_of(part)
+    # Complete rows, then at most the first part of one row (a write torn at a page
+    # boundary by the kill), which never reaches a final file.
+    check(len(torn) < 1024,
+          f"{victim} killed ({mode}): {os.path.basename(part)} holds complete rows, then "
+          f"{len(torn)} bytes of one row cut by the kill")
     widths = {len(r) for r in rows}
     check(len(widths) == 1, f"{victim} killed ({mode}): every row has the same {widths} columns")
     check(not os.path.exists(os.path.join(out, "metrics.json" if victim == "plant"
@@ -185,15 +192,15 @@ def signal_case(mode):
         check(os.path.exists(os.path.join(out, name)), f"{name} complete under its final name")
     left = [n for n in os.listdir(out) if n.endswith((".part", ".tmp"))]
     check(not left, f"no .part/.tmp left ({left})")
-    rows, complete = rows_of(os.path.join(out, "firmware.csv"))
+    rows, torn = rows_of(os.path.join(out, "firmware.csv"))
     with open(os.path.join(out, "firmware.json")) as f:
         fj = json.load(f)
-    check(complete and len(rows) == fj["log_rows"] and fj["run_status"] == "interrupted",
+    check(not torn and len(rows) == fj["log_rows"] and fj["run_status"] == "interrupted",
           f"firmware.csv holds the {len(rows)} rows firmware.json counts; run_status interrupted")
     with open(os.path.join(out, "metrics.json")) as f:
         m = json.load(f)
-    rows, complete = rows_of(os.path.join(out, "log.csv"))
-    check(complete and len(rows) == m["log_rows"] and m["run_status"] == "interrupted",
+    rows, torn = rows_of(os.path.join(out, "log.csv"))
+    check(not torn and len(rows) == m["log_rows"] and m["run_status"] == "interrupted",
           f"log.csv holds the {len(rows)} rows metrics.json counts; run_status interrupted")
 
 
