@@ -84,7 +84,6 @@ SocketCanBus::~SocketCanBus() { Close(); }
 void SocketCanBus::Close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
-  has_pending_ = false;
   round_ended_ = false;
   batch_count_ = batch_next_ = 0;
   receive_timeout_ns_ = -2;
@@ -251,12 +250,6 @@ SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
 
 bool SocketCanBus::DoReceive(protocol::CanFrame& frame) {
   if (fd_ < 0) return false;
-  if (has_pending_) {
-    frame = pending_;
-    has_pending_ = false;
-    round_ended_ = true;
-    return true;
-  }
   if (round_ended_) {  // act on the frame(s) read; the next wait or Receive() reads the rest
     round_ended_ = false;
     return false;
@@ -316,31 +309,40 @@ bool SocketCanBus::Accept(const can_frame& raw, ssize_t n, msghdr& msg,
   return true;
 }
 
-bool SocketCanBus::ReceiveOne(int flags, protocol::CanFrame& frame) {
-  for (int attempt = 0; attempt < kMaxSkippedPerReceive; ++attempt) {
-    can_frame raw{};
-    iovec iov{&raw, sizeof raw};
-    alignas(cmsghdr) char control[kControlBytes];
-    msghdr msg{};
-    msg.msg_iov = &iov;
+// One recvmmsg into the batch: up to kBatch queued frames. `flags`
+// MSG_DONTWAIT returns at once; MSG_WAITFORONE blocks (SO_RCVTIMEO) for the
+// first frame and then takes, without waiting, whatever else is queued.
+// Returns the number of datagrams read (0 on timeout, empty queue or error).
+std::size_t SocketCanBus::FillBatch(int flags) {
+  batch_count_ = batch_next_ = 0;
+  for (std::size_t i = 0; i < kBatch; ++i) {
+    batch_iov_[i] = iovec{&batch_raw_[i], sizeof(can_frame)};
+    msghdr& msg = batch_headers_[i].msg_hdr;
+    msg = msghdr{};
+    msg.msg_iov = &batch_iov_[i];
     msg.msg_iovlen = 1;
-    msg.msg_control = control;
-    msg.msg_controllen = sizeof control;
-    ++system_calls_;
-    const ssize_t n = ::recvmsg(fd_, &msg, flags);
-    if (n < 0) {
-      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) last_receive_errno_ = errno;
-      return false;
-    }
-    if (Accept(raw, n, msg, frame)) return true;
+    msg.msg_control = batch_control_[i].bytes;
+    msg.msg_controllen = sizeof batch_control_[i].bytes;
   }
-  return false;
+  ++system_calls_;
+  const int got = ::recvmmsg(fd_, batch_headers_.data(), kBatch, flags, nullptr);
+  if (got <= 0) {
+    if (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+      last_receive_errno_ = errno;
+    }
+    batch_short_ = true;
+    return 0;
+  }
+  batch_count_ = static_cast<std::size_t>(got);
+  batch_short_ = batch_count_ < kBatch;
+  return batch_count_;
 }
 
-// Non-blocking: up to kBatch queued frames in one recvmmsg, handed out one
-// per call. A batch that did not fill up emptied the queue: the round ends
-// after its last frame (the next call returns false without a system call),
-// so a Poll() loop costs one system call, not one per frame plus an EAGAIN.
+// The frames of the batch, one per call; a full batch is refilled without
+// waiting (a backlog is drained, never served one frame per period). A batch
+// that did not fill up emptied the queue: the round ends after its last frame
+// (the next call returns false without a system call), so a Poll() loop costs
+// no system call beyond the wait's, not one per frame plus an EAGAIN.
 bool SocketCanBus::ReceiveBatched(protocol::CanFrame& frame) {
   for (int refills = 0; refills < kMaxSkippedPerReceive; ++refills) {
     while (batch_next_ < batch_count_) {
@@ -358,26 +360,7 @@ bool SocketCanBus::ReceiveBatched(protocol::CanFrame& frame) {
       batch_count_ = batch_next_ = 0;
       return false;
     }
-    batch_count_ = batch_next_ = 0;
-    for (std::size_t i = 0; i < kBatch; ++i) {
-      batch_iov_[i] = iovec{&batch_raw_[i], sizeof(can_frame)};
-      msghdr& msg = batch_headers_[i].msg_hdr;
-      msg = msghdr{};
-      msg.msg_iov = &batch_iov_[i];
-      msg.msg_iovlen = 1;
-      msg.msg_control = batch_control_[i].bytes;
-      msg.msg_controllen = sizeof batch_control_[i].bytes;
-    }
-    ++system_calls_;
-    const int got = ::recvmmsg(fd_, batch_headers_.data(), kBatch, MSG_DONTWAIT, nullptr);
-    if (got <= 0) {
-      if (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-        last_receive_errno_ = errno;
-      }
-      return false;
-    }
-    batch_count_ = static_cast<std::size_t>(got);
-    batch_short_ = batch_count_ < kBatch;
+    if (FillBatch(MSG_DONTWAIT) == 0) return false;
   }
   return false;
 }
@@ -408,19 +391,17 @@ bool SocketCanBus::DoSend(const protocol::CanFrame& frame) {
   return false;
 }
 
-// Waits with a blocking recvmsg under SO_RCVTIMEO rather than poll() +
-// recvmsg: the frame that ends the wait is kept for the next Receive(). One
-// system call instead of two per frame matters where syscalls are expensive
-// (User-Mode Linux: ~0.1 ms each), and changes nothing else.
+// Waits with one blocking recvmmsg(MSG_WAITFORONE) under SO_RCVTIMEO rather
+// than poll() + recvmsg: the frame that ends the wait, and every frame queued
+// behind it, are kept for the next Receive() calls. One system call per wait,
+// where syscalls are expensive (User-Mode Linux: ~50 us each), and a process
+// that was not scheduled for a while reads its whole backlog at once (it acts
+// on the newest State, not on one stale State per period).
 bool SocketCanBus::DoWaitReadable(int64_t timeout_ns) {
   if (fd_ < 0) return false;
   round_ended_ = false;
-  if (has_pending_) return true;
   if (batch_next_ < batch_count_) return true;  // frames of the last batch still to hand out
-  if (timeout_ns == 0) {
-    has_pending_ = ReceiveOne(MSG_DONTWAIT, pending_);
-    return has_pending_;
-  }
+  if (timeout_ns == 0) return FillBatch(MSG_DONTWAIT) > 0;
   if (timeout_ns != receive_timeout_ns_) {
     timeval tv{};  // {0, 0}: wait forever
     if (timeout_ns > 0) {
@@ -432,8 +413,7 @@ bool SocketCanBus::DoWaitReadable(int64_t timeout_ns) {
     if (::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) != 0) return false;
     receive_timeout_ns_ = timeout_ns;
   }
-  has_pending_ = ReceiveOne(0, pending_);
-  return has_pending_;
+  return FillBatch(MSG_WAITFORONE) > 0;
 }
 
 bus::BusStats SocketCanBus::DoStats() const { return stats_; }

@@ -104,12 +104,12 @@ class SocketCanBus final : public bus::CanBus {
   bool DoWaitReadable(int64_t timeout_ns) override;
   bus::BusStats DoStats() const override;
 
-  bool ReceiveOne(int flags, protocol::CanFrame& frame);
+  std::size_t FillBatch(int flags);
   bool ReceiveBatched(protocol::CanFrame& frame);
   bool Accept(const can_frame& raw, ssize_t n, msghdr& msg, protocol::CanFrame& frame);
 
-  // Non-blocking receives read up to kBatch frames per recvmmsg.
-  static constexpr std::size_t kBatch = 8;
+  // Waits and receives read up to kBatch frames per recvmmsg.
+  static constexpr std::size_t kBatch = 16;
   static constexpr std::size_t kBatchControlBytes = 64;  // timestamp + drop count cmsgs
   std::array<can_frame, kBatch> batch_raw_{};
   std::array<iovec, kBatch> batch_iov_{};
@@ -122,9 +122,7 @@ class SocketCanBus final : public bus::CanBus {
   bool batch_short_ = false;  // the last batch did not fill up: the queue was empty
 
   int fd_ = -1;
-  protocol::CanFrame pending_{};   // frame that ended a WaitReadable
-  bool has_pending_ = false;
-  bool round_ended_ = false;       // the pending frame was handed out: next Receive() is empty
+  bool round_ended_ = false;  // the wait's short batch was handed out: next Receive() is empty
   uint64_t system_calls_ = 0;
   int64_t receive_timeout_ns_ = -2;  // SO_RCVTIMEO currently set (-2: unknown)
   int last_send_errno_ = 0;

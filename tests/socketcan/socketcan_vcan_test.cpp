@@ -378,5 +378,36 @@ TEST(SocketCanVcanTest, OneSystemCallPerFrameAfterAWaitAndOneBatchPerPoll) {
   EXPECT_EQ(receiver.Stats().rx, 8U);
 }
 
+// A receiver that was not scheduled while its peer went on (a VM stall, a
+// preempted process) finds a backlog: the wait reads it with the frame that
+// ends it (recvmmsg, MSG_WAITFORONE) and a Poll hands all of it out, newest
+// last, in ceil(n / batch) calls; never one stale frame per period.
+TEST(SocketCanVcanTest, AWaitOnABacklogReadsItWholeNotOneFramePerWait) {
+  const IdFilter only_this[] = {{0x5A4, 0x7FF}};
+  SocketCanBus sender;
+  SocketCanBus receiver;
+  OPEN_OR_SKIP(sender, OptionsWith(only_this, 1));
+  OPEN_OR_SKIP(receiver, OptionsWith(only_this, 1));
+  constexpr int kBacklog = 40;  // 40 ms of States at 1 kHz
+  for (int i = 0; i < kBacklog; ++i) {
+    ASSERT_TRUE(sender.Send(Frame(0x5A4, 8, static_cast<uint8_t>(i))));
+  }
+  ::usleep(50000);  // let them all be queued
+  const uint64_t before = receiver.system_calls();
+  ASSERT_TRUE(receiver.WaitReadable(1000000000));
+  const uint64_t after_wait = receiver.system_calls();
+  CanFrame got;
+  int n = 0;
+  while (receiver.Receive(got)) {
+    EXPECT_EQ(got.data[0], static_cast<uint8_t>(n)) << "in order";
+    ++n;
+  }
+  EXPECT_EQ(n, kBacklog) << "one wait and one Poll take the whole backlog";
+  // setsockopt(SO_RCVTIMEO) once, then 16 + 16 + 8 frames: three recvmmsg.
+  EXPECT_LE(after_wait - before, 2U);
+  EXPECT_EQ(receiver.system_calls() - before, (after_wait - before) + 2U);
+  EXPECT_FALSE(receiver.WaitReadable(1000000)) << "nothing left behind";
+}
+
 }  // namespace
 }  // namespace hil::host

@@ -394,8 +394,16 @@ class FirmwareProcess {
         continue;
       }
       task_.Poll();
-      if (task_.counters().states_received == last_states) continue;  // RunControl, repeat
-      last_states = task_.counters().states_received;
+      const uint64_t states = task_.counters().states_received;
+      if (states == last_states) continue;  // RunControl, repeat
+      // A backlog (this process was not scheduled while the plant went on):
+      // the wait read it whole and the task serves the newest State; the
+      // older ones were never answered before the next was due (overruns).
+      if (states - last_states > 1) {
+        r.skipped_periods += states - last_states - 1;
+        r.overrun_periods += states - last_states - 1;
+      }
+      last_states = states;
       const int64_t rx = rt_bus_.last_state_rx_ns();
       // A State that came while the previous one was still being served: that
       // period overran (once).
@@ -444,9 +452,10 @@ class FirmwareProcess {
     if (o_.bus.lockstep) return;
     const HostTiming& t = Timing();
     if (o_.trigger == Trigger::kState) {
-      Say("event-triggered: %" PRIu64 " States served, %" PRIu64 " overrun periods, %" PRIu64
-          " stale waits, %" PRIu64 " safe-state entries, %.2f socket calls per period\n",
-          r.periods, r.overrun_periods, r.stale_waits, r.safe_state_entries,
+      Say("event-triggered: %" PRIu64 " States served, %" PRIu64 " overrun periods (%" PRIu64
+          " States skipped in a backlog), %" PRIu64 " stale waits, %" PRIu64
+          " safe-state entries, %.2f socket calls per period\n",
+          r.periods, r.overrun_periods, r.skipped_periods, r.stale_waits, r.safe_state_entries,
           r.periods ? static_cast<double>(r.system_calls) / static_cast<double>(r.periods) : 0.0);
       const auto line = [this](const char* what, const HostTiming::Histogram& h) {
         Say("%s p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n", what,
@@ -537,6 +546,8 @@ class FirmwareProcess {
           {"sample_grid_origin_ns", r.first_wake_ns},
           {"periods", r.periods},
           {"overrun_periods", r.overrun_periods},
+          // States read in one backlog behind a newer one: never served (overruns too).
+          {"skipped_states", r.skipped_periods},
           {"stale_waits", r.stale_waits},
           {"safe_state_entries", r.safe_state_entries},
           {"latency_estimate_us", 1e-3 * static_cast<double>(r.latency_estimate_ns)},
