@@ -22,6 +22,10 @@
 // stepped (its integrator would wind up against an actuator that is off). It
 // is latched: the task leaves it only after `safe_recovery` consecutive
 // periods that were on time and had a fresh State, then resumes stepping.
+// A safe state entered because the controller was blind (no fresh State for
+// `stale_limit` periods: the plant or the link stalled) ends with sight:
+// after `stale_recovery` fresh States (default 1), so a stall of the plant's
+// process costs the stall, not ten more periods of u = 0 after it.
 //
 // No heap, no exceptions, no blocking: every call returns within one pass
 // over the frames already queued.
@@ -49,6 +53,9 @@ struct ControlTaskConfig {
   // Real time: consecutive healthy periods (on time, fresh State) before the
   // safe state is left.
   uint32_t safe_recovery = 10;
+  // Real time: fresh States before a safe state entered for staleness alone
+  // is left.
+  uint32_t stale_recovery = 1;
   // Send a FirmwareStatus heartbeat every this many periods (0: never).
   uint32_t status_every = 100;
   // E2E: the largest accepted counter step of State and RunControl frames
@@ -119,7 +126,7 @@ class ControlTask {
     const bool fresh = have_new_state_;
     if (safe_) {
       healthy_periods_ = (fresh && !overran_last_period) ? healthy_periods_ + 1 : 0;
-      if (healthy_periods_ >= config_.safe_recovery) {
+      if (healthy_periods_ >= recovery_needed_) {
         safe_ = false;
         ++counters_.safe_exits;
       }
@@ -139,7 +146,10 @@ class ControlTask {
       if (stale_count_ < config_.stale_limit) ++stale_count_;
       // Keep the reference clock moving with real time.
       ++step_;
-      if (stale_count_ >= config_.stale_limit) EnterSafeState();
+      if (stale_count_ >= config_.stale_limit && !safe_) {
+        EnterSafeState();
+        recovery_needed_ = config_.stale_recovery;  // blind, not faulty: sight ends it
+      }
     }
     (void)SendCommand();
     if (safe_) ++counters_.safe_periods;
@@ -169,6 +179,7 @@ class ControlTask {
     if (!safe_) ++counters_.safe_entries;
     safe_ = true;
     healthy_periods_ = 0;
+    recovery_needed_ = config_.safe_recovery;
     command_.u_Nm = 0.0;
   }
 
@@ -341,6 +352,7 @@ class ControlTask {
   bool started_ = false;
   bool stop_ = false;
   bool safe_ = false;
+  uint32_t recovery_needed_ = 10;  // healthy periods that end this safe state
   bool input_rejected_ = false;
   bool overrun_flag_ = false;
   bool e2e_fault_ = false;

@@ -316,12 +316,22 @@ void PlantNode::TickRealTime(int64_t now_ns) {
       std::min<uint64_t>(n_, std::max<uint64_t>(elapsed, plant_.emulator().step() + 1));
   if (target > plant_.emulator().step() + 1) ++own_.late_ticks_integrated;
   const model::SupervisionConfig& sup = plant_.emulator().config().supervision;
+  bool published = true;  // the first period integrated is the one our last State opened
   while (plant_.emulator().step() < target) {
-    // Supervision: a period with no bound, fresh Command counts toward the
-    // drive's timeout; at timeout_periods in a row, the safe reaction.
+    // Supervision: a period whose State went out and got no bound, fresh
+    // Command counts toward the drive's timeout; at timeout_periods in a row,
+    // the safe reaction. The periods a late wake integrates after the first
+    // had no State of theirs (this process was not running): the controller
+    // could not answer them, so they neither count nor clear the count (the
+    // reaction, once on, stays on through them).
     const bool fresh = fresh_command_;
     fresh_command_ = false;
-    missed_ = fresh ? 0 : (missed_ < UINT32_MAX ? missed_ + 1 : missed_);
+    if (fresh) {
+      missed_ = 0;
+    } else if (published && missed_ < UINT32_MAX) {
+      ++missed_;
+    }
+    published = false;
     if (!fresh) ++own_.periods_without_command;
     const bool safe = missed_ >= sup.timeout_periods;
     if (safe && !plant_.emulator().safe_reaction()) ++own_.safe_entries;

@@ -149,6 +149,45 @@ TEST(ControlTaskRealTime, NoFreshStateHoldsFlagsStaleThenEntersSafeState) {
   EXPECT_EQ(c.u_Nm, 0.0);
 }
 
+// Blind, not faulty: a safe state entered because no State came (a stalled
+// plant process, a link outage) ends with the first fresh State, which is
+// stepped on at once; the latch of a forced safe state (below) is not cut.
+TEST(ControlTaskRealTime, SafeStateFromStalenessEndsWithTheFirstFreshState) {
+  Harness h(Example2());
+  h.Start(protocol::RunCommand::kStartRealTime);
+  h.SendState(0.1, 0.0, 0);
+  h.task.Poll();
+  h.task.TickRealTime(false);
+  protocol::CommandMsg c{};
+  ASSERT_TRUE(h.NextCommand(c));
+  for (int i = 0; i < 8; ++i) {  // stale_limit = 5: safe from the 5th
+    h.task.TickRealTime(false);
+    ASSERT_TRUE(h.NextCommand(c));
+  }
+  ASSERT_NE(c.flags & protocol::kFwFlagSafeState, 0);
+  EXPECT_EQ(c.u_Nm, 0.0);
+  const uint64_t steps_before = h.task.counters().steps;
+  h.SendState(0.1, 0.0, 1);
+  h.task.Poll();
+  h.task.TickRealTime(false);
+  ASSERT_TRUE(h.NextCommand(c));
+  EXPECT_EQ(c.flags & protocol::kFwFlagSafeState, 0);
+  EXPECT_NE(c.u_Nm, 0.0);
+  EXPECT_EQ(h.task.counters().steps, steps_before + 1) << "stepped on the fresh State";
+  EXPECT_EQ(h.task.counters().safe_entries, 1u);
+  EXPECT_EQ(h.task.counters().safe_exits, 1u);
+  // Forced while blind-safe: the forced latch (safe_recovery) holds.
+  for (int i = 0; i < 5; ++i) h.task.TickRealTime(false);
+  h.task.EnterSafeState();
+  h.SendState(0.1, 0.0, 2);
+  h.task.Poll();
+  h.task.TickRealTime(false);
+  ASSERT_TRUE(h.NextCommand(c));
+  while (h.NextCommand(c)) {
+  }
+  EXPECT_NE(c.flags & protocol::kFwFlagSafeState, 0) << "one fresh State does not end a forced one";
+}
+
 TEST(ControlTaskRealTime, SafeStateIsLatchedUntilEnoughHealthyPeriodsAndFreezesTheController) {
   Harness h(Example2());
   h.Start(protocol::RunCommand::kStartRealTime);

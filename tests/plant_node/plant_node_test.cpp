@@ -198,6 +198,57 @@ TEST(PlantNodeTest, SilentFirmwareEndsWithPeerTimeout) {
   }
 }
 
+// Real time, the drive's timeout: a late wake of the plant process (a VM
+// stall of 10 periods) integrates the missed periods with the held command
+// and does not trip the timeout (no State went out in them: no controller
+// could have answered); a firmware that stops answering trips it after
+// timeout_periods of the plant's own States, as before.
+TEST(PlantNodeTest, RealTimeLateWakeDoesNotTripTheTimeoutASilentFirmwareDoes) {
+  const hil::config::Scenario s = Example2();
+  PlantNodeOptions o = Options(s, 1.0);
+  o.lockstep = false;
+  Bench bench(s, o);
+  const int64_t period_ns = 1'000'000;  // Example 2: 1 kHz
+  for (int i = 0; i < 100 && !bench.node.started(); ++i) {
+    bench.task.AnnounceWaiting();
+    bench.node.Poll();
+    bench.node.ServiceStart(false, bench.now_ns);
+    bench.task.Poll();
+  }
+  ASSERT_TRUE(bench.node.started());
+  auto firmware_answers = [&] {
+    bench.task.Poll();
+    bench.task.TickRealTime(false);
+  };
+  for (int k = 0; k < 20; ++k) {  // on time, answered
+    firmware_answers();
+    bench.node.Poll();
+    bench.node.TickRealTime(bench.node.next_tick_ns());
+  }
+  ASSERT_EQ(bench.node.stats().safe_entries, 0u);
+  const uint64_t before = bench.node.stats().periods;
+  firmware_answers();
+  bench.node.Poll();
+  bench.node.TickRealTime(bench.node.next_tick_ns() + 9 * period_ns);  // 10 periods late
+  EXPECT_EQ(bench.node.stats().periods, before + 10) << "the late wake integrates what it missed";
+  EXPECT_EQ(bench.node.stats().safe_entries, 0u) << "the plant's own stall is not the drive's timeout";
+  for (int k = 0; k < 5; ++k) {  // answered again, on time
+    firmware_answers();
+    bench.node.Poll();
+    bench.node.TickRealTime(bench.node.next_tick_ns());
+  }
+  EXPECT_EQ(bench.node.stats().safe_entries, 0u);
+  const uint32_t n = s.plant.supervision.timeout_periods;
+  for (uint32_t k = 0; k < n; ++k) {  // the firmware is silent
+    bench.node.Poll();
+    bench.node.TickRealTime(bench.node.next_tick_ns());
+  }
+  EXPECT_EQ(bench.node.stats().safe_entries, 1u) << "N unanswered States: the safe reaction";
+  ASSERT_FALSE(bench.log.rows().empty());
+  EXPECT_TRUE(bench.log.rows().back().plant_safe);
+  EXPECT_EQ(bench.log.rows().back().tau_Nm, 0.0);
+}
+
 TEST(PlantNodeTest, OtherProtocolVersionIsRefused) {
   const hil::config::Scenario s = Example2();
   Bench bench(s, Options(s, 1.0));
