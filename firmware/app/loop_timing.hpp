@@ -219,8 +219,14 @@ struct LoopTiming {
 
   // Returns the period length since the previous wake (or −1 for the first).
   int64_t Record(int64_t planned_ns, int64_t woke_ns, int64_t done_ns) {
-    wake_latency.Add(woke_ns - planned_ns);
     compute.Add(done_ns - woke_ns);
+    return RecordArrival(planned_ns, woke_ns);
+  }
+
+  // Record() without the compute time (a loop that times it only in some
+  // periods adds those to `compute` itself).
+  int64_t RecordArrival(int64_t planned_ns, int64_t woke_ns) {
+    wake_latency.Add(woke_ns - planned_ns);
     int64_t p = -1;
     if (last_wake_ns >= 0) {
       p = woke_ns - last_wake_ns;

@@ -141,6 +141,10 @@ hil::host::Json TimingJson(const hil::plant::PlantNodeStats& st,
     timing["command_latency_p99_us"] = st.latency_p99_s * 1e6;
     timing["command_latency_p999_us"] = st.latency_p999_s * 1e6;
     timing["command_latency_max_us"] = st.latency_max_s * 1e6;
+    // Overruns as the plant sees them: its State for a period not answered
+    // (Command received, bound to it) before the next State was due.
+    timing["states_in_period"] = st.states_in_period;
+    timing["states_unanswered_in_period"] = st.states_unanswered_in_period;
     timing["plant_wake_latency"] = hil::host::Json{
         {"count", st.wake_samples},          {"p50_us", st.wake_p50_s * 1e6},
         {"p99_us", st.wake_p99_s * 1e6},     {"p999_us", st.wake_p999_s * 1e6},

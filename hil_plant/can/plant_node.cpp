@@ -178,6 +178,10 @@ void PlantNode::ApplyRealTime(const protocol::CanFrame& f, const protocol::Comma
       std::max(plant_.emulator().time_s(), static_cast<double>(rx_ns - t0_ns_) * 1e-9) + delay_s;
   (void)plant_.emulator().ScheduleCommand(c.u_Nm, at_s);
   fresh_command_ = true;
+  // The answer to the newest State, before the next one is due: on time.
+  if (state_frames_ > 0 && c.echo_counter == protocol::CounterOf(state_frames_ - 1)) {
+    answered_in_period_ = true;
+  }
   const double lat =
       static_cast<double>(rx_ns - state_sent_ns_[c.echo_counter % protocol::kCounterModulus]) *
       1e-9;
@@ -326,6 +330,13 @@ void PlantNode::TickRealTime(int64_t now_ns) {
     // reaction, once on, stays on through them).
     const bool fresh = fresh_command_;
     fresh_command_ = false;
+    if (published && own_.periods > 0) {
+      // Overrun, as the plant sees it: the State it published for this period
+      // got no answer before the next was due (late, lost or never sent).
+      ++own_.states_in_period;
+      if (!answered_in_period_) ++own_.states_unanswered_in_period;
+    }
+    answered_in_period_ = false;
     if (fresh) {
       missed_ = 0;
     } else if (published && missed_ < UINT32_MAX) {

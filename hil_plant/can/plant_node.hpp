@@ -61,6 +61,10 @@ struct PlantNodeStats {
   uint64_t commands_over_limit = 0; // bound Commands with |u| above the limit: rejected
   uint64_t bound_commands_rejected = 0;  // lockstep: a bound answer refused by E2E
   uint64_t periods_without_command = 0;  // integrated without a fresh Command
+  // Real time: periods that opened with a State (not a late wake's catch-up),
+  // and those whose State was not answered before the next was due.
+  uint64_t states_in_period = 0;
+  uint64_t states_unanswered_in_period = 0;
   uint64_t safe_periods = 0;        // supervision: periods under the safe reaction
   uint64_t safe_entries = 0;        // times the safe reaction began
   uint64_t states_lost_by_stage = 0;  // lockstep: States the fault stage kept from the firmware
@@ -159,6 +163,7 @@ class PlantNode {
   int64_t state_sent_ns_[protocol::kCounterModulus] = {};
   double period_latency_s_ = 0;        // latency of the period's Command (NaN: none)
   bool fresh_command_ = false;         // real time: a bound Command arrived this period
+  bool answered_in_period_ = false;    // real time: ... and it answered the newest State
   uint32_t missed_ = 0;                // real time: periods in a row without one
   uint16_t nonce_ = 0;                 // this run's RunControl nonce
   std::vector<double> latencies_;      // reserved before the run

@@ -49,6 +49,13 @@ def figures(run_dir):
     fw = load_json(os.path.join(run_dir, "firmware.json"))
     t, ft = m.get("timing", {}), fw.get("timing", {})
     periods = ft.get("periods", 0)
+    # Overruns: the plant's count when it has one (each State it published not answered
+    # before the next was due, timed from kernel stamps); older runs: the firmware's.
+    if "states_in_period" in t:
+        overruns, overrun_base, overrun_by = (t["states_unanswered_in_period"],
+                                              t["states_in_period"], "plant")
+    else:
+        overruns, overrun_base, overrun_by = ft.get("overrun_periods", 0), periods, "firmware"
     return {
         "trigger": fw.get("trigger", "timer"),
         "compensation": fw.get("latency_compensation", "off"),
@@ -58,8 +65,11 @@ def figures(run_dir):
         "latency_max_us": t.get("command_latency_max_us"),
         "latency_samples": t.get("command_latency_samples"),
         "periods": periods,
-        "overrun_periods": ft.get("overrun_periods", 0),
-        "overrun_share": ft.get("overrun_periods", 0) / max(periods, 1),
+        "overrun_periods": overruns,
+        "overrun_share": overruns / max(overrun_base, 1),
+        "overrun_base": overrun_base,
+        "overrun_counted_by": overrun_by,
+        "fw_skipped_states": ft.get("skipped_states"),
         "safe_state_entries": fw.get("safe_entries", 0),
         "safe_periods": fw.get("safe_periods", 0),
         "rms_after_5s_rad": m.get("rms_error_after_5s_rad"),
@@ -82,8 +92,11 @@ def table(f, lockstep_rms, pingpong):
         rows.append(("minimal paced round trip", f"p50 {pp['p50_us']:.0f}  p99 {pp['p99_us']:.0f} "
                      f"us  (latency ratio p50 {f['latency_p50_us'] / pp['p50_us']:.2f}, p99 "
                      f"{f['latency_p99_us'] / pp['p99_us']:.2f})"))
-    rows.append(("overruns", f"{f['overrun_periods']} of {f['periods']} periods "
-                 f"({100 * f['overrun_share']:.2f} %)"))
+    skipped = "" if f["fw_skipped_states"] is None else \
+        f"; firmware skipped {f['fw_skipped_states']} States in backlogs"
+    rows.append(("overruns", f"{f['overrun_periods']} of {f['overrun_base']} periods "
+                 f"({100 * f['overrun_share']:.2f} %, {f['overrun_counted_by']}'s count: State "
+                 f"not answered before the next was due{skipped})"))
     rows.append(("safe-state entries", f"{f['safe_state_entries']} ({f['safe_periods']} periods)"))
     rms = f["rms_after_5s_rad"]
     text = "n/a" if rms is None else f"{rms:.3e} rad"
@@ -177,7 +190,8 @@ def main(argv=None):
         gate(f"RMS after 5 s {rms} <= {a.max_rms_ratio:g} x lockstep {lockstep_rms}", ok)
     if a.max_overrun is not None:
         gate(f"overruns {100 * f['overrun_share']:.2f} % <= {100 * a.max_overrun:g} % of "
-             f"{f['periods']} periods", f["periods"] > 0 and f["overrun_share"] <= a.max_overrun)
+             f"{f['overrun_base']} periods",
+             f["overrun_base"] > 0 and f["overrun_share"] <= a.max_overrun)
     if a.max_latency_ratio is not None:
         if not pingpong:
             fail_input("--max-latency-ratio needs --pingpong")

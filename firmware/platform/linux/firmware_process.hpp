@@ -52,6 +52,8 @@ inline constexpr std::size_t kRecordSlack = 1024;
 // firmware.csv's queue to its writer thread: a second of steps (at least
 // 4096, at most 2^18 rows) rides out a stalled writer.
 inline constexpr double kRecordQueueS = 1.0;
+// Event-triggered: one period in this many reads the clock after its send.
+inline constexpr uint64_t kClockSampleEvery = 16;
 // The files hil-firmware writes in --out (a reused --out is cleared of them).
 inline const std::vector<std::string>& FirmwareFiles() {
   static const std::vector<std::string> files = {"firmware.csv", "firmware.json", "timing.csv"};
@@ -98,6 +100,8 @@ struct LoopReport {
   long page_faults = 0;      // page faults inside the loop
   uint64_t stale_waits = 0;  // event-triggered: waits of 1.5 T that ended without a State
   int64_t latency_estimate_ns = 0;  // event-triggered: the last L the compensation used
+  uint64_t clock_samples = 0;       // event-triggered: periods whose State -> Command was timed
+  uint64_t late_in_samples = 0;     // ... of which answered after the next State was due
   uint64_t system_calls = 0;  // on the socket, inside the loop
 };
 
@@ -361,15 +365,17 @@ class FirmwareProcess {
 
   // Event-triggered real time: block on the bus; each fresh State is served
   // at once (ServeState) and its Command sent. Per period: one blocking
-  // recvmsg, one send, and one clock read after the send (off the State →
-  // Command path) that dates the Command for the deadline and the measured
-  // latency. The sample period of a State is (its kernel receive stamp − the
-  // start frame's) / T, so the reference follows the plant's clock. Deadline:
-  // the Command is out before the next State is due (receive stamp + T); a
-  // period overruns when it is not, or when the next State arrived while it
-  // was still being served. Overruns are counted and flagged, never a reason
-  // for the safe state: that is for a blind controller, no fresh State for
-  // stale_limit waits of 1.5 T (ControlTask).
+  // recvmmsg (it also reads any backlog) and one send; a clock read (a system
+  // call under UML) only in one period of kClockSampleEvery, after the send,
+  // to time State -> Command for the statistics and the measured latency.
+  // The sample period of a State is (its kernel receive stamp − the start
+  // frame's) / T, so the reference follows the plant's clock. Deadline: the
+  // Command is out before the next State is due. The plant times every
+  // Command against its State (metrics.json: states_unanswered_in_period,
+  // the overrun count the gates use); here, States skipped in a backlog are
+  // counted exactly and late answers in the sampled periods. Overruns are
+  // never a reason for the safe state: that is for a blind controller, no
+  // fresh State for stale_limit waits of 1.5 T (ControlTask).
   void RunEventTriggered(LoopReport& r) {
     HostTiming& timing = Timing();
     rt_bus_.Arm(host::RealtimeMinusMonotonicNs());
@@ -379,13 +385,16 @@ class FirmwareProcess {
     // a count of waits would stretch with every late wake-up of a loaded host.
     const auto peer_timeout_ns = static_cast<int64_t>(o_.bus.peer_timeout_s * 1e9);
     const bool measured = c_.compensation == control::LatencyCompensation::kMeasured;
-    app::RunningMedian compute_median(0);
-    int64_t prev_rx = -1, prev_done = -1;
-    bool prev_overran = false;
+    // State -> Command time is sampled: one clock read every kClockSampleEvery
+    // periods (each read is a system call under UML; the steady state makes
+    // only the wait and the send). Its running median moves in bigger steps to
+    // adapt as fast per second as a per-period one would.
+    app::RunningMedian compute_median(0, 4000);
+    int64_t prev_rx = -1;
     uint64_t last_states = task_.counters().states_received;
     while (!task_.stop_requested() && !g_stop_signal) {
       if (!bus_.WaitReadable(wait_ns)) {
-        if (host::MonotonicNs() - (prev_done >= 0 ? prev_done : t0) > peer_timeout_ns) {
+        if (host::MonotonicNs() - (prev_rx >= 0 ? prev_rx : t0) > peer_timeout_ns) {
           r.status = ExitCode::kPeerTimeout;
           break;
         }
@@ -399,15 +408,11 @@ class FirmwareProcess {
       // A backlog (this process was not scheduled while the plant went on):
       // the wait read it whole and the task serves the newest State; the
       // older ones were never answered before the next was due (overruns).
-      if (states - last_states > 1) {
-        r.skipped_periods += states - last_states - 1;
-        r.overrun_periods += states - last_states - 1;
-      }
+      const uint64_t skipped = states - last_states - 1;
+      r.skipped_periods += skipped;
+      r.overrun_periods += skipped;
       last_states = states;
       const int64_t rx = rt_bus_.last_state_rx_ns();
-      // A State that came while the previous one was still being served: that
-      // period overran (once).
-      if (prev_done >= 0 && rx <= prev_done && !prev_overran) ++r.overrun_periods;
       // The sample period: the window of its receive stamp. Not forced above the previous
       // one: a State whose send was delayed into the next window takes that window's index
       // (one period off, once) and the next State, in the same window, repeats it rather
@@ -419,19 +424,23 @@ class FirmwareProcess {
         task_.SetLatencyEstimate(1e-9 * static_cast<double>(r.latency_estimate_ns));
       }
       task_.ServeState(static_cast<uint32_t>(k));
-      const int64_t done = host::MonotonicNs();
-      rt_bus_.CommitSend(done);
-      compute_median.Add(done - rx);
-      const int64_t p = timing.Record(sampled, rx, done);
-      prev_overran = done >= rx + period_ns_;
-      if (prev_overran) ++r.overrun_periods;
+      const int64_t p = timing.RecordArrival(sampled, rx);
+      int64_t served_ns = -1;  // State -> Command [ns]; -1: not sampled this period
+      if (r.periods % kClockSampleEvery == 0) {
+        const int64_t done = host::MonotonicNs();
+        rt_bus_.CommitSend(done);
+        served_ns = done - rx;
+        compute_median.Add(served_ns);
+        timing.compute.Add(served_ns);
+        ++r.clock_samples;
+        // Sampled: answered after the next State was due (the plant counts every period).
+        if (done >= rx + period_ns_) ++r.late_in_samples;
+      }
       if (trace_.size() < trace_.capacity()) {
-        trace_.push_back({static_cast<uint64_t>(k), rx - sampled, done - rx,
-                          prev_rx >= 0 ? rx - prev_rx : p, prev_overran ? 1u : 0u, task_.safe()});
+        trace_.push_back({static_cast<uint64_t>(k), rx - sampled, served_ns,
+                          prev_rx >= 0 ? rx - prev_rx : p, skipped > 0 ? 1u : 0u, task_.safe()});
       }
       prev_rx = rx;
-      prev_done = done;
-      r.last_done_ns = done;
       ++r.periods;
     }
     r.safe_state_entries = task_.counters().safe_entries;
@@ -548,6 +557,10 @@ class FirmwareProcess {
           {"overrun_periods", r.overrun_periods},
           // States read in one backlog behind a newer one: never served (overruns too).
           {"skipped_states", r.skipped_periods},
+          // State -> Command timed in one period of kClockSampleEvery (no clock read in
+          // the others); the plant's metrics.json times every Command.
+          {"clock_sampled_periods", r.clock_samples},
+          {"late_in_clock_samples", r.late_in_samples},
           {"stale_waits", r.stale_waits},
           {"safe_state_entries", r.safe_state_entries},
           {"latency_estimate_us", 1e-3 * static_cast<double>(r.latency_estimate_ns)},
@@ -585,7 +598,8 @@ class FirmwareProcess {
               host::WriteJsonFile(o_.out + "/firmware.json", FirmwareJson(r), &err);
     if (ok && !o_.bus.lockstep) {
       // Event-triggered: the sample's period, its age when received, State →
-      // Command, the interval since the previous State, overrun (0/1).
+      // Command (-1: not timed in this period), the interval since the
+      // previous State, overrun (1: older States were skipped for this one).
       std::string timing_csv = o_.trigger == Trigger::kState
                                    ? "period,sample_age_ns,state_to_command_ns,state_interval_ns,"
                                      "overrun,safe"
