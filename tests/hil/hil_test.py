@@ -336,8 +336,7 @@ def measure_round_trip(path, rate_hz):
 def cmd_realtime(a):
     """Event-triggered real time against the same boot's minimal paced vcan round trip.
     With --z00 Z00_SCENARIO (the acceptance of issue 9): SP-SD with latency compensation on
-    when the round trip's p99 is above the design check's latency edge, then Z00 in the same
-    conditions; gates: saturated <= 0.1 %, RMS after 5 s <= 2x lockstep's, SP-SD's RMS <= 1/5
+    (--compensation; measured L), then Z00 in the same conditions; gates: saturated <= 0.1 %, RMS after 5 s <= 2x lockstep's, SP-SD's RMS <= 1/5
     of Z00's, latency p50/p99 <= 1.3x the round trip's. Overruns: timing_vcan_overruns_within_1pct
     on --out."""
     work = a.out or tempfile.mkdtemp(prefix="hil-realtime-")
@@ -353,9 +352,13 @@ def cmd_realtime(a):
                                            + rate_args, check=True, capture_output=True,
                                            text=True).stdout)
         edge_us = 1e6 * design["max_latency_s"]
-        compensate = pp["p99_us"] >= edge_us
+        # On by default: under UML the loop's latency tail (p99.9, VM stalls) lies beyond
+        # the edge even when the round trip's p99 does not (issue 9; docs/timing.md).
+        compensate = a.compensation == "on" or (a.compensation == "auto" and
+                                                pp["p99_us"] >= edge_us)
         report(f"real time: latency edge at this rate {edge_us:.0f} us (design check); round "
-               f"trip p99 {pp['p99_us']:.0f} us: compensation {'on' if compensate else 'off'}")
+               f"trip p99 {pp['p99_us']:.0f} us: compensation {'on' if compensate else 'off'} "
+               f"(--compensation {a.compensation})")
         if compensate:
             scenario = with_compensation(a.scenario, work, 1e-6 * pp["p50_us"])
     hil, sim = realtime_run(a, scenario, work, "spsd" if a.z00 else "run", rate_args)
@@ -556,6 +559,9 @@ def main():
                        help="realtime: record the bus and report; no acceptance gate")
         s.add_argument("--z00", help="realtime: the Z00 scenario of the acceptance comparison")
         s.add_argument("--out", help="realtime: keep the runs in this directory")
+        s.add_argument("--compensation", choices=("on", "off", "auto"), default="on",
+                       help="realtime --z00: latency compensation (measured L) on, off, or on "
+                       "only when the round trip's p99 is above the design check's edge")
     ARGS = p.parse_args()
     {"lockstep": cmd_lockstep, "realtime": cmd_realtime, "faults": cmd_faults,
      "record": cmd_record}[ARGS.cmd](ARGS)
