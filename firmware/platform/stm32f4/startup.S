@@ -1,15 +1,14 @@
-/* Reset handler for the STM32F405 (Cortex-M4F).
+/* Reset handler for the STM32F405 (Cortex-M4F) and the STM32F205 (Cortex-M3).
  *
  * Written in assembly so that nothing runs before the FPU is enabled: with
  * -mfloat-abi=hard any compiled function may touch s0-s31, and an FPU access
- * while CPACR.CP10/CP11 are off is a UsageFault (NOCP).
- * Order: FPU on, paint the stack, copy .data, zero .bss, static constructors
+ * while CPACR.CP10/CP11 are off is a UsageFault (NOCP). A core without FPU
+ * (__ARM_FP undefined: the M3, soft-float) skips that step.
+ * Order: FPU on (M4F), paint the stack, copy .data, zero .bss, static constructors
  * (hil_stm32f4_init_runtime, C++), main, then hil_stm32f4_exit(main's result).
  */
   .syntax unified
-  .cpu cortex-m4
-  .fpu fpv4-sp-d16
-  .thumb
+  .thumb   /* the core (and its FPU) comes from -mcpu/-mfpu (the toolchain file) */
 
   .equ CPACR, 0xE000ED88
   .equ STACK_PAINT, 0x5A5AA5A5   /* must match kStackPaint in stack_usage.cpp */
@@ -19,6 +18,7 @@
   .type Reset_Handler, %function
   .thumb_func
 Reset_Handler:
+#if defined(__ARM_FP)
   /* CP10 and CP11 full access (bits 20-23), then barriers so the next
    * instruction sees the FPU enabled (ARMv7-M ARM B3.2.20). */
   ldr r0, =CPACR
@@ -27,6 +27,7 @@ Reset_Handler:
   str r1, [r0]
   dsb
   isb
+#endif
 
   /* Paint the whole stack region; nothing is on it yet (sp = __stack_end). */
   ldr r0, =__stack_start

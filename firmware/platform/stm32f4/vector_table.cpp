@@ -1,5 +1,6 @@
 // Vector table of the STM32F405 (RM0090 table 61): the Cortex-M4 core
-// exceptions and the 82 peripheral interrupts. Handlers are weak aliases of
+// exceptions and the 82 peripheral interrupts; on the STM32F205 (RM0033
+// table 20, HIL_STM32F205) the same first 81, without IRQ81 (FPU). Handlers are weak aliases of
 // one "unhandled" entry that reports the exception number and stops; a module
 // that owns an interrupt defines the strong symbol (e.g. systick.cpp defines
 // SysTick_Handler, a CAN glue file CAN1_RX0_IRQHandler).
@@ -45,7 +46,11 @@ namespace {
 
 using Handler = void (*)();
 constexpr std::size_t kCoreVectors = 16;     // including the initial SP slot
+#if defined(HIL_STM32F205)
+constexpr std::size_t kPeripheralIrqs = 81;  // IRQ0 WWDG .. IRQ80 HASH_RNG
+#else
 constexpr std::size_t kPeripheralIrqs = 82;  // IRQ0 WWDG .. IRQ81 FPU
+#endif
 constexpr std::size_t kHandlers = kCoreVectors - 1 + kPeripheralIrqs;
 
 // Index into the handler array of exception `number` (slot 0 is the SP).
@@ -78,7 +83,9 @@ constexpr std::array<Handler, kHandlers> MakeHandlers() {
   h[Irq(64)] = CAN2_RX0_IRQHandler;
   h[Irq(65)] = CAN2_RX1_IRQHandler;
   h[Irq(66)] = CAN2_SCE_IRQHandler;
+#if !defined(HIL_STM32F205)
   h[Irq(81)] = FPU_IRQHandler;
+#endif
   return h;
 }
 

@@ -1,4 +1,5 @@
-# On-target images, run under QEMU (-M netduinoplus2) by tests/qemu/.
+# On-target images, run under QEMU by tests/qemu/: -M netduinoplus2 for the
+# STM32F405 (mcu preset), -M netduino2 for the STM32F205 (mcu-m3 preset).
 
 # First light: start-up, FPU, semihosting output and exit status, Eigen
 # fixed-size math, SysTick release, instruction counter.
@@ -40,13 +41,16 @@ foreach(_scalar float fixed)
   target_include_directories(hil-mcu-sil-${_scalar} PRIVATE ${_sil_header_dir})
   add_dependencies(hil-mcu-sil-${_scalar} hil_sil_scenario_header)
 endforeach()
-target_compile_definitions(hil-mcu-sil-fixed PRIVATE HIL_SIL_SCALAR_FIXED)
+target_compile_definitions(hil-mcu-sil-fixed PRIVATE HIL_IMAGE_SCALAR_FIXED)  # image_scalar.hpp
 
 # The controller image: the control task on CAN1 (bxCAN), float controller,
 # the scenario's controller side compiled in. The size budgets are for this one.
-hil_stm32f4_image(hil-mcu-firmware SOURCES firmware_main.cpp LIBS hil_stm32f4_bxcan)
-target_include_directories(hil-mcu-firmware PRIVATE ${_sil_header_dir})
-add_dependencies(hil-mcu-firmware hil_sil_scenario_header)
+# Not built for the STM32F205 (mcu-m3): its bit timing is for the F405's 42 MHz APB1.
+if(HIL_MCU_CHIP STREQUAL "stm32f405")
+  hil_stm32f4_image(hil-mcu-firmware SOURCES firmware_main.cpp LIBS hil_stm32f4_bxcan)
+  target_include_directories(hil-mcu-firmware PRIVATE ${_sil_header_dir})
+  add_dependencies(hil-mcu-firmware hil_sil_scenario_header)
+endif()
 
 # Processor in the loop: the control task on SLCAN over USART1 (no plant
 # inside), one image per controller scalar, the scenario HIL_PIL_SCENARIO's
@@ -66,4 +70,4 @@ foreach(_scalar float fixed)
   target_include_directories(hil-mcu-pil-${_scalar} PRIVATE ${_pil_header_dir})
   add_dependencies(hil-mcu-pil-${_scalar} hil_pil_scenario_header)
 endforeach()
-target_compile_definitions(hil-mcu-pil-fixed PRIVATE HIL_PIL_SCALAR_FIXED)
+target_compile_definitions(hil-mcu-pil-fixed PRIVATE HIL_IMAGE_SCALAR_FIXED)  # image_scalar.hpp

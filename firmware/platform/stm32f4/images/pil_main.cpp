@@ -8,8 +8,8 @@
 // plant is hil-plant on the CAN side, unchanged.
 //
 // The scenario's controller side is compiled in (hil-scenario-header, as in
-// hil-mcu-firmware); the scalar is HIL_PIL_SCALAR_FIXED's (Q16 with a Q32
-// integrator) or float. Lockstep answers each State as soon as it is read;
+// hil-mcu-firmware); the scalar is image_scalar.hpp's (Q16 with a Q32
+// integrator, or float). Lockstep answers each State as soon as it is read;
 // real time steps once per SysTick at the period RunControl announces.
 //
 // Exit status: 0 after RunControl stop, 4 on an unusable period, 3 when
@@ -25,20 +25,15 @@
 #include "firmware/platform/stm32f4/command_line.hpp"
 #include "firmware/platform/stm32f4/console.hpp"
 #include "firmware/platform/stm32f4/images/run_task.hpp"
+#include "firmware/platform/stm32f4/images/image_scalar.hpp"
 #include "firmware/platform/stm32f4/instruction_counter.hpp"
 #include "firmware/platform/stm32f4/semihosting.hpp"
 #include "firmware/platform/stm32f4/systick.hpp"
 #include "firmware/platform/stm32f4/usart.hpp"
 #include "sil_scenario.hpp"  // generated: hil::sil_scenario
 
-#ifdef HIL_PIL_SCALAR_FIXED
-#include "common/fixed/fixed_scalar_math.hpp"
-using Scalar = hil::fixed::ControlFixed;  // Q16 signals, Q32 integrator
-constexpr char kScalarName[] = "fixed-q16";
-#else
-using Scalar = float;
-constexpr char kScalarName[] = "float";
-#endif
+using Scalar = hil::stm32f4::ImageScalar;
+constexpr const char* kScalarName = hil::stm32f4::kImageScalarName;
 
 namespace {
 

@@ -7,7 +7,7 @@
 // u held over the period, eq. (1) with RK4 in double. One of the two named
 // composition points where firmware code links the plant model.
 //
-// The controller runs in HIL_SIL_SCALAR (float, or the Q16 fixed-point type with a Q32 integrator);
+// The controller runs in image_scalar.hpp's scalar (float, or the Q16 fixed-point type with a Q32 integrator);
 // the scenario is compiled in (hil-scenario-header). Output by semihosting:
 // a trajectory row every 10 ms, the run's figures and instruction counts:
 // "control_step" (the control law alone, over the first 20 000 periods) and
@@ -26,20 +26,15 @@
 #include "common/bus/memory_bus.hpp"
 #include "firmware/platform/stm32f4/command_line.hpp"
 #include "firmware/platform/stm32f4/console.hpp"
+#include "firmware/platform/stm32f4/images/image_scalar.hpp"
 #include "firmware/platform/stm32f4/instruction_counter.hpp"
 #include "firmware/platform/stm32f4/semihosting.hpp"
 #include "hil_plant/core/lockstep_plant.hpp"
 #include "hil_plant/core/run_metrics.hpp"
 #include "sil_scenario.hpp"  // generated: hil::sil_scenario
 
-#if defined(HIL_SIL_SCALAR_FIXED)
-#include "common/fixed/fixed_scalar_math.hpp"
-using Scalar = hil::fixed::ControlFixed;  // Q16 signals, Q32 integrator
-constexpr char kScalarName[] = "fixed-q16";
-#else
-using Scalar = float;
-constexpr char kScalarName[] = "float";
-#endif
+using Scalar = hil::stm32f4::ImageScalar;
+constexpr const char* kScalarName = hil::stm32f4::kImageScalarName;
 
 namespace {
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "firmware/platform/stm32f4/board.hpp"
 #include "firmware/platform/stm32f4/command_line.hpp"
 #include "firmware/platform/stm32f4/console.hpp"
 #include "firmware/platform/stm32f4/instruction_counter.hpp"
@@ -16,7 +17,11 @@ namespace {
 using hil::stm32f4::ConsoleLine;
 using hil::stm32f4::PrintLine;
 
-constexpr std::uint32_t kCoreClockHz = 168'000'000;  // HCLK, QEMU's netduinoplus2 sysclk
+#if defined(HIL_STM32F205)
+constexpr char kChipLine[] = "hil-mcu-smoke: STM32F205 (Cortex-M3, soft-float) image up";
+#else
+constexpr char kChipLine[] = "hil-mcu-smoke: STM32F405 image up";
+#endif
 constexpr std::uint32_t kTickRateHz = 1000;
 constexpr int kTicksToWait = 5;
 
@@ -40,7 +45,7 @@ int CheckEigen() {
 }
 
 int CheckTick() {
-  if (hil::stm32f4::ControlTick::Start(kCoreClockHz, kTickRateHz) !=
+  if (hil::stm32f4::ControlTick::Start(hil::stm32f4::kCoreClockHz, kTickRateHz) !=
       hil::stm32f4::TickError::kNone) {
     PrintLine("systick: start failed");
     return 1;
@@ -97,7 +102,7 @@ int RequestedExitCode() {
 }  // namespace
 
 int main() {
-  PrintLine("hil-mcu-smoke: STM32F405 image up");
+  PrintLine(kChipLine);
   int failures = CheckEigen();
   failures += CheckTick();
   ReportInstructionCounter();
