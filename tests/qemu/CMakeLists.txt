@@ -5,19 +5,27 @@
 set(HIL_MCU_BUILD_DIR ${PROJECT_SOURCE_DIR}/build/mcu CACHE PATH
     "Build tree of the mcu preset whose images the qemu tests run")
 set(_images ${HIL_MCU_BUILD_DIR}/firmware/platform/stm32f4/images)
+# The STM32F205 (Cortex-M3, no FPU) tree of the mcu-m3 preset: the same SIL and
+# PIL images, soft-float and fixed, run on QEMU's netduino2.
+set(HIL_MCU_M3_BUILD_DIR ${PROJECT_SOURCE_DIR}/build/mcu-m3 CACHE PATH
+    "Build tree of the mcu-m3 preset whose images the qemu tests run")
+set(_m3_images ${HIL_MCU_M3_BUILD_DIR}/firmware/platform/stm32f4/images)
 
-# hil_add_qemu_test(NAME STATUS IMAGE [ICOUNT] [ARGS image-args...] [EXPECT regex...])
-# Runs IMAGE with tools/run-qemu; passes when it exits with STATUS and every
-# extended regex matches a line of its output.
+# hil_add_qemu_test(NAME STATUS IMAGE [ICOUNT] [IMAGES dir] [ARGS image-args...] [EXPECT regex...])
+# Runs IMAGE (of IMAGES, default the mcu tree's) with tools/run-qemu; passes
+# when it exits with STATUS and every extended regex matches a line of its output.
 function(hil_add_qemu_test name status image)
-  cmake_parse_arguments(Q "ICOUNT" "" "ARGS;EXPECT" ${ARGN})
+  cmake_parse_arguments(Q "ICOUNT" "IMAGES" "ARGS;EXPECT" ${ARGN})
+  if(NOT Q_IMAGES)
+    set(Q_IMAGES ${_images})
+  endif()
   set(_options)
   if(Q_ICOUNT)
     set(_options --icount)
   endif()
   add_test(NAME ${name}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/expect_run.sh ${status}
-            ${_options} ${_images}/${image} ${Q_ARGS} -- ${Q_EXPECT})
+            ${_options} ${Q_IMAGES}/${image} ${Q_ARGS} -- ${Q_EXPECT})
   set_tests_properties(${name} PROPERTIES LABELS qemu TIMEOUT 300)
 endfunction()
 
@@ -101,3 +109,43 @@ add_test(NAME qemu_pil_lockstep_example2_float_within_1e-6_rad_of_sim
 set_tests_properties(qemu_pil_lockstep_example2_fixed_bit_identical_to_sim_with_faults_injected
   qemu_pil_lockstep_example2_float_within_1e-6_rad_of_sim PROPERTIES
   LABELS qemu TIMEOUT 900 RUN_SERIAL ON)
+
+# The FPU-less target (issue 12 item 5): the mcu-m3 tree (STM32F205, Cortex-M3,
+# soft-float) on QEMU's netduino2. Start-up without an FPU, the same size
+# budgets, no heap, fixed point cheaper than soft-float (both measured in the
+# same run), and PIL lockstep bit-identical to hil-sim --scalar fixed (a short
+# run; the 10 s acceptance run: pil_test.py --target m3 --duration 10).
+hil_add_qemu_test(qemu_m3_smoke_image_starts_without_fpu_and_exits_zero 0 hil-mcu-smoke.elf
+  IMAGES ${_m3_images}
+  EXPECT "^hil-mcu-smoke: STM32F205 \\(Cortex-M3, soft-float\\) image up$"
+         "^eigen: x = 0\\.162679 0\\.349282 0\\.440191 0\\.889952"
+         "^systick: 5 ticks in 5 releases$"
+         "^\\[hil\\] stack high-water: [0-9]+ of 8192 bytes; exit 0$")
+add_test(NAME mcu_m3_images_link_no_heap
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/internal/check-no-heap ${HIL_MCU_M3_BUILD_DIR})
+# peer_wait=0.05: the PIL images' wait for an adapter costs ~1 min of wall
+# time per 0.5 s virtual under -icount here; the stack path is the same.
+add_test(NAME mcu_m3_images_fit_flash_ram_and_stack_budgets
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/size-report --image-args "duration=0.5 rows=0 peer_wait=0.05"
+          ${HIL_MCU_M3_BUILD_DIR})
+add_test(NAME mcu_m3_fixed_step_and_task_period_cost_fewer_instructions_than_soft_float
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/instruction_costs.py
+          --root ${PROJECT_SOURCE_DIR} --build ${HIL_MCU_M3_BUILD_DIR} --fixed-below-float)
+set_tests_properties(mcu_m3_images_link_no_heap mcu_m3_images_fit_flash_ram_and_stack_budgets
+  mcu_m3_fixed_step_and_task_period_cost_fewer_instructions_than_soft_float
+  PROPERTIES LABELS qemu TIMEOUT 900)
+add_test(NAME qemu_pil_m3_lockstep_example2_fixed_bit_identical_to_sim
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_test.py --root ${PROJECT_SOURCE_DIR}
+          --scalar fixed --duration 1 --target m3)
+set_tests_properties(qemu_pil_m3_lockstep_example2_fixed_bit_identical_to_sim PROPERTIES
+  LABELS qemu TIMEOUT 900 RUN_SERIAL ON)
+
+# Instructions per step on the M4F (Example 1, first 0.5 s, -icount shift=0;
+# deterministic): budgets on the means of the float image, ~10 % above what
+# docs/mcu.md's table measured, so a regression fails here.
+add_test(NAME mcu_float_step_and_task_period_within_instruction_budgets
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/instruction_costs.py
+          --root ${PROJECT_SOURCE_DIR} --build ${HIL_MCU_BUILD_DIR}
+          --max float.control_step=1100 --max float.task_period=3600)
+set_tests_properties(mcu_float_step_and_task_period_within_instruction_budgets
+  PROPERTIES LABELS qemu TIMEOUT 900)

@@ -4,7 +4,7 @@ under QEMU, SLCAN over its USART, slcanpty and hil-plant on vcan0 inside
 User-Mode Linux) against hil-sim on the host.
 
   pil_test.py --root DIR --scalar fixed|float --duration S [--inject-faults]
-              [--tolerance-rad TOL]
+              [--tolerance-rad TOL] [--target m4f|m3]
 
 Checks: run-pil exits 0; the plant's log.csv equals hil-sim's byte for byte in
 every column the plant records (t, x, x_d, error, velocities, u, tau, delta;
@@ -59,6 +59,8 @@ def main():
     ap.add_argument("--scenario", default="scenarios/paper/example2_spsd.toml")
     ap.add_argument("--inject-faults", action="store_true")
     ap.add_argument("--tolerance-rad", type=float)
+    ap.add_argument("--target", choices=("m4f", "m3"), default="m4f",
+                    help="m3: the STM32F205 (Cortex-M3, no FPU) image of the mcu-m3 tree")
     a = ap.parse_args()
     scenario = os.path.join(a.root, a.scenario)
     with tempfile.TemporaryDirectory() as tmp:
@@ -67,7 +69,8 @@ def main():
                         "--duration", str(a.duration), "--scalar", a.scalar, "--quiet"],
                        check=True, stdout=subprocess.DEVNULL)
         cmd = [os.path.join(a.root, "tools/run-pil"), scenario, "--lockstep", "--scalar",
-               a.scalar, "--duration", str(a.duration), "--out", pil, "--no-plot", "--quiet"]
+               a.scalar, "--duration", str(a.duration), "--out", pil, "--no-plot", "--quiet",
+               "--target", a.target]
         if a.inject_faults:
             cmd.append("--inject-faults")
         r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -84,7 +87,7 @@ def main():
                     break
         if a.tolerance_rad is None:
             check(len(sim_rows) > 1 and sim_rows == pil_rows,
-                  f"PIL {a.scalar} log.csv bit-identical to hil-sim --scalar {a.scalar} "
+                  f"PIL {a.target} {a.scalar} log.csv bit-identical to hil-sim --scalar {a.scalar} "
                   f"({len(sim_rows) - 1} rows, plant columns)")
         else:
             x = sim_rows[0].index("x_rad")
@@ -114,7 +117,7 @@ def main():
         times = state_times(os.path.join(pil, "candump.log"))
         if len(times) > 1 and times[-1] > times[0]:
             print(f"figure pil_lockstep_periods_per_s {(len(times) - 1) / (times[-1] - times[0]):.1f}"
-                  f" ({a.scalar}, {len(times)} States over {times[-1] - times[0]:.1f} s wall)")
+                  f" ({a.target} {a.scalar}, {len(times)} States over {times[-1] - times[0]:.1f} s wall)")
     print(f"{'FAILED' if failures else 'passed'}: {failures} check(s) failed")
     return 1 if failures else 0
 
