@@ -149,3 +149,12 @@ add_test(NAME mcu_float_step_and_task_period_within_instruction_budgets
           --max float.control_step=1100 --max float.task_period=3600)
 set_tests_properties(mcu_float_step_and_task_period_within_instruction_budgets
   PROPERTIES LABELS qemu TIMEOUT 900)
+
+# The M3's SIL images (soft-float; fixed point) print the M4F's trajectory and
+# figures over Example 1's first 2 s (20 000 periods), row for row.
+foreach(_scalar float fixed)
+  add_test(NAME qemu_m3_sil_${_scalar}_same_trajectory_as_m4f
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/same_trajectory.sh ${_images}/hil-mcu-sil-${_scalar}.elf
+            ${_m3_images}/hil-mcu-sil-${_scalar}.elf duration=2)
+  set_tests_properties(qemu_m3_sil_${_scalar}_same_trajectory_as_m4f PROPERTIES LABELS qemu TIMEOUT 600)
+endforeach()
