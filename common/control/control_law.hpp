@@ -75,13 +75,18 @@ class ControlLaw {
   // One control period: the measurement sampled at t_k = step·T_s.
   [[nodiscard]] ControlLawOutput Compute(uint32_t step, double position_rad,
                                          double velocity_rad_s) {
+    return Compute(step, control::Measurement<S>{math::FromDouble<S>(position_rad),
+                                                 math::FromDouble<S>(velocity_rad_s)});
+  }
+
+  // The same, the measurement already in S (the control task decodes the
+  // State's integers straight to S: no double arithmetic on the MCU).
+  [[nodiscard]] ControlLawOutput Compute(uint32_t step, control::Measurement<S> meas) {
     const R t = static_cast<R>(step) * period_r_ + (compensate_ ? latency_r_ : R{0});
     const control::ReferenceSample<R> ref_r = reference_.At(t);
-    const control::ReferenceSample<S> ref{math::FromDouble<S>(ref_r.position_rad),
-                                          math::FromDouble<S>(ref_r.velocity_rad_s),
-                                          math::FromDouble<S>(ref_r.acceleration_rad_s2)};
-    control::Measurement<S> meas{math::FromDouble<S>(position_rad),
-                                 math::FromDouble<S>(velocity_rad_s)};
+    const control::ReferenceSample<S> ref{FromReference(ref_r.position_rad),
+                                          FromReference(ref_r.velocity_rad_s),
+                                          FromReference(ref_r.acceleration_rad_s2)};
     if (compensate_) meas = predictor_.Predict(step, meas, static_cast<S>(latency_r_));
     ControlLawOutput out{};
     out.reference_rad = static_cast<double>(ref_r.position_rad);
@@ -107,6 +112,18 @@ class ControlLaw {
   [[nodiscard]] control::ControllerKind kind() const { return kind_; }
 
  private:
+  // R -> S without a trip through double where R is float (fixed point:
+  // Fixed's float conversion, round to nearest as FromDouble; float: as is).
+  static S FromReference(R v) {
+    if constexpr (std::is_same_v<R, S>) {
+      return v;
+    } else if constexpr (std::is_same_v<R, float>) {
+      return S(v);
+    } else {
+      return math::FromDouble<S>(v);
+    }
+  }
+
   static void Fill(const control::SpsdOutput<S>& o, ControlLawOutput& out) {
     out.u_Nm = math::ToDouble(o.u_Nm);
     for (int j = 0; j < 4; ++j) out.theta_hat[j] = math::ToDouble(o.theta_hat(j));

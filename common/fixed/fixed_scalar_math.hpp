@@ -47,6 +47,16 @@ struct ScalarTraits<fixed::Fixed<F, St>> {
   [[nodiscard]] static constexpr bool IsFinite(T) { return true; }
   [[nodiscard]] static constexpr double ToDouble(T x) { return x.ToDouble(); }
   [[nodiscard]] static constexpr T FromDouble(double v) { return T::FromDouble(v); }
+  // raw / per_unit in Q(F): round to nearest (ties away from zero), saturate;
+  // integer arithmetic only (one 64-bit division).
+  [[nodiscard]] static constexpr T FromScaled(int32_t raw, int32_t per_unit) {
+    const int64_t num = static_cast<int64_t>(raw) * (int64_t{1} << F);
+    const int64_t half = per_unit / 2;
+    const int64_t q = num >= 0 ? (num + half) / per_unit : -((-num + half) / per_unit);
+    if (q >= static_cast<int64_t>(T::kMaxRaw)) return T::Max();
+    if (q <= static_cast<int64_t>(T::kMinRaw)) return T::Min();
+    return T::FromRaw(static_cast<St>(q));
+  }
   [[nodiscard]] static constexpr Accumulator MulAdd(Accumulator acc, T a, T b) {
     return fixed::detail::AccumulatorOf<F, St>::MulAdd(acc, a, b);
   }

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 
 #include "common/math/portable_float.hpp"
 
@@ -44,6 +45,11 @@ struct IeeeScalarTraits {
   [[nodiscard]] static bool IsFinite(F x) { return std::isfinite(x); }
   [[nodiscard]] static constexpr double ToDouble(F x) { return static_cast<double>(x); }
   [[nodiscard]] static constexpr F FromDouble(double v) { return static_cast<F>(v); }
+  // raw / per_unit (a wire field: raw integer, per_unit raw per physical
+  // unit): in F itself (double: exactly protocol::FromRaw's value).
+  [[nodiscard]] static constexpr F FromScaled(int32_t raw, int32_t per_unit) {
+    return static_cast<F>(raw) / static_cast<F>(per_unit);
+  }
   [[nodiscard]] static constexpr Accumulator MulAdd(Accumulator acc, F a, F b) {
     return acc + a * b;
   }
@@ -96,6 +102,12 @@ template <typename S>
 template <typename S>
 [[nodiscard]] constexpr S FromDouble(double v) {
   return ScalarTraits<S>::FromDouble(v);
+}
+// A scaled integer (raw / per_unit, e.g. a position in 1e-6 rad) straight to
+// S, without double arithmetic for float and fixed point (the MCU's decode).
+template <typename S>
+[[nodiscard]] constexpr S FromScaled(int32_t raw, int32_t per_unit) {
+  return ScalarTraits<S>::FromScaled(raw, per_unit);
 }
 
 template <typename S>

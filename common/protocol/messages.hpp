@@ -165,6 +165,16 @@ struct StateMsg {
   uint8_t counter = 0;          // 0..15
 };
 
+/// The same State with Position and Velocity left as their raw integers
+/// (LSB 1/kPositionScale rad, 1/kVelocityScale rad/s), for a receiver that
+/// scales them in its own scalar (the control task: float or Q16 on the MCU,
+/// no double arithmetic; double on the host gives exactly StateMsg's values).
+struct StateRawMsg {
+  int32_t position_raw = 0;  // [1e-6 rad]
+  int32_t velocity_raw = 0;  // [1e-4 rad/s]
+  uint8_t counter = 0;       // 0..15
+};
+
 inline constexpr std::array<FieldInfo, 4> kStateFields = {{
     internal::kCrcField,
     internal::kCounterField,
@@ -499,6 +509,14 @@ struct Layout<StateMsg> : LayoutOf<MessageId::kState> {
   template <typename M>
   static constexpr auto Members(M& m) {
     return std::tie(m.counter, m.position_rad, m.velocity_rad_s);
+  }
+};
+
+template <>
+struct Layout<StateRawMsg> : LayoutOf<MessageId::kState> {
+  template <typename M>
+  static constexpr auto Members(M& m) {
+    return std::tie(m.counter, m.position_raw, m.velocity_raw);
   }
 };
 

@@ -197,7 +197,7 @@ class ControlTask {
     }
     const uint8_t msg = protocol::MessageIdOf(f.id);
     if (msg == static_cast<uint8_t>(protocol::MessageId::kState)) {
-      protocol::StateMsg s{};
+      protocol::StateRawMsg s{};  // scaled in S at the step (StepOn)
       const protocol::DecodeStatus st = protocol::Decode(f, s);
       const protocol::E2eResult r = state_checker_.Check(st, f);
       counters_.state_e2e = state_checker_.counters();
@@ -245,10 +245,14 @@ class ControlTask {
     }
   }
 
-  void StepOn(const protocol::StateMsg& s) {
+  void StepOn(const protocol::StateRawMsg& s) {
     const bool lockstep = start_command_ == protocol::RunCommand::kStartLockstep;
     if (lockstep) step_ = state_step_;
-    const ControlLawOutput out = law_.Compute(step_, s.position_rad, s.velocity_rad_s);
+    // The State's integers straight to S (double: exactly StateMsg's values).
+    const control::Measurement<S> meas{
+        math::FromScaled<S>(s.position_raw, static_cast<int32_t>(protocol::kPositionScale)),
+        math::FromScaled<S>(s.velocity_raw, static_cast<int32_t>(protocol::kVelocityScale))};
+    const ControlLawOutput out = law_.Compute(step_, meas);
     if (!lockstep) ++step_;
     steps_taken_ = true;
     ++counters_.steps;
@@ -269,7 +273,7 @@ class ControlTask {
 
   // Safe state, real time: answer the State with u = 0 without stepping the
   // controller; the reference clock keeps moving with real time.
-  void HoldSafe(const protocol::StateMsg& s) {
+  void HoldSafe(const protocol::StateRawMsg& s) {
     ++step_;
     command_.u_Nm = 0.0;
     command_.echo_counter = s.counter;
@@ -321,7 +325,7 @@ class ControlTask {
   StepObserver* observer_ = nullptr;
   protocol::E2eChecker state_checker_{protocol::E2eChecker::Config{config_.max_counter_gap}};
   protocol::E2eChecker control_checker_{protocol::E2eChecker::Config{config_.max_counter_gap}};
-  protocol::StateMsg latest_{};
+  protocol::StateRawMsg latest_{};
   protocol::CommandMsg command_{};
   TaskCounters counters_{};
   uint32_t step_ = 0;        // period index of the next controller step
