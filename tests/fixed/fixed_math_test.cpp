@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "common/fixed/fixed_scalar_math.hpp"
 
@@ -117,6 +118,45 @@ TEST(FixedScalarMathTest, GenericNamesDispatchToFixed) {
   // double/float still work through the same names.
   EXPECT_EQ(math::Tanh(0.5), std::tanh(0.5));
   EXPECT_EQ(math::Sin(0.5f), std::sin(0.5f));
+}
+
+// The control task's decode: raw / per_unit straight to the scalar. Q16 by
+// integer rounding equals the double route (FromDouble(raw / per_unit)) on
+// the whole State position and velocity ranges sampled here; float is one
+// correctly rounded division; double is the codec's value exactly.
+TEST(FromScaled, Q16EqualsTheDoubleRouteOverTheStateRanges) {
+  int mismatches = 0;
+  for (int32_t raw = -134217728; raw <= 134217727; raw += 4099) {
+    const Q16 a = math::FromScaled<Q16>(raw, 1000000);
+    const Q16 b = Q16::FromDouble(static_cast<double>(raw) / 1e6);
+    mismatches += a.raw() != b.raw() ? 1 : 0;
+  }
+  for (int32_t raw = -8388608; raw <= 8388607; raw += 257) {
+    const Q16 a = math::FromScaled<Q16>(raw, 10000);
+    const Q16 b = Q16::FromDouble(static_cast<double>(raw) / 1e4);
+    mismatches += a.raw() != b.raw() ? 1 : 0;
+  }
+  EXPECT_EQ(mismatches, 0);
+}
+
+TEST(FromScaled, Q16RoundsHalfAwayFromZeroAndSaturates) {
+  // 1 / 131072 is half an LSB of Q16: rounds away from zero either side.
+  EXPECT_EQ(math::FromScaled<Q16>(1, 131072).raw(), 1);
+  EXPECT_EQ(math::FromScaled<Q16>(-1, 131072).raw(), -1);
+  EXPECT_EQ(math::FromScaled<Q16>(1, 131073).raw(), 0);
+  EXPECT_EQ(math::FromScaled<Q16>(-3, 2).raw(), -98304);  // -1.5
+  EXPECT_EQ(math::FromScaled<Q16>(2147483647, 1).raw(), Q16::Max().raw());
+  EXPECT_EQ(math::FromScaled<Q16>(-2147483647 - 1, 1).raw(), Q16::Min().raw());
+}
+
+TEST(FromScaled, FloatIsOneRoundingOfTheQuotientAndDoubleIsExact) {
+  for (int32_t raw = -134217728; raw <= 134217727; raw += 65537) {
+    const double exact = static_cast<double>(raw) / 1e6;
+    EXPECT_EQ(math::FromScaled<double>(raw, 1000000), exact);
+    const float f = math::FromScaled<float>(raw, 1000000);
+    EXPECT_LE(std::fabs(static_cast<double>(f) - exact),
+              std::fabs(exact) * static_cast<double>(std::numeric_limits<float>::epsilon()));
+  }
 }
 
 }  // namespace

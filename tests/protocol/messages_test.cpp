@@ -404,5 +404,37 @@ TEST(ReceiveTest, AppliesOnlyNewDataAndCountsTheRest) {
   EXPECT_EQ(checker.counters().Rejected(), 2U);
 }
 
+// The control task decodes State as raw integers and scales them in its own
+// scalar; in double that is exactly the codec's StateMsg value.
+TEST(StateRawMsg, DecodesTheSameFrameAsStateMsgWithRawIntegers) {
+  for (const double x : {0.0, 1e-6, -1e-6, 0.785398, -3.141593, 134.217727, -134.217728}) {
+    for (const double v : {0.0, 1e-4, -2.5, 838.8607, -838.8608}) {
+      CanFrame f{};
+      ASSERT_EQ(Encode(StateMsg{x, v, 7}, 3, f), EncodeStatus::kOk);
+      StateMsg s{};
+      StateRawMsg r{};
+      ASSERT_EQ(Decode(f, s), DecodeStatus::kOk);
+      ASSERT_EQ(Decode(f, r), DecodeStatus::kOk);
+      EXPECT_EQ(r.counter, 7);
+      EXPECT_EQ(r.position_raw, std::llround(x * kPositionScale));
+      EXPECT_EQ(r.velocity_raw, std::llround(v * kVelocityScale));
+      EXPECT_EQ(static_cast<double>(r.position_raw) / kPositionScale, s.position_rad);
+      EXPECT_EQ(static_cast<double>(r.velocity_raw) / kVelocityScale, s.velocity_rad_s);
+    }
+  }
+}
+
+TEST(StateRawMsg, RejectsWhatStateMsgRejects) {
+  CanFrame f{};
+  ASSERT_EQ(Encode(StateMsg{0.5, 1.0, 1}, 0, f), EncodeStatus::kOk);
+  f.data[3] ^= 0x10;  // CRC no longer matches
+  StateMsg s{};
+  StateRawMsg r{};
+  EXPECT_EQ(Decode(f, s), DecodeStatus::kBadCrc);
+  EXPECT_EQ(Decode(f, r), DecodeStatus::kBadCrc);
+  f.dlc = 7;
+  EXPECT_EQ(Decode(f, r), DecodeStatus::kBadLength);
+}
+
 }  // namespace
 }  // namespace hil::protocol
