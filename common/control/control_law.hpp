@@ -100,6 +100,7 @@ class ControlLaw {
         break;
       case control::ControllerKind::kZ00: {
         const auto z = z00_.Step(meas, ref, period_s_);
+        last_u_ = z.u_Nm;
         out.u_Nm = math::ToDouble(z.u_Nm);
         out.theta_hat[0] = math::ToDouble(z.phi_hat);
         out.status = z.status;
@@ -110,6 +111,9 @@ class ControlLaw {
   }
 
   [[nodiscard]] control::ControllerKind kind() const { return kind_; }
+  // The last Compute's u in S (out.u_Nm is its double) [N·m]: what the task
+  // encodes, without a trip through double.
+  [[nodiscard]] S last_u_Nm() const { return last_u_; }
 
  private:
   // R -> S without a trip through double where R is float (fixed point:
@@ -124,7 +128,8 @@ class ControlLaw {
     }
   }
 
-  static void Fill(const control::SpsdOutput<S>& o, ControlLawOutput& out) {
+  void Fill(const control::SpsdOutput<S>& o, ControlLawOutput& out) {
+    last_u_ = o.u_Nm;
     out.u_Nm = math::ToDouble(o.u_Nm);
     for (int j = 0; j < 4; ++j) out.theta_hat[j] = math::ToDouble(o.theta_hat(j));
     out.status = o.status;
@@ -140,6 +145,7 @@ class ControlLaw {
   bool compensate_;
   R latency_r_;  // L [s]
   control::KinematicPredictor<S> predictor_{};
+  S last_u_{};  // [N·m]
 };
 
 }  // namespace hil::control

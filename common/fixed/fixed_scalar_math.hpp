@@ -57,6 +57,18 @@ struct ScalarTraits<fixed::Fixed<F, St>> {
     if (q <= static_cast<int64_t>(T::kMinRaw)) return T::Min();
     return T::FromRaw(static_cast<St>(q));
   }
+  // round(x · per_unit) half away from zero, clamped: x = raw · 2^-F exactly,
+  // so this is the integer the double route (ToDouble, then protocol's
+  // ToRaw) gives while |raw| · per_unit < 2^53.
+  [[nodiscard]] static constexpr int64_t ToScaled(T x, int32_t per_unit, int64_t min,
+                                                  int64_t max) {
+    const int64_t raw = static_cast<int64_t>(x.raw());
+    const uint64_t magnitude = static_cast<uint64_t>(raw < 0 ? -raw : raw) *
+                               static_cast<uint64_t>(per_unit < 0 ? 0 : per_unit);
+    const auto value = static_cast<int64_t>((magnitude + (uint64_t{1} << (F - 1))) >> F);
+    const int64_t signed_value = raw < 0 ? -value : value;
+    return signed_value < min ? min : (signed_value > max ? max : signed_value);
+  }
   [[nodiscard]] static constexpr Accumulator MulAdd(Accumulator acc, T a, T b) {
     return fixed::detail::AccumulatorOf<F, St>::MulAdd(acc, a, b);
   }

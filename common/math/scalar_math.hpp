@@ -23,6 +23,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "common/math/portable_float.hpp"
 
@@ -50,6 +51,15 @@ struct IeeeScalarTraits {
   [[nodiscard]] static constexpr F FromScaled(int32_t raw, int32_t per_unit) {
     return static_cast<F>(raw) / static_cast<F>(per_unit);
   }
+  // round(x · per_unit) (half away from zero), clamped to [min, max]; not
+  // finite -> clamp(0): protocol's ToRaw on static_cast<double>(x).
+  [[nodiscard]] static int64_t ToScaled(F x, int32_t per_unit, int64_t min, int64_t max) {
+    if (!std::isfinite(x)) return 0 < min ? min : (0 > max ? max : 0);
+    const double scaled = std::round(static_cast<double>(x) * static_cast<double>(per_unit));
+    if (scaled < static_cast<double>(min)) return min;
+    if (scaled > static_cast<double>(max)) return max;
+    return static_cast<int64_t>(scaled);
+  }
   [[nodiscard]] static constexpr Accumulator MulAdd(Accumulator acc, F a, F b) {
     return acc + a * b;
   }
@@ -63,6 +73,30 @@ struct ScalarTraits<double> : IeeeScalarTraits<double> {};
 template <>
 struct ScalarTraits<float> : IeeeScalarTraits<float> {
   [[nodiscard]] static float Tanh(float x) { return portable::Tanh(x); }
+  // The same value as the double route above, in integers: x = ±m · 2^e
+  // exactly (m < 2^24), m · per_unit < 2^44 is exact, and the shift rounds
+  // half away from zero as std::round does on the (exact) double product.
+  [[nodiscard]] static int64_t ToScaled(float x, int32_t per_unit, int64_t min, int64_t max) {
+    if (!std::isfinite(x)) return 0 < min ? min : (0 > max ? max : 0);
+    uint32_t bits = 0;
+    std::memcpy(&bits, &x, sizeof bits);
+    const bool negative = (bits >> 31) != 0;
+    const int biased = static_cast<int>((bits >> 23) & 0xFFU);
+    if (biased == 0 || per_unit <= 0) return IeeeScalarTraits<float>::ToScaled(x, per_unit, min, max);
+    const uint64_t product = static_cast<uint64_t>((bits & 0x7FFFFFU) | 0x800000U) *
+                             static_cast<uint64_t>(per_unit);   // < 2^55
+    const int shift = 150 - biased;                              // x = m · 2^-shift
+    uint64_t magnitude = 0;
+    if (shift <= 0) {
+      if (-shift >= 9) return negative ? min : max;             // >= 2^63: beyond any field
+      magnitude = product << -shift;
+    } else if (shift < 64) {
+      magnitude = (product + (uint64_t{1} << (shift - 1))) >> shift;
+    }
+    const int64_t value = static_cast<int64_t>(magnitude);
+    if (negative) return -value < min ? min : (-value > max ? max : -value);
+    return value > max ? max : (value < min ? min : value);
+  }
   [[nodiscard]] static float Sin(float x) { return portable::Sin(x); }
   [[nodiscard]] static float Cos(float x) { return portable::Cos(x); }
 };
@@ -108,6 +142,13 @@ template <typename S>
 template <typename S>
 [[nodiscard]] constexpr S FromScaled(int32_t raw, int32_t per_unit) {
   return ScalarTraits<S>::FromScaled(raw, per_unit);
+}
+// S to a scaled integer: round(x · per_unit), clamped to [min, max], not
+// finite -> clamp(0) — the wire encoding of a double, computed without
+// double arithmetic for float and fixed point, to the same integer.
+template <typename S>
+[[nodiscard]] int64_t ToScaled(const S& x, int32_t per_unit, int64_t min, int64_t max) {
+  return ScalarTraits<S>::ToScaled(x, per_unit, min, max);
 }
 
 template <typename S>

@@ -205,6 +205,18 @@ struct CommandMsg {
   uint8_t state_digest = 0;
 };
 
+/// The same Command with U as its raw integer (LSB 1/kTorqueScale N·m), for
+/// a sender that scales u in its own scalar (the control task: math::ToScaled,
+/// the integer ToRaw gives on the double, without double arithmetic on the MCU).
+/// The sender clamps u_raw to [kTorqueRawMin, kTorqueRawMax] (all of int32).
+struct CommandRawMsg {
+  int32_t u_raw = 0;         // [1e-6 N·m]
+  uint8_t counter = 0;       // 0..15
+  uint8_t echo_counter = 0;  // 0..15
+  uint8_t flags = 0;         // kFwFlag* bits
+  uint8_t state_digest = 0;  // byte 0 of the State answered
+};
+
 inline constexpr std::array<FieldInfo, 6> kCommandFields = {{
     internal::kCrcField,
     internal::kCounterField,
@@ -525,6 +537,14 @@ struct Layout<CommandMsg> : LayoutOf<MessageId::kCommand> {
   template <typename M>
   static constexpr auto Members(M& m) {
     return std::tie(m.counter, m.echo_counter, m.u_Nm, m.flags, m.state_digest);
+  }
+};
+
+template <>
+struct Layout<CommandRawMsg> : LayoutOf<MessageId::kCommand> {
+  template <typename M>
+  static constexpr auto Members(M& m) {
+    return std::tie(m.counter, m.echo_counter, m.u_raw, m.flags, m.state_digest);
   }
 };
 

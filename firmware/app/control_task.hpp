@@ -169,7 +169,8 @@ class ControlTask {
     if (!safe_) ++counters_.safe_entries;
     safe_ = true;
     healthy_periods_ = 0;
-    command_.u_Nm = 0.0;
+    command_u_Nm_ = 0.0;
+    command_.u_raw = 0;
   }
 
   [[nodiscard]] bool started() const { return started_; }
@@ -184,7 +185,7 @@ class ControlTask {
   [[nodiscard]] bool safe() const { return safe_; }
   [[nodiscard]] uint32_t step() const { return step_; }
   [[nodiscard]] const TaskCounters& counters() const { return counters_; }
-  [[nodiscard]] double last_command_Nm() const { return command_.u_Nm; }
+  [[nodiscard]] double last_command_Nm() const { return command_u_Nm_; }
   [[nodiscard]] uint32_t rejected_frames() const {
     return counters_.state_e2e.Rejected() + counters_.control_e2e.Rejected();
   }
@@ -263,7 +264,11 @@ class ControlTask {
     } else {
       // Lockstep has no timing faults: a valid step ends the safe state.
       if (lockstep) safe_ = false;
-      command_.u_Nm = out.u_Nm;
+      command_u_Nm_ = out.u_Nm;
+      // u in S straight to the wire's integer (the value ToRaw gives on out.u_Nm).
+      command_.u_raw = static_cast<int32_t>(math::ToScaled<S>(
+          law_.last_u_Nm(), static_cast<int32_t>(protocol::kTorqueScale),
+          protocol::kTorqueRawMin, protocol::kTorqueRawMax));
     }
     command_.echo_counter = s.counter;
     command_.state_digest = latest_digest_;
@@ -275,7 +280,8 @@ class ControlTask {
   // controller; the reference clock keeps moving with real time.
   void HoldSafe(const protocol::StateRawMsg& s) {
     ++step_;
-    command_.u_Nm = 0.0;
+    command_u_Nm_ = 0.0;
+    command_.u_raw = 0;
     command_.echo_counter = s.counter;
     command_.state_digest = latest_digest_;
     command_.counter = protocol::NextCounter(command_.counter);
@@ -326,7 +332,8 @@ class ControlTask {
   protocol::E2eChecker state_checker_{protocol::E2eChecker::Config{config_.max_counter_gap}};
   protocol::E2eChecker control_checker_{protocol::E2eChecker::Config{config_.max_counter_gap}};
   protocol::StateRawMsg latest_{};
-  protocol::CommandMsg command_{};
+  protocol::CommandRawMsg command_{};  // U as its integer (math::ToScaled)
+  double command_u_Nm_ = 0.0;          // the same u, unquantized [N·m]
   TaskCounters counters_{};
   uint32_t step_ = 0;        // period index of the next controller step
   uint32_t state_step_ = 0;  // lockstep: period index of the newest State

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "common/fixed/fixed_scalar_math.hpp"
@@ -157,6 +158,68 @@ TEST(FromScaled, FloatIsOneRoundingOfTheQuotientAndDoubleIsExact) {
     EXPECT_LE(std::fabs(static_cast<double>(f) - exact),
               std::fabs(exact) * static_cast<double>(std::numeric_limits<float>::epsilon()));
   }
+}
+
+// The task's encode: S to the wire's integer, the same integer as the double
+// route (protocol's ToRaw on static_cast<double>(x), reproduced here).
+int64_t DoubleRoute(double x, double per_unit, int64_t min, int64_t max) {
+  if (!std::isfinite(x)) return 0 < min ? min : (0 > max ? max : 0);
+  const double scaled = std::round(x * per_unit);
+  if (scaled < static_cast<double>(min)) return min;
+  if (scaled > static_cast<double>(max)) return max;
+  return static_cast<int64_t>(scaled);
+}
+
+constexpr int64_t kI32Min = std::numeric_limits<int32_t>::min();
+constexpr int64_t kI32Max = std::numeric_limits<int32_t>::max();
+
+TEST(ToScaled, FloatGivesTheDoubleRoutesIntegerEverywhere) {
+  int mismatches = 0;
+  int checked = 0;
+  // Every 2^11-th float bit pattern, both signs: subnormals, ties, the
+  // saturation edges and far beyond (inf and NaN handled below).
+  for (uint32_t bits = 0; bits < 0x7F800000U; bits += 2048U + 7U) {
+    for (const uint32_t sign : {0U, 0x80000000U}) {
+      const uint32_t b = bits | sign;
+      float x = 0.0F;
+      std::memcpy(&x, &b, sizeof x);
+      for (const int32_t per_unit : {1000000, 10000, 1}) {
+        const int64_t a = math::ToScaled<float>(x, per_unit, kI32Min, kI32Max);
+        const int64_t d = DoubleRoute(static_cast<double>(x), per_unit, kI32Min, kI32Max);
+        mismatches += a != d ? 1 : 0;
+        ++checked;
+      }
+    }
+  }
+  // Exact halves: 0.5 LSB rounds away from zero.
+  EXPECT_EQ(math::ToScaled<float>(0.5F, 1, kI32Min, kI32Max), 1);
+  EXPECT_EQ(math::ToScaled<float>(-0.5F, 1, kI32Min, kI32Max), -1);
+  EXPECT_EQ(math::ToScaled<float>(2.5F, 1, kI32Min, kI32Max), 3);
+  EXPECT_EQ(math::ToScaled<float>(std::numeric_limits<float>::quiet_NaN(), 1000000, kI32Min,
+                                  kI32Max),
+            0);
+  EXPECT_EQ(math::ToScaled<float>(std::numeric_limits<float>::infinity(), 1000000, kI32Min,
+                                  kI32Max),
+            0);
+  EXPECT_EQ(math::ToScaled<float>(3000.0F, 1000000, kI32Min, kI32Max), kI32Max);
+  EXPECT_EQ(math::ToScaled<float>(-3000.0F, 1000000, kI32Min, kI32Max), kI32Min);
+  EXPECT_GT(checked, 1000000);
+  EXPECT_EQ(mismatches, 0);
+}
+
+TEST(ToScaled, Q16GivesTheDoubleRoutesInteger) {
+  int mismatches = 0;
+  for (int64_t raw = kI32Min; raw <= kI32Max; raw += 65521) {
+    const Q16 x = Q16::FromRaw(static_cast<int32_t>(raw));
+    for (const int32_t per_unit : {1000000, 10000}) {
+      const int64_t a = math::ToScaled<Q16>(x, per_unit, kI32Min, kI32Max);
+      const int64_t d = DoubleRoute(x.ToDouble(), per_unit, kI32Min, kI32Max);
+      mismatches += a != d ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(math::ToScaled<Q16>(Q16::FromRaw(1), 32768, kI32Min, kI32Max), 1);    // 0.5: away
+  EXPECT_EQ(math::ToScaled<Q16>(Q16::FromRaw(-1), 32768, kI32Min, kI32Max), -1);
+  EXPECT_EQ(mismatches, 0);
 }
 
 }  // namespace

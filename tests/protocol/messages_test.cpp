@@ -436,5 +436,27 @@ TEST(StateRawMsg, RejectsWhatStateMsgRejects) {
   EXPECT_EQ(Decode(f, r), DecodeStatus::kBadLength);
 }
 
+TEST(CommandRawMsg, EncodesTheFrameCommandMsgEncodesForTheSameInteger) {
+  for (const double u : {0.0, 1e-6, -1e-6, 7.033348, -12.0, 2147.483647, -2147.483648}) {
+    const CommandMsg c{u, 5, 4, kFwFlagStateStale, 0xA7};
+    CommandRawMsg r{};
+    r.u_raw = static_cast<int32_t>(std::llround(u * kTorqueScale));
+    r.counter = 5;
+    r.echo_counter = 4;
+    r.flags = kFwFlagStateStale;
+    r.state_digest = 0xA7;
+    CanFrame a{};
+    CanFrame b{};
+    ASSERT_EQ(Encode(c, 2, a), EncodeStatus::kOk);
+    ASSERT_EQ(Encode(r, 2, b), EncodeStatus::kOk);
+    EXPECT_EQ(a.id, b.id);
+    EXPECT_EQ(a.dlc, b.dlc);
+    EXPECT_EQ(a.data, b.data) << "u = " << u;
+    CommandMsg back{};
+    ASSERT_EQ(Decode(b, back), DecodeStatus::kOk);
+    EXPECT_EQ(back.u_Nm, static_cast<double>(r.u_raw) / kTorqueScale);
+  }
+}
+
 }  // namespace
 }  // namespace hil::protocol
