@@ -88,7 +88,7 @@ class ControlLaw {
                                           FromReference(ref_r.velocity_rad_s),
                                           FromReference(ref_r.acceleration_rad_s2)};
     if (compensate_) meas = predictor_.Predict(step, meas, static_cast<S>(latency_r_));
-    ControlLawOutput out{};
+    ControlLawOutput out;  // every member set below (no zeroing call per step)
     out.reference_rad = static_cast<double>(ref_r.position_rad);
     out.reference_rad_s = static_cast<double>(ref_r.velocity_rad_s);
     switch (kind_) {
@@ -103,6 +103,7 @@ class ControlLaw {
         last_u_ = z.u_Nm;
         out.u_Nm = math::ToDouble(z.u_Nm);
         out.theta_hat[0] = math::ToDouble(z.phi_hat);
+        out.theta_hat[1] = out.theta_hat[2] = out.theta_hat[3] = 0.0;
         out.status = z.status;
         break;
       }

@@ -119,11 +119,15 @@ class SpsdController {
 
   [[nodiscard]] SpsdOutput<S> Step(const Measurement<S>& meas, const ReferenceSample<S>& ref,
                                    S dt_s) {
-    SpsdOutput<S> out{};
+    SpsdOutput<S> out;  // every member set on both paths (no zeroing call per step)
     if (!StepInputsValid(meas, ref, dt_s)) {
       out.u_Nm = math::FromDouble<S>(0.0);
       out.theta_hat = ThetaHat();
       out.regressor = Vec4<S>::Zero();
+      out.position_error_rad = out.u_Nm;
+      out.velocity_error_rad_s = out.u_Nm;
+      out.position_term_Nm = out.u_Nm;
+      out.velocity_term_Nm = out.u_Nm;
       out.status = StepStatus::kRejectedInput;
       return out;
     }

@@ -142,14 +142,14 @@ set_tests_properties(qemu_pil_m3_lockstep_example2_fixed_bit_identical_to_sim PR
 
 # Instructions per step on the M4F (Example 1, first 0.5 s, -icount shift=0;
 # deterministic): budgets on the means, ~10 % above what docs/mcu.md's
-# "after" column measured (float 993 / 1951, fixed 4139 / 4498 per control
+# "after" column measured (float 874 / 1450, fixed 4017 / 3965 per control
 # step / task period), so a regression fails here. Issue 12's goal (float
 # step <= 400, task period <= 1200) is not reached yet.
 add_test(NAME mcu_step_and_task_period_within_instruction_budgets
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/instruction_costs.py
           --root ${PROJECT_SOURCE_DIR} --build ${HIL_MCU_BUILD_DIR}
-          --max float.control_step=1100 --max float.task_period=2150
-          --max fixed.control_step=4550 --max fixed.task_period=4950)
+          --max float.control_step=960 --max float.task_period=1600
+          --max fixed.control_step=4420 --max fixed.task_period=4360)
 set_tests_properties(mcu_step_and_task_period_within_instruction_budgets
   PROPERTIES LABELS qemu TIMEOUT 900)
 
