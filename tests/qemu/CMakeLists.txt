@@ -161,3 +161,12 @@ foreach(_scalar float fixed)
             ${_m3_images}/hil-mcu-sil-${_scalar}.elf duration=2)
   set_tests_properties(qemu_m3_sil_${_scalar}_same_trajectory_as_m4f PROPERTIES LABELS qemu TIMEOUT 600)
 endforeach()
+
+# Benchmark (printed figures): PIL lockstep periods per second beside vcan
+# lockstep's (hil-firmware) in the same UML boot, and the serial path's share
+# of a PIL period; fixed point, first 1 s of Example 2 (both logs identical).
+add_test(NAME bench_pil_lockstep_throughput_beside_vcan_same_boot
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_throughput.py --root ${PROJECT_SOURCE_DIR}
+          --scalar fixed --duration 1)
+set_tests_properties(bench_pil_lockstep_throughput_beside_vcan_same_boot PROPERTIES
+  LABELS "bench;qemu" TIMEOUT 900 RUN_SERIAL ON)
