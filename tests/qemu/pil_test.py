@@ -118,6 +118,11 @@ def main():
         if len(times) > 1 and times[-1] > times[0]:
             print(f"figure pil_lockstep_periods_per_s {(len(times) - 1) / (times[-1] - times[0]):.1f}"
                   f" ({a.target} {a.scalar}, {len(times)} States over {times[-1] - times[0]:.1f} s wall)")
+    return summary()
+
+
+def summary():
+    """Prints the verdict of the checks so far; the exit status."""
     print(f"{'FAILED' if failures else 'passed'}: {failures} check(s) failed")
     return 1 if failures else 0
 

@@ -16,19 +16,15 @@ Checks: both runs exit 0, the same number of periods, and (fixed) the two
 log.csv identical in the plant's columns.
 """
 import argparse
-import csv
 import json
 import os
 import subprocess
 import sys
 import tempfile
 
-
-def plant_columns(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    keep = [i for i, name in enumerate(rows[0]) if not name.startswith("theta_hat")]
-    return [[row[i] for i in keep] for row in rows]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import pil_test  # noqa: E402  (the checks, the plant's log columns)
+from pil_test import check, plant_columns  # noqa: E402
 
 
 def main():
@@ -39,13 +35,6 @@ def main():
     ap.add_argument("--scenario", default="scenarios/paper/example2_spsd.toml")
     ap.add_argument("--target", choices=("m4f", "m3"), default="m4f")
     a = ap.parse_args()
-    failures = 0
-
-    def check(ok, what):
-        nonlocal failures
-        print(("ok   " if ok else "FAIL ") + what)
-        failures += 0 if ok else 1
-
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "pil")
         r = subprocess.run([os.path.join(a.root, "tools/run-pil"), os.path.join(a.root, a.scenario),
@@ -62,7 +51,7 @@ def main():
                 codes[k] = v
         check(codes.get("vcan_plant") == "0" and codes.get("vcan_firmware") == "0",
               f"vcan lockstep run in the same boot exits 0 ({codes})")
-        if failures:
+        if pil_test.failures:
             print(r.stdout[-3000:])
             return 1
         with open(os.path.join(out, "metrics.json")) as f:
@@ -83,8 +72,7 @@ def main():
             print(f"figure vcan_over_pil_throughput {v_rate / p_rate:.1f}x")
             print(f"figure serial_path_share_of_pil_period {1 - p_rate / v_rate:.3f} "
                   f"({1e3 / p_rate:.2f} ms per PIL period, {1e3 / v_rate:.2f} ms per vcan period)")
-    print(f"{'FAILED' if failures else 'passed'}: {failures} check(s) failed")
-    return 1 if failures else 0
+    return pil_test.summary()
 
 
 if __name__ == "__main__":
