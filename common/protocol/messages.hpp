@@ -165,6 +165,16 @@ struct StateMsg {
   uint8_t counter = 0;          // 0..15
 };
 
+/// The same State with Position and Velocity left as their raw integers
+/// (LSB 1/kPositionScale rad, 1/kVelocityScale rad/s), for a receiver that
+/// scales them in its own scalar (the control task: float or Q16 on the MCU,
+/// no double arithmetic; double on the host gives exactly StateMsg's values).
+struct StateRawMsg {
+  int32_t position_raw = 0;  // [1e-6 rad]
+  int32_t velocity_raw = 0;  // [1e-4 rad/s]
+  uint8_t counter = 0;       // 0..15
+};
+
 inline constexpr std::array<FieldInfo, 4> kStateFields = {{
     internal::kCrcField,
     internal::kCounterField,
@@ -193,6 +203,18 @@ struct CommandMsg {
   /// Byte 0 (the E2E CRC) of the State this command answers: with the echo,
   /// the binding of a Command to a State the plant actually sent (protocol 2).
   uint8_t state_digest = 0;
+};
+
+/// The same Command with U as its raw integer (LSB 1/kTorqueScale N·m), for
+/// a sender that scales u in its own scalar (the control task: math::ToScaled,
+/// the integer ToRaw gives on the double, without double arithmetic on the MCU).
+/// The sender clamps u_raw to [kTorqueRawMin, kTorqueRawMax] (all of int32).
+struct CommandRawMsg {
+  int32_t u_raw = 0;         // [1e-6 N·m]
+  uint8_t counter = 0;       // 0..15
+  uint8_t echo_counter = 0;  // 0..15
+  uint8_t flags = 0;         // kFwFlag* bits
+  uint8_t state_digest = 0;  // byte 0 of the State answered
 };
 
 inline constexpr std::array<FieldInfo, 6> kCommandFields = {{
@@ -503,10 +525,26 @@ struct Layout<StateMsg> : LayoutOf<MessageId::kState> {
 };
 
 template <>
+struct Layout<StateRawMsg> : LayoutOf<MessageId::kState> {
+  template <typename M>
+  static constexpr auto Members(M& m) {
+    return std::tie(m.counter, m.position_raw, m.velocity_raw);
+  }
+};
+
+template <>
 struct Layout<CommandMsg> : LayoutOf<MessageId::kCommand> {
   template <typename M>
   static constexpr auto Members(M& m) {
     return std::tie(m.counter, m.echo_counter, m.u_Nm, m.flags, m.state_digest);
+  }
+};
+
+template <>
+struct Layout<CommandRawMsg> : LayoutOf<MessageId::kCommand> {
+  template <typename M>
+  static constexpr auto Members(M& m) {
+    return std::tie(m.counter, m.echo_counter, m.u_raw, m.flags, m.state_digest);
   }
 };
 

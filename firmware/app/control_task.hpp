@@ -180,7 +180,8 @@ class ControlTask {
     safe_ = true;
     healthy_periods_ = 0;
     recovery_needed_ = config_.safe_recovery;
-    command_.u_Nm = 0.0;
+    command_u_Nm_ = 0.0;
+    command_.u_raw = 0;
   }
 
   [[nodiscard]] bool started() const { return started_; }
@@ -195,7 +196,7 @@ class ControlTask {
   [[nodiscard]] bool safe() const { return safe_; }
   [[nodiscard]] uint32_t step() const { return step_; }
   [[nodiscard]] const TaskCounters& counters() const { return counters_; }
-  [[nodiscard]] double last_command_Nm() const { return command_.u_Nm; }
+  [[nodiscard]] double last_command_Nm() const { return command_u_Nm_; }
   [[nodiscard]] uint32_t rejected_frames() const {
     return counters_.state_e2e.Rejected() + counters_.control_e2e.Rejected();
   }
@@ -208,7 +209,7 @@ class ControlTask {
     }
     const uint8_t msg = protocol::MessageIdOf(f.id);
     if (msg == static_cast<uint8_t>(protocol::MessageId::kState)) {
-      protocol::StateMsg s{};
+      protocol::StateRawMsg s{};  // scaled in S at the step (StepOn)
       const protocol::DecodeStatus st = protocol::Decode(f, s);
       const protocol::E2eResult r = state_checker_.Check(st, f);
       counters_.state_e2e = state_checker_.counters();
@@ -256,10 +257,14 @@ class ControlTask {
     }
   }
 
-  void StepOn(const protocol::StateMsg& s) {
+  void StepOn(const protocol::StateRawMsg& s) {
     const bool lockstep = start_command_ == protocol::RunCommand::kStartLockstep;
     if (lockstep) step_ = state_step_;
-    const ControlLawOutput out = law_.Compute(step_, s.position_rad, s.velocity_rad_s);
+    // The State's integers straight to S (double: exactly StateMsg's values).
+    const control::Measurement<S> meas{
+        math::FromScaled<S>(s.position_raw, static_cast<int32_t>(protocol::kPositionScale)),
+        math::FromScaled<S>(s.velocity_raw, static_cast<int32_t>(protocol::kVelocityScale))};
+    const ControlLawOutput out = law_.Compute(step_, meas);
     if (!lockstep) ++step_;
     steps_taken_ = true;
     ++counters_.steps;
@@ -270,7 +275,11 @@ class ControlTask {
     } else {
       // Lockstep has no timing faults: a valid step ends the safe state.
       if (lockstep) safe_ = false;
-      command_.u_Nm = out.u_Nm;
+      command_u_Nm_ = out.u_Nm;
+      // u in S straight to the wire's integer (the value ToRaw gives on out.u_Nm).
+      command_.u_raw = static_cast<int32_t>(math::ToScaled<S>(
+          law_.last_u_Nm(), static_cast<int32_t>(protocol::kTorqueScale),
+          protocol::kTorqueRawMin, protocol::kTorqueRawMax));
     }
     command_.echo_counter = s.counter;
     command_.state_digest = latest_digest_;
@@ -280,9 +289,10 @@ class ControlTask {
 
   // Safe state, real time: answer the State with u = 0 without stepping the
   // controller; the reference clock keeps moving with real time.
-  void HoldSafe(const protocol::StateMsg& s) {
+  void HoldSafe(const protocol::StateRawMsg& s) {
     ++step_;
-    command_.u_Nm = 0.0;
+    command_u_Nm_ = 0.0;
+    command_.u_raw = 0;
     command_.echo_counter = s.counter;
     command_.state_digest = latest_digest_;
     command_.counter = protocol::NextCounter(command_.counter);
@@ -332,8 +342,9 @@ class ControlTask {
   StepObserver* observer_ = nullptr;
   protocol::E2eChecker state_checker_{protocol::E2eChecker::Config{config_.max_counter_gap}};
   protocol::E2eChecker control_checker_{protocol::E2eChecker::Config{config_.max_counter_gap}};
-  protocol::StateMsg latest_{};
-  protocol::CommandMsg command_{};
+  protocol::StateRawMsg latest_{};
+  protocol::CommandRawMsg command_{};  // U as its integer (math::ToScaled)
+  double command_u_Nm_ = 0.0;          // the same u, unquantized [N·m]
   TaskCounters counters_{};
   uint32_t step_ = 0;        // period index of the next controller step
   uint32_t state_step_ = 0;  // lockstep: period index of the newest State

@@ -404,5 +404,59 @@ TEST(ReceiveTest, AppliesOnlyNewDataAndCountsTheRest) {
   EXPECT_EQ(checker.counters().Rejected(), 2U);
 }
 
+// The control task decodes State as raw integers and scales them in its own
+// scalar; in double that is exactly the codec's StateMsg value.
+TEST(StateRawMsg, DecodesTheSameFrameAsStateMsgWithRawIntegers) {
+  for (const double x : {0.0, 1e-6, -1e-6, 0.785398, -3.141593, 134.217727, -134.217728}) {
+    for (const double v : {0.0, 1e-4, -2.5, 838.8607, -838.8608}) {
+      CanFrame f{};
+      ASSERT_EQ(Encode(StateMsg{x, v, 7}, 3, f), EncodeStatus::kOk);
+      StateMsg s{};
+      StateRawMsg r{};
+      ASSERT_EQ(Decode(f, s), DecodeStatus::kOk);
+      ASSERT_EQ(Decode(f, r), DecodeStatus::kOk);
+      EXPECT_EQ(r.counter, 7);
+      EXPECT_EQ(r.position_raw, std::llround(x * kPositionScale));
+      EXPECT_EQ(r.velocity_raw, std::llround(v * kVelocityScale));
+      EXPECT_EQ(static_cast<double>(r.position_raw) / kPositionScale, s.position_rad);
+      EXPECT_EQ(static_cast<double>(r.velocity_raw) / kVelocityScale, s.velocity_rad_s);
+    }
+  }
+}
+
+TEST(StateRawMsg, RejectsWhatStateMsgRejects) {
+  CanFrame f{};
+  ASSERT_EQ(Encode(StateMsg{0.5, 1.0, 1}, 0, f), EncodeStatus::kOk);
+  f.data[3] ^= 0x10;  // CRC no longer matches
+  StateMsg s{};
+  StateRawMsg r{};
+  EXPECT_EQ(Decode(f, s), DecodeStatus::kBadCrc);
+  EXPECT_EQ(Decode(f, r), DecodeStatus::kBadCrc);
+  f.dlc = 7;
+  EXPECT_EQ(Decode(f, r), DecodeStatus::kBadLength);
+}
+
+TEST(CommandRawMsg, EncodesTheFrameCommandMsgEncodesForTheSameInteger) {
+  for (const double u : {0.0, 1e-6, -1e-6, 7.033348, -12.0, 2147.483647, -2147.483648}) {
+    const CommandMsg c{u, 5, 4, kFwFlagStateStale, 0xA7};
+    CommandRawMsg r{};
+    r.u_raw = static_cast<int32_t>(std::llround(u * kTorqueScale));
+    r.counter = 5;
+    r.echo_counter = 4;
+    r.flags = kFwFlagStateStale;
+    r.state_digest = 0xA7;
+    CanFrame a{};
+    CanFrame b{};
+    ASSERT_EQ(Encode(c, 2, a), EncodeStatus::kOk);
+    ASSERT_EQ(Encode(r, 2, b), EncodeStatus::kOk);
+    EXPECT_EQ(a.id, b.id);
+    EXPECT_EQ(a.dlc, b.dlc);
+    EXPECT_EQ(a.data, b.data) << "u = " << u;
+    CommandMsg back{};
+    ASSERT_EQ(Decode(b, back), DecodeStatus::kOk);
+    EXPECT_EQ(back.u_Nm, static_cast<double>(r.u_raw) / kTorqueScale);
+  }
+}
+
 }  // namespace
 }  // namespace hil::protocol
