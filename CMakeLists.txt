@@ -33,10 +33,19 @@ target_compile_options(hil_warnings INTERFACE
 
 add_subdirectory(common)
 add_subdirectory(firmware)
+# HIL_FUZZ (the fuzz preset: clang, libFuzzer): the libFuzzer harnesses of
+# tests/fuzz instead of the test tree (build only the hil_fuzzers target).
+option(HIL_FUZZ "Configure tests/fuzz's libFuzzer harnesses (clang) instead of the tests" OFF)
+
 if(NOT HIL_MCU)
   add_subdirectory(hil_plant)
-  include(CTest)
-  if(BUILD_TESTING)
-    add_subdirectory(tests)
+  if(HIL_FUZZ)
+    enable_testing()
+    add_subdirectory(tests/fuzz)
+  else()
+    include(CTest)
+    if(BUILD_TESTING)
+      add_subdirectory(tests)
+    endif()
   endif()
 endif()

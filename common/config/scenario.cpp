@@ -604,11 +604,7 @@ std::optional<std::string> ReadScenarioText(const std::string& path, ConfigError
     *error = {path, "", std::string("cannot be read: ") + std::strerror(errno)};
     return std::nullopt;
   }
-  if (text.empty()) {
-    *error = {path, "", "the file is empty"};
-    return std::nullopt;
-  }
-  return text;
+  return text;  // an empty one is LoadText's to refuse
 }
 
 // Where `text` breaks the character rules of TOML 1.0 (UTF-8; no control
@@ -662,16 +658,20 @@ std::string BadCharacter(const std::string& text) {
   return "";
 }
 
+// Parses and validates `text` as the scenario file `path` (the name every
+// error carries).
 template <typename T, typename Fill>
-Loaded<T> Load(const std::string& path, Fill fill) {
+Loaded<T> LoadText(const std::string& text, const std::string& path, Fill fill) {
   Loaded<T> out;
-  const std::optional<std::string> text = ReadScenarioText(path, &out.error);
-  if (!text) return out;
-  if (const std::string bad = BadCharacter(*text); !bad.empty()) {
+  if (text.empty()) {
+    out.error = {path, "", "the file is empty"};
+    return out;
+  }
+  if (const std::string bad = BadCharacter(text); !bad.empty()) {
     out.error = {path, "", bad};
     return out;
   }
-  toml::parse_result parsed = toml::parse(*text, path);
+  toml::parse_result parsed = toml::parse(text, path);
   if (!parsed) {
     const auto& err = parsed.error();
     std::ostringstream reason;
@@ -694,6 +694,14 @@ Loaded<T> Load(const std::string& path, Fill fill) {
     out.value = std::move(value);
   }
   return out;
+}
+
+template <typename T, typename Fill>
+Loaded<T> Load(const std::string& path, Fill fill) {
+  Loaded<T> out;
+  const std::optional<std::string> text = ReadScenarioText(path, &out.error);
+  if (!text) return out;
+  return LoadText<T>(*text, path, fill);
 }
 
 std::string ScenarioName(Table& root, const std::string& path) {
@@ -790,19 +798,21 @@ std::optional<ConfigError> CheckOverrides(const Scenario& s, const RunSettings& 
   return CheckIntegration(s.plant.params, run, s.file, origin);
 }
 
-Loaded<ControllerSide> LoadControllerSide(const std::string& path) {
-  return Load<ControllerSide>(path, [&](Table& root, ControllerSide& c) {
+namespace {
+
+auto ControllerSideFiller(const std::string& path) {
+  return [path](Table& root, ControllerSide& c) {
     FillControllerSide(root, c, path);
     // [plant] and [fault] belong to the emulator: mark them consumed unread.
     root.Node("plant");
     root.Node("fault");
     root.Node("supervision");
     root.RejectUnknown();
-  });
+  };
 }
 
-Loaded<Scenario> LoadScenario(const std::string& path) {
-  return Load<Scenario>(path, [&](Table& root, Scenario& s) {
+auto ScenarioFiller(const std::string& path) {
+  return [path](Table& root, Scenario& s) {
     s.file = path;
     FillControllerSide(root, s.controller, path);
     ReadPlant(root, s.plant);
@@ -811,7 +821,25 @@ Loaded<Scenario> LoadScenario(const std::string& path) {
     ReadSupervision(root, s.plant);
     root.RejectUnknown();
     if (auto e = CheckIntegration(s.plant.params, s.controller.run, path)) root.Record(*e);
-  });
+  };
+}
+
+}  // namespace
+
+Loaded<ControllerSide> LoadControllerSide(const std::string& path) {
+  return Load<ControllerSide>(path, ControllerSideFiller(path));
+}
+
+Loaded<Scenario> LoadScenario(const std::string& path) {
+  return Load<Scenario>(path, ScenarioFiller(path));
+}
+
+Loaded<ControllerSide> LoadControllerSideText(const std::string& text, const std::string& name) {
+  return LoadText<ControllerSide>(text, name, ControllerSideFiller(name));
+}
+
+Loaded<Scenario> LoadScenarioText(const std::string& text, const std::string& name) {
+  return LoadText<Scenario>(text, name, ScenarioFiller(name));
 }
 
 }  // namespace hil::config

@@ -131,4 +131,11 @@ struct Loaded {
 [[nodiscard]] Loaded<Scenario> LoadScenario(const std::string& path);
 [[nodiscard]] Loaded<ControllerSide> LoadControllerSide(const std::string& path);
 
+/// The same loaders on a file's bytes already in memory (`name`: the file
+/// name errors carry and the scenario name's default). tests/fuzz feeds them
+/// arbitrary bytes: a value or an error, never a crash, an abort or a hang.
+[[nodiscard]] Loaded<Scenario> LoadScenarioText(const std::string& text, const std::string& name);
+[[nodiscard]] Loaded<ControllerSide> LoadControllerSideText(const std::string& text,
+                                                            const std::string& name);
+
 }  // namespace hil::config

@@ -77,9 +77,12 @@ class ControlLaw {
                                          double velocity_rad_s) {
     const R t = static_cast<R>(step) * period_r_ + (compensate_ ? latency_r_ : R{0});
     const control::ReferenceSample<R> ref_r = reference_.At(t);
-    const control::ReferenceSample<S> ref{math::FromDouble<S>(ref_r.position_rad),
-                                          math::FromDouble<S>(ref_r.velocity_rad_s),
-                                          math::FromDouble<S>(ref_r.acceleration_rad_s2)};
+    // FromDouble takes a double: R (float for S = float or Q16) is widened
+    // explicitly (clang's -Wdouble-promotion flags the implicit widening).
+    const control::ReferenceSample<S> ref{
+        math::FromDouble<S>(static_cast<double>(ref_r.position_rad)),
+        math::FromDouble<S>(static_cast<double>(ref_r.velocity_rad_s)),
+        math::FromDouble<S>(static_cast<double>(ref_r.acceleration_rad_s2))};
     control::Measurement<S> meas{math::FromDouble<S>(position_rad),
                                  math::FromDouble<S>(velocity_rad_s)};
     if (compensate_) meas = predictor_.Predict(step, meas, static_cast<S>(latency_r_));

@@ -23,6 +23,7 @@ endif()
 # the C++ encoder's inputs, and tools/fault-frame's frames through the C++ decoder.
 add_executable(make_candump_sample make_candump_sample.cpp)
 target_link_libraries(make_candump_sample PRIVATE hil_common hil_warnings)
+add_dependencies(hil_unit_tests make_candump_sample)
 add_test(NAME decode_candump_matches_cpp_decoder
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/decode_candump_test.py
     $<TARGET_FILE:make_candump_sample> ${PROJECT_SOURCE_DIR}/tools/decode-candump
