@@ -203,10 +203,19 @@ def cmd_outage(a):
     shutil.rmtree(work, ignore_errors=True)
 
 
+# The flood's pace: one frame every FLOOD_GAP_MS at most, what a real 1 Mbit/s
+# CAN bus carries (an 8-byte standard frame is ~111-135 bits with stuffing:
+# 7.4-9 k frames/s, less the loop's own 2 k frames/s). cangen -g 0 (no gap)
+# floods faster than any CAN bus and starves User-Mode Linux's one CPU: the
+# 10 s lockstep run did not end within 9 minutes.
+FLOOD_GAP_MS = 0.1
+
+
 def flood(ids, extra=()):
-    """cangen processes at full rate on each id; returns them (kill when done)."""
-    return [subprocess.Popen(["cangen", "vcan0", "-g", "0", "-I", i, "-L", "8", "-D", "r"] +
-                             list(extra), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    """One paced cangen per id (random 8-byte data); returns them (kill when done)."""
+    return [subprocess.Popen(["cangen", "vcan0", "-g", str(FLOOD_GAP_MS), "-I", i, "-L", "8",
+                              "-D", "r"] + list(extra),
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             for i in ids]
 
 
@@ -227,24 +236,30 @@ def cmd_flood(a):
     # starved a loaded UML host for more than 20 minutes)
     out = os.path.join(work, "unrelated")
     gens = []
+    t0 = time.monotonic()
     prc, frc = H.run_pair(a.scenario, out, "lockstep", a.duration,
                           during=lambda: gens.extend(flood(["555"])))
+    wall_s = time.monotonic() - t0
     stop_all(gens)
     check(prc == 0 and frc == 0, f"unrelated flood: both exit 0 ({prc}, {frc})")
     H.hil_report(out)
     show_first_difference(ref, out)
     check(log_bytes(out) == ref_log, "unrelated flood: log bit-identical to hil-sim's")
-    report(f"flood: unrelated ids: bit-identical; plant frames_other "
-           f"{H.read_metrics(out)['timing']['bus']['frames_other']}")
+    other = H.read_metrics(out)['timing']['bus']['frames_other']
+    check(other > 0, f"unrelated flood: the plant saw the flood ({other} frames)")
+    report(f"flood: unrelated ids: bit-identical; plant frames_other {other} in {wall_s:.1f} s "
+           f"({other / wall_s:.0f} frames/s, cangen -g {FLOOD_GAP_MS})")
 
     # 2. the protocol's own ids (State, Command, RunControl of node 0)
     for ids in (["010"], ["020"], ["040"]):
         out = os.path.join(work, "own" + ids[0])
         gens = []
+        t0 = time.monotonic()
         prc, frc = H.run_pair(a.scenario, out, "lockstep", a.duration,
                               during=lambda: gens.extend(flood(ids)),
                               plant_extra=["--peer-timeout", "2"],
                               fw_extra=["--peer-timeout", "2"])
+        wall_s = time.monotonic() - t0
         stop_all(gens)
         subprocess.run([H.tool("internal/hil-report"), out], stdout=subprocess.DEVNULL)
         show_first_difference(ref, out)
@@ -253,7 +268,7 @@ def cmd_flood(a):
         e2e = m["timing"]["e2e_commands"]
         with open(os.path.join(out, "firmware.json")) as f:
             fw = json.load(f)
-        counts = (f"plant Command E2E {json.dumps(e2e)}; firmware State E2E "
+        counts = (f"{wall_s:.1f} s wall; plant Command E2E {json.dumps(e2e)}; firmware State E2E "
                   f"{json.dumps(fw['state_e2e'])}, conflicts {fw['state_conflicts']}, RunControl "
                   f"unbound {fw['run_control_unbound']}")
         # Every period up to the last Command the plant applied equals hil-sim's (after
