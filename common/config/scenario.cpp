@@ -608,18 +608,49 @@ std::optional<std::string> ReadScenarioText(const std::string& path, ConfigError
 }
 
 // Where `text` breaks the character rules of TOML 1.0 (UTF-8; no control
-// character but tab, LF and CR), as "line L, column C: what", or "" when it
-// keeps them. Checked before toml++ sees the text: Debian's toml++ 3.3.0
-// reaches __builtin_unreachable on some invalid input and asserts on a NUL
-// byte (tests/data/toml_unreachable.toml), so such bytes must never get to it.
+// character but tab, LF and CR; non-ASCII only inside comments and strings,
+// bare keys and values being ASCII), as "line L, column C: what", or "" when
+// it keeps them. Checked before toml++ sees the text: Debian's toml++ 3.3.0
+// reaches __builtin_unreachable (undefined behaviour) on some of these bytes
+// and asserts on a NUL byte (tests/data/toml_unreachable.toml): its
+// is_non_ascii_horizontal_whitespace() has no case for U+00A1..U+0499 and
+// U+FB06..U+FEFE, and the parser asks it about every non-ASCII character
+// outside a comment or a string (tests/fuzz found `a = [1, π]`), so such
+// characters must never get to it. A BOM at the very start is allowed.
+//
+// The comment and string tracking follows TOML's lexical rules closely
+// enough for that: "..." and '...' end at the line's end (toml++ stops there
+// with an error, reading no further), \ escapes the next character in basic
+// strings, and a multi-line string closes on a run of 3 to 5 quotes.
 std::string BadCharacter(const std::string& text) {
+  enum class In { kCode, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral };
+  In in = In::kCode;
   std::size_t line = 1, column = 1;
   const auto* p = reinterpret_cast<const unsigned char*>(text.data());
   const std::size_t n = text.size();
   auto at = [&](const std::string& what) {
     return "line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + what;
   };
-  for (std::size_t i = 0; i < n;) {
+  auto run_of = [&](std::size_t i, unsigned char q) {
+    std::size_t k = 0;
+    while (i + k < n && p[i + k] == q) ++k;
+    return k;
+  };
+  // At quote q inside a string of q: a one-line string ends here; a
+  // multi-line one on a run of 3 to 5 quotes. The bytes it consumes.
+  auto close_at = [&](std::size_t i, unsigned char q) -> std::size_t {
+    if (in == In::kBasic || in == In::kLiteral) {
+      in = In::kCode;
+      return 1;
+    }
+    const std::size_t run = run_of(i, q);
+    if (run < 3) return 1;
+    in = In::kCode;
+    return std::min<std::size_t>(run, 5);
+  };
+  std::size_t i = 0;
+  if (n >= 3 && p[0] == 0xEF && p[1] == 0xBB && p[2] == 0xBF) i = 3;  // BOM
+  while (i < n) {
     const unsigned char c = p[i];
     if (c < 0x80) {
       if (c == 0) return at("NUL byte (not allowed in TOML)");
@@ -629,13 +660,42 @@ std::string BadCharacter(const std::string& text) {
         return at(std::string("control character ") + hex + " (not allowed in TOML)");
       }
       if (c == '\r' && (i + 1 >= n || p[i + 1] != '\n')) return at("CR not followed by LF");
+      std::size_t len = 1;  // bytes this step consumes (all on one line)
       if (c == '\n') {
+        if (in == In::kComment || in == In::kBasic || in == In::kLiteral) in = In::kCode;
         ++line;
         column = 1;
-      } else {
-        ++column;
+        ++i;
+        continue;
       }
-      ++i;
+      switch (in) {
+        case In::kCode:
+          if (c == '#') {
+            in = In::kComment;
+          } else if (c == '"' || c == '\'') {
+            const bool multi = run_of(i, c) >= 3;
+            in = c == '"' ? (multi ? In::kMultiBasic : In::kBasic)
+                          : (multi ? In::kMultiLiteral : In::kLiteral);
+            len = multi ? 3 : 1;
+          }
+          break;
+        case In::kComment:
+          break;
+        case In::kBasic:
+        case In::kMultiBasic:
+          if (c == '\\' && i + 1 < n && p[i + 1] != '\n' && p[i + 1] < 0x80) {
+            len = 2;  // an escaped character (a non-ASCII one is checked as itself)
+          } else if (c == '"') {
+            len = close_at(i, c);
+          }
+          break;
+        case In::kLiteral:
+        case In::kMultiLiteral:
+          if (c == '\'') len = close_at(i, c);
+          break;
+      }
+      i += len;
+      column += len;
       continue;
     }
     // A multi-byte sequence: its length from the lead byte, then the
@@ -651,6 +711,9 @@ std::string BadCharacter(const std::string& text) {
     const uint32_t min_cp = len == 2 ? 0x80 : len == 3 ? 0x800 : 0x10000;
     if (cp < min_cp || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) {
       return at("invalid UTF-8");
+    }
+    if (in == In::kCode) {
+      return at("non-ASCII character outside a comment or a string (keys and values are ASCII)");
     }
     i += len;
     ++column;

@@ -264,6 +264,41 @@ TEST_F(ScenarioFiles, EmptyFileIsReportedAsEmpty) {
             blank + ": the file is empty (only comments or white space)");
 }
 
+// Non-ASCII outside comments and strings never reaches toml++ (Debian's
+// 3.3.0 reaches __builtin_unreachable on U+00A1..U+0499 there; tests/fuzz
+// found `a = [1, π]`); inside comments and strings it is fine.
+TEST_F(ScenarioFiles, NonAsciiOutsideCommentsAndStringsIsRefusedBeforeParsing) {
+  struct Case {
+    const char* text;
+    const char* where;
+  };
+  const Case cases[] = {
+      {"a = [1, \u03c0]\n", "line 1, column 9"},      // the fuzzer's finding, reduced
+      {"\u03c0 = 1\n", "line 1, column 1"},            // a bare key
+      {"[run]\nx = 1 \u00b0\n", "line 2, column 7"},  // after a value
+      {"a = \"x\\\"y\" # \u03c0\nb = {\u03b8 = 1}\n", "line 2, column 6"},  // escape, comment
+      {"a = \"\"\"x\"\"\"\"\u03c0\n", "line 1, column 13"},  // a 4-quote close
+  };
+  for (const Case& c : cases) {
+    const std::string path = Write("nonascii", c.text);
+    const auto r = LoadScenario(path);
+    ASSERT_FALSE(r) << c.text;
+    EXPECT_EQ(r.error.Message(), path + ": " + c.where +
+                                     ": non-ASCII character outside a comment or a string "
+                                     "(keys and values are ASCII)")
+        << c.text;
+    EXPECT_FALSE(LoadControllerSide(path)) << c.text;
+  }
+  // In a comment, a basic or a multi-line literal string it is only text:
+  // the error is the next one (the missing [controller]), not the character.
+  const std::string ok = Write("ascii_ok",
+                               "# 2\u03c0 f\n[scenario]\nname = \"\u03b8\u0302\" # \u00b0\n"
+                               "description = '''\n\u03c0\n'''\n");
+  const std::string msg = LoadScenario(ok).error.Message();
+  EXPECT_EQ(msg.find("non-ASCII"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("controller"), std::string::npos) << msg;
+}
+
 TEST_F(ScenarioFiles, DirectoryIsReportedAsDirectory) {
   const std::string path = dir_ + "/scenarios.toml";
   ASSERT_TRUE(fs::create_directory(path));

@@ -245,10 +245,11 @@ def cmd_flood(a):
     H.hil_report(out)
     show_first_difference(ref, out)
     check(log_bytes(out) == ref_log, "unrelated flood: log bit-identical to hil-sim's")
-    other = H.read_metrics(out)['timing']['bus']['frames_other']
-    check(other > 0, f"unrelated flood: the plant saw the flood ({other} frames)")
-    report(f"flood: unrelated ids: bit-identical; plant frames_other {other} in {wall_s:.1f} s "
-           f"({other / wall_s:.0f} frames/s, cangen -g {FLOOD_GAP_MS})")
+    bus = H.read_metrics(out)['timing']['bus']
+    seen = bus['unknown_ids'] + bus['frames_other']  # 0x555: no message of the protocol
+    check(seen > 0, f"unrelated flood: the plant saw the flood ({seen} frames)")
+    report(f"flood: unrelated ids: bit-identical; plant saw {seen} flood frames in {wall_s:.1f} s "
+           f"({seen / wall_s:.0f} frames/s, cangen -g {FLOOD_GAP_MS})")
 
     # 2. the protocol's own ids (State, Command, RunControl of node 0)
     for ids in (["010"], ["020"], ["040"]):
