@@ -112,6 +112,7 @@ void Drive(hil::plant::PlantNode& node, hil::bus::CanBus& bus,
     node.ServiceStart(!got, hil::host::MonotonicNs());
   }
   const int64_t loop_began_ns = hil::host::MonotonicNs();
+  int64_t stall_began_ns = -1;  // lockstep: first wake-up without a period since the last one
   while (!node.done()) {
     if (g_stop) {
       node.Interrupt();
@@ -119,8 +120,24 @@ void Drive(hil::plant::PlantNode& node, hil::bus::CanBus& bus,
     }
     if (o.lockstep) {
       const bool got = bus.WaitReadable(slice_ns);
+      const uint64_t step_before = node.step();
       node.Poll();
-      node.ServiceLockstep(!got);
+      // A flood (any id) keeps the bus readable, so a wait may never end
+      // empty: a wake-up that brought frames but no period counts as a wait
+      // that ran out once a whole slice has passed on the clock without a
+      // period, so re-sends and the peer timeout still come. One clock read
+      // per such wake-up; none while periods advance.
+      bool waited_out = !got;
+      if (got && !node.ready()) {
+        const int64_t now_ns = hil::host::MonotonicNs();
+        if (stall_began_ns < 0) {
+          stall_began_ns = now_ns;
+        } else if (now_ns - stall_began_ns >= slice_ns) {
+          waited_out = true;
+        }
+      }
+      node.ServiceLockstep(waited_out);
+      if (waited_out || node.step() != step_before) stall_began_ns = -1;
     } else {
       hil::host::SleepUntilNs(node.next_tick_ns());
       node.Poll();

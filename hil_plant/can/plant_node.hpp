@@ -109,6 +109,10 @@ class PlantNode {
 
   /// Lockstep, after each wait of wait_slice_s.
   void ServiceLockstep(bool waited_out);
+  /// Lockstep: periods integrated so far, and whether the current one may
+  /// advance (its Command came, or it was decided without one).
+  [[nodiscard]] uint64_t step() const { return plant_.step(); }
+  [[nodiscard]] bool ready() const { return plant_.ready(); }
 
   /// Real time: one tick of the plant's clock, woken at `now_ns`.
   void TickRealTime(int64_t now_ns);

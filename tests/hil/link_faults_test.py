@@ -203,18 +203,20 @@ def cmd_outage(a):
     shutil.rmtree(work, ignore_errors=True)
 
 
-# The flood's pace: one frame every FLOOD_GAP_MS at most, what a real 1 Mbit/s
-# CAN bus carries (an 8-byte standard frame is ~111-135 bits with stuffing:
-# 7.4-9 k frames/s, less the loop's own 2 k frames/s). cangen -g 0 (no gap)
+# The flood's pace: FLOOD_BURST frames every FLOOD_GAP_MS at most (8 k
+# frames/s), what a real 1 Mbit/s CAN bus carries (an 8-byte standard frame
+# is ~111-135 bits with stuffing: 7.4-9 k frames/s). cangen -g 0 (no gap)
 # floods faster than any CAN bus and starves User-Mode Linux's one CPU: the
-# 10 s lockstep run did not end within 9 minutes.
-FLOOD_GAP_MS = 0.1
+# 10 s lockstep run did not end within 9 minutes. Under UML a 1 ms sleep
+# takes longer, so the rate reached is lower: the test reports it.
+FLOOD_GAP_MS = 1
+FLOOD_BURST = 8
 
 
 def flood(ids, extra=()):
     """One paced cangen per id (random 8-byte data); returns them (kill when done)."""
-    return [subprocess.Popen(["cangen", "vcan0", "-g", str(FLOOD_GAP_MS), "-I", i, "-L", "8",
-                              "-D", "r"] + list(extra),
+    return [subprocess.Popen(["cangen", "vcan0", "-g", str(FLOOD_GAP_MS), "-c", str(FLOOD_BURST),
+                              "-I", i, "-L", "8", "-D", "r"] + list(extra),
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             for i in ids]
 
@@ -249,7 +251,7 @@ def cmd_flood(a):
     seen = bus['unknown_ids'] + bus['frames_other']  # 0x555: no message of the protocol
     check(seen > 0, f"unrelated flood: the plant saw the flood ({seen} frames)")
     report(f"flood: unrelated ids: bit-identical; plant saw {seen} flood frames in {wall_s:.1f} s "
-           f"({seen / wall_s:.0f} frames/s, cangen -g {FLOOD_GAP_MS})")
+           f"({seen / wall_s:.0f} frames/s, cangen -g {FLOOD_GAP_MS} -c {FLOOD_BURST})")
 
     # 2. the protocol's own ids (State, Command, RunControl of node 0)
     for ids in (["010"], ["020"], ["040"]):

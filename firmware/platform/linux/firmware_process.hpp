@@ -283,10 +283,15 @@ class FirmwareProcess {
   }
 
   // The plant owns time: one step per new State. Silence is counted in
-  // empty waits of kWaitSliceNs: no clock read per period.
+  // empty waits of kWaitSliceNs: no clock read per period. A flood (any id)
+  // keeps the bus readable, so waits may never end empty: wake-ups that
+  // serve no period read the clock, and peer_timeout_s of them without a
+  // period is the same peer timeout.
   void RunLockstep(LoopReport& r) {
     const int max_silent_waits = static_cast<int>(o_.bus.peer_timeout_s / kWaitSliceS) + 1;
+    const auto peer_timeout_ns = static_cast<int64_t>(o_.bus.peer_timeout_s * 1e9);
     int silent_waits = 0;
+    int64_t stall_began_ns = -1;  // first wake-up without a period since the last one
     while (!task_.stop_requested() && !g_stop_signal) {
       if (!bus_.WaitReadable(kWaitSliceNs)) {
         if (++silent_waits > max_silent_waits) {
@@ -307,7 +312,18 @@ class FirmwareProcess {
         r.status = ExitCode::kPeerTimeout;
         return;
       }
-      if (task_.ServiceLockstep()) ++r.periods;
+      if (task_.ServiceLockstep()) {
+        ++r.periods;
+        stall_began_ns = -1;
+      } else {
+        const int64_t now_ns = host::MonotonicNs();
+        if (stall_began_ns < 0) {
+          stall_began_ns = now_ns;
+        } else if (now_ns - stall_began_ns > peer_timeout_ns) {
+          r.status = ExitCode::kPeerTimeout;
+          return;
+        }
+      }
     }
   }
 
