@@ -239,6 +239,15 @@ class ControlTask {
         start_command_ = rc.command;
         period_ns_ = rc.period_ns;
         run_nonce_ = rc.run_nonce;
+        // The run's States begin now: whatever came on the State id before
+        // the start (a flood, a stray frame with a valid CRC) must neither
+        // be stepped on nor set the counter the run's State 0 is checked
+        // against (it shifted the lockstep step index: a silent divergence).
+        state_checker_.Reset();
+        have_new_state_ = false;
+        have_any_state_ = false;
+        repeat_pending_ = false;
+        state_step_ = 0;
       }
     } else {
       ++counters_.frames_ignored;

@@ -100,6 +100,35 @@ TEST(ControlTaskLockstep, RepeatedStateGetsTheSameCommandWithoutSteppingAgain) {
   EXPECT_EQ(again.u_Nm, first.u_Nm);
 }
 
+// A State on the State id before the start (a flood frame that happened to
+// have a valid CRC) is not the run's: after the start, State 0 is stepped on
+// as step 0, exactly as without it (it shifted the step index by its counter
+// gap: the flood test's silent divergence at period 0).
+TEST(ControlTaskLockstep, StatesBeforeTheStartAreForgottenAtTheStart) {
+  const hil::config::Scenario s = Example2();
+  Harness clean(s), flooded(s);
+  flooded.SendState(3.0, -2.0, 14);  // counter 14: State 0 would be 2 ahead
+  flooded.task.Poll();
+  for (Harness* h : {&clean, &flooded}) {
+    h->Start(protocol::RunCommand::kStartLockstep);
+    EXPECT_FALSE(h->task.ServiceLockstep());  // nothing new since the start
+    for (uint8_t k = 0; k < 3; ++k) {
+      h->SendState(1.0 + 0.01 * k, 0.0, k);
+      h->task.Poll();
+      ASSERT_TRUE(h->task.ServiceLockstep());
+      ASSERT_EQ(h->task.step(), k);
+    }
+  }
+  for (uint8_t k = 0; k < 3; ++k) {
+    protocol::CommandMsg a{}, b{};
+    ASSERT_TRUE(clean.NextCommand(a));
+    ASSERT_TRUE(flooded.NextCommand(b));
+    EXPECT_EQ(a.u_Nm, b.u_Nm) << "period " << int{k};
+    EXPECT_EQ(a.echo_counter, b.echo_counter);
+  }
+  EXPECT_EQ(flooded.task.counters().steps, 3u);
+}
+
 TEST(ControlTaskLockstep, CorruptShortAndForeignFramesAreCountedAndNeverUsed) {
   Harness h(Example2());
   h.Start(protocol::RunCommand::kStartLockstep);

@@ -79,12 +79,12 @@ set_tests_properties(
   hil_faults_firmware_killed_plant_torque_off_within_n
   hil_faults_realtime_outage_100ms_safe_and_recovers
   PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)
-# The flood acceptance (issue 10) is not in tools/test yet: one cangen at full
-# rate (-g 0) starves User-Mode Linux's single CPU, and the 10 s lockstep run
-# did not finish within 9 minutes here. Run it by hand with a vcan0:
-#   tools/vcan exec -- ctest --test-dir build/host -L manual --output-on-failure
+# The flood acceptance (issue 10): each flood paced at what a 1 Mbit/s CAN
+# bus carries (8 frames per ms at most; ~1.5 k frames/s reached under UML),
+# not cangen -g 0, which starved User-Mode Linux's single CPU (the 10 s
+# lockstep run did not finish within 9 minutes). ~7.5 min under UML here.
 set_tests_properties(hil_faults_floods_never_diverge_silently
-                     PROPERTIES LABELS manual SKIP_RETURN_CODE 77 TIMEOUT 1200)
+                     PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)
 # Crash-safe records (docs/records.md): kill -9 of either process, lockstep and
 # real time, leaves every period up to <= 100 ms before the kill as complete rows;
 # SIGTERM/SIGINT end both with exit 130 and complete outputs.
