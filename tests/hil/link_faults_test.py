@@ -23,6 +23,8 @@ import os
 import re
 import shutil
 import signal
+import socket
+import struct
 import subprocess
 import sys
 import tempfile
@@ -299,12 +301,16 @@ def cmd_flood(a):
     for c in range(16):
         can_id, data, _ = codec.encode(rc_msg, {"RunCommand": 3, "PeriodNs": 1000000,
                                                 "RunNonce": 0x1234}, 0, c)
-        forged.append(codec.cansend_text(can_id, data))
+        forged.append(struct.pack("=IB3x8s", can_id, len(data), bytes(data).ljust(8, b"\0")))
 
     def send_forged():
+        # All 16 from one raw socket, at once: one cansend process per frame
+        # took seconds under UML, and the run could end before the last.
         H.wait_for_plant_step(2000)
-        for f in forged:
-            subprocess.run(["cansend", "vcan0", f], check=True)
+        with socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW) as sock:
+            sock.bind(("vcan0",))
+            for f in forged:
+                sock.send(f)
 
     out = os.path.join(work, "forged_stop")
     prc, frc = H.run_pair(a.scenario, out, "lockstep", a.duration, during=send_forged)
