@@ -81,13 +81,13 @@ set_tests_properties(
   PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)
 # The flood acceptance (issue 10): each flood paced at what a 1 Mbit/s CAN
 # bus carries (8 frames per ms at most; 1.3-3.4 k frames/s reached under
-# UML), not cangen -g 0, which starved User-Mode Linux's single CPU. 4-7 min
-# under UML here. Still manual (out of tools/test): of 4 runs here 2 passed;
-# one found the pre-start State bug (fixed in ControlTask), one counted 12 of
-# 16 forged stops (sent by one cansend each, now from one raw socket). Run it:
-#   tools/vcan exec -- ctest --test-dir build/host -L manual --output-on-failure
+# UML), not cangen -g 0, which starved User-Mode Linux's single CPU. 80-460 s
+# under UML here (idle vs loaded). Of 7 runs here: the last 3 passed in a row
+# (after the pre-start State fix in ControlTask; the last 2 also with the
+# forged stops from one raw socket); earlier, one run found that bug and one
+# counted 12 of 16 forged stops sent by one cansend each.
 set_tests_properties(hil_faults_floods_never_diverge_silently
-                     PROPERTIES LABELS manual SKIP_RETURN_CODE 77 TIMEOUT 1200)
+                     PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)
 # Crash-safe records (docs/records.md): kill -9 of either process, lockstep and
 # real time, leaves every period up to <= 100 ms before the kill as complete rows;
 # SIGTERM/SIGINT end both with exit 130 and complete outputs.
