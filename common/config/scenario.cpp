@@ -604,26 +604,53 @@ std::optional<std::string> ReadScenarioText(const std::string& path, ConfigError
     *error = {path, "", std::string("cannot be read: ") + std::strerror(errno)};
     return std::nullopt;
   }
-  if (text.empty()) {
-    *error = {path, "", "the file is empty"};
-    return std::nullopt;
-  }
-  return text;
+  return text;  // an empty one is LoadText's to refuse
 }
 
 // Where `text` breaks the character rules of TOML 1.0 (UTF-8; no control
-// character but tab, LF and CR), as "line L, column C: what", or "" when it
-// keeps them. Checked before toml++ sees the text: Debian's toml++ 3.3.0
-// reaches __builtin_unreachable on some invalid input and asserts on a NUL
-// byte (tests/data/toml_unreachable.toml), so such bytes must never get to it.
+// character but tab, LF and CR; non-ASCII only inside comments and strings,
+// bare keys and values being ASCII), as "line L, column C: what", or "" when
+// it keeps them. Checked before toml++ sees the text: Debian's toml++ 3.3.0
+// reaches __builtin_unreachable (undefined behaviour) on some of these bytes
+// and asserts on a NUL byte (tests/data/toml_unreachable.toml): its
+// is_non_ascii_horizontal_whitespace() has no case for U+00A1..U+0499 and
+// U+FB06..U+FEFE, and the parser asks it about every non-ASCII character
+// outside a comment or a string (tests/fuzz found `a = [1, π]`), so such
+// characters must never get to it. A BOM at the very start is allowed.
+//
+// The comment and string tracking follows TOML's lexical rules closely
+// enough for that: "..." and '...' end at the line's end (toml++ stops there
+// with an error, reading no further), \ escapes the next character in basic
+// strings, and a multi-line string closes on a run of 3 to 5 quotes.
 std::string BadCharacter(const std::string& text) {
+  enum class In { kCode, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral };
+  In in = In::kCode;
   std::size_t line = 1, column = 1;
   const auto* p = reinterpret_cast<const unsigned char*>(text.data());
   const std::size_t n = text.size();
   auto at = [&](const std::string& what) {
     return "line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + what;
   };
-  for (std::size_t i = 0; i < n;) {
+  auto run_of = [&](std::size_t i, unsigned char q) {
+    std::size_t k = 0;
+    while (i + k < n && p[i + k] == q) ++k;
+    return k;
+  };
+  // At quote q inside a string of q: a one-line string ends here; a
+  // multi-line one on a run of 3 to 5 quotes. The bytes it consumes.
+  auto close_at = [&](std::size_t i, unsigned char q) -> std::size_t {
+    if (in == In::kBasic || in == In::kLiteral) {
+      in = In::kCode;
+      return 1;
+    }
+    const std::size_t run = run_of(i, q);
+    if (run < 3) return 1;
+    in = In::kCode;
+    return std::min<std::size_t>(run, 5);
+  };
+  std::size_t i = 0;
+  if (n >= 3 && p[0] == 0xEF && p[1] == 0xBB && p[2] == 0xBF) i = 3;  // BOM
+  while (i < n) {
     const unsigned char c = p[i];
     if (c < 0x80) {
       if (c == 0) return at("NUL byte (not allowed in TOML)");
@@ -633,13 +660,42 @@ std::string BadCharacter(const std::string& text) {
         return at(std::string("control character ") + hex + " (not allowed in TOML)");
       }
       if (c == '\r' && (i + 1 >= n || p[i + 1] != '\n')) return at("CR not followed by LF");
+      std::size_t len = 1;  // bytes this step consumes (all on one line)
       if (c == '\n') {
+        if (in == In::kComment || in == In::kBasic || in == In::kLiteral) in = In::kCode;
         ++line;
         column = 1;
-      } else {
-        ++column;
+        ++i;
+        continue;
       }
-      ++i;
+      switch (in) {
+        case In::kCode:
+          if (c == '#') {
+            in = In::kComment;
+          } else if (c == '"' || c == '\'') {
+            const bool multi = run_of(i, c) >= 3;
+            in = c == '"' ? (multi ? In::kMultiBasic : In::kBasic)
+                          : (multi ? In::kMultiLiteral : In::kLiteral);
+            len = multi ? 3 : 1;
+          }
+          break;
+        case In::kComment:
+          break;
+        case In::kBasic:
+        case In::kMultiBasic:
+          if (c == '\\' && i + 1 < n && p[i + 1] != '\n' && p[i + 1] < 0x80) {
+            len = 2;  // an escaped character (a non-ASCII one is checked as itself)
+          } else if (c == '"') {
+            len = close_at(i, c);
+          }
+          break;
+        case In::kLiteral:
+        case In::kMultiLiteral:
+          if (c == '\'') len = close_at(i, c);
+          break;
+      }
+      i += len;
+      column += len;
       continue;
     }
     // A multi-byte sequence: its length from the lead byte, then the
@@ -656,22 +712,29 @@ std::string BadCharacter(const std::string& text) {
     if (cp < min_cp || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) {
       return at("invalid UTF-8");
     }
+    if (in == In::kCode) {
+      return at("non-ASCII character outside a comment or a string (keys and values are ASCII)");
+    }
     i += len;
     ++column;
   }
   return "";
 }
 
+// Parses and validates `text` as the scenario file `path` (the name every
+// error carries).
 template <typename T, typename Fill>
-Loaded<T> Load(const std::string& path, Fill fill) {
+Loaded<T> LoadText(const std::string& text, const std::string& path, Fill fill) {
   Loaded<T> out;
-  const std::optional<std::string> text = ReadScenarioText(path, &out.error);
-  if (!text) return out;
-  if (const std::string bad = BadCharacter(*text); !bad.empty()) {
+  if (text.empty()) {
+    out.error = {path, "", "the file is empty"};
+    return out;
+  }
+  if (const std::string bad = BadCharacter(text); !bad.empty()) {
     out.error = {path, "", bad};
     return out;
   }
-  toml::parse_result parsed = toml::parse(*text, path);
+  toml::parse_result parsed = toml::parse(text, path);
   if (!parsed) {
     const auto& err = parsed.error();
     std::ostringstream reason;
@@ -694,6 +757,14 @@ Loaded<T> Load(const std::string& path, Fill fill) {
     out.value = std::move(value);
   }
   return out;
+}
+
+template <typename T, typename Fill>
+Loaded<T> Load(const std::string& path, Fill fill) {
+  Loaded<T> out;
+  const std::optional<std::string> text = ReadScenarioText(path, &out.error);
+  if (!text) return out;
+  return LoadText<T>(*text, path, fill);
 }
 
 std::string ScenarioName(Table& root, const std::string& path) {
@@ -790,19 +861,21 @@ std::optional<ConfigError> CheckOverrides(const Scenario& s, const RunSettings& 
   return CheckIntegration(s.plant.params, run, s.file, origin);
 }
 
-Loaded<ControllerSide> LoadControllerSide(const std::string& path) {
-  return Load<ControllerSide>(path, [&](Table& root, ControllerSide& c) {
+namespace {
+
+auto ControllerSideFiller(const std::string& path) {
+  return [path](Table& root, ControllerSide& c) {
     FillControllerSide(root, c, path);
     // [plant] and [fault] belong to the emulator: mark them consumed unread.
     root.Node("plant");
     root.Node("fault");
     root.Node("supervision");
     root.RejectUnknown();
-  });
+  };
 }
 
-Loaded<Scenario> LoadScenario(const std::string& path) {
-  return Load<Scenario>(path, [&](Table& root, Scenario& s) {
+auto ScenarioFiller(const std::string& path) {
+  return [path](Table& root, Scenario& s) {
     s.file = path;
     FillControllerSide(root, s.controller, path);
     ReadPlant(root, s.plant);
@@ -811,7 +884,25 @@ Loaded<Scenario> LoadScenario(const std::string& path) {
     ReadSupervision(root, s.plant);
     root.RejectUnknown();
     if (auto e = CheckIntegration(s.plant.params, s.controller.run, path)) root.Record(*e);
-  });
+  };
+}
+
+}  // namespace
+
+Loaded<ControllerSide> LoadControllerSide(const std::string& path) {
+  return Load<ControllerSide>(path, ControllerSideFiller(path));
+}
+
+Loaded<Scenario> LoadScenario(const std::string& path) {
+  return Load<Scenario>(path, ScenarioFiller(path));
+}
+
+Loaded<ControllerSide> LoadControllerSideText(const std::string& text, const std::string& name) {
+  return LoadText<ControllerSide>(text, name, ControllerSideFiller(name));
+}
+
+Loaded<Scenario> LoadScenarioText(const std::string& text, const std::string& name) {
+  return LoadText<Scenario>(text, name, ScenarioFiller(name));
 }
 
 }  // namespace hil::config
