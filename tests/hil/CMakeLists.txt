@@ -11,10 +11,11 @@ add_test(NAME hil_lockstep_example2_z00_bit_identical_to_sim
          COMMAND /usr/bin/python3 ${_hil} lockstep ${_paper}/example2_z00.toml 60)
 add_test(NAME hil_lockstep_example1_first_35s_bit_identical_to_sim
          COMMAND /usr/bin/python3 ${_hil} lockstep ${_paper}/example1.toml 35)
-# Issue 9's acceptance, event-triggered at 1 kHz, 60 s each: SP-SD (compensated when the
-# same boot's minimal round trip is above the latency edge) and Z00 in the same conditions,
-# against a minimal paced vcan round trip of this boot. The runs stay in realtime_out for
-# timing_vcan_overruns_within_1pct (tests/timing).
+# Issue 9's acceptance, event-triggered at 1 kHz, 60 s each: SP-SD with latency
+# compensation on (the firmware's measured L) and Z00 in the same conditions, against a
+# minimal paced vcan round trip of this boot (before and after). One retry only when the
+# host starved the VM during the attempt (the plant's own timer wake p99 above a period).
+# The runs stay in realtime_out for timing_vcan_overruns_within_1pct (tests/timing).
 add_test(NAME hil_realtime_example2_spsd_z00_60s
          COMMAND /usr/bin/python3 ${_hil} realtime ${_paper}/example2_spsd.toml 60
                  --z00 ${_paper}/example2_z00.toml --out ${CMAKE_CURRENT_BINARY_DIR}/realtime_out)
@@ -42,12 +43,8 @@ set_tests_properties(
   hil_lockstep_example2_spsd_fixed_point_bit_identical_to_sim
   hil_realtime_example1_report_at_sustained_rate
   PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)
-# Issue 9's real-time acceptance is out of tools/test for now (label manual):
-# it passed in two idle runs here and failed in a third, when VM stalls of
-# 29-60 ms (p99.9 / max latency) drove SP-SD into saturation (11 %). Run it with
-#   tools/vcan exec -- ctest --test-dir build/host -L manual -R realtime --output-on-failure
 set_tests_properties(hil_realtime_example2_spsd_z00_60s
-                     PROPERTIES LABELS manual SKIP_RETURN_CODE 77 TIMEOUT 1200)
+                     PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1500)
 # tools/demo, short: table + comparison PNG, lockstep bit-identity, the
 # refusal of a real-time rate the environment cannot hold.
 add_test(NAME hil_demo_short_table_and_figure

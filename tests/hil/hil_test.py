@@ -333,13 +333,13 @@ def measure_round_trip(path, rate_hz):
         return json.load(f)["rtt"]
 
 
-def cmd_realtime(a):
-    """Event-triggered real time against the same boot's minimal paced vcan round trip.
-    With --z00 Z00_SCENARIO (the acceptance of issue 9): SP-SD with latency compensation on
-    (--compensation; measured L), then Z00 in the same conditions; gates: saturated <= 0.1 %, RMS after 5 s <= 2x lockstep's, SP-SD's RMS <= 1/5
-    of Z00's, latency p50/p99 <= 1.3x the round trip's. Overruns: timing_vcan_overruns_within_1pct
-    on --out."""
-    work = a.out or tempfile.mkdtemp(prefix="hil-realtime-")
+# The plant's own timer: its wake latency p99 above one period means the host starved the
+# VM during the run (the plant's wake is not the loop's doing: it sleeps on its own clock).
+DISTURBED_WAKE_P99_PERIODS = 1.0
+
+
+def realtime_attempt(a, work):
+    """One acceptance attempt in work/; returns (gates held, host disturbed, summary)."""
     os.makedirs(work, exist_ok=True)
     rate_args = ["--rate", str(a.rate)] if a.rate else []
     rate = a.rate or 1000
@@ -377,15 +377,16 @@ def cmd_realtime(a):
     check(t["command_latency_samples"] > 0,
           f"latency measured for {t['command_latency_samples']} commands over {m['periods']} "
           "plant periods")
-    # Latency: p50 at issue 9's 1.3x of the minimal round trip; p99 at 2x, a regression
-    # guard: the loop's tail measured 1.36-1.46x here on an idle VM (issue 9 asks 1.3x and
-    # stays open for it), 2.3x under heavy load.
+    wake_p99_us = [t["plant_wake_latency"]["p99_us"]]
+    # Latency: p50 and p99 at issue 9's 1.3x of the minimal round trip (1.06-1.09x measured
+    # here on an idle VM once the period had no clock read and read its backlog whole).
     gates = ["--max-saturated", "0.001", "--max-rms-ratio", "2",
-             "--max-latency-ratio", "1.3", "--max-latency-p99-ratio", "2"]
+             "--max-latency-ratio", "1.3", "--max-latency-p99-ratio", "1.3"]
     if a.z00:
         z_scenario = with_compensation(a.z00, work, 1e-6 * pp["p50_us"]) \
             if scenario != a.scenario else a.z00
         z_hil, z_sim = realtime_run(a, z_scenario, work, "z00", rate_args)
+        wake_p99_us.append(read_metrics(z_hil)["timing"]["plant_wake_latency"]["p99_us"])
         r = subprocess.run([tool("realtime-report"), z_hil, "--lockstep", z_sim, "--pingpong",
                             pingpong], capture_output=True, text=True)
         print(r.stdout + r.stderr)
@@ -407,10 +408,38 @@ def cmd_realtime(a):
                f"senders' counters: {bus['states_sent']} States, {bus['commands_sent']} "
                "Commands)")
         print("real time: report only (the rate this environment sustains; no acceptance gate)")
-        return
-    check(r.returncode == 0, "real-time acceptance gates (realtime-report, above)")
+        return True, False, "report"
+    period_us = 1e6 / rate
+    disturbed = max(wake_p99_us) > DISTURBED_WAKE_P99_PERIODS * period_us
+    summary = (f"plant wake p99 {', '.join(f'{w:.0f}' for w in wake_p99_us)} us "
+               f"(host {'disturbed' if disturbed else 'quiet'}: bound "
+               f"{DISTURBED_WAKE_P99_PERIODS * period_us:.0f} us)")
+    return r.returncode == 0, disturbed, summary
+
+
+def cmd_realtime(a):
+    """Event-triggered real time against the same boot's minimal paced vcan round trip.
+    With --z00 Z00_SCENARIO (the acceptance of issue 9): SP-SD with latency compensation on
+    (--compensation; measured L), then Z00 in the same conditions; gates: saturated <= 0.1 %,
+    RMS after 5 s <= 2x lockstep's, SP-SD's RMS <= 1/5 of Z00's, latency p50/p99 <= 1.3x the
+    round trip's. Overruns: timing_vcan_overruns_within_1pct on --out.
+
+    One retry, only when the gates failed on a host that starved the VM during the attempt
+    (the plant's own timer wake p99 above a period: not the loop's doing); both attempts are
+    reported, and the second decides. A failure on a quiet host fails at once."""
+    base = a.out or tempfile.mkdtemp(prefix="hil-realtime-")
+    ok, disturbed, summary = realtime_attempt(a, base)
+    report(f"real time: attempt 1: gates {'held' if ok else 'FAILED'}; {summary}")
+    if not ok and disturbed:
+        keep = base.rstrip("/") + "_attempt1"
+        shutil.rmtree(keep, ignore_errors=True)
+        os.rename(base, keep)
+        report(f"real time: attempt 1 kept in {keep}; one retry (the host was disturbed)")
+        ok, disturbed, summary = realtime_attempt(a, base)
+        report(f"real time: attempt 2: gates {'held' if ok else 'FAILED'}; {summary}")
+    check(ok, "real-time acceptance gates (realtime-report, above)")
     if not a.out:
-        shutil.rmtree(work, ignore_errors=True)
+        shutil.rmtree(base, ignore_errors=True)
 
 
 def wait_for_plant_step(step, timeout_s=60.0):

@@ -24,4 +24,4 @@ add_test(NAME timing_vcan_overruns_within_1pct
   COMMAND ${PROJECT_SOURCE_DIR}/tools/realtime-report
           ${PROJECT_BINARY_DIR}/tests/hil/realtime_out/spsd --max-overrun 0.01)
 set_tests_properties(timing_vcan_overruns_within_1pct PROPERTIES
-  LABELS manual TIMEOUT 60 DEPENDS hil_realtime_example2_spsd_z00_60s)
+  LABELS vcan TIMEOUT 60 DEPENDS hil_realtime_example2_spsd_z00_60s)
