@@ -325,9 +325,10 @@ void PlantNode::TickRealTime(int64_t now_ns) {
     // Supervision: a period whose State went out and got no bound, fresh
     // Command counts toward the drive's timeout; at timeout_periods in a row,
     // the safe reaction. The periods a late wake integrates after the first
-    // had no State of theirs (this process was not running): the controller
-    // could not answer them, so they neither count nor clear the count (the
-    // reaction, once on, stays on through them).
+    // had no State of theirs (this process was not running): when the first
+    // was answered, the controller is alive and could not answer States never
+    // sent, so they do not count; when it was not, the count runs on through
+    // them, as on a clock (a dead firmware is timed out within N periods).
     const bool fresh = fresh_command_;
     fresh_command_ = false;
     if (published && own_.periods > 0) {
@@ -339,7 +340,7 @@ void PlantNode::TickRealTime(int64_t now_ns) {
     answered_in_period_ = false;
     if (fresh) {
       missed_ = 0;
-    } else if (published && missed_ < UINT32_MAX) {
+    } else if ((published || missed_ > 0) && missed_ < UINT32_MAX) {
       ++missed_;
     }
     published = false;

@@ -249,6 +249,38 @@ TEST(PlantNodeTest, RealTimeLateWakeDoesNotTripTheTimeoutASilentFirmwareDoes) {
   EXPECT_EQ(bench.log.rows().back().tau_Nm, 0.0);
 }
 
+// ... and a firmware that died just before the plant's late wake is timed out
+// within N periods of its last Command, as on a clock: the unanswered State
+// before the stall starts the count, and the catch-up periods run it on.
+TEST(PlantNodeTest, RealTimeDeadFirmwareIsTimedOutWithinNPeriodsThroughALateWake) {
+  const hil::config::Scenario s = Example2();
+  PlantNodeOptions o = Options(s, 1.0);
+  o.lockstep = false;
+  Bench bench(s, o);
+  const int64_t period_ns = 1'000'000;
+  for (int i = 0; i < 100 && !bench.node.started(); ++i) {
+    bench.task.AnnounceWaiting();
+    bench.node.Poll();
+    bench.node.ServiceStart(false, bench.now_ns);
+    bench.task.Poll();
+  }
+  ASSERT_TRUE(bench.node.started());
+  for (int k = 0; k < 20; ++k) {
+    bench.task.Poll();
+    bench.task.TickRealTime(false);
+    bench.node.Poll();
+    bench.node.TickRealTime(bench.node.next_tick_ns());
+  }
+  ASSERT_EQ(bench.node.stats().safe_entries, 0u);
+  const int64_t last = bench.node.stats().last_command_step;
+  bench.node.Poll();  // the firmware is dead from here on
+  bench.node.TickRealTime(bench.node.next_tick_ns() + 9 * period_ns);  // 10 periods late
+  const uint32_t n = s.plant.supervision.timeout_periods;
+  EXPECT_EQ(bench.node.stats().safe_entries, 1u);
+  EXPECT_EQ(bench.node.stats().first_safe_step, last + static_cast<int64_t>(n))
+      << "N periods after the last good Command, through the late wake";
+}
+
 TEST(PlantNodeTest, OtherProtocolVersionIsRefused) {
   const hil::config::Scenario s = Example2();
   Bench bench(s, Options(s, 1.0));
