@@ -198,6 +198,17 @@ TEST(PlantNodeTest, SilentFirmwareEndsWithPeerTimeout) {
   }
 }
 
+// Real time: the firmware's hello, the plant's start.
+bool StartRealTime(Bench& bench) {
+  for (int i = 0; i < 100 && !bench.node.started(); ++i) {
+    bench.task.AnnounceWaiting();
+    bench.node.Poll();
+    bench.node.ServiceStart(false, bench.now_ns);
+    bench.task.Poll();
+  }
+  return bench.node.started();
+}
+
 // Real time, the drive's timeout: a late wake of the plant process (a VM
 // stall of 10 periods) integrates the missed periods with the held command
 // and does not trip the timeout (no State went out in them: no controller
@@ -209,13 +220,7 @@ TEST(PlantNodeTest, RealTimeLateWakeDoesNotTripTheTimeoutASilentFirmwareDoes) {
   o.lockstep = false;
   Bench bench(s, o);
   const int64_t period_ns = 1'000'000;  // Example 2: 1 kHz
-  for (int i = 0; i < 100 && !bench.node.started(); ++i) {
-    bench.task.AnnounceWaiting();
-    bench.node.Poll();
-    bench.node.ServiceStart(false, bench.now_ns);
-    bench.task.Poll();
-  }
-  ASSERT_TRUE(bench.node.started());
+  ASSERT_TRUE(StartRealTime(bench));
   auto firmware_answers = [&] {
     bench.task.Poll();
     bench.task.TickRealTime(false);
@@ -258,13 +263,7 @@ TEST(PlantNodeTest, RealTimeDeadFirmwareIsTimedOutWithinNPeriodsThroughALateWake
   o.lockstep = false;
   Bench bench(s, o);
   const int64_t period_ns = 1'000'000;
-  for (int i = 0; i < 100 && !bench.node.started(); ++i) {
-    bench.task.AnnounceWaiting();
-    bench.node.Poll();
-    bench.node.ServiceStart(false, bench.now_ns);
-    bench.task.Poll();
-  }
-  ASSERT_TRUE(bench.node.started());
+  ASSERT_TRUE(StartRealTime(bench));
   for (int k = 0; k < 20; ++k) {
     bench.task.Poll();
     bench.task.TickRealTime(false);
