@@ -521,6 +521,7 @@ void ReadLinkFaults(Table& root, PlantSide& p) {
     c.outage_s = b.NonNegative("outage_s", 0.0);
     c.duplicate_share = share("duplicate_share");
     c.corrupt_share = share("corrupt_share");
+    c.reorder_share = share("reorder_share");
     c.delay_s = b.NonNegative("delay_s", 0.0);
     c.jitter_s = b.NonNegative("jitter_s", 0.0);
     if (c.delay_s + c.jitter_s > 1.0) b.Fail("delay_s", "delay_s + jitter_s must be <= 1 s");
@@ -534,6 +535,8 @@ void ReadLinkFaults(Table& root, PlantSide& p) {
     c.spike_at_s = s.Has("spike_at_s") ? s.NonNegative("spike_at_s") : -1.0;
     c.spike_rad = s.Number("spike_rad", 0.0);
     if (std::fabs(c.spike_rad) > 100.0) s.Fail("spike_rad", "must be within +-100 rad");
+    c.nan_from_s = s.NonNegative("nan_from_s", 0.0);
+    c.nan_s = s.NonNegative("nan_s", 0.0);
     s.RejectUnknown();
   }
 }

@@ -35,10 +35,12 @@ struct BusFaultConfig {
   double corrupt_share = 0.0;    ///< frames delivered with one bit flipped (bits 0..63)
   double delay_s = 0.0;          ///< fixed extra delay of every Command [s]
   double jitter_s = 0.0;         ///< plus a uniform [0, jitter_s) per Command [s]
+  double reorder_share = 0.0;    ///< frames held back and delivered after the next frame
+                                 ///< of their direction (so they arrive out of order)
 
   [[nodiscard]] bool active() const {
     return loss_share > 0 || burst_share > 0 || outage_s > 0 || duplicate_share > 0 ||
-           corrupt_share > 0 || delay_s > 0 || jitter_s > 0;
+           corrupt_share > 0 || delay_s > 0 || jitter_s > 0 || reorder_share > 0;
   }
 };
 
@@ -48,6 +50,7 @@ struct FrameFate {
   bool corrupt = false;    ///< delivered with bit `flip_bit` of its 8 data bytes inverted
   uint8_t flip_bit = 0;    ///< 0..63 (bit n = bit n mod 8 of byte n / 8)
   bool duplicate = false;  ///< delivered twice
+  bool reordered = false;  ///< held back, delivered after the next frame of its direction
   double delay_s = 0.0;    ///< extra delay [s] (Commands)
 };
 
@@ -67,7 +70,8 @@ constexpr double UniformOf(uint64_t seed, LinkDirection d, uint64_t index, uint6
   return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
 }
 
-enum Salt : uint64_t { kLoss = 11, kBurst = 12, kCorrupt = 13, kFlip = 14, kDup = 15, kJitter = 16 };
+enum Salt : uint64_t { kLoss = 11, kBurst = 12, kCorrupt = 13, kFlip = 14, kDup = 15,
+                      kJitter = 16, kReorder = 17 };
 
 }  // namespace internal
 
@@ -93,8 +97,11 @@ enum Salt : uint64_t { kLoss = 11, kBurst = 12, kCorrupt = 13, kFlip = 14, kDup 
     f.corrupt = true;
     f.flip_bit = static_cast<uint8_t>(UniformOf(c.seed, d, k, internal::kFlip) * 64.0);
   }
-  f.duplicate =
-      c.duplicate_share > 0 && UniformOf(c.seed, d, k, internal::kDup) < c.duplicate_share;
+  f.reordered =
+      c.reorder_share > 0 && UniformOf(c.seed, d, k, internal::kReorder) < c.reorder_share;
+  // A held-back frame is delivered once, late (not also duplicated).
+  f.duplicate = !f.reordered && c.duplicate_share > 0 &&
+                UniformOf(c.seed, d, k, internal::kDup) < c.duplicate_share;
   if (d == LinkDirection::kCommand) {
     f.delay_s = c.delay_s + c.jitter_s * UniformOf(c.seed, d, k, internal::kJitter);
   }
@@ -108,8 +115,11 @@ struct SensorFaultConfig {
   double stuck_s = 0.0;        ///< ... for this long [s]; 0: never
   double spike_at_s = -1.0;    ///< one period whose reading is off by spike_rad; < 0: none
   double spike_rad = 0.0;      ///< [rad]
+  double nan_from_s = 0.0;     ///< the sensor has no valid reading (NaN) from here ...
+  double nan_s = 0.0;          ///< ... for this long [s]; 0: never. The State says
+                               ///< "not available"; the firmware must not step on it.
 
-  [[nodiscard]] bool active() const { return stuck_s > 0 || spike_at_s >= 0; }
+  [[nodiscard]] bool active() const { return stuck_s > 0 || spike_at_s >= 0 || nan_s > 0; }
 };
 
 /// How the drive reacts when its commands stop (moteus' timeout modes,

@@ -79,20 +79,29 @@ inline constexpr double kVelocityScale = 1e4;  ///< raw per rad/s (LSB 1e-4 rad/
 inline constexpr double kTorqueScale = 1e6;    ///< raw per N·m (LSB 1e-6 N·m)
 inline constexpr double kDeltaScale = 1e4;     ///< raw per unit of delta (LSB 1e-4)
 
-inline constexpr int64_t kPositionRawMin = -(int64_t{1} << 27);  // int28
+// Position and Velocity keep their field's lowest value for "not available"
+// (the sensor has no valid reading: a NaN or inf is sent as it, and decodes
+// to NaN; DBC VAL_ "NotAvailable"), as J1939 and CANopen reserve one for an
+// error indicator. Their valid range is symmetric (protocol 3).
+inline constexpr int64_t kPositionRawNotAvailable = -(int64_t{1} << 27);  // int28
+inline constexpr int64_t kPositionRawMin = kPositionRawNotAvailable + 1;
 inline constexpr int64_t kPositionRawMax = (int64_t{1} << 27) - 1;
-inline constexpr int64_t kVelocityRawMin = -(int64_t{1} << 23);  // int24
+inline constexpr int64_t kVelocityRawNotAvailable = -(int64_t{1} << 23);  // int24
+inline constexpr int64_t kVelocityRawMin = kVelocityRawNotAvailable + 1;
 inline constexpr int64_t kVelocityRawMax = (int64_t{1} << 23) - 1;
 inline constexpr int64_t kTorqueRawMin = std::numeric_limits<int32_t>::min();
 inline constexpr int64_t kTorqueRawMax = std::numeric_limits<int32_t>::max();
 inline constexpr int64_t kDeltaRawMin = 1;  // delta valid in (0, 1]
 inline constexpr int64_t kDeltaRawMax = 10000;
+inline constexpr double kShareScale = 1e4;   ///< raw per unit of a share (LSB 1e-4)
+inline constexpr int64_t kShareRawMax = 10000;  // a share is in [0, 1]
 
 /// What an encoder did with the values it was given.
 enum class EncodeStatus : uint8_t {
   kOk = 0,
   kSaturated = 1,  ///< a value was outside its field and was clamped to the limit
-  kNotFinite = 2,  ///< a value was NaN/inf; 0 (or the low limit) was sent instead
+  kNotFinite = 2,  ///< a value was NaN/inf; sent as the field's "not available" value where
+                   ///< it has one (Position, Velocity), else 0 (or the low limit)
   kBadNode = 3,    ///< node id > 15: nothing was written
 };
 
@@ -111,6 +120,8 @@ struct FieldInfo {
   int64_t raw_max;     ///< largest (DBC max = raw_max / scale)
   const char* const* bit_names;  ///< flags byte: DBC signal of bit i (one bit, unsigned)
   uint8_t bit_count;             ///< named bits (the others are carried, not described)
+  /// raw_min - 1 means "not available" (a physical NaN); DBC VAL_ "NotAvailable".
+  bool has_not_available = false;
 
   constexpr bool is_flags() const { return bit_names != nullptr; }
 };
@@ -138,6 +149,11 @@ constexpr FieldInfo Scaled(const char* name, uint8_t start, uint8_t length, bool
                            double scale, int64_t raw_min, int64_t raw_max) {
   return {name, start, length, is_signed, scale, raw_min, raw_max, nullptr, 0};
 }
+/// A physical signal whose raw value raw_min - 1 says "not available" (NaN).
+constexpr FieldInfo ScaledOrNotAvailable(const char* name, uint8_t start, uint8_t length,
+                                         double scale, int64_t raw_min, int64_t raw_max) {
+  return {name, start, length, true, scale, raw_min, raw_max, nullptr, 0, true};
+}
 /// An unsigned integer or enum signal, valid in [raw_min, raw_max].
 constexpr FieldInfo Integer(const char* name, uint8_t start, uint8_t length, int64_t raw_min,
                             int64_t raw_max) {
@@ -160,8 +176,8 @@ inline constexpr FieldInfo kVersionField = Integer("ProtocolVersion", 56, 8, 0, 
 // counter = step mod 16.
 
 struct StateMsg {
-  double position_rad = 0.0;    // [rad], |x| <= 134.217727
-  double velocity_rad_s = 0.0;  // [rad/s], |x| <= 838.8607
+  double position_rad = 0.0;    // [rad], |x| <= 134.217727; NaN: not available
+  double velocity_rad_s = 0.0;  // [rad/s], |x| <= 838.8607; NaN: not available
   uint8_t counter = 0;          // 0..15
 };
 
@@ -170,16 +186,24 @@ struct StateMsg {
 /// scales them in its own scalar (the control task: float or Q16 on the MCU,
 /// no double arithmetic; double on the host gives exactly StateMsg's values).
 struct StateRawMsg {
-  int32_t position_raw = 0;  // [1e-6 rad]
-  int32_t velocity_raw = 0;  // [1e-4 rad/s]
+  int32_t position_raw = 0;  // [1e-6 rad]; kPositionRawNotAvailable: no valid reading
+  int32_t velocity_raw = 0;  // [1e-4 rad/s]; kVelocityRawNotAvailable: no valid reading
   uint8_t counter = 0;       // 0..15
 };
+
+/// Both readings valid (neither is the "not available" value: the plant's
+/// sensor had no valid reading, e.g. NaN).
+[[nodiscard]] constexpr bool ReadingsAvailable(const StateRawMsg& s) {
+  return s.position_raw != kPositionRawNotAvailable && s.velocity_raw != kVelocityRawNotAvailable;
+}
 
 inline constexpr std::array<FieldInfo, 4> kStateFields = {{
     internal::kCrcField,
     internal::kCounterField,
-    internal::Scaled("Position", 12, 28, true, kPositionScale, kPositionRawMin, kPositionRawMax),
-    internal::Scaled("Velocity", 40, 24, true, kVelocityScale, kVelocityRawMin, kVelocityRawMax),
+    internal::ScaledOrNotAvailable("Position", 12, 28, kPositionScale, kPositionRawMin,
+                                   kPositionRawMax),
+    internal::ScaledOrNotAvailable("Velocity", 40, 24, kVelocityScale, kVelocityRawMin,
+                                   kVelocityRawMax),
 }};
 
 // ---------------------------------------------------------------------------
@@ -227,28 +251,34 @@ inline constexpr std::array<FieldInfo, 6> kCommandFields = {{
 }};
 
 // ---------------------------------------------------------------------------
-// FaultInject (tool -> plant), id 0x03, DLC 4
-// mode 0: clear the override, follow the scenario's delta schedule (delta sent
-//         as 1.0, decoded as 1.0 whatever it was)
-// mode 1: override delta with the given value
-// delta must be in (0, 1] (raw 1..10000) in both modes, else kOutOfRange.
+// FaultInject (tool -> plant), id 0x03, DLC 6
+// mode 0: clear every live override: follow the scenario's delta schedule and
+//         its [fault.bus] loss share (delta sent as 1.0, loss share as 0)
+// mode 1: override delta with the given value (loss share sent as 0)
+// mode 2: override the fault stage's random loss share of State and Command
+//         frames (seeded like [fault.bus]; delta sent as 1.0; 0 = no loss)
+// delta must be in (0, 1] (raw 1..10000) and the loss share in [0, 1] (raw
+// 0..10000) in every mode, else kOutOfRange.
 
 enum class FaultMode : uint8_t {
   kFollowSchedule = 0,
   kOverrideDelta = 1,
+  kOverrideLinkLoss = 2,
 };
 
 struct FaultInjectMsg {
   FaultMode mode = FaultMode::kFollowSchedule;
-  double delta = 1.0;   // actuator effectiveness, (0, 1]; used when mode = kOverrideDelta
-  uint8_t counter = 0;  // 0..15
+  double delta = 1.0;       // actuator effectiveness, (0, 1]; used when mode = kOverrideDelta
+  uint8_t counter = 0;      // 0..15
+  double loss_share = 0.0;  // [0, 1]; used when mode = kOverrideLinkLoss
 };
 
-inline constexpr std::array<FieldInfo, 4> kFaultInjectFields = {{
+inline constexpr std::array<FieldInfo, 5> kFaultInjectFields = {{
     internal::kCrcField,
     internal::kCounterField,
-    internal::Integer("Mode", 12, 4, 0, static_cast<uint8_t>(FaultMode::kOverrideDelta)),
+    internal::Integer("Mode", 12, 4, 0, static_cast<uint8_t>(FaultMode::kOverrideLinkLoss)),
     internal::Scaled("Delta", 16, 16, false, kDeltaScale, kDeltaRawMin, kDeltaRawMax),
+    internal::Scaled("LossShare", 32, 16, false, kShareScale, 0, kShareRawMax),
 }};
 
 // ---------------------------------------------------------------------------
@@ -358,7 +388,7 @@ struct MessageInfo {
 inline constexpr std::array<MessageInfo, 6> kMessages = {{
     {MessageId::kState, 8, kStateDataId, "State", TableOf(kStateFields)},
     {MessageId::kCommand, 8, kCommandDataId, "Command", TableOf(kCommandFields)},
-    {MessageId::kFaultInject, 4, kFaultInjectDataId, "FaultInject", TableOf(kFaultInjectFields)},
+    {MessageId::kFaultInject, 6, kFaultInjectDataId, "FaultInject", TableOf(kFaultInjectFields)},
     {MessageId::kRunControl, 8, kRunControlDataId, "RunControl", TableOf(kRunControlFields)},
     {MessageId::kPlantStatus, 8, kPlantStatusDataId, "PlantStatus", TableOf(kPlantStatusFields)},
     {MessageId::kFirmwareStatus, 8, kFirmwareStatusDataId, "FirmwareStatus",
@@ -447,7 +477,29 @@ constexpr void PutRaw(uint64_t& word, int64_t raw) {
 template <typename Field>
 constexpr bool InRange(uint64_t word) {
   const int64_t raw = GetRaw<Field>(word);
+  if (Field::kField.has_not_available && raw == Field::kField.raw_min - 1) return true;
   return raw >= Field::kField.raw_min && raw <= Field::kField.raw_max;
+}
+
+/// The raw value a physical value is sent as: ToRaw, or "not available" for
+/// a NaN/inf where the field has it.
+template <typename Field>
+inline Raw FieldRaw(double value) {
+  constexpr FieldInfo kF = Field::kField;
+  if constexpr (kF.has_not_available) {
+    if (!std::isfinite(value)) return {kF.raw_min - 1, EncodeStatus::kNotFinite};
+  }
+  return ToRaw(value, kF.scale, kF.raw_min, kF.raw_max);
+}
+
+/// The physical value of a raw one: raw / scale, NaN for "not available".
+template <typename Field>
+constexpr double FieldValue(int64_t raw) {
+  constexpr FieldInfo kF = Field::kField;
+  if constexpr (kF.has_not_available) {
+    if (raw == kF.raw_min - 1) return std::numeric_limits<double>::quiet_NaN();
+  }
+  return FromRaw(raw, kF.scale);
 }
 
 // One member <-> one field. A double is a physical value (rounded, saturated
@@ -456,8 +508,7 @@ constexpr bool InRange(uint64_t word) {
 
 template <typename Field>
 inline EncodeStatus PutMember(uint64_t& word, Field /*field*/, double value) {
-  constexpr FieldInfo kF = Field::kField;
-  const Raw raw = ToRaw(value, kF.scale, kF.raw_min, kF.raw_max);
+  const Raw raw = FieldRaw<Field>(value);
   PutRaw<Field>(word, raw.value);
   return raw.status;
 }
@@ -469,7 +520,7 @@ constexpr EncodeStatus PutMember(uint64_t& word, Field /*field*/, T value) {
 
 template <typename Field>
 constexpr void GetMember(uint64_t word, Field /*field*/, double& value) {
-  value = FromRaw(GetRaw<Field>(word), Field::kField.scale);
+  value = FieldValue<Field>(GetRaw<Field>(word));
 }
 template <typename Field, typename T>
 constexpr void GetMember(uint64_t word, Field /*field*/, T& value) {
@@ -481,10 +532,9 @@ constexpr void GetMember(uint64_t word, Field /*field*/, T& value) {
 /// is rejected by the receiver, not mapped to another).
 template <typename Field>
 inline void QuantizeMember(Field /*field*/, double& value, EncodeStatus& status) {
-  constexpr FieldInfo kF = Field::kField;
-  const Raw raw = ToRaw(value, kF.scale, kF.raw_min, kF.raw_max);
+  const Raw raw = FieldRaw<Field>(value);
   status = Worse(status, raw.status);
-  value = FromRaw(raw.value, kF.scale);
+  value = FieldValue<Field>(raw.value);
 }
 template <typename Field, typename T>
 constexpr void QuantizeMember(Field /*field*/, T& value, EncodeStatus& /*status*/) {
@@ -552,12 +602,13 @@ template <>
 struct Layout<FaultInjectMsg> : LayoutOf<MessageId::kFaultInject> {
   template <typename M>
   static constexpr auto Members(M& m) {
-    return std::tie(m.counter, m.mode, m.delta);
+    return std::tie(m.counter, m.mode, m.delta, m.loss_share);
   }
   /// Mode kFollowSchedule sends (and decodes as) delta 1.0, no fault, so that
   /// every valid frame has delta in (0, 1].
   static constexpr void ToWire(FaultInjectMsg& m) {
     if (m.mode != FaultMode::kOverrideDelta) m.delta = 1.0;
+    if (m.mode != FaultMode::kOverrideLinkLoss) m.loss_share = 0.0;
   }
   static constexpr void FromWire(FaultInjectMsg& m) { ToWire(m); }
 };

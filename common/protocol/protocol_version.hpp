@@ -17,12 +17,16 @@
 //      answers (binding with EchoCounter); RunControl bits 48..63 (were reserved)
 //      = RunNonce, chosen by the plant per run, a stop must carry the start's;
 //      PlantStatus flag bit 3 = CommandTimeout (the plant's supervision reacted).
+//   3  State Position and Velocity: the field's lowest raw value (-2^27, -2^23)
+//      = NotAvailable (the sensor has no valid reading; decodes to NaN), the
+//      valid range is symmetric; FaultInject DLC 6, Mode 2 = OverrideLinkLoss
+//      with LossShare in bits 32..47 (mode 0 also clears it).
 #pragma once
 
 #include <cstdint>
 
 namespace hil::protocol {
 
-inline constexpr uint8_t kProtocolVersion = 2;
+inline constexpr uint8_t kProtocolVersion = 3;
 
 }  // namespace hil::protocol

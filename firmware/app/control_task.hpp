@@ -32,6 +32,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
 #include "common/protocol/e2e.hpp"
 #include "common/protocol/messages.hpp"
@@ -74,6 +75,7 @@ struct TaskCounters {
   uint64_t safe_entries = 0;      // times the safe state was entered
   uint64_t safe_exits = 0;        // times it was left after safe_recovery healthy periods
   uint64_t rejected_by_controller = 0;
+  uint64_t readings_unavailable = 0;  // States whose sensor had no valid reading (NaN)
   uint64_t frames_ignored = 0;    // valid frames not meant for us (other ids)
   uint64_t state_conflicts = 0;   // a second, different State under a counter already used
   uint64_t stops_unbound = 0;     // RunControl stop/start frames with another run's nonce
@@ -84,7 +86,10 @@ struct TaskCounters {
 // Optional per-step hook for the host (logging into a preallocated buffer).
 class StepObserver {
  public:
-  virtual void OnStep(uint32_t step, const ControlLawOutput& out) = 0;
+  // Once per State answered: a law step (out), or a real-time period held in
+  // the safe state without one (u = 0, θ̂ as it is). safe: the task's safe
+  // state after it.
+  virtual void OnStep(uint32_t step, const ControlLawOutput& out, bool safe) = 0;
 
  protected:
   ~StepObserver() = default;
@@ -269,11 +274,22 @@ class ControlTask {
   void StepOn(const protocol::StateRawMsg& s) {
     const bool lockstep = start_command_ == protocol::RunCommand::kStartLockstep;
     if (lockstep) step_ = state_step_;
-    // The State's integers straight to S (double: exactly StateMsg's values).
-    const control::Measurement<S> meas{
-        math::FromScaled<S>(s.position_raw, static_cast<int32_t>(protocol::kPositionScale)),
-        math::FromScaled<S>(s.velocity_raw, static_cast<int32_t>(protocol::kVelocityScale))};
-    const ControlLawOutput out = law_.Compute(step_, meas);
+    ControlLawOutput out;
+    if (protocol::ReadingsAvailable(s)) {
+      // The State's integers straight to S (double: exactly StateMsg's values).
+      const control::Measurement<S> meas{
+          math::FromScaled<S>(s.position_raw, static_cast<int32_t>(protocol::kPositionScale)),
+          math::FromScaled<S>(s.velocity_raw, static_cast<int32_t>(protocol::kVelocityScale))};
+      out = law_.Compute(step_, meas);
+      if (observer_) {
+        for (int j = 0; j < 4; ++j) last_theta_hat_[j] = out.theta_hat[j];
+      }
+    } else {
+      // "Not available" (the plant's sensor had no valid reading): the law is
+      // not stepped on it; the task answers from its safe state, u = 0.
+      ++counters_.readings_unavailable;
+      out = RejectedOutput();
+    }
     if (!lockstep) ++step_;
     steps_taken_ = true;
     ++counters_.steps;
@@ -293,7 +309,19 @@ class ControlTask {
     command_.echo_counter = s.counter;
     command_.state_digest = latest_digest_;
     command_.counter = protocol::NextCounter(command_.counter);
-    if (observer_) observer_->OnStep(lockstep ? step_ : step_ - 1, out);
+    if (observer_) observer_->OnStep(lockstep ? step_ : step_ - 1, out, safe_);
+  }
+
+  // What the observer sees for a State the law was not stepped on: u = 0,
+  // the estimates as they are (kept since the last step), no reference.
+  ControlLawOutput RejectedOutput() const {
+    constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+    return ControlLawOutput{0.0,
+                            {last_theta_hat_[0], last_theta_hat_[1], last_theta_hat_[2],
+                             last_theta_hat_[3]},
+                            kNan,
+                            kNan,
+                            control::StepStatus::kRejectedInput};
   }
 
   // Safe state, real time: answer the State with u = 0 without stepping the
@@ -305,6 +333,7 @@ class ControlTask {
     command_.echo_counter = s.counter;
     command_.state_digest = latest_digest_;
     command_.counter = protocol::NextCounter(command_.counter);
+    if (observer_) observer_->OnStep(step_ - 1, RejectedOutput(), true);
   }
 
   bool SendCommand() {
@@ -374,6 +403,7 @@ class ControlTask {
   bool safe_ = false;
   uint32_t recovery_needed_ = 10;  // healthy periods that end this safe state
   bool input_rejected_ = false;
+  double last_theta_hat_[4] = {0, 0, 0, 0};  // observer only: θ̂ of the last law step
   bool overrun_flag_ = false;
   bool e2e_fault_ = false;
 };

@@ -197,6 +197,8 @@ hil::host::Json TimingJson(const hil::plant::PlantNodeStats& st,
   e2e["over_limit"] = st.commands_over_limit;
   e2e["bound_rejected"] = st.bound_commands_rejected;
   e2e["states_lost_by_fault_stage"] = st.states_lost_by_stage;
+  e2e["states_reordered_by_fault_stage"] = st.states_reordered_by_stage;
+  e2e["commands_reordered_by_fault_stage"] = st.commands_reordered_by_stage;
   timing["e2e_commands"] = e2e;
   timing["supervision"] = hil::host::Json{
       {"periods_without_command", st.periods_without_command},

@@ -73,6 +73,10 @@ void PlantNode::SendState() {
     const StateOut out = plant_.StateFrames();
     for (int i = 0; i < out.copies; ++i) Send(out.frame);
     own_.states_sent += out.copies;  // frames on the bus (the record's count)
+    if (out.has_late) {
+      Send(out.late);
+      ++own_.states_sent;
+    }
     return;
   } else {
     // Real time: +1 per State sent, so that periods the plant integrated
@@ -83,7 +87,7 @@ void PlantNode::SendState() {
     protocol::CanFrame f = StateFrameOf(plant_.emulator(), node_, c);
     plant_.port().NoteStateSent(c, f.data[0], false);
     // The seeded fault stage, real time: the fate of the index-th State.
-    const model::BusFaultConfig& bf = plant_.emulator().config().bus_faults;
+    const model::BusFaultConfig& bf = plant_.emulator().bus_faults();
     const model::FrameFate fate =
         bf.active() ? model::FateOf(bf, model::LinkDirection::kState, index,
                                     plant_.emulator().time_s())
@@ -93,9 +97,21 @@ void PlantNode::SendState() {
       return;
     }
     if (fate.corrupt) LockstepPlant::FlipBit(f, fate.flip_bit);
+    if (fate.reordered) {
+      // Held back: it follows the next State (which goes out first).
+      held_state_ = f;
+      has_held_state_ = true;
+      ++own_.states_reordered_by_stage;
+      return;
+    }
     Send(f);
     if (fate.duplicate) {
       Send(f);
+      ++own_.states_sent;
+    }
+    if (has_held_state_) {
+      Send(held_state_);
+      has_held_state_ = false;
       ++own_.states_sent;
     }
   }
@@ -148,12 +164,19 @@ void PlantNode::AcceptRealTime(const protocol::CanFrame& frame) {
   // in the plant's current period.
   protocol::CanFrame f = frame;
   model::FrameFate fate{};
-  const model::BusFaultConfig& bf = plant_.emulator().config().bus_faults;
+  const model::BusFaultConfig& bf = plant_.emulator().bus_faults();
   if (bf.active() && phase_ == Phase::kRunning && plant_.IsBoundCommand(f)) {
     fate = model::FateOf(bf, model::LinkDirection::kCommand, plant_.emulator().step(),
                          plant_.emulator().time_s());
     if (fate.lost) return;
     if (fate.corrupt) LockstepPlant::FlipBit(f, fate.flip_bit);
+    if (fate.reordered && !has_held_command_) {
+      // Held back: offered after the next bound Command (out of order).
+      held_command_ = f;
+      has_held_command_ = true;
+      ++own_.commands_reordered_by_stage;
+      return;
+    }
   }
   protocol::CommandMsg c{};
   const bool accepted = plant_.port().Accept(f, plant_.emulator(), c);
@@ -164,6 +187,13 @@ void PlantNode::AcceptRealTime(const protocol::CanFrame& frame) {
   if (accepted) {
     plant_.port().ForgetUpTo(c.echo_counter);
     ApplyRealTime(f, c, fate.delay_s);
+  }
+  if (has_held_command_ && accepted) {
+    // The held-back Command now arrives after its successor: it answers a
+    // State already answered (or older), so the port refuses it (stale).
+    has_held_command_ = false;
+    protocol::CommandMsg late{};
+    (void)plant_.port().Accept(held_command_, plant_.emulator(), late);
   }
 }
 

@@ -68,6 +68,8 @@ struct PlantNodeStats {
   uint64_t safe_periods = 0;        // supervision: periods under the safe reaction
   uint64_t safe_entries = 0;        // times the safe reaction began
   uint64_t states_lost_by_stage = 0;  // lockstep: States the fault stage kept from the firmware
+  uint64_t states_reordered_by_stage = 0;    // real time: held back, sent after the next
+  uint64_t commands_reordered_by_stage = 0;  // real time: held back, offered after the next
   int64_t first_safe_step = -1;     // first period under the safe reaction (-1: none)
   int64_t last_command_step = -1;   // last period a fresh Command was applied in (-1: none)
   uint16_t run_nonce = 0;           // this run's RunControl nonce
@@ -170,6 +172,11 @@ class PlantNode {
   bool answered_in_period_ = false;    // real time: ... and it answered the newest State
   uint32_t missed_ = 0;                // real time: periods in a row without one
   uint16_t nonce_ = 0;                 // this run's RunControl nonce
+  // Real time, fault stage: frames held back to arrive after their successor.
+  protocol::CanFrame held_state_{};
+  bool has_held_state_ = false;
+  protocol::CanFrame held_command_{};
+  bool has_held_command_ = false;
   std::vector<double> latencies_;      // reserved before the run
   std::vector<double> wake_latencies_;  // reserved before the run [s]
 };

@@ -24,10 +24,14 @@
 namespace hil::plant {
 
 /// What one lockstep period's State became on its way out through the
-/// fault stage: `copies` frames to send (0: lost, 2: duplicated).
+/// fault stage: `copies` frames to send (0: lost or held back, 2:
+/// duplicated), then, if has_late, the State the stage held back in the
+/// period before (it arrives after its successor: reordered).
 struct StateOut {
   protocol::CanFrame frame{};
   uint8_t copies = 1;
+  bool has_late = false;
+  protocol::CanFrame late{};
 };
 
 class LockstepPlant {
@@ -55,20 +59,44 @@ class LockstepPlant {
   [[nodiscard]] StateOut StateFrames() {
     StateOut out;
     out.frame = StateFrameOf(emulator_, port_.node_id(), protocol::CounterOf(emulator_.step()));
-    if (!state_sent_) {
+    const bool first = !state_sent_;
+    if (first) {
       state_digest_ = out.frame.data[0];
       port_.NoteStateSent(protocol::CounterOf(emulator_.step()), state_digest_, true);
       state_fate_ = FateOf(model::LinkDirection::kState);
-      expect_answer_ = DeliverToFirmwareView(out.frame, state_fate_);
+      // Held back, State k reaches the firmware only after State k + 1.
+      expect_answer_ = !state_fate_.reordered && DeliverToFirmwareView(out.frame, state_fate_);
+    }
+    state_sent_ = true;
+    if (state_fate_.lost || state_fate_.reordered) out.copies = 0;
+    if (state_fate_.corrupt) FlipBit(out.frame, state_fate_.flip_bit);
+    if (state_fate_.duplicate) out.copies = 2;
+    if (first) {
+      if (late_state_) {
+        // Last period's held-back State, after this one. The firmware's check
+        // sees an old counter; should it take it as new all the same (a
+        // counter gap tolerated up to 15), it steps on it and answers the
+        // old State: this period gets no fresh Command either way.
+        out.has_late = true;
+        out.late = late_state_frame_;
+        late_state_ = false;
+        if (DeliverToFirmwareView(out.late, model::FrameFate{})) expect_answer_ = false;
+      }
+      if (state_fate_.reordered) {
+        late_state_ = true;
+        late_state_frame_ = out.frame;
+      }
+      if (late_command_) {
+        // Last period's held-back Command arrives after State k + 1 was
+        // sent: it answers a State no longer answerable (stale, counted).
+        late_command_ = false;
+        (void)OfferOne(late_command_frame_);
+      }
       if (!expect_answer_) {
         decided_ = true;
         ++states_unanswerable_;
       }
     }
-    state_sent_ = true;
-    if (state_fate_.lost) out.copies = 0;
-    if (state_fate_.corrupt) FlipBit(out.frame, state_fate_.flip_bit);
-    if (state_fate_.duplicate) out.copies = 2;
     return out;
   }
 
@@ -85,14 +113,19 @@ class LockstepPlant {
         IsBoundCommand(f)) {
       command_fate_done_ = true;
       command_fate_ = FateOf(model::LinkDirection::kCommand);
-      if (command_fate_.lost) {
-        decided_ = true;
-        ++stage_gap_;
-        return false;
-      }
       if (command_fate_.corrupt) {
         FlipBit(g, command_fate_.flip_bit);
         ++stage_gap_;
+      }
+      if (command_fate_.lost || command_fate_.reordered) {
+        // Lost, or held back until after the next State (then stale).
+        decided_ = true;
+        if (!command_fate_.corrupt) ++stage_gap_;
+        if (command_fate_.reordered) {
+          late_command_ = true;
+          late_command_frame_ = g;
+        }
+        return false;
       }
       if (command_fate_.duplicate) copies = 2;
     }
@@ -174,11 +207,11 @@ class LockstepPlant {
   }
 
  private:
-  [[nodiscard]] bool stage_on() const { return emulator_.config().bus_faults.active(); }
+  [[nodiscard]] bool stage_on() const { return emulator_.bus_faults().active(); }
 
   [[nodiscard]] model::FrameFate FateOf(model::LinkDirection d) const {
     if (!stage_on()) return model::FrameFate{};
-    return model::FateOf(emulator_.config().bus_faults, d, emulator_.step(), emulator_.time_s());
+    return model::FateOf(emulator_.bus_faults(), d, emulator_.step(), emulator_.time_s());
   }
 
 
@@ -241,6 +274,10 @@ class LockstepPlant {
   bool expect_answer_ = true;
   bool state_sent_ = false;
   bool command_fate_done_ = false;
+  bool late_state_ = false;  // a State held back by the stage, to follow the next one
+  protocol::CanFrame late_state_frame_{};
+  bool late_command_ = false;  // a bound Command held back, offered after the next State
+  protocol::CanFrame late_command_frame_{};
 };
 
 }  // namespace hil::plant

@@ -13,6 +13,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "common/model/actuator_model.hpp"
 #include "common/model/fault_schedule.hpp"
@@ -49,7 +50,7 @@ class PlantEmulator {
   static constexpr std::size_t kMaxPending = 64;
 
   explicit PlantEmulator(const PlantEmulatorConfig& config)
-      : config_(config), state_(config.initial) {}
+      : config_(config), state_(config.initial), bus_faults_(config.bus_faults) {}
 
   // t_k = k·T_s (a product, never an accumulated sum, so every process that
   // runs the same scenario computes the same instants).
@@ -85,6 +86,21 @@ class PlantEmulator {
   void ClearDeltaOverride() { override_active_ = false; }
   [[nodiscard]] bool delta_override_active() const { return override_active_; }
 
+  // Live fault injection: the fault stage drops State and Command frames at
+  // random at `share` (seeded as [fault.bus]) from the next frame on, until
+  // cleared (back to the scenario's [fault.bus] loss_share).
+  void SetLinkLossOverride(double share) {
+    bus_faults_.loss_share = share;
+    loss_override_active_ = true;
+  }
+  void ClearLinkLossOverride() {
+    bus_faults_.loss_share = config_.bus_faults.loss_share;
+    loss_override_active_ = false;
+  }
+  [[nodiscard]] bool link_loss_override_active() const { return loss_override_active_; }
+  // The fault stage in effect: [fault.bus] with the live override, if any.
+  [[nodiscard]] const model::BusFaultConfig& bus_faults() const { return bus_faults_; }
+
   // Supervision: while on, the drive ignores the held command and applies its
   // safe reaction torque (computed from its own state at each period's start).
   void SetSafeReaction(bool on) { safe_reaction_ = on; }
@@ -105,6 +121,11 @@ class PlantEmulator {
     }
     if (f.spike_at_s >= 0 && t >= f.spike_at_s && t < f.spike_at_s + config_.period_s) {
       s.position_rad += f.spike_rad;
+    }
+    if (f.nan_s > 0 && t >= f.nan_from_s && t < f.nan_from_s + f.nan_s) {
+      // No valid reading: the State carries "not available" for both.
+      s.position_rad = std::numeric_limits<double>::quiet_NaN();
+      s.velocity_rad_s = std::numeric_limits<double>::quiet_NaN();
     }
     return s;
   }
@@ -177,6 +198,8 @@ class PlantEmulator {
   std::size_t pending_count_ = 0;
   bool override_active_ = false;
   double override_delta_ = 1.0;
+  model::BusFaultConfig bus_faults_;
+  bool loss_override_active_ = false;
   bool safe_reaction_ = false;
   bool stuck_captured_ = false;
   model::PlantState stuck_value_{};

@@ -149,8 +149,11 @@ class PlantPort {
         if (!protocol::IsNewData(r)) return false;
         if (fi.mode == protocol::FaultMode::kOverrideDelta) {
           emulator.SetDeltaOverride(fi.delta);
+        } else if (fi.mode == protocol::FaultMode::kOverrideLinkLoss) {
+          emulator.SetLinkLossOverride(fi.loss_share);
         } else {
           emulator.ClearDeltaOverride();
+          emulator.ClearLinkLossOverride();
         }
         ++counters_.fault_frames_applied;
         return false;

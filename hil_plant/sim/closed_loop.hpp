@@ -27,7 +27,7 @@ namespace hil::plant {
 // Keeps the estimates of the latest controller step, for the log.
 class LatestStep final : public app::StepObserver {
  public:
-  void OnStep(uint32_t /*step*/, const control::ControlLawOutput& out) override {
+  void OnStep(uint32_t /*step*/, const control::ControlLawOutput& out, bool /*safe*/) override {
     for (int j = 0; j < 4; ++j) theta_hat[j] = out.theta_hat[j];
   }
   double theta_hat[4] = {0, 0, 0, 0};
@@ -70,6 +70,7 @@ template <typename S>
     // State k through the seeded fault stage (the same stage hil-plant runs).
     const StateOut out = plant.StateFrames();
     for (int c = 0; c < out.copies; ++c) (void)bus.b().Send(out.frame);
+    if (out.has_late) (void)bus.b().Send(out.late);
     task.Poll();
     (void)task.ServiceLockstep();
     while (bus.b().Receive(f)) (void)plant.Offer(f);

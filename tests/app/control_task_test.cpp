@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "common/config/scenario.hpp"
 #include "common/bus/memory_bus.hpp"
 #include "common/host/alloc_counter.hpp"
@@ -98,6 +100,43 @@ TEST(ControlTaskLockstep, RepeatedStateGetsTheSameCommandWithoutSteppingAgain) {
   EXPECT_EQ(h.task.counters().states_repeated, 1u);
   EXPECT_EQ(again.counter, first.counter);
   EXPECT_EQ(again.u_Nm, first.u_Nm);
+}
+
+// The plant's sensor has no valid reading (NaN, sent as NotAvailable): the
+// task does not step the law on it, counts it, answers u = 0 from its safe
+// state with InputRejected, and steps again on the next valid reading.
+TEST(ControlTaskLockstep, NotAvailableReadingIsCountedAnsweredSafeAndNeverSteppedOn) {
+  Harness h(Example2());
+  h.Start(protocol::RunCommand::kStartLockstep);
+  h.SendState(0.1, 0.0, 0);
+  h.task.Poll();
+  ASSERT_TRUE(h.task.ServiceLockstep());
+  protocol::CommandMsg c{};
+  ASSERT_TRUE(h.NextCommand(c));
+  ASSERT_NE(c.u_Nm, 0.0);
+  CanFrame f{};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_EQ(protocol::Encode(protocol::StateMsg{nan, nan, 1}, 0, f),
+            protocol::EncodeStatus::kNotFinite);
+  h.SendFromPlant(f);
+  h.task.Poll();
+  ASSERT_TRUE(h.task.ServiceLockstep());
+  ASSERT_TRUE(h.NextCommand(c));
+  EXPECT_EQ(c.echo_counter, 1);
+  EXPECT_EQ(c.u_Nm, 0.0);
+  EXPECT_NE(c.flags & protocol::kFwFlagSafeState, 0);
+  EXPECT_NE(c.flags & protocol::kFwFlagInputRejected, 0);
+  EXPECT_EQ(h.task.counters().readings_unavailable, 1u);
+  EXPECT_EQ(h.task.counters().rejected_by_controller, 1u);
+  // A valid reading again: stepped on, out of the safe state.
+  h.SendState(0.1, 0.0, 2);
+  h.task.Poll();
+  ASSERT_TRUE(h.task.ServiceLockstep());
+  ASSERT_TRUE(h.NextCommand(c));
+  EXPECT_EQ(c.flags & protocol::kFwFlagSafeState, 0);
+  EXPECT_NE(c.u_Nm, 0.0);
+  EXPECT_EQ(h.task.counters().readings_unavailable, 1u);
+  EXPECT_EQ(h.task.counters().steps, 3u);
 }
 
 // A State on the State id before the start (a flood frame that happened to

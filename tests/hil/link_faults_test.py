@@ -129,6 +129,35 @@ def cmd_loss(a):
           f"{lost} States and {e2e['lost_frames']} Commands lost)")
     check(e2e["states_lost_by_fault_stage"] > 0 and e2e["ok_some_lost"] > 0,
           "the stage lost States and Commands, and both ends counted it")
+
+    # Reordering and a NaN sensor (20 ms at t = 3 s), no loss: lockstep over
+    # vcan0 bit-identical to hil-sim, the firmware never stepped on the
+    # NotAvailable readings (it counted each), Commands held back were stale.
+    other = derive(a.scenario, work, "reorder_nan", {"loss_share": "0.0", "reorder_share": "0.1"})
+    with open(other) as f:
+        text = f.read()
+    text = re.sub(r"^# \[fault\.sensor\]", "[fault.sensor]", text, flags=re.M)
+    text = re.sub(r"^# (nan_from_s = )[^\n#]*", r"\g<1>3.0 ", text, flags=re.M)
+    text = re.sub(r"^# (nan_s = )[^\n#]*", r"\g<1>0.02 ", text, flags=re.M)
+    with open(other, "w") as f:
+        f.write(text)
+    s3, hil2 = os.path.join(work, "sim3"), os.path.join(work, "hil2")
+    sim(other, s3, a.duration)
+    prc, frc = H.run_pair(other, hil2, "lockstep", a.duration)
+    check(prc == 0 and frc == 0, f"lockstep, reordered + NaN sensor: exits 0 ({prc}, {frc})")
+    H.hil_report(hil2)
+    show_first_difference(s3, hil2)
+    check(log_bytes(hil2) == log_bytes(s3),
+          "lockstep over vcan0 with reordering and a NaN sensor is bit-identical to hil-sim's")
+    with open(os.path.join(hil2, "firmware.json")) as f:
+        fw2 = json.load(f)
+    e2e2 = H.read_metrics(hil2)["timing"]["e2e_commands"]
+    report(f"reorder+nan: firmware readings_unavailable {fw2['readings_unavailable']}, State E2E "
+           f"{json.dumps(fw2['state_e2e'])}; plant unbound (stale) Commands {e2e2['unbound']}")
+    check(fw2["readings_unavailable"] == 20, "the firmware counted the 20 NotAvailable readings "
+          f"({fw2['readings_unavailable']})")
+    check(fw2["state_e2e"]["wrong_sequence"] > 0 and e2e2["unbound"] > 0,
+          "reordered States were refused as old, held-back Commands as answering no State")
     shutil.rmtree(work, ignore_errors=True)
 
 

@@ -324,24 +324,34 @@ bool SameLog(const SimRun& a, const SimRun& b) {
                      a.log.rows().size() * sizeof(hil::plant::LogRow)) == 0;
 }
 
+// 10 s of `faulty` twice and of `clean` once: the seeded stage repeats
+// exactly, changes the run, keeps RMS x̄ after 5 s within 3x of fault-free
+// and never saturates.
+void ExpectRepeatsWithin3xOfFaultFree(const hil::config::Scenario& faulty,
+                                      const hil::config::Scenario& clean, const char* what,
+                                      SimRun& a, SimRun& c) {
+  SimRun b;
+  RunSim(faulty, 10.0, a);
+  RunSim(faulty, 10.0, b);
+  RunSim(clean, 10.0, c);
+  ASSERT_TRUE(a.ok && b.ok && c.ok) << what << ": no period waited for a frame the stage kept";
+  EXPECT_TRUE(SameLog(a, b)) << what << ": the seeded stage repeats exactly";
+  EXPECT_FALSE(SameLog(a, c)) << what << ": and it did something";
+  const auto ma = a.metrics.Summary(), mc = c.metrics.Summary();
+  ASSERT_TRUE(ma.rms_error_after_5s_rad && mc.rms_error_after_5s_rad);
+  const double ratio = *ma.rms_error_after_5s_rad / *mc.rms_error_after_5s_rad;
+  std::printf("%s: RMS after 5 s %.4e rad vs %.4e fault-free (%.2fx)\n", what,
+              *ma.rms_error_after_5s_rad, *mc.rms_error_after_5s_rad, ratio);
+  EXPECT_LE(ratio, 3.0) << what;
+  EXPECT_EQ(*ma.saturated_fraction, 0.0) << what << ": never saturates";
+}
+
 TEST(FaultStageClosedLoopTest, TenPercentLossRepeatsExactlyAndStaysWithin3xOfFaultFree) {
   const hil::config::Scenario lossy = Load("scenarios/variants/example2_spsd_loss10.toml");
   hil::config::Scenario clean = lossy;
   clean.plant.bus_faults = model::BusFaultConfig{};
-  SimRun a, b, c;
-  RunSim(lossy, 10.0, a);
-  RunSim(lossy, 10.0, b);
-  RunSim(clean, 10.0, c);
-  ASSERT_TRUE(a.ok && b.ok && c.ok) << "no period waited for a frame the stage kept";
-  EXPECT_TRUE(SameLog(a, b)) << "the seeded stage repeats exactly";
-  EXPECT_FALSE(SameLog(a, c)) << "and it did something";
-  const auto ma = a.metrics.Summary(), mc = c.metrics.Summary();
-  ASSERT_TRUE(ma.rms_error_after_5s_rad && mc.rms_error_after_5s_rad);
-  const double ratio = *ma.rms_error_after_5s_rad / *mc.rms_error_after_5s_rad;
-  std::printf("10 %% loss: RMS after 5 s %.4e rad vs %.4e fault-free (%.2fx)\n",
-              *ma.rms_error_after_5s_rad, *mc.rms_error_after_5s_rad, ratio);
-  EXPECT_LE(ratio, 3.0);
-  EXPECT_EQ(*ma.saturated_fraction, 0.0) << "never saturates";
+  SimRun a, c;
+  ExpectRepeatsWithin3xOfFaultFree(lossy, clean, "10 % loss", a, c);
   std::size_t safe = 0;
   for (const auto& row : a.log.rows()) safe += row.plant_safe;
   EXPECT_GT(safe, 0U) << "runs of >= 3 periods without a Command happen at 10 % loss";
@@ -377,6 +387,99 @@ TEST(FaultStageClosedLoopTest, DuplicatesAreNeverAppliedTwiceAndCorruptionIsALos
   RunSim(bad, 2.0, corrupt);
   ASSERT_TRUE(corrupt.ok) << "a corrupted frame is a period without fresh data, no waiting";
   EXPECT_FALSE(SameLog(clean, corrupt));
+}
+
+// Reordering: a held-back frame arrives after its successor. The firmware
+// never steps on the older State after the newer one, the plant never applies
+// the older Command after the newer one: each is a period without fresh
+// data, and the run repeats exactly and stays close to fault-free.
+TEST(FaultStageClosedLoopTest, ReorderedFramesAreNeverAppliedOutOfOrderAndRepeatExactly) {
+  hil::config::Scenario s = Load("scenarios/paper/example2_spsd.toml");
+  hil::config::Scenario re = s;
+  re.plant.bus_faults.reorder_share = 0.1;
+  re.plant.bus_faults.seed = 9;
+  SimRun a, clean;
+  ExpectRepeatsWithin3xOfFaultFree(re, s, "10 % reordered", a, clean);
+
+  // The stepper directly: State 0 held back goes out after State 1, and a
+  // Command for State 0 then is stale, never applied.
+  hil::config::Scenario all = s;
+  all.plant.bus_faults.reorder_share = 1.0;  // every frame held back one period
+  hil::plant::LockstepPlant plant(hil::plant::PlantConfigFor(all, 1e-3), 0, 0.0);
+  const hil::plant::StateOut s0 = plant.StateFrames();
+  EXPECT_EQ(s0.copies, 0) << "held back";
+  EXPECT_FALSE(s0.has_late);
+  EXPECT_TRUE(plant.ready()) << "decided at once: the firmware cannot answer State 0 in time";
+  (void)plant.Advance();
+  const hil::plant::StateOut s1 = plant.StateFrames();
+  EXPECT_EQ(s1.copies, 0);
+  ASSERT_TRUE(s1.has_late) << "State 0 follows, after State 1's slot";
+  EXPECT_EQ(s1.late.data, s0.frame.data);
+  CanFrame f{};
+  ASSERT_EQ(protocol::Encode(protocol::CommandMsg{1.0, 1, 0, 0, s0.frame.data[0]}, 0, f),
+            protocol::EncodeStatus::kOk);
+  EXPECT_FALSE(plant.Offer(f)) << "an answer to State 0 during period 1 is stale";
+  EXPECT_EQ(plant.commands_stale(), 1U);
+  (void)plant.Advance();
+  EXPECT_EQ(plant.commands_applied(), 0U);
+}
+
+// A sensor without a valid reading (NaN) for 50 ms: the State says
+// NotAvailable, the firmware steps on none of them (answers u = 0 from its
+// safe state) and recovers; the log keeps the truth.
+TEST(FaultStageClosedLoopTest, NanSensorIsNotAvailableNeverSteppedOnAndRecovered) {
+  hil::config::Scenario s = Load("scenarios/paper/example2_spsd.toml");
+  hil::config::Scenario nan = s;
+  nan.plant.sensor.nan_from_s = 6.0;
+  nan.plant.sensor.nan_s = 0.05;
+  SimRun clean, r;
+  RunSim(s, 10.0, clean);
+  RunSim(nan, 10.0, r);
+  ASSERT_TRUE(clean.ok && r.ok);
+  std::size_t zero_u = 0, finite = 0;
+  for (const auto& row : r.log.rows()) {
+    finite += std::isfinite(row.x_rad) && std::isfinite(row.xdot_rad_s);
+    if (row.t_s >= 6.0 && row.t_s < 6.05 - 1e-9) {
+      EXPECT_EQ(row.u_Nm, 0.0) << "t = " << row.t_s << ": no step on a NotAvailable reading";
+      zero_u += row.u_Nm == 0.0;
+    }
+  }
+  EXPECT_EQ(zero_u, 50U);
+  EXPECT_EQ(finite, r.log.rows().size()) << "the log keeps the truth";
+  const auto m = r.metrics.Summary(), mc = clean.metrics.Summary();
+  ASSERT_TRUE(m.rms_error_after_5s_rad && mc.rms_error_after_5s_rad);
+  EXPECT_LE(*m.rms_error_after_5s_rad, 3.0 * *mc.rms_error_after_5s_rad) << "recovered";
+  const auto& last = r.log.rows().back();
+  const auto& last_clean = clean.log.rows().back();
+  EXPECT_NEAR(last.x_rad, last_clean.x_rad, 0.05) << "back on the reference after 4 s";
+}
+
+// Live fault injection by CAN frame: a FaultInject with mode 2 sets the
+// stage's loss share from the next frame on; mode 0 clears it.
+TEST(FaultStageClosedLoopTest, LiveLinkLossFrameSetsAndClearsTheStagesLossShare) {
+  hil::config::Scenario s = Load("scenarios/paper/example2_spsd.toml");
+  hil::plant::LockstepPlant plant(hil::plant::PlantConfigFor(s, 1e-3), 0, 0.0);
+  ASSERT_FALSE(plant.emulator().bus_faults().active());
+  CanFrame f{};
+  ASSERT_EQ(protocol::Encode(
+                protocol::FaultInjectMsg{protocol::FaultMode::kOverrideLinkLoss, 1.0, 1, 1.0}, 0,
+                f),
+            protocol::EncodeStatus::kOk);
+  (void)plant.Offer(f);
+  EXPECT_TRUE(plant.emulator().link_loss_override_active());
+  EXPECT_EQ(plant.emulator().bus_faults().loss_share, 1.0);
+  const hil::plant::StateOut lost = plant.StateFrames();
+  EXPECT_EQ(lost.copies, 0) << "loss share 1: every State lost";
+  EXPECT_TRUE(plant.ready());
+  (void)plant.Advance();
+  ASSERT_EQ(protocol::Encode(
+                protocol::FaultInjectMsg{protocol::FaultMode::kFollowSchedule, 1.0, 2, 0.0}, 0,
+                f),
+            protocol::EncodeStatus::kOk);
+  (void)plant.Offer(f);
+  EXPECT_FALSE(plant.emulator().link_loss_override_active());
+  EXPECT_FALSE(plant.emulator().bus_faults().active()) << "back to the scenario's (none)";
+  EXPECT_EQ(plant.StateFrames().copies, 1);
 }
 
 TEST(FaultStageClosedLoopTest, SupervisionDampingBoundsTheDrivesOwnTorque) {
@@ -448,6 +551,13 @@ TEST(LinkFaultConfigTest, BadValuesNameTheirKey) {
   EXPECT_NE(ErrorFor("[fault.bus]\nlose = 0.1").find("fault.bus.lose"), std::string::npos);
   EXPECT_NE(ErrorFor("[fault.sensor]\nspike_rad = 1e9").find("fault.sensor.spike_rad"),
             std::string::npos);
+  EXPECT_NE(ErrorFor("[fault.bus]\nreorder_share = -0.1").find("fault.bus.reorder_share"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor("[fault.sensor]\nnan_s = -1").find("fault.sensor.nan_s"),
+            std::string::npos);
+  EXPECT_EQ(ErrorFor("[fault.bus]\nreorder_share = 0.2\n[fault.sensor]\nnan_from_s = 2.0\n"
+                     "nan_s = 0.01"),
+            "ok");
 }
 
 TEST(LinkFaultConfigTest, TheVariantLoadsWithItsFaultsAndSupervision) {

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <set>
@@ -268,7 +269,8 @@ Signals Expected(const CanFrame& f, const FaultInjectMsg& m) {
   return {{"Crc", f.data[0]},
           {"Counter", m.counter},
           {"Mode", static_cast<double>(m.mode)},
-          {"Delta", m.delta}};  // mode 0 sends and decodes 1.0
+          {"Delta", m.delta},  // modes 0 and 2 send and decode 1.0
+          {"LossShare", m.loss_share}};  // modes 0 and 1 send and decode 0
 }
 Signals Expected(const CanFrame& f, const RunControlMsg& m) {
   return {{"Crc", f.data[0]},
@@ -326,6 +328,24 @@ void ExpectDbcAgrees(const Msg& msg, uint8_t node) {
   EXPECT_EQ(seen.size(), expected.size()) << dbc.name << ": a C++ field has no DBC signal";
 }
 
+TEST(DbcAgreementTest, NotAvailableValuesAreTheDbcsValEntries) {
+  std::ifstream in(HIL_DBC_PATH);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  int fields = 0;
+  for (const MessageInfo& info : kMessages) {
+    for (const FieldInfo& f : info.fields) {
+      if (!f.has_not_available) continue;
+      ++fields;
+      const std::string val = "VAL_ " + std::to_string(MakeCanId(info.id, 0)) + " " + f.name +
+                              " " + std::to_string(f.raw_min - 1) + " \"NotAvailable\" ;";
+      EXPECT_NE(text.find(val), std::string::npos) << "missing from the DBC: " << val;
+      EXPECT_EQ(f.raw_min - 1, f.is_signed ? -(int64_t{1} << (f.length - 1)) : -1)
+          << f.name << ": NotAvailable is the field's lowest value";
+    }
+  }
+  EXPECT_EQ(fields, 2) << "State Position and Velocity";
+}
+
 TEST(DbcAgreementTest, VersionLineNamesTheProtocolVersion) {
   const std::string& v = TheDbc().version;
   ASSERT_FALSE(v.empty());
@@ -357,8 +377,8 @@ TEST(DbcAgreementTest, RandomMessagesDecodeTheSameThroughTheDbc) {
                                static_cast<uint8_t>(rng())},
                     node());
     ExpectDbcAgrees(
-        FaultInjectMsg{(rng() & 1) ? FaultMode::kOverrideDelta : FaultMode::kFollowSchedule,
-                       uniform(1e-4, 1.0), nibble()},
+        FaultInjectMsg{static_cast<FaultMode>(rng() % 3), uniform(1e-4, 1.0), nibble(),
+                       uniform(0.0, 1.0)},
         node());
     ExpectDbcAgrees(RunControlMsg{static_cast<RunCommand>(1 + rng() % 3),
                                   static_cast<uint32_t>(1 + rng() % 0xFFFFFFFEULL), nibble(),

@@ -13,6 +13,7 @@
 """
 import csv
 import json
+import math
 import os
 import subprocess
 import sys
@@ -43,12 +44,18 @@ def check_encoder(codec, dbc, cases_path, failures):
     return n
 
 
+def same_double(a, b):
+    return a == b or (math.isnan(a) and math.isnan(b))
+
+
 def check_fault_frame(codec, dbc, fault_frame, make_sample, failures):
     """What tools/fault-frame emits decodes in C++ (and the same in Python)."""
     cases = [(["0.5"], 1, 0.5, 0, 0), (["1e-4"], 1, 1e-4, 0, 0), (["1"], 1, 1.0, 0, 0),
              (["0.33333", "--counter", "3"], 1, 0.3333, 0, 3),
              (["0.75", "--node", "15", "--counter", "15"], 1, 0.75, 15, 15),
-             (["--clear"], 0, 1.0, 0, 0), (["--clear", "--node", "5", "--counter", "9"], 0, 1.0, 5, 9)]
+             (["--clear"], 0, 1.0, 0, 0), (["--clear", "--node", "5", "--counter", "9"], 0, 1.0, 5, 9),
+             (["--loss", "0.1"], 2, 1.0, 0, 0), (["--loss", "0", "--counter", "4"], 2, 1.0, 0, 4),
+             (["--loss", "1", "--node", "3", "--counter", "7"], 2, 1.0, 3, 7)]
     frames = [subprocess.run([fault_frame, *args], check=True, capture_output=True,
                              text=True).stdout.strip() for args, *_ in cases]
     lines = subprocess.run([make_sample, "--decode", *frames], check=True, capture_output=True,
@@ -106,7 +113,8 @@ def main():
         for pair in filter(None, signals.split(";")):
             name, value = pair.split("=")
             got = row.get(name, "")
-            if got == "" or float(got) != float(value):  # exact: same double as C++
+            # exact: the same double as C++ (NaN: a NotAvailable reading, on both sides)
+            if got == "" or not same_double(float(got), float(value)):
                 failures.append(f"{where}: {name} = {got!r}, C++ decoded {value}")
 
     with open(summary_json) as f:

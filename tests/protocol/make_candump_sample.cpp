@@ -140,7 +140,8 @@ void EncoderCases(Writer& w) {
     (void)w.Case(CommandMsg{x, 5, 12, kFwFlagSafeState | kFwFlagOverrun}, 1);
     (void)w.Case(FaultInjectMsg{FaultMode::kOverrideDelta, x, 2}, 0);
     (void)w.Case(FaultInjectMsg{FaultMode::kOverrideDelta, x * 1e-3, 9}, 7);
-    (void)w.Case(FaultInjectMsg{FaultMode::kFollowSchedule, x, 1}, 0);
+    (void)w.Case(FaultInjectMsg{FaultMode::kFollowSchedule, x, 1, x}, 0);
+    (void)w.Case(FaultInjectMsg{FaultMode::kOverrideLinkLoss, x, 6, x}, 3);
   }
   std::mt19937_64 rng(11);
   auto uniform = [&rng](double lo, double hi) {
@@ -152,6 +153,8 @@ void EncoderCases(Writer& w) {
     (void)w.Case(StateMsg{uniform(-140, 140), uniform(-900, 900), nibble()}, node);
     (void)w.Case(CommandMsg{uniform(-2200, 2200), nibble(), nibble(), nibble()}, node);
     (void)w.Case(FaultInjectMsg{FaultMode::kOverrideDelta, uniform(-0.1, 1.1), nibble()}, node);
+    (void)w.Case(
+        FaultInjectMsg{FaultMode::kOverrideLinkLoss, 1.0, nibble(), uniform(-0.1, 1.1)}, node);
     (void)w.Case(RunControlMsg{static_cast<RunCommand>(1 + rng() % 3),
                                static_cast<uint32_t>(rng()), nibble()},
                  node);
@@ -186,6 +189,10 @@ int Run(const char* log_path, const char* expected_path, const char* cases_path)
 
   w.Sample(FaultInjectMsg{FaultMode::kOverrideDelta, 0.25, 0});
   w.Sample(FaultInjectMsg{FaultMode::kFollowSchedule, 0.0, 1});
+  w.Sample(FaultInjectMsg{FaultMode::kOverrideLinkLoss, 1.0, 2, 0.125});
+  // The plant's sensor has no valid reading: Position and Velocity NotAvailable.
+  w.Sample(StateMsg{std::numeric_limits<double>::quiet_NaN(),
+                    std::numeric_limits<double>::quiet_NaN(), 0}, 5);
   w.Sample(PlantStatusMsg{PlantMode::kLockstep, 20, kPlantFlagDeltaOverride, 1, 0});
   w.Sample(FirmwareStatusMsg{TaskState::kRunning, 3, 1, kFwFlagStateStale, 1, 0}, 2);
 
@@ -203,7 +210,7 @@ int Run(const char* log_path, const char* expected_path, const char* cases_path)
   w.Frame(f, "", "unknown_id", "");
   f = CanFrame{};  // FaultInject with delta raw 0: CRC right, value forbidden
   f.id = 0x030;
-  f.dlc = 4;
+  f.dlc = 6;
   f.data[1] = 0x10;
   E2eProtect(kFaultInjectDataId, 2, f);
   w.Frame(f, "FaultInject", "out_of_range", "");

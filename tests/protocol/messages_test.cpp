@@ -129,22 +129,38 @@ TEST(StateMsgTest, OutOfRangeSaturatesAndSaysSo) {
 
   EXPECT_EQ(Encode(StateMsg{0.0, -1e4, 0}, 0, frame), EncodeStatus::kSaturated);
   ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
-  EXPECT_EQ(out.velocity_rad_s, -8388608 / 1e4);
+  EXPECT_EQ(out.velocity_rad_s, -8388607 / 1e4) << "symmetric: the lowest raw is NotAvailable";
 
   // The largest representable values themselves are not saturated.
-  EXPECT_EQ(Encode(StateMsg{134.217727, -838.8608, 0}, 0, frame), EncodeStatus::kOk);
+  EXPECT_EQ(Encode(StateMsg{134.217727, -838.8607, 0}, 0, frame), EncodeStatus::kOk);
+  EXPECT_EQ(Encode(StateMsg{-134.217727, 838.8607, 0}, 0, frame), EncodeStatus::kOk);
+  EXPECT_EQ(Encode(StateMsg{-134.217728, 0, 0}, 0, frame), EncodeStatus::kSaturated);
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.position_rad, -134217727 / 1e6) << "a reading never becomes NotAvailable";
 }
 
-TEST(StateMsgTest, NonFiniteIsSentAsZeroAndFlagged) {
+TEST(StateMsgTest, NonFiniteIsSentAsNotAvailableAndFlagged) {
   CanFrame frame;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(Encode(StateMsg{nan, 1.0, 0}, 0, frame), EncodeStatus::kNotFinite);
   StateMsg out;
   ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
-  EXPECT_EQ(out.position_rad, 0.0);
+  EXPECT_TRUE(std::isnan(out.position_rad)) << "NotAvailable decodes to NaN";
   EXPECT_EQ(out.velocity_rad_s, 1.0);
+  StateRawMsg raw;
+  ASSERT_EQ(Decode(frame, raw), DecodeStatus::kOk);
+  EXPECT_EQ(raw.position_raw, kPositionRawNotAvailable);
+  EXPECT_FALSE(ReadingsAvailable(raw));
   EXPECT_EQ(Encode(StateMsg{0, std::numeric_limits<double>::infinity(), 0}, 0, frame),
             EncodeStatus::kNotFinite);
+  ASSERT_EQ(Decode(frame, raw), DecodeStatus::kOk);
+  EXPECT_EQ(raw.velocity_raw, kVelocityRawNotAvailable);
+  EXPECT_FALSE(ReadingsAvailable(raw));
+  EXPECT_TRUE(std::isnan(Quantize(StateMsg{0, -std::numeric_limits<double>::infinity(), 0})
+                             .velocity_rad_s));
+  ASSERT_EQ(Encode(StateMsg{-1.0, -2.0, 0}, 0, frame), EncodeStatus::kOk);
+  ASSERT_EQ(Decode(frame, raw), DecodeStatus::kOk);
+  EXPECT_TRUE(ReadingsAvailable(raw));
 }
 
 TEST(StateMsgTest, NodeAbove15IsRefused) {
@@ -232,12 +248,12 @@ TEST(CommandMsgTest, ReservedByteIsIgnoredOnReceive) {
   EXPECT_EQ(out.flags, kFwFlagOverrun);
 }
 
-TEST(FaultInjectMsgTest, OverrideRoundTripsWithFourBytes) {
+TEST(FaultInjectMsgTest, OverrideRoundTripsWithSixBytes) {
   CanFrame frame;
   ASSERT_EQ(Encode(FaultInjectMsg{FaultMode::kOverrideDelta, 0.25, 6}, 0, frame),
             EncodeStatus::kOk);
   EXPECT_EQ(frame.id, 0x030U);
-  EXPECT_EQ(frame.dlc, 4);
+  EXPECT_EQ(frame.dlc, 6);
   EXPECT_EQ(frame.data[1], 0x16);  // mode 1 in high nibble, counter 6
   EXPECT_EQ(frame.data[2] | (frame.data[3] << 8), 2500);
   FaultInjectMsg out;
@@ -246,8 +262,29 @@ TEST(FaultInjectMsgTest, OverrideRoundTripsWithFourBytes) {
   EXPECT_EQ(out.delta, 0.25);
   EXPECT_EQ(out.counter, 6);
   // bytes past the DLC are don't-care
-  frame.data[4] = 0xFF;
+  frame.data[6] = 0xFF;
   EXPECT_EQ(Decode(frame, out), DecodeStatus::kOk);
+}
+
+TEST(FaultInjectMsgTest, LinkLossOverrideRoundTripsAndOtherModesSendZero) {
+  CanFrame frame;
+  ASSERT_EQ(Encode(FaultInjectMsg{FaultMode::kOverrideLinkLoss, 0.3, 2, 0.125}, 0, frame),
+            EncodeStatus::kOk);
+  EXPECT_EQ(frame.data[1], 0x22);  // mode 2, counter 2
+  EXPECT_EQ(frame.data[4] | (frame.data[5] << 8), 1250);
+  FaultInjectMsg out;
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.mode, FaultMode::kOverrideLinkLoss);
+  EXPECT_EQ(out.loss_share, 0.125);
+  EXPECT_EQ(out.delta, 1.0) << "mode 2 sends delta 1.0";
+  ASSERT_EQ(Encode(FaultInjectMsg{FaultMode::kOverrideDelta, 0.5, 3, 0.4}, 0, frame),
+            EncodeStatus::kOk);
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.loss_share, 0.0) << "mode 1 sends loss 0";
+  EXPECT_EQ(Encode(FaultInjectMsg{FaultMode::kOverrideLinkLoss, 1.0, 4, 1.5}, 0, frame),
+            EncodeStatus::kSaturated);
+  ASSERT_EQ(Decode(frame, out), DecodeStatus::kOk);
+  EXPECT_EQ(out.loss_share, 1.0);
 }
 
 TEST(FaultInjectMsgTest, ClearModeDecodesWithDeltaOne) {
@@ -274,13 +311,15 @@ TEST(FaultInjectMsgTest, EncoderClampsDeltaIntoZeroOne) {
   EXPECT_EQ(out.delta, 1.0);
 }
 
-CanFrame RawFaultFrame(uint8_t mode, uint16_t raw_delta) {
+CanFrame RawFaultFrame(uint8_t mode, uint16_t raw_delta, uint16_t raw_loss = 0) {
   CanFrame frame;
   frame.id = 0x030;
-  frame.dlc = 4;
+  frame.dlc = 6;
   frame.data[1] = static_cast<uint8_t>(mode << 4);
   frame.data[2] = static_cast<uint8_t>(raw_delta & 0xFF);
   frame.data[3] = static_cast<uint8_t>(raw_delta >> 8);
+  frame.data[4] = static_cast<uint8_t>(raw_loss & 0xFF);
+  frame.data[5] = static_cast<uint8_t>(raw_loss >> 8);
   E2eProtect(kFaultInjectDataId, 0, frame);
   return frame;
 }
@@ -299,7 +338,9 @@ TEST(FaultInjectMsgTest, DeltaOutsideZeroOneIsOutOfRange) {
   EXPECT_EQ(Decode(RawFaultFrame(1, 65535), out), DecodeStatus::kOutOfRange);
   EXPECT_EQ(Decode(RawFaultFrame(1, 10000), out), DecodeStatus::kOk);
   EXPECT_EQ(Decode(RawFaultFrame(1, 1), out), DecodeStatus::kOk);
-  EXPECT_EQ(Decode(RawFaultFrame(2, 5000), out), DecodeStatus::kOutOfRange);  // unknown mode
+  EXPECT_EQ(Decode(RawFaultFrame(3, 5000), out), DecodeStatus::kOutOfRange);  // unknown mode
+  EXPECT_EQ(Decode(RawFaultFrame(2, 5000, 10000), out), DecodeStatus::kOk);
+  EXPECT_EQ(Decode(RawFaultFrame(2, 5000, 10001), out), DecodeStatus::kOutOfRange);  // loss > 1
   EXPECT_EQ(Decode(RawFaultFrame(0, 0), out), DecodeStatus::kOutOfRange);     // also in mode 0
   EXPECT_EQ(Decode(RawFaultFrame(0, 3000), out), DecodeStatus::kOk);
   EXPECT_EQ(out.delta, 1.0) << "mode 0 decodes as no fault";
@@ -407,8 +448,8 @@ TEST(ReceiveTest, AppliesOnlyNewDataAndCountsTheRest) {
 // The control task decodes State as raw integers and scales them in its own
 // scalar; in double that is exactly the codec's StateMsg value.
 TEST(StateRawMsg, DecodesTheSameFrameAsStateMsgWithRawIntegers) {
-  for (const double x : {0.0, 1e-6, -1e-6, 0.785398, -3.141593, 134.217727, -134.217728}) {
-    for (const double v : {0.0, 1e-4, -2.5, 838.8607, -838.8608}) {
+  for (const double x : {0.0, 1e-6, -1e-6, 0.785398, -3.141593, 134.217727, -134.217727}) {
+    for (const double v : {0.0, 1e-4, -2.5, 838.8607, -838.8607}) {
       CanFrame f{};
       ASSERT_EQ(Encode(StateMsg{x, v, 7}, 3, f), EncodeStatus::kOk);
       StateMsg s{};

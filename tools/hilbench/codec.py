@@ -8,8 +8,9 @@ tests/protocol/decode_candump_test.py checks it against the C++ encoder and
 decoder bit for bit:
 
   scaling   encode rounds to nearest, ties away from zero (std::round), and
-            saturates at the signal's [min|max] ("saturated"; NaN/inf send 0
-            clamped into range, "not_finite"); decode is raw / 10^k for a factor
+            saturates at the signal's [min|max] ("saturated"; NaN/inf send the
+            signal's VAL_ "NotAvailable" raw where it has one, else 0 clamped
+            into range, "not_finite"); decode is raw / 10^k for a factor
             10^-k, one correctly rounded division, so the doubles are the C++ ones
   CRC-8     SAE J1850 (poly 0x1D, init 0xFF, xor-out 0xFF) over [data id low,
             data id high, bytes 1..DLC-1] into byte 0
@@ -169,15 +170,30 @@ class Signal:
             value -= 1 << self.length
         return value
 
+    def not_available_raw(self):
+        """The raw value VAL_ names "NotAvailable" (a scaled signal's NaN), or None."""
+        if self.is_integer():
+            return None
+        for raw, name in self.choices.items():
+            if name == "NotAvailable":
+                return raw
+        return None
+
     def physical(self, raw):
         if self.is_integer():
             return raw
+        if raw == self.not_available_raw():
+            return math.nan
         if self.scale is not None:
             return raw / self.scale
         return raw * self.factor + self.offset
 
     def in_range(self, raw):
-        if self.choices and raw not in self.choices:
+        # An integer signal's VAL_ table is all it may be; a scaled signal's
+        # names special values beside its range ("NotAvailable").
+        if raw in self.choices:
+            return True
+        if self.choices and self.is_integer():
             return False
         if (self.min, self.max) == (0.0, 0.0):  # DBC for "no limits"
             return True
@@ -194,6 +210,9 @@ class Signal:
                 raise ValueError(f"{self.name} = {value} does not fit {self.length} bits")
             return raw, "ok"
         if not math.isfinite(value):
+            na = self.not_available_raw()
+            if na is not None:
+                return na, "not_finite"
             return min(max(0, self.raw_min), self.raw_max), "not_finite"
         per_unit = self.scale if self.scale is not None else 1.0 / self.factor
         raw = round_half_away((value - self.offset) * per_unit)

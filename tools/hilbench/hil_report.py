@@ -100,7 +100,7 @@ def merge_estimates(run_dir, rate_hz):
         fail(f"{fw_path}: unexpected header {header}")
     for line in fw_lines[1:]:
         parts = line.split(",")
-        if len(parts) == 6:
+        if len(parts) >= 6:  # step, u_Nm, theta_hat1..4[, safe]
             by_step[int(parts[0])] = parts[2:6]
     lines = complete_lines(log_path)
     cols = lines[0].split(",")

@@ -534,6 +534,8 @@ class FirmwareProcess {
                  {"safe_entries", k.safe_entries},
                  {"safe_exits", k.safe_exits},
                  {"rejected_frames", task_.rejected_frames()},
+                 {"rejected_by_controller", k.rejected_by_controller},
+                 {"readings_unavailable", k.readings_unavailable},
                  {"frames_ignored", k.frames_ignored},
                  {"state_e2e", e2e},
                  {"run_control_e2e", E2eJson(k.control_e2e)},

@@ -18,9 +18,10 @@ struct StepRow {
   uint32_t step;
   double u_Nm;
   double theta_hat[4];
+  bool safe;  // the task's safe state after this step (u = 0)
 };
 
-inline constexpr const char* kStepCsvHeader = "step,u_Nm,theta_hat1,theta_hat2,theta_hat3,theta_hat4";
+inline constexpr const char* kStepCsvHeader = "step,u_Nm,theta_hat1,theta_hat2,theta_hat3,theta_hat4,safe";
 
 /// One firmware.csv row, newline included (shortest round-trip doubles).
 struct StepRowFormat {
@@ -32,6 +33,8 @@ struct StepRowFormat {
       *out++ = ',';
       out = host::AppendDouble(out, end, v);
     }
+    *out++ = ',';
+    *out++ = r.safe ? '1' : '0';
     *out++ = '\n';
     return out;
   }
@@ -48,10 +51,11 @@ class StepRecorder final : public app::StepObserver {
     return started_;
   }
 
-  void OnStep(uint32_t step, const control::ControlLawOutput& out) override {
+  void OnStep(uint32_t step, const control::ControlLawOutput& out, bool safe) override {
     if (!started_) return;
-    (void)writer_.Push({step, out.u_Nm,
-                        {out.theta_hat[0], out.theta_hat[1], out.theta_hat[2], out.theta_hat[3]}});
+    (void)writer_.Push(
+        {step, out.u_Nm,
+         {out.theta_hat[0], out.theta_hat[1], out.theta_hat[2], out.theta_hat[3]}, safe});
   }
 
   /// Writes the queued rows and renames the file; false + reason on error.
