@@ -102,6 +102,7 @@ class RowWriter {
  public:
   static constexpr int64_t kFlushEveryNs = 50'000'000;  // rows at risk: at most ~50 ms
   static constexpr int64_t kPollNs = 5'000'000;         // the writer looks every 5 ms
+  static constexpr long kWaitNs = 200'000;              // PushWaiting: retry every 0.2 ms
 
   /// `capacity`: rows the ring holds (the rows the writer may lag behind).
   RowWriter(std::size_t capacity, Format format)
@@ -148,6 +149,18 @@ class RowWriter {
     ring_[head] = r;
     head_.store(next, std::memory_order_release);
     return true;
+  }
+
+  /// A producer that may wait (hil-sim: no real-time loop): like Push, but
+  /// when the ring is full it waits for the writer instead of dropping the
+  /// row. False only when the writer is not running (counted as dropped).
+  bool PushWaiting(const Row& r) noexcept {
+    while (running_ && !Push(r)) {
+      dropped_.fetch_sub(1, std::memory_order_relaxed);  // not dropped: retried
+      timespec pause{0, kWaitNs};
+      nanosleep(&pause, nullptr);
+    }
+    return running_;
   }
 
   /// Stops the writer after it has written every queued row, and finishes the

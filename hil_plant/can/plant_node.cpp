@@ -94,11 +94,13 @@ void PlantNode::SendState() {
                     : model::FrameFate{};
     if (fate.lost) {
       ++own_.states_lost_by_stage;
+      has_held_state_ = false;  // a held-back State is lost with its successor
       return;
     }
     if (fate.corrupt) LockstepPlant::FlipBit(f, fate.flip_bit);
-    if (fate.reordered) {
-      // Held back: it follows the next State (which goes out first).
+    if (fate.reordered && !has_held_state_) {
+      // Held back (one at a time): it follows the next State, if that one
+      // goes out intact; else it is lost with it.
       held_state_ = f;
       has_held_state_ = true;
       ++own_.states_reordered_by_stage;
@@ -110,9 +112,11 @@ void PlantNode::SendState() {
       ++own_.states_sent;
     }
     if (has_held_state_) {
-      Send(held_state_);
+      if (!fate.corrupt) {
+        Send(held_state_);
+        ++own_.states_sent;
+      }
       has_held_state_ = false;
-      ++own_.states_sent;
     }
   }
   ++own_.states_sent;

@@ -64,6 +64,8 @@ class LockstepPlant {
       state_digest_ = out.frame.data[0];
       port_.NoteStateSent(protocol::CounterOf(emulator_.step()), state_digest_, true);
       state_fate_ = FateOf(model::LinkDirection::kState);
+      // One State held back at a time: the stage never holds two in a row.
+      if (late_state_) state_fate_.reordered = false;
       // Held back, State k reaches the firmware only after State k + 1.
       expect_answer_ = !state_fate_.reordered && DeliverToFirmwareView(out.frame, state_fate_);
     }
@@ -73,14 +75,18 @@ class LockstepPlant {
     if (state_fate_.duplicate) out.copies = 2;
     if (first) {
       if (late_state_) {
-        // Last period's held-back State, after this one. The firmware's check
-        // sees an old counter; should it take it as new all the same (a
-        // counter gap tolerated up to 15), it steps on it and answers the
-        // old State: this period gets no fresh Command either way.
-        out.has_late = true;
-        out.late = late_state_frame_;
+        // Last period's held-back State goes out right behind this one when
+        // the firmware takes this one as new: behind it the older counter is
+        // refused (a counter step of 15 is beyond any accepted gap, at most
+        // 14), so a State is never stepped on out of order. When this one
+        // does not reach the firmware (lost, corrupted), the held one is lost
+        // with it.
         late_state_ = false;
-        if (DeliverToFirmwareView(out.late, model::FrameFate{})) expect_answer_ = false;
+        if (expect_answer_) {
+          out.has_late = true;
+          out.late = late_state_frame_;
+          (void)DeliverToFirmwareView(out.late, model::FrameFate{});  // refused, as there
+        }
       }
       if (state_fate_.reordered) {
         late_state_ = true;
@@ -276,6 +282,7 @@ class LockstepPlant {
   bool command_fate_done_ = false;
   bool late_state_ = false;  // a State held back by the stage, to follow the next one
   protocol::CanFrame late_state_frame_{};
+  uint64_t states_held_lost_ = 0;
   bool late_command_ = false;  // a bound Command held back, offered after the next State
   protocol::CanFrame late_command_frame_{};
 };

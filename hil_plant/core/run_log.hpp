@@ -1,8 +1,9 @@
 // log.csv and metrics.json: the run's record, in one format for hil-sim and
 // hil-plant. Rows go to a LogSink: in memory (RunLog: tests, the sweep), or
-// log.csv as the run goes (LogFile: hil-sim, synchronously; LogStream:
-// hil-plant, through the allocation-free queue of common/host/csv_stream.hpp),
-// so that a killed run keeps every row but the last ~50 ms.
+// log.csv as the run goes (LogStream: through the allocation-free queue of
+// common/host/csv_stream.hpp to a writer thread; hil-plant drops a row when
+// it is full, hil-sim waits), so that a killed run keeps every row but the
+// last ~50 ms.
 #pragma once
 
 #include <cmath>
@@ -75,48 +76,38 @@ struct LogCounts {
   uint64_t dropped = 0;  // rows lost (a full queue, an I/O error)
 };
 
-/// log.csv written synchronously as the run goes (hil-sim: no thread, no
-/// up-front reservation, so any duration streams in constant memory).
-class LogFile final : public LogSink {
- public:
-  explicit LogFile(bool with_latency) : with_latency_(with_latency) {}
-  [[nodiscard]] bool Open(const std::string& path, std::string* error) {
-    return file_.Open(path, LogCsvHeader(with_latency_), error);
-  }
-  void Push(const LogRow& r) override {
-    char* out = file_.Row();
-    file_.Commit(FormatLogRow(r, with_latency_, out, out + host::CsvFile::kMaxRowBytes));
-  }
-  /// Writes the rest and gives the file its final name.
-  [[nodiscard]] bool Finish(std::string* error) { return file_.Finish(error); }
-  [[nodiscard]] LogCounts counts() const { return {file_.rows(), 0}; }
-
- private:
-  bool with_latency_;
-  host::CsvFile file_;
-};
-
-/// log.csv written by a writer thread from a preallocated queue (hil-plant:
-/// the loop never blocks on the disk). A full queue drops the row, counted.
+/// log.csv written by a writer thread from a preallocated queue, formatted
+/// there, on another core. hil-plant (kDropWhenFull): the loop never blocks
+/// on the disk, a full queue drops the row, counted. hil-sim (kWaitWhenFull):
+/// the engine waits for the writer rather than lose a row.
 class LogStream final : public LogSink {
  public:
+  enum class WhenFull { kDrop, kWait };
   struct Format {
     bool with_latency;
     char* Append(const LogRow& r, char* out, char* end) const {
       return FormatLogRow(r, with_latency, out, end);
     }
   };
-  LogStream(std::size_t queue_rows, bool with_latency)
-      : with_latency_(with_latency), writer_(queue_rows, Format{with_latency}) {}
+  LogStream(std::size_t queue_rows, bool with_latency, WhenFull when_full = WhenFull::kDrop)
+      : with_latency_(with_latency), wait_(when_full == WhenFull::kWait),
+        writer_(queue_rows, Format{with_latency}) {}
   [[nodiscard]] bool Start(const std::string& path, std::string* error) {
     return writer_.Start(path, LogCsvHeader(with_latency_), error);
   }
-  void Push(const LogRow& r) override { (void)writer_.Push(r); }
+  void Push(const LogRow& r) override {
+    if (wait_) {
+      (void)writer_.PushWaiting(r);
+    } else {
+      (void)writer_.Push(r);
+    }
+  }
   [[nodiscard]] bool Finish(std::string* error) { return writer_.Finish(error); }
   [[nodiscard]] LogCounts counts() const { return {writer_.rows(), writer_.dropped()}; }
 
  private:
   bool with_latency_;
+  bool wait_;
   host::RowWriter<LogRow, Format> writer_;
 };
 

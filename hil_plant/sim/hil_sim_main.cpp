@@ -195,15 +195,19 @@ int RunSweep(const hil::config::Scenario& scenario, const Args& a) {
   return ToInt(ExitCode::kOk);
 }
 
+constexpr std::size_t kLogQueueRows = std::size_t{1} << 15;  // ~4 MiB of rows
+
 int RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimOptions& opt) {
   hil::plant::RunMetrics metrics;
   // log.csv streams as the run goes (as log.csv.part, renamed at the end):
-  // constant memory whatever the duration, and a killed run keeps its rows.
-  hil::plant::LogFile log(false);
+  // constant memory whatever the duration, and a killed run keeps its rows
+  // but the last ~50 ms. Rows are formatted by a writer thread (another
+  // core), and the engine waits when it is kLogQueueRows rows ahead.
+  hil::plant::LogStream log(kLogQueueRows, false, hil::plant::LogStream::WhenFull::kWait);
   std::string err;
   if (!hil::host::MakeDirectory(a.out, &err) ||
       !hil::host::ClearOutputs(a.out, hil::plant::RunDirectoryFiles(), &err) ||
-      !log.Open(a.out + "/log.csv", &err)) {
+      !log.Start(a.out + "/log.csv", &err)) {
     std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
     return ToInt(ExitCode::kIoError);
   }

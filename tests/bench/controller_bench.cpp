@@ -1,7 +1,8 @@
 // controller_bench: step time of the SP-SD, Z00 and PD controllers (double,
 // float and fixed point: fixed::ControlFixed), of one firmware control period (ControlLaw::Compute) and one plant
 // period (PlantEmulator::AdvancePeriod), and hil-sim's simulated seconds per
-// wall second on Example 1 (10 kHz, RunClosedLoop for 1 simulated second).
+// wall second on Example 1 (10 kHz, RunClosedLoop for 1 simulated second),
+// and hil-sim with its log against its engine alone (Examples 1 and 2).
 //
 //   build/host/tests/bench/controller_bench [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
@@ -163,6 +164,58 @@ void BM_HilSimExample1(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_HilSimExample1, double)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_TEMPLATE(BM_HilSimExample1, float)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// hil-sim with its log against its engine alone, in the same run: each
+// iteration runs the closed loop twice, once keeping only metrics and once
+// also writing log.csv as hil-sim does (plant::LogStream, waiting when
+// full: to_chars rows formatted by a writer thread, buffered writes, fsync
+// and the final rename), alternating so both see the same
+// machine. Counters: engine_s and with_log_s per iteration, and
+// log_over_engine, the ratio issue 13 asks to keep within 1.3.
+void BM_HilSimLogOverhead(benchmark::State& state) {
+  const bool ex1 = state.range(0) == 1;
+  const std::string path = std::string(HIL_SOURCE_DIR) + "/scenarios/paper/" +
+                           (ex1 ? "example1.toml" : "example2_spsd.toml");
+  const auto loaded = config::LoadScenario(path);
+  if (!loaded) {
+    state.SkipWithError(loaded.error.Message().c_str());
+    return;
+  }
+  plant::SimOptions opt = plant::OptionsFrom(loaded.value->controller.run);
+  // The scenario's whole run (Example 1: 10^6 periods, 10^5 rows; Example 2:
+  // 6·10^4 periods and rows), so the file's open, fsync and rename weigh as in hil-sim.
+  const char* tmp = std::getenv("TMPDIR");
+  const std::string log_path = std::string(tmp ? tmp : "/tmp") + "/controller_bench_log.csv";
+  double engine_s = 0.0, with_log_s = 0.0;
+  uint64_t rows = 0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    plant::RunMetrics m1;
+    if (!plant::RunClosedLoop<double>(*loaded.value, opt, m1, nullptr)) {
+      state.SkipWithError("loop failed");
+    }
+    auto t1 = std::chrono::steady_clock::now();
+    plant::RunMetrics m2;
+    plant::LogStream log(std::size_t{1} << 15, false, plant::LogStream::WhenFull::kWait);
+    std::string err;
+    if (!log.Start(log_path, &err) ||
+        !plant::RunClosedLoop<double>(*loaded.value, opt, m2, &log) || !log.Finish(&err)) {
+      state.SkipWithError(("log run failed: " + err).c_str());
+    }
+    auto t2 = std::chrono::steady_clock::now();
+    engine_s += std::chrono::duration<double>(t1 - t0).count();
+    with_log_s += std::chrono::duration<double>(t2 - t1).count();
+    rows = log.counts().rows;
+  }
+  std::remove(log_path.c_str());
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["engine_s"] = engine_s / n;
+  state.counters["with_log_s"] = with_log_s / n;
+  state.counters["log_over_engine"] = with_log_s / engine_s;
+  state.counters["log_rows"] = static_cast<double>(rows);
+  state.SetLabel(ex1 ? "example1: 10 kHz, 1 row in 10 periods" : "example2: 1 kHz, 1 row a period");
+}
+BENCHMARK(BM_HilSimLogOverhead)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
