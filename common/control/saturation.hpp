@@ -27,7 +27,7 @@ struct Saturation {
   S bound = math::FromDouble<S>(1.0);  // M ≥ 0; M = 0 switches the term off
   S knee = math::FromDouble<S>(0.5);   // c ∈ (0, 1), kLinearTanh only
 
-  [[nodiscard]] S operator()(S s) const {
+  [[nodiscard, gnu::always_inline]] S operator()(S s) const {
     if (shape == SaturationShape::kTanh) return bound * math::Tanh(s);
     const S one = math::FromDouble<S>(1.0);
     const S a = math::Abs(s);

@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <type_traits>
 
 #include "common/control/saturation.hpp"
 #include "common/control/types.hpp"
@@ -79,12 +80,29 @@ struct SpsdOutput {
 
 // The regressor X(x, ẋ_d, ẍ_d) of eq. (5).
 template <typename S>
-[[nodiscard]] Vec4<S> Regressor(const model::RestoringForce<S>& g, S beta, S position_rad,
-                                const ReferenceSample<S>& ref) {
-  Vec4<S> x;
-  x << ref.acceleration_rad_s2, ref.velocity_rad_s, math::Tanh(beta * ref.velocity_rad_s),
-      g(position_rad);
+[[nodiscard, gnu::always_inline]] inline Vec4<S> Regressor(const model::RestoringForce<S>& g,
+                                                           S beta, S position_rad,
+                                                           const ReferenceSample<S>& ref) {
+  Vec4<S> x;  // element by element: Eigen's comma initializer is a call per element at -Os
+  x(0) = ref.acceleration_rad_s2;
+  x(1) = ref.velocity_rad_s;
+  x(2) = math::Tanh(beta * ref.velocity_rad_s);
+  x(3) = g(position_rad);
   return x;
+}
+
+// Xᵀθ̂. float: (p0 + p1) + (p2 + p3), written out, so the host (where Eigen
+// sums a float 4-vector in SSE packets, (p0 + p2) + (p1 + p3)) and the
+// Cortex-M4F (Eigen's scalar unrolling) add in the same order: the float law
+// computes the same bits on both (lockstep PIL float = hil-sim float).
+// Other scalars: Eigen's dot, as before (the host's double results unchanged).
+template <typename S>
+[[nodiscard, gnu::always_inline]] inline S Dot4(const Vec4<S>& a, const Vec4<S>& b) {
+  if constexpr (std::is_same_v<S, float>) {
+    return (a(0) * b(0) + a(1) * b(1)) + (a(2) * b(2) + a(3) * b(3));
+  } else {
+    return a.dot(b);
+  }
 }
 
 template <typename S>
@@ -117,7 +135,9 @@ class SpsdController {
     }
   }
 
-  [[nodiscard]] SpsdOutput<S> Step(const Measurement<S>& meas, const ReferenceSample<S>& ref,
+  // Inline into its caller (ControlLaw::Compute): at -Os the MCU otherwise
+  // pays a call and SpsdOutput's copy per step.
+  [[nodiscard, gnu::always_inline]] SpsdOutput<S> Step(const Measurement<S>& meas, const ReferenceSample<S>& ref,
                                    S dt_s) {
     SpsdOutput<S> out;  // every member set on both paths (no zeroing call per step)
     if (!StepInputsValid(meas, ref, dt_s)) {
@@ -137,7 +157,7 @@ class SpsdController {
     out.theta_hat = ThetaHat();
     out.position_term_Nm = config_.sigma1(config_.k1 * out.position_error_rad);
     out.velocity_term_Nm = config_.sigma2(config_.k2 * out.velocity_error_rad_s);
-    out.u_Nm = -out.position_term_Nm - out.velocity_term_Nm + out.regressor.dot(out.theta_hat);
+    out.u_Nm = -out.position_term_Nm - out.velocity_term_Nm + Dot4(out.regressor, out.theta_hat);
 
     // (6b), forward Euler over this period.
     const S drive = out.velocity_error_rad_s + config_.epsilon * out.position_term_Nm;
@@ -150,7 +170,7 @@ class SpsdController {
     return out;
   }
 
-  [[nodiscard]] Vec4<S> ThetaHat() const {
+  [[nodiscard, gnu::always_inline]] Vec4<S> ThetaHat() const {
     Vec4<S> t;
     for (int j = 0; j < 4; ++j) t(j) = config_.sigma_a[j](math::Narrow<S>(state_.phi_hat(j)));
     return t;

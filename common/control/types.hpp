@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "common/math/scalar_math.hpp"
 
@@ -65,10 +66,21 @@ enum class LatencyCompensation : uint8_t {
 /// reaches an integrator): finite measurement, reference and dt, and dt in
 /// [kMinPeriodS, kMaxPeriodS]. False: the step is rejected, nothing touched.
 template <typename S>
-[[nodiscard]] bool StepInputsValid(const Measurement<S>& m, const ReferenceSample<S>& r, S dt_s) {
-  const bool finite = math::IsFinite(m.position_rad) && math::IsFinite(m.velocity_rad_s) &&
-                      math::IsFinite(r.position_rad) && math::IsFinite(r.velocity_rad_s) &&
-                      math::IsFinite(r.acceleration_rad_s2) && math::IsFinite(dt_s);
+[[nodiscard, gnu::always_inline]] inline bool StepInputsValid(const Measurement<S>& m, const ReferenceSample<S>& r, S dt_s) {
+  bool finite = true;
+  if constexpr (std::is_floating_point_v<S>) {
+    // x·0 is 0 for every finite x and NaN for ±inf and NaN, and a sum with a
+    // NaN is NaN: one comparison instead of six isfinite (exact, no overflow).
+    const S zero = 0;
+    const S any_nan = ((m.position_rad * zero + m.velocity_rad_s * zero) +
+                       (r.position_rad * zero + r.velocity_rad_s * zero)) +
+                      (r.acceleration_rad_s2 * zero + dt_s * zero);
+    finite = any_nan == zero;
+  } else {
+    finite = math::IsFinite(m.position_rad) && math::IsFinite(m.velocity_rad_s) &&
+             math::IsFinite(r.position_rad) && math::IsFinite(r.velocity_rad_s) &&
+             math::IsFinite(r.acceleration_rad_s2) && math::IsFinite(dt_s);
+  }
   return finite && !(dt_s < math::FromDouble<S>(kMinPeriodS)) &&
          !(math::FromDouble<S>(kMaxPeriodS) < dt_s);
 }

@@ -14,8 +14,8 @@
 // Accuracy: Cephes' single-precision minimax polynomials (Moshier), within
 // 2 ulp on the reduced ranges; sin/cos reduce by π/4 in three parts
 // (Cody–Waite), good for |x| < 8192 rad (beyond, the result degrades
-// gracefully; references here stay below ~300 rad). tanh: odd polynomial for
-// |x| < 0.625, 1 − 2/(e^{2x} + 1) with the project's own exp beyond, ±1 past 9.
+// gracefully; references here stay below ~300 rad). tanh: a rational
+// approximation, see Tanh below. Exp: Cephes' expf (not used by the law).
 #pragma once
 
 #include <cstdint>
@@ -106,20 +106,23 @@ inline float Exp(float x) {
   return p * detail::Pow2(n);
 }
 
-inline float Tanh(float x) {
+// tanh(x) = x·P(x²)/Q(x²) for |x| ≤ 7.9, ±1 beyond (NaN stays NaN): a
+// rational minimax fit of this project's (absolute error, Lawson-weighted
+// least squares on [0, 7.9], coefficients rounded to float; the fit:
+// docs/mcu.md). Max |Tanh(x) − tanh(x)| ≤ 5e-7 over every float (checked
+// exhaustively on [0, 8] by tests/control/portable_float_test.cpp; 4.6e-7
+// measured: ~8 ulp of 1.0f, ~6e-7 relative near 0), |Tanh(x)| ≤ 1 and odd bit
+// for bit. 18 float operations and one division, inline, no branch but the
+// clamp: ~30 Cortex-M4F instructions against ~26 + a call for the
+// exp-based one it replaced (whose exp path cost ~60).
+[[gnu::always_inline]] inline float Tanh(float x) {
   const float ax = x < 0.0F ? -x : x;
-  if (ax >= 9.0F) return x < 0.0F ? -1.0F : 1.0F;  // tanh(9) = 1 − 3e-8: rounds to 1
-  if (ax < 0.625F) {
-    const float z = x * x;
-    return ((((-5.70498872745E-3F * z + 2.06390887954E-2F) * z - 5.37397155531E-2F) * z +
-             1.33314422036E-1F) *
-                z -
-            3.33332819422E-1F) *
-               z * x +
-           x;
-  }
-  const float t = 1.0F - 2.0F / (Exp(2.0F * ax) + 1.0F);
-  return x < 0.0F ? -t : t;
+  if (ax > 7.9F) return x < 0.0F ? -1.0F : 1.0F;  // 1 − tanh(7.9) = 2.8e-7
+  const float z = x * x;
+  const float p = ((1.14146551E-5F * z + 2.94850999E-3F) * z + 1.29226834E-1F) * z + 9.99999404E-1F;
+  const float q =
+      (((2.45723221E-7F * z + 2.38395151E-4F) * z + 2.38035060E-2F) * z + 4.62558031E-1F) * z + 1.0F;
+  return x * p / q;
 }
 
 }  // namespace hil::math::portable

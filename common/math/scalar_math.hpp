@@ -72,7 +72,7 @@ struct ScalarTraits<double> : IeeeScalarTraits<double> {};
 // and the Cortex-M4F compute the same bits (lockstep PIL = hil-sim).
 template <>
 struct ScalarTraits<float> : IeeeScalarTraits<float> {
-  [[nodiscard]] static float Tanh(float x) { return portable::Tanh(x); }
+  [[nodiscard, gnu::always_inline]] static float Tanh(float x) { return portable::Tanh(x); }
   // The same value as the double route above, in integers: x = ±m · 2^e
   // exactly (m < 2^24), m · per_unit < 2^44 is exact, and the shift rounds
   // half away from zero as std::round does on the (exact) double product.
@@ -101,8 +101,10 @@ struct ScalarTraits<float> : IeeeScalarTraits<float> {
   [[nodiscard]] static float Cos(float x) { return portable::Cos(x); }
 };
 
+// The forwarders are always inlined (at -Os GCC otherwise keeps
+// math::Tanh<float> as a call around the inline float tanh).
 template <typename S>
-[[nodiscard]] inline S Tanh(const S& x) {
+[[nodiscard, gnu::always_inline]] inline S Tanh(const S& x) {
   return ScalarTraits<S>::Tanh(x);
 }
 template <typename S>

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace hil::math::portable {
 namespace {
@@ -21,16 +23,47 @@ TEST(PortableFloatTest, SinAndCosWithinAFewUlpOverTheReferenceRange) {
   EXPECT_LT(worst_cos, 3e-7);
 }
 
-TEST(PortableFloatTest, TanhWithinAFewUlpAndSaturates) {
+TEST(PortableFloatTest, TanhWithin5e7AndSaturates) {
   double worst = 0;
   for (int i = -20000; i <= 20000; ++i) {
     const float x = static_cast<float>(i) * 1e-3F;  // ±20
     worst = std::fmax(worst, std::fabs(static_cast<double>(Tanh(x)) - std::tanh(static_cast<double>(x))));
   }
-  EXPECT_LT(worst, 2.5e-7);
+  EXPECT_LT(worst, 5e-7);
   EXPECT_EQ(Tanh(50.0F), 1.0F);
   EXPECT_EQ(Tanh(-50.0F), -1.0F);
   EXPECT_EQ(Tanh(0.0F), 0.0F);
+  EXPECT_TRUE(std::isnan(Tanh(std::nanf(""))));
+}
+
+// Every float of [2^-12, 8] (117 million): absolute error ≤ 5e-7, never
+// above 1, never stepping back by more than 1e-6 (the rounding of
+// x·P/Q: not monotone to the last bit, as no float tanh is); below 2^-12 the relative error ≤ 1e-6.
+TEST(PortableFloatTest, TanhEveryFloatUpTo8WithinBoundAndMonotone) {
+  const auto bits_of = [](float f) {
+    std::uint32_t b = 0;
+    std::memcpy(&b, &f, sizeof b);
+    return b;
+  };
+  double worst = 0;
+  float previous = 0.0F;
+  double worst_drop = 0;
+  std::uint64_t above_one = 0;
+  for (std::uint32_t b = bits_of(0x1p-12F); b <= bits_of(8.0F); ++b) {
+    float x = 0.0F;
+    std::memcpy(&x, &b, sizeof x);
+    const float y = Tanh(x);
+    worst = std::fmax(worst, std::fabs(static_cast<double>(y) - std::tanh(static_cast<double>(x))));
+    worst_drop = std::fmax(worst_drop, static_cast<double>(previous) - static_cast<double>(y));
+    above_one += y > 1.0F ? 1 : 0;
+    previous = y;
+  }
+  EXPECT_LT(worst, 5e-7);
+  EXPECT_LE(worst_drop, 1e-6) << worst_drop;  // 5.4e-7 measured
+  EXPECT_EQ(above_one, 0U);
+  for (float x = 0x1p-12F; x > 1e-30F; x *= 0.71F) {
+    EXPECT_NEAR(static_cast<double>(Tanh(x)) / std::tanh(static_cast<double>(x)), 1.0, 1e-6) << x;
+  }
 }
 
 TEST(PortableFloatTest, SymmetriesHoldBitForBit) {
