@@ -18,6 +18,7 @@
 // approximation, see Tanh below. Exp: Cephes' expf (not used by the law).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -39,11 +40,11 @@ inline float Pow2(std::int32_t n) {
 }
 
 // sin(r), cos(r) for |r| ≤ π/4 (Cephes sinf/cosf polynomials).
-inline float SinPoly(float r) {
+[[gnu::always_inline]] inline float SinPoly(float r) {
   const float z = r * r;
   return ((-1.9515295891E-4F * z + 8.3321608736E-3F) * z - 1.6666654611E-1F) * z * r + r;
 }
-inline float CosPoly(float r) {
+[[gnu::always_inline]] inline float CosPoly(float r) {
   const float z = r * r;
   return ((2.443315711809948E-5F * z - 1.388731625493765E-3F) * z + 4.166664568298827E-2F) * z *
              z -
@@ -52,7 +53,7 @@ inline float CosPoly(float r) {
 
 // x reduced to r in [-π/4, π/4] with x = r + j·π/2... expressed as octant j
 // (Cephes: j = round-up-to-even of x·4/π), r = x − j·π/4 in three parts.
-inline float Reduce(float ax, std::uint32_t& octant) {
+[[gnu::always_inline]] inline float Reduce(float ax, std::uint32_t& octant) {
   auto j = static_cast<std::uint32_t>(ax * 1.27323954473516F);  // 4/π
   j += j & 1U;                                                    // even octant
   const auto y = static_cast<float>(j);
@@ -62,10 +63,12 @@ inline float Reduce(float ax, std::uint32_t& octant) {
 
 }  // namespace detail
 
-inline float Sin(float x) {
+// Inlined, so that a Sin and a Cos of one argument (the reference) share the
+// reduction after common-subexpression elimination.
+[[gnu::always_inline]] inline float Sin(float x) {
   const bool negative = x < 0.0F;
   std::uint32_t octant = 0;
-  const float r = detail::Reduce(negative ? -x : x, octant);
+  const float r = detail::Reduce(std::fabs(x), octant);
   bool flip = negative;
   if (octant >= 4) {
     flip = !flip;
@@ -75,9 +78,9 @@ inline float Sin(float x) {
   return flip ? -y : y;
 }
 
-inline float Cos(float x) {
+[[gnu::always_inline]] inline float Cos(float x) {
   std::uint32_t octant = 0;
-  const float r = detail::Reduce(x < 0.0F ? -x : x, octant);
+  const float r = detail::Reduce(std::fabs(x), octant);
   bool flip = false;
   if (octant >= 4) {
     flip = true;
@@ -116,7 +119,7 @@ inline float Exp(float x) {
 // clamp: ~30 Cortex-M4F instructions against ~26 + a call for the
 // exp-based one it replaced (whose exp path cost ~60).
 [[gnu::always_inline]] inline float Tanh(float x) {
-  const float ax = x < 0.0F ? -x : x;
+  const float ax = std::fabs(x);  // exact: vabs.f32 on the M4F
   if (ax > 7.9F) return x < 0.0F ? -1.0F : 1.0F;  // 1 − tanh(7.9) = 2.8e-7
   const float z = x * x;
   const float p = ((1.14146551E-5F * z + 2.94850999E-3F) * z + 1.29226834E-1F) * z + 9.99999404E-1F;

@@ -97,8 +97,8 @@ struct ScalarTraits<float> : IeeeScalarTraits<float> {
     if (negative) return -value < min ? min : (-value > max ? max : -value);
     return value > max ? max : (value < min ? min : value);
   }
-  [[nodiscard]] static float Sin(float x) { return portable::Sin(x); }
-  [[nodiscard]] static float Cos(float x) { return portable::Cos(x); }
+  [[nodiscard, gnu::always_inline]] static float Sin(float x) { return portable::Sin(x); }
+  [[nodiscard, gnu::always_inline]] static float Cos(float x) { return portable::Cos(x); }
 };
 
 // The forwarders are always inlined (at -Os GCC otherwise keeps
@@ -108,11 +108,11 @@ template <typename S>
   return ScalarTraits<S>::Tanh(x);
 }
 template <typename S>
-[[nodiscard]] inline S Sin(const S& x) {
+[[nodiscard, gnu::always_inline]] inline S Sin(const S& x) {
   return ScalarTraits<S>::Sin(x);
 }
 template <typename S>
-[[nodiscard]] inline S Cos(const S& x) {
+[[nodiscard, gnu::always_inline]] inline S Cos(const S& x) {
   return ScalarTraits<S>::Cos(x);
 }
 template <typename S>

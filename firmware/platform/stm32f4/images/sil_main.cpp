@@ -10,7 +10,8 @@
 // The controller runs in image_scalar.hpp's scalar (float, or the Q16 fixed-point type with a Q32 integrator);
 // the scenario is compiled in (hil-scenario-header). Output by semihosting:
 // a trajectory row every 10 ms, the run's figures and instruction counts:
-// "control_step" (the control law alone, over the first 20 000 periods) and
+// "control_step" (the control law alone, ControlLaw::Compute on the
+// measurement in S as the task calls it, over the first 20 000 periods) and
 // "task_period" (Poll + ServiceLockstep: decode, E2E, law, encode), via TIM2
 // under QEMU -icount shift=0, see
 // instruction_counter.hpp). Command line (tools/run-qemu IMAGE ARG...):
@@ -217,12 +218,18 @@ class SilRun {
     return c;
   }
 
+  // The law as the task calls it: the State's integers scaled to S
+  // (math::FromScaled) outside the count, Compute(step, Measurement<S>) inside.
   void CountLaw(std::uint64_t k, const hil::protocol::CanFrame& state_frame) {
-    hil::protocol::StateMsg meas{};
-    (void)hil::protocol::Decode(state_frame, meas);
+    hil::protocol::StateRawMsg raw{};
+    (void)hil::protocol::Decode(state_frame, raw);
+    const hil::control::Measurement<Scalar> meas{
+        hil::math::FromScaled<Scalar>(raw.position_raw,
+                                      static_cast<std::int32_t>(hil::protocol::kPositionScale)),
+        hil::math::FromScaled<Scalar>(raw.velocity_raw,
+                                      static_cast<std::int32_t>(hil::protocol::kVelocityScale))};
     const std::uint32_t l0 = InstructionCounter::Now();
-    const hil::control::ControlLawOutput out =
-        law_twin_.Compute(static_cast<std::uint32_t>(k), meas.position_rad, meas.velocity_rad_s);
+    const hil::control::ControlLawOutput out = law_twin_.Compute(static_cast<std::uint32_t>(k), meas);
     const std::uint32_t l1 = InstructionCounter::Now();
     step_cost_.Add(l1 - l0 - overhead_);
     (void)out;
