@@ -109,6 +109,18 @@ add_test(NAME qemu_pil_lockstep_example2_float_within_1e-6_rad_of_sim
 set_tests_properties(qemu_pil_lockstep_example2_fixed_bit_identical_to_sim_with_faults_injected
   qemu_pil_lockstep_example2_float_within_1e-6_rad_of_sim PROPERTIES
   LABELS qemu TIMEOUT 900 RUN_SERIAL ON)
+# Issue 12: Example 1 at 10 kHz, float on the M4F, the first 2 s (20 000
+# periods): max |x̄ - hil-sim float| ≤ 1e-6 rad, and the frames candump
+# recorded decode to the run's log (one State and one Command per period, the
+# wire integers of the logged x, ẋ and u). The image for example1 is built
+# in build/mcu-pil/example1 by run-pil. Wall time: docs/mcu.md (~100 periods
+# per second on a quiet VM: ~4 min).
+add_test(NAME qemu_pil_lockstep_example1_10khz_float_2s_within_1e-6_rad_candump_is_log
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_test.py --root ${PROJECT_SOURCE_DIR}
+          --scenario scenarios/paper/example1.toml --scalar float --duration 2
+          --tolerance-rad 1e-6 --candump)
+set_tests_properties(qemu_pil_lockstep_example1_10khz_float_2s_within_1e-6_rad_candump_is_log
+  PROPERTIES LABELS qemu TIMEOUT 1800 RUN_SERIAL ON)
 
 # The FPU-less target (issue 12 item 5): the mcu-m3 tree (STM32F205, Cortex-M3,
 # soft-float) on QEMU's netduino2. Start-up without an FPU, the same size
@@ -141,15 +153,16 @@ set_tests_properties(qemu_pil_m3_lockstep_example2_fixed_bit_identical_to_sim PR
   LABELS qemu TIMEOUT 900 RUN_SERIAL ON)
 
 # Instructions per step on the M4F (Example 1, first 0.5 s, -icount shift=0;
-# deterministic): budgets on the means, ~10 % above what docs/mcu.md's
-# "after" column measured (float 874 / 1450, fixed 4017 / 3965 per control
-# step / task period), so a regression fails here. Issue 12's goal (float
-# step <= 400, task period <= 1200) is not reached yet.
+# deterministic): the whole float task period within issue 12's goal (1,200:
+# 1184 measured), the float control step (ControlLaw::Compute on the
+# measurement in S, 573 measured; the goal of 400 is not reached) and fixed
+# (3095 / 3840) ~10 % above what docs/mcu.md's "after" column measured, so a
+# regression fails here.
 add_test(NAME mcu_step_and_task_period_within_instruction_budgets
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/instruction_costs.py
           --root ${PROJECT_SOURCE_DIR} --build ${HIL_MCU_BUILD_DIR}
-          --max float.control_step=960 --max float.task_period=1600
-          --max fixed.control_step=4420 --max fixed.task_period=4360)
+          --max float.control_step=630 --max float.task_period=1200
+          --max fixed.control_step=3400 --max fixed.task_period=4220)
 set_tests_properties(mcu_step_and_task_period_within_instruction_budgets
   PROPERTIES LABELS qemu TIMEOUT 900)
 

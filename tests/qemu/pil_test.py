@@ -4,17 +4,23 @@ under QEMU, SLCAN over its USART, slcanpty and hil-plant on vcan0 inside
 User-Mode Linux) against hil-sim on the host.
 
   pil_test.py --root DIR --scalar fixed|float --duration S [--inject-faults]
-              [--tolerance-rad TOL] [--target m4f|m3]
+              [--tolerance-rad TOL] [--target m4f|m3] [--scenario FILE] [--candump]
 
 Checks: run-pil exits 0; the plant's log.csv equals hil-sim's byte for byte in
 every column the plant records (t, x, x_d, error, velocities, u, tau, delta;
 theta_hat is the firmware's and the plant logs it as nan); with
 --inject-faults, every malformed SLCAN line and bad-CRC State injected on the
 serial side is counted by the firmware and none is applied (the log is still
-hil-sim's). --tolerance-rad: instead of bit identity, max |x_pil - x_sim| ≤ TOL
-(float: the host's Eigen sums 4-vectors in SSE packets, the M4F in order, so
-the last bit of u can differ; docs/mcu.md). Prints the PIL lockstep throughput (periods per second of wall
-time, from candump's time stamps of the first and last State).
+hil-sim's). --tolerance-rad: instead of bit identity, max |x̄_pil - x̄_sim|
+(x_err_rad) ≤ TOL, and says whether the logs are bit-identical anyway.
+The image steps once per period (the plant's metrics.json periods; log.csv
+holds one row per log period, e.g. every 10th at 10 kHz). --candump: the
+frames candump recorded, decoded with the DBC (tools/decode-candump), are the
+run's log: one new-data State and one Command per period, and at every
+log.csv row the State's Position and Velocity are the wire integers of the
+logged x and ẋ and the Command's U the wire integer of the logged u. Prints
+the PIL lockstep throughput (periods per second of wall time, from candump's
+time stamps of the first and last State).
 """
 import argparse
 import csv
@@ -51,6 +57,55 @@ def state_times(candump):
     return times
 
 
+def wire(value, per_unit):
+    """The bus codec's integer of a physical value: round half away from zero."""
+    v = float(value) * per_unit
+    return int(v + 0.5) if v >= 0 else -int(-v + 0.5)
+
+
+def read_rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def compare_candump(root, pil):
+    """candump's frames, decoded, against the plant's log.csv (see the module doc)."""
+    decoded = os.path.join(pil, "decoded")
+    subprocess.run([os.path.join(root, "tools/decode-candump"), os.path.join(pil, "candump.log"),
+                    "--split-dir", decoded, "-o", os.devnull, "-q"], check=True)
+    new_data = ("ok", "ok_some_lost")  # E2E: a re-sent State / repeated Command is "repeated"
+    states = [r for r in read_rows(os.path.join(decoded, "State.csv")) if r["status"] in new_data]
+    commands = [r for r in read_rows(os.path.join(decoded, "Command.csv"))
+                if r["status"] in new_data]
+    with open(os.path.join(pil, "metrics.json")) as f:
+        metrics = json.load(f)
+    periods, rate = metrics["periods"], metrics["control_rate_hz"]
+    check(len(states) == periods and len(commands) == periods,
+          f"candump: one new State and one new Command per period ({len(states)} States, "
+          f"{len(commands)} Commands, {periods} periods)")
+    log = read_rows(os.path.join(pil, "log.csv"))
+    mismatches, first = 0, None
+    for row in log:
+        k = int(round(float(row["t_s"]) * rate))
+        if k >= min(len(states), len(commands)):
+            mismatches += 1
+            continue
+        st, cmd = states[k], commands[k]
+        ok = (wire(st["Position"], 1e6) == wire(row["x_rad"], 1e6)
+              and wire(st["Velocity"], 1e4) == wire(row["xdot_rad_s"], 1e4)
+              and wire(cmd["U"], 1e6) == wire(row["u_Nm"], 1e6)
+              and int(cmd["EchoCounter"]) == int(st["Counter"]))
+        if not ok:
+            mismatches += 1
+            first = first or (k, st, cmd, row)
+    if first:
+        print(f"first candump/log difference at period {first[0]}:\n  State {first[1]}\n"
+              f"  Command {first[2]}\n  log {first[3]}")
+    check(len(log) > 1 and mismatches == 0,
+          f"candump's States and Commands are the log's x, xdot and u at all {len(log)} log rows "
+          f"(wire integers; {mismatches} differ)")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--root", required=True)
@@ -59,6 +114,8 @@ def main():
     ap.add_argument("--scenario", default="scenarios/paper/example2_spsd.toml")
     ap.add_argument("--inject-faults", action="store_true")
     ap.add_argument("--tolerance-rad", type=float)
+    ap.add_argument("--candump", action="store_true",
+                    help="check candump's decoded frames against the log")
     ap.add_argument("--target", choices=("m4f", "m3"), default="m4f",
                     help="m3: the STM32F205 (Cortex-M3, no FPU) image of the mcu-m3 tree")
     a = ap.parse_args()
@@ -90,16 +147,20 @@ def main():
                   f"PIL {a.target} {a.scalar} log.csv bit-identical to hil-sim --scalar {a.scalar} "
                   f"({len(sim_rows) - 1} rows, plant columns)")
         else:
-            x = sim_rows[0].index("x_rad")
+            x = sim_rows[0].index("x_err_rad")
             worst = max((abs(float(p[x]) - float(q[x])) for p, q in zip(sim_rows[1:], pil_rows[1:])),
                         default=float("inf"))
             check(len(sim_rows) == len(pil_rows) > 1 and worst <= a.tolerance_rad,
-                  f"PIL {a.scalar}: max |x - x_sim| = {worst:.3g} rad <= {a.tolerance_rad:g} rad "
+                  f"PIL {a.scalar}: max |xbar - xbar_sim| = {worst:.3g} rad <= {a.tolerance_rad:g} rad "
                   f"over {len(sim_rows) - 1} rows ({'bit-identical' if sim_rows == pil_rows else 'not bit-identical'})")
         with open(os.path.join(pil, "firmware.json")) as f:
             fw = json.load(f)
-        check(fw.get("steps") == len(sim_rows) - 1,
-              f"the image stepped once per period ({fw.get('steps')} steps)")
+        with open(os.path.join(pil, "metrics.json")) as f:
+            periods = json.load(f)["periods"]
+        check(fw.get("steps") == periods,
+              f"the image stepped once per period ({fw.get('steps')} steps, {periods} periods)")
+        if a.candump:
+            compare_candump(a.root, pil)
         if a.inject_faults:
             with open(os.path.join(pil, "injected.json")) as f:
                 inj = json.load(f)
