@@ -39,7 +39,7 @@ TEST(PortableFloatTest, TanhWithin5e7AndSaturates) {
 // Every float of [2^-12, 8] (117 million): absolute error ≤ 5e-7, never
 // above 1, never stepping back by more than 1e-6 (the rounding of
 // x·P/Q: not monotone to the last bit, as no float tanh is); below 2^-12 the relative error ≤ 1e-6.
-TEST(PortableFloatTest, TanhEveryFloatUpTo8WithinBoundAndMonotone) {
+TEST(PortableFloatTest, TanhEveryFloatUpTo8WithinBoundNeverAboveOne) {
   const auto bits_of = [](float f) {
     std::uint32_t b = 0;
     std::memcpy(&b, &f, sizeof b);
