@@ -110,14 +110,14 @@ inline float Exp(float x) {
 }
 
 // tanh(x) = x·P(x²)/Q(x²) for |x| ≤ 7.9, ±1 beyond (NaN stays NaN): a
-// rational minimax fit of this project's (absolute error, Lawson-weighted
-// least squares on [0, 7.9], coefficients rounded to float; the fit:
-// docs/mcu.md). Max |Tanh(x) − tanh(x)| ≤ 5e-7 over every float (checked
-// exhaustively on [0, 8] by tests/control/portable_float_test.cpp; 4.6e-7
-// measured: ~8 ulp of 1.0f, ~6e-7 relative near 0), |Tanh(x)| ≤ 1 and odd bit
-// for bit. 18 float operations and one division, inline, no branch but the
-// clamp: ~30 Cortex-M4F instructions against ~26 + a call for the
-// exp-based one it replaced (whose exp path cost ~60).
+// rational fit made for this project (absolute error, Lawson-weighted least
+// squares on [0, 7.9], coefficients rounded to float; docs/mcu.md). Max
+// |Tanh(x) − tanh(x)| 4.6e-7 (~8 ulp of 1.0f; tests/control/
+// portable_float_test.cpp checks < 5e-7 for every float of [2^-12, 8] and a
+// relative 1e-6 below), |Tanh(x)| ≤ 1, odd bit for bit. 18 float operations
+// and one division, inline: ~24 Cortex-M4F instructions with its constants,
+// against ~26 and a call for the exp-based one it replaced (~60 on its exp
+// path).
 [[gnu::always_inline]] inline float Tanh(float x) {
   const float ax = std::fabs(x);  // exact: vabs.f32 on the M4F
   if (ax > 7.9F) return x < 0.0F ? -1.0F : 1.0F;  // 1 − tanh(7.9) = 2.8e-7
