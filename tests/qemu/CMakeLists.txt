@@ -98,28 +98,29 @@ hil_add_qemu_test(qemu_firmware_image_reports_missing_can_controller 3 hil-mcu-f
 # and hil-plant on vcan0 inside User-Mode Linux). Short runs: the serial path
 # costs 25-60 ms per period here (QEMU hands the USART one byte per main-loop
 # turn), so CI runs the first 2 s (fixed, faults injected on the serial side:
-# counted, never applied) and 1 s (float); the 10 s runs of the acceptance
+# counted, never applied) and 1 s (float: bit-identical since the float law
+# sums Xᵀθ̂ in one written order on both sides); the 10 s runs of the acceptance
 # are `tests/qemu/pil_test.py --duration 10` (docs/mcu.md has the figures).
 add_test(NAME qemu_pil_lockstep_example2_fixed_bit_identical_to_sim_with_faults_injected
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_test.py --root ${PROJECT_SOURCE_DIR}
           --scalar fixed --duration 2 --inject-faults)
-add_test(NAME qemu_pil_lockstep_example2_float_within_1e-6_rad_of_sim
+add_test(NAME qemu_pil_lockstep_example2_float_bit_identical_to_sim
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_test.py --root ${PROJECT_SOURCE_DIR}
-          --scalar float --duration 1 --tolerance-rad 1e-6)
+          --scalar float --duration 1)
 set_tests_properties(qemu_pil_lockstep_example2_fixed_bit_identical_to_sim_with_faults_injected
-  qemu_pil_lockstep_example2_float_within_1e-6_rad_of_sim PROPERTIES
+  qemu_pil_lockstep_example2_float_bit_identical_to_sim PROPERTIES
   LABELS qemu TIMEOUT 900 RUN_SERIAL ON)
 # Issue 12: Example 1 at 10 kHz, float on the M4F, the first 2 s (20 000
-# periods): max |x̄ - hil-sim float| ≤ 1e-6 rad, and the frames candump
-# recorded decode to the run's log (one State and one Command per period, the
-# wire integers of the logged x, ẋ and u). The image for example1 is built
-# in build/mcu-pil/example1 by run-pil. Wall time: docs/mcu.md (~100 periods
-# per second on a quiet VM: ~4 min).
-add_test(NAME qemu_pil_lockstep_example1_10khz_float_2s_within_1e-6_rad_candump_is_log
+# periods): log.csv bit-identical to hil-sim --scalar float (the issue's
+# bound is max |x̄ - hil-sim float| ≤ 1e-6 rad; the float law now adds in the
+# same order on both sides), and the frames candump recorded decode to the
+# run's log (one State and one Command per period, the wire integers of the
+# logged x, ẋ and u). The image for example1 is built in
+# build/mcu-pil/example1 by run-pil. 264 s here (82.5 periods per second).
+add_test(NAME qemu_pil_lockstep_example1_10khz_float_2s_bit_identical_to_sim_candump_is_log
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_test.py --root ${PROJECT_SOURCE_DIR}
-          --scenario scenarios/paper/example1.toml --scalar float --duration 2
-          --tolerance-rad 1e-6 --candump)
-set_tests_properties(qemu_pil_lockstep_example1_10khz_float_2s_within_1e-6_rad_candump_is_log
+          --scenario scenarios/paper/example1.toml --scalar float --duration 2 --candump)
+set_tests_properties(qemu_pil_lockstep_example1_10khz_float_2s_bit_identical_to_sim_candump_is_log
   PROPERTIES LABELS qemu TIMEOUT 1800 RUN_SERIAL ON)
 
 # The FPU-less target (issue 12 item 5): the mcu-m3 tree (STM32F205, Cortex-M3,
