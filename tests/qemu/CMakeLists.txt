@@ -157,7 +157,7 @@ set_tests_properties(qemu_pil_m3_lockstep_example2_fixed_bit_identical_to_sim PR
 # deterministic): the whole float task period within issue 12's goal (1,200:
 # 1184 measured), the float control step (ControlLaw::Compute on the
 # measurement in S, 573 measured; the goal of 400 is not reached) and fixed
-# (3095 / 3840) ~10 % above what docs/mcu.md's "after" column measured, so a
+# (3075 / 3820) ~10 % above what docs/mcu.md's "after" column measured, so a
 # regression fails here.
 add_test(NAME mcu_step_and_task_period_within_instruction_budgets
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/instruction_costs.py
