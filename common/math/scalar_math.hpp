@@ -72,7 +72,7 @@ struct ScalarTraits<double> : IeeeScalarTraits<double> {};
 // and the Cortex-M4F compute the same bits (lockstep PIL = hil-sim).
 template <>
 struct ScalarTraits<float> : IeeeScalarTraits<float> {
-  [[nodiscard]] static float Tanh(float x) { return portable::Tanh(x); }
+  [[nodiscard, gnu::always_inline]] static float Tanh(float x) { return portable::Tanh(x); }
   // The same value as the double route above, in integers: x = ±m · 2^e
   // exactly (m < 2^24), m · per_unit < 2^44 is exact, and the shift rounds
   // half away from zero as std::round does on the (exact) double product.
@@ -97,20 +97,22 @@ struct ScalarTraits<float> : IeeeScalarTraits<float> {
     if (negative) return -value < min ? min : (-value > max ? max : -value);
     return value > max ? max : (value < min ? min : value);
   }
-  [[nodiscard]] static float Sin(float x) { return portable::Sin(x); }
-  [[nodiscard]] static float Cos(float x) { return portable::Cos(x); }
+  [[nodiscard, gnu::always_inline]] static float Sin(float x) { return portable::Sin(x); }
+  [[nodiscard, gnu::always_inline]] static float Cos(float x) { return portable::Cos(x); }
 };
 
+// The forwarders are always inlined (at -Os GCC otherwise keeps
+// math::Tanh<float> as a call around the inline float tanh).
 template <typename S>
-[[nodiscard]] inline S Tanh(const S& x) {
+[[nodiscard, gnu::always_inline]] inline S Tanh(const S& x) {
   return ScalarTraits<S>::Tanh(x);
 }
 template <typename S>
-[[nodiscard]] inline S Sin(const S& x) {
+[[nodiscard, gnu::always_inline]] inline S Sin(const S& x) {
   return ScalarTraits<S>::Sin(x);
 }
 template <typename S>
-[[nodiscard]] inline S Cos(const S& x) {
+[[nodiscard, gnu::always_inline]] inline S Cos(const S& x) {
   return ScalarTraits<S>::Cos(x);
 }
 template <typename S>
