@@ -558,7 +558,9 @@ config::Loaded<RunPlan> Expander::Plan(uint64_t index) const {
         for (auto& n : sched) {
           toml::table& seg = *n.as_table();
           const double d = *Number(seg.get("delta"));
-          seg.insert_or_assign("delta", 1.0 - (1.0 - d) * (1.0 - x) / (1.0 - b.delta_low));
+          // The lowest segment lands on x exactly; rounding never moves another below it.
+          const double v = d == b.delta_low ? x : 1.0 - (1.0 - d) * (1.0 - x) / (1.0 - b.delta_low);
+          seg.insert_or_assign("delta", std::min(1.0, std::max(x, v)));
         }
         sub("fault").insert_or_assign("delta_min", x);
         break;
