@@ -13,6 +13,7 @@
 // failed), 2 bad arguments or spec (nothing written), 5 the merge found a
 // missing or incomplete shard (named by its array index), or a run's scenario
 // failed to load.
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -141,6 +142,14 @@ std::string JobId(const std::string& parsable) {
   return id;
 }
 
+// User + system CPU time of this process so far [s].
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 class Progress {
  public:
   Progress(uint64_t n, bool quiet) : n_(n), quiet_(quiet) {}
@@ -170,9 +179,11 @@ int RunRange(const sweep::Expander& ex, const Args& a) {
   }
   const int workers = Workers(a);
   Progress progress(range.last - range.first, a.quiet);
+  const double cpu0_s = CpuSeconds();
   const auto t0 = std::chrono::steady_clock::now();
   const sweep::PoolResult r = sweep::RunPool(ex, range.first, range.last, workers, std::ref(progress));
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu_s = CpuSeconds() - cpu0_s;
   if (!r.error.empty()) {
     std::fprintf(stderr, "hil-sweep: %s\n", r.error.c_str());
     return ToInt(ExitCode::kRunFailed);
@@ -185,6 +196,11 @@ int RunRange(const sweep::Expander& ex, const Args& a) {
     std::fprintf(stderr, "hil-sweep: %s\n", err.c_str());
     return ToInt(ExitCode::kIoError);
   }
+  // CPU time against wall time: how many cores the sweep had on average (a
+  // speed-up below the worker count with fewer cores than workers busy means
+  // other processes held them).
+  std::printf("hil-sweep: cpu %.2f s, %.2f cores busy on average\n", cpu_s,
+              wall_s > 0 ? cpu_s / wall_s : 0.0);
   std::printf("hil-sweep: %llu runs (%llu..%llu of %llu) on %d workers in %.2f s (%.2f runs/s)\n",
               static_cast<unsigned long long>(range.last - range.first),
               static_cast<unsigned long long>(range.first),

@@ -31,6 +31,9 @@ constexpr AxisName kAxisNames[] = {
     {"control_rate_hz", AxisKind::kControlRate},
     {"command_latency_s", AxisKind::kCommandLatency},
     {"loss_share", AxisKind::kLossShare},
+    {"viscous_ratio", AxisKind::kViscousRatio},
+    {"coulomb_ratio", AxisKind::kCoulombRatio},
+    {"g_shape", AxisKind::kGShape},
 };
 
 constexpr uint64_t kMaxRuns = 10'000'000;
@@ -140,7 +143,17 @@ void ReadAxis(const toml::table& t, std::size_t i, Spec& spec, Errors& e) {
       e.Fail(path + "values", "empty: an axis needs at least one value");
       return;
     }
-    for (std::size_t j = 0; j < arr->size(); ++j) {
+    for (std::size_t j = 0; a.kind == AxisKind::kGShape && j < arr->size(); ++j) {
+      const auto v = arr->get(j)->value<std::string>();
+      if (!v || !arr->get(j)->is_string()) {
+        e.Fail(path + "values[" + std::to_string(j) + "]",
+               "must be a restoring shape (\"none\", \"linear\", \"sin\", \"saturating\")");
+        return;
+      }
+      a.labels.push_back(*v);
+      a.values.push_back(static_cast<double>(j));
+    }
+    for (std::size_t j = 0; a.kind != AxisKind::kGShape && j < arr->size(); ++j) {
       const auto v = Number(arr->get(j));
       if (!v || !std::isfinite(*v)) {
         e.Fail(path + "values[" + std::to_string(j) + "]", "must be a finite number");
@@ -149,6 +162,9 @@ void ReadAxis(const toml::table& t, std::size_t i, Spec& spec, Errors& e) {
       a.values.push_back(*v);
     }
     a.source = Axis::Source::kValues;
+  } else if (a.kind == AxisKind::kGShape) {
+    e.Fail(path + "name", "g_shape takes values = [\"sin\", \"linear\", ...] only");
+    return;
   } else if (has_grid) {
     RejectUnknown(t, {"name", "from", "to", "count", "scale"}, path, e);
     const auto from = NeedNumber(t, "from", path, e);
@@ -440,6 +456,13 @@ double AxisValue(const Spec& spec, std::size_t axis_index, uint64_t point) {
   return 0.0;
 }
 
+std::string AxisCell(const Spec& spec, std::size_t axis_index, uint64_t point) {
+  const double v = AxisValue(spec, axis_index, point);
+  const Axis& a = spec.axes[axis_index];
+  if (a.kind == AxisKind::kGShape) return a.labels[static_cast<std::size_t>(v)];
+  return Str(v);
+}
+
 config::Loaded<Spec> LoadSpec(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
@@ -460,7 +483,7 @@ config::Loaded<Spec> LoadSpecText(const std::string& text, const std::string& fi
 struct Expander::Bases {
   struct One {
     toml::table table;
-    double inertia = 0, known_beta = 0, alpha = 0, delta_low = 1;
+    double inertia = 0, known_beta = 0, alpha = 0, viscous = 0, coulomb = 0, delta_low = 1;
     std::size_t low_segment = 0;  // first segment at the lowest Δ
   };
   std::vector<One> bases;
@@ -499,6 +522,8 @@ config::Loaded<std::shared_ptr<const Expander>> Expander::Make(const Spec& spec)
     if (s.controller.kind == control::ControllerKind::kZ00) b.known_beta = s.controller.z00.beta;
     if (s.controller.kind == control::ControllerKind::kPd) b.known_beta = s.controller.pd.beta;
     b.alpha = s.plant.params.alpha_Nm;
+    b.viscous = s.plant.params.viscous_Nm_s_rad;
+    b.coulomb = s.plant.params.coulomb_Nm;
     const std::string key = "base." + spec.controllers[c];
     if (HasAxis(spec, AxisKind::kGScale) && !(b.alpha > 0)) {
       out.error = {spec.file, key, "g_scale: \"" + file + "\" has no restoring term (plant.alpha_Nm = 0)"};
@@ -551,7 +576,7 @@ config::Loaded<RunPlan> Expander::Plan(uint64_t index) const {
   for (std::size_t i = 0; i < spec_.axes.size(); ++i) {
     const double x = AxisValue(spec_, i, p.point);
     p.axis_values.push_back(x);
-    what += ", " + spec_.axes[i].name + " = " + Str(x);
+    what += ", " + spec_.axes[i].name + " = " + AxisCell(spec_, i, p.point);
     switch (spec_.axes[i].kind) {
       case AxisKind::kDeltaMin: {
         toml::array& sched = *sub("fault").get_as<toml::array>("schedule");
@@ -597,6 +622,15 @@ config::Loaded<RunPlan> Expander::Plan(uint64_t index) const {
       }
       case AxisKind::kCommandLatency:
         sub("run").insert_or_assign("command_latency_s", x);
+        break;
+      case AxisKind::kViscousRatio:
+        sub("plant").insert_or_assign("viscous_Nm_s_rad", b.viscous * x);
+        break;
+      case AxisKind::kCoulombRatio:
+        sub("plant").insert_or_assign("coulomb_Nm", b.coulomb * x);
+        break;
+      case AxisKind::kGShape:
+        sub("plant").insert_or_assign("restoring", spec_.axes[i].labels[static_cast<std::size_t>(x)]);
         break;
       case AxisKind::kLossShare: {
         toml::table& fault = sub("fault");

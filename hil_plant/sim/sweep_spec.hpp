@@ -32,6 +32,9 @@ enum class AxisKind {
   kControlRate,      // control_rate_hz [Hz]
   kCommandLatency,   // command_latency_s [s]
   kLossShare,        // loss_share: [fault.bus] frame-loss share each way
+  kViscousRatio,     // viscous_ratio: true f_v / the base scenario's f_v
+  kCoulombRatio,     // coulomb_ratio: true f_c / the base scenario's f_c
+  kGShape,           // g_shape: the plant's restoring shape (strings: "sin", "linear", ...)
 };
 
 struct Axis {
@@ -39,6 +42,7 @@ struct Axis {
   AxisKind kind = AxisKind::kDeltaMin;
   enum class Source { kValues, kGrid, kUniform, kNormal } source = Source::kValues;
   std::vector<double> values;  // kValues, and kGrid once expanded
+  std::vector<std::string> labels;  // g_shape: its values (AxisValue gives the index)
   double a = 0, b = 0;         // uniform: [min, max); normal: mean, sd
   double lo = -1e300, hi = 1e300;  // normal: optional truncation [min, max] (redrawn)
   std::size_t count = 0;       // points along this axis
@@ -93,6 +97,8 @@ class Expander {
 [[nodiscard]] uint64_t PointSeed(uint64_t seed, uint64_t point);
 /// The value of axis `axis_index` at `point` (grid digit or seeded draw).
 [[nodiscard]] double AxisValue(const Spec& spec, std::size_t axis_index, uint64_t point);
+/// The table cell of axis `axis_index` at `point`: the number (%.10g) or the label.
+[[nodiscard]] std::string AxisCell(const Spec& spec, std::size_t axis_index, uint64_t point);
 /// Every axis name a spec may use.
 [[nodiscard]] std::vector<std::string> AxisNames();
 

@@ -93,7 +93,7 @@ std::string RowKey(const Spec& spec, uint64_t run) {
   std::string s = std::to_string(run) + "," + std::to_string(point) + "," +
                   std::to_string(PointSeed(spec.seed, point)) + "," +
                   spec.controllers[run % spec.controllers.size()];
-  for (std::size_t i = 0; i < spec.axes.size(); ++i) Append(s, AxisValue(spec, i, point));
+  for (std::size_t i = 0; i < spec.axes.size(); ++i) s += "," + AxisCell(spec, i, point);
   return s;
 }
 

@@ -17,10 +17,12 @@ declare -A wall
 for w in "${workers[@]}"; do
   load=$(cut -d' ' -f1-3 /proc/loadavg)
   t0=$(date +%s.%N)
-  "$bin" "$spec" --out "$tmp/w$w" --workers "$w" --quiet >/dev/null
+  "$bin" "$spec" --out "$tmp/w$w" --workers "$w" --quiet >"$tmp/w$w.out"
   t1=$(date +%s.%N)
   wall[$w]=$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')
-  printf 'sweep_bench: %d worker(s): %.2f s wall (load before: %s)\n' "$w" "${wall[$w]}" "$load"
+  busy=$(sed -n 's/.* \([0-9.]*\) cores busy.*/\1/p' "$tmp/w$w.out")
+  printf 'sweep_bench: %d worker(s): %.2f s wall, %s cores busy on average (load before: %s)\n' \
+    "$w" "${wall[$w]}" "$busy" "$load"
 done
 first=${workers[0]}
 for w in "${workers[@]:1}"; do

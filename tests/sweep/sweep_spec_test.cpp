@@ -204,3 +204,34 @@ TEST(SweepSpec, ARunTheScenarioRulesRejectIsAnErrorNamingRunAndKey) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(SweepSpec, FrictionRatiosAndTheShapeOfG) {
+  auto s = LoadSpecText(Bases() +
+                            "[[axis]]\nname = \"viscous_ratio\"\nvalues = [2]\n"
+                            "[[axis]]\nname = \"coulomb_ratio\"\nvalues = [0.5]\n"
+                            "[[axis]]\nname = \"g_shape\"\nvalues = [\"sin\", \"linear\"]\n",
+                        kSpecFile);
+  ASSERT_TRUE(s) << s.error.Message();
+  auto ex = Expander::Make(*s.value);
+  ASSERT_TRUE(ex) << ex.error.Message();
+  auto plan = (*ex.value)->Plan(2);  // point 1: g_shape = "linear", SP-SD
+  ASSERT_TRUE(plan) << plan.error.Message();
+  const auto& p = plan.value->scenario.plant.params;
+  EXPECT_DOUBLE_EQ(p.viscous_Nm_s_rad, 0.093 * 2);
+  EXPECT_DOUBLE_EQ(p.coulomb_Nm, 0.01 * 0.5);
+  EXPECT_EQ(p.g.shape, hil::model::RestoringShape::kLinear);
+  // The controller still believes sin.
+  EXPECT_EQ(hil::plant::sweep::AxisCell(*s.value, 2, 1), "linear");
+  EXPECT_EQ(hil::plant::sweep::AxisCell(*s.value, 2, 0), "sin");
+  // g_shape takes strings only, other axes numbers only.
+  ExpectError(Bases() + "[[axis]]\nname = \"g_shape\"\nvalues = [1]\n", "axis[0].values[0]",
+              "restoring shape");
+  ExpectError(Bases() + "[[axis]]\nname = \"beta_ratio\"\nvalues = [\"x\"]\n",
+              "axis[0].values[0]", "finite number");
+  ExpectError(Bases() + "[[axis]]\nname = \"g_shape\"\nfrom = 0\nto = 1\ncount = 2\n",
+              "axis[0].name", "values");
+}
+
+}  // namespace
