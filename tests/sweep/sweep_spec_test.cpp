@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "hil_plant/sim/sweep_spec.hpp"
@@ -30,6 +31,23 @@ hil::config::ConfigError ErrorOf(const std::string& text) {
   auto s = LoadSpecText(text, kSpecFile);
   EXPECT_FALSE(s) << "loaded: " << text;
   return s.error;
+}
+
+// Run `index` of a spec that must load and expand (nullopt, and a failure, otherwise).
+std::optional<hil::plant::sweep::RunPlan> PlanOf(const std::string& text, uint64_t index) {
+  auto s = LoadSpecText(text, kSpecFile);
+  if (!s) {
+    ADD_FAILURE() << s.error.Message();
+    return std::nullopt;
+  }
+  auto ex = Expander::Make(*s.value);
+  if (!ex) {
+    ADD_FAILURE() << ex.error.Message();
+    return std::nullopt;
+  }
+  auto plan = (*ex.value)->Plan(index);
+  if (!plan) ADD_FAILURE() << plan.error.Message();
+  return plan.value;
 }
 
 void ExpectError(const std::string& text, const std::string& key, const std::string& reason) {
@@ -144,7 +162,7 @@ TEST(SweepSpec, DrawsDependOnSeedAxisAndPointOnly) {
 }
 
 TEST(SweepSpec, AxesWriteTheirValuesIntoValidatedScenarios) {
-  auto s = LoadSpecText(Bases() +
+  const std::string text = Bases() +
                             "duration_s = 2.5\n"
                             "[[axis]]\nname = \"delta_min\"\nvalues = [0.2]\n"
                             "[[axis]]\nname = \"delta_dwell_s\"\nvalues = [5]\n"
@@ -153,15 +171,11 @@ TEST(SweepSpec, AxesWriteTheirValuesIntoValidatedScenarios) {
                             "[[axis]]\nname = \"g_scale\"\nvalues = [1.25]\n"
                             "[[axis]]\nname = \"control_rate_hz\"\nvalues = [500]\n"
                             "[[axis]]\nname = \"command_latency_s\"\nvalues = [0.0004]\n"
-                            "[[axis]]\nname = \"loss_share\"\nvalues = [0.05]\n",
-                        kSpecFile);
-  ASSERT_TRUE(s) << s.error.Message();
-  auto ex = Expander::Make(*s.value);
-  ASSERT_TRUE(ex) << ex.error.Message();
-  auto plan = (*ex.value)->Plan(1);  // point 0, Z00
-  ASSERT_TRUE(plan) << plan.error.Message();
-  EXPECT_EQ(plan.value->controller, 1u);
-  const hil::config::Scenario& sc = plan.value->scenario;
+                            "[[axis]]\nname = \"loss_share\"\nvalues = [0.05]\n";
+  auto plan = PlanOf(text, 1);  // point 0, Z00
+  ASSERT_TRUE(plan);
+  EXPECT_EQ(plan->controller, 1u);
+  const hil::config::Scenario& sc = plan->scenario;
   EXPECT_EQ(sc.controller.kind, hil::control::ControllerKind::kZ00);
   EXPECT_EQ(sc.controller.run.duration_s, 2.5);
   // Schedule 1 / 0.5 / 0.8 / 1 at 0, 10, 30, 40 s: the dips scaled to a
@@ -179,14 +193,14 @@ TEST(SweepSpec, AxesWriteTheirValuesIntoValidatedScenarios) {
   EXPECT_LE(sc.controller.run.log_rate_hz, 500.0);
   EXPECT_EQ(sc.controller.run.command_latency_s, 0.0004);
   EXPECT_EQ(sc.plant.bus_faults.loss_share, 0.05);
-  EXPECT_EQ(sc.plant.bus_faults.seed, plan.value->seed);  // the point's seed drives the stage
+  EXPECT_EQ(sc.plant.bus_faults.seed, plan->seed);  // the point's seed drives the stage
   // The controller side keeps what it knew.
   EXPECT_EQ(sc.controller.z00.beta, 1.0);
   // Both controllers of a point share its values and seed.
-  auto spsd = (*ex.value)->Plan(0);
+  auto spsd = PlanOf(text, 0);
   ASSERT_TRUE(spsd);
-  EXPECT_EQ(spsd.value->seed, plan.value->seed);
-  EXPECT_EQ(spsd.value->axis_values, plan.value->axis_values);
+  EXPECT_EQ(spsd->seed, plan->seed);
+  EXPECT_EQ(spsd->axis_values, plan->axis_values);
 }
 
 TEST(SweepSpec, ARunTheScenarioRulesRejectIsAnErrorNamingRunAndKey) {
@@ -203,22 +217,16 @@ TEST(SweepSpec, ARunTheScenarioRulesRejectIsAnErrorNamingRunAndKey) {
   EXPECT_NE(bad.error.file.find("loss_share = 1.5"), std::string::npos) << bad.error.Message();
 }
 
-}  // namespace
-
-namespace {
-
 TEST(SweepSpec, FrictionRatiosAndTheShapeOfG) {
-  auto s = LoadSpecText(Bases() +
-                            "[[axis]]\nname = \"viscous_ratio\"\nvalues = [2]\n"
-                            "[[axis]]\nname = \"coulomb_ratio\"\nvalues = [0.5]\n"
-                            "[[axis]]\nname = \"g_shape\"\nvalues = [\"sin\", \"linear\"]\n",
-                        kSpecFile);
-  ASSERT_TRUE(s) << s.error.Message();
-  auto ex = Expander::Make(*s.value);
-  ASSERT_TRUE(ex) << ex.error.Message();
-  auto plan = (*ex.value)->Plan(2);  // point 1: g_shape = "linear", SP-SD
-  ASSERT_TRUE(plan) << plan.error.Message();
-  const auto& p = plan.value->scenario.plant.params;
+  const std::string text = Bases() +
+                           "[[axis]]\nname = \"viscous_ratio\"\nvalues = [2]\n"
+                           "[[axis]]\nname = \"coulomb_ratio\"\nvalues = [0.5]\n"
+                           "[[axis]]\nname = \"g_shape\"\nvalues = [\"sin\", \"linear\"]\n";
+  auto plan = PlanOf(text, 2);  // point 1: g_shape = "linear", SP-SD
+  ASSERT_TRUE(plan);
+  auto s = LoadSpecText(text, kSpecFile);
+  ASSERT_TRUE(s);
+  const auto& p = plan->scenario.plant.params;
   EXPECT_DOUBLE_EQ(p.viscous_Nm_s_rad, 0.093 * 2);
   EXPECT_DOUBLE_EQ(p.coulomb_Nm, 0.01 * 0.5);
   EXPECT_EQ(p.g.shape, hil::model::RestoringShape::kLinear);
