@@ -188,10 +188,15 @@ void ReadAxis(const toml::table& t, std::size_t i, Spec& spec, Errors& e) {
       e.Fail(path + "count", "a grid of 1 point needs from = to (or use values = [...])");
       return;
     }
+    // Linear: (from·(n−1−j) + to·j)/(n−1); log: from·(to/from)^(j/(n−1)). Both
+    // land on round values where they should (0.05..1 by 20 holds 0.5; 0.25..4
+    // by 25 holds 0.5, 1, 2).
+    const double n1 = static_cast<double>(*count - 1);
     for (uint64_t j = 0; j < *count; ++j) {
-      const double f = *count == 1 ? 0.0 : static_cast<double>(j) / static_cast<double>(*count - 1);
-      a.values.push_back(scale == "log" ? std::exp(std::log(*from) + f * (std::log(*to) - std::log(*from)))
-                                        : *from + f * (*to - *from));
+      const double jd = static_cast<double>(j);
+      a.values.push_back(*count == 1       ? *from
+                         : scale == "log" ? *from * std::pow(*to / *from, jd / n1)
+                                          : (*from * (n1 - jd) + *to * jd) / n1);
     }
     // The ends exactly as written.
     a.values.front() = *from;

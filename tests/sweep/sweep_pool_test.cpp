@@ -21,8 +21,9 @@ const std::string kBases = "base = { spsd = \"" HIL_SOURCE_DIR
                            "/scenarios/paper/example2_spsd.toml\", z00 = \"" HIL_SOURCE_DIR
                            "/scenarios/paper/example2_z00.toml\" }\n";
 
-std::shared_ptr<const sw::Expander> Make(const std::string& axes) {
-  auto s = sw::LoadSpecText(kBases + "duration_s = 1.0\nseed = 3\n" + axes, "pool-test.toml");
+std::shared_ptr<const sw::Expander> Make(const std::string& axes, double duration_s = 1.0) {
+  auto s = sw::LoadSpecText(kBases + "duration_s = " + std::to_string(duration_s) + "\nseed = 3\n" + axes,
+                            "pool-test.toml");
   EXPECT_TRUE(s) << s.error.Message();
   auto ex = sw::Expander::Make(*s.value);
   EXPECT_TRUE(ex) << ex.error.Message();
@@ -106,6 +107,25 @@ TEST(SweepPool, ShardsMergeIntoTheInProcessTable) {
   EXPECT_EQ(m.bad, (std::vector<uint64_t>{1, 3, 4}));
   for (uint64_t c = 0; c < k; ++c) std::remove(sw::ShardPath(dir, c).c_str());
   rmdir(dir.c_str());
+}
+
+TEST(SweepPool, NeutralAxisValuesReproduceTheBaseScenarioExactly) {
+  // Δ minimum 0.5 (Example 2's own), ratios 1: the run is the base scenario's.
+  auto ex = Make("[[axis]]\nname = \"delta_min\"\nvalues = [0.5]\n"
+                 "[[axis]]\nname = \"inertia_ratio\"\nvalues = [1]\n"
+                 "[[axis]]\nname = \"beta_ratio\"\nvalues = [1]\n"
+                 "[[axis]]\nname = \"g_scale\"\nvalues = [1]\n",
+                 45.0);  // through the schedule's dips (10-40 s)
+  for (uint64_t i = 0; i < 2; ++i) {
+    auto plan = ex->Plan(i);
+    ASSERT_TRUE(plan) << plan.error.Message();
+    auto base = hil::config::LoadScenario(ex->spec().base_files[i]);
+    ASSERT_TRUE(base) << base.error.Message();
+    sw::RunPlan direct = *plan.value;
+    direct.scenario = *base.value;
+    direct.scenario.controller.run.duration_s = 45.0;
+    EXPECT_EQ(sw::RunRow(ex->spec(), *plan.value), sw::RunRow(ex->spec(), direct));
+  }
 }
 
 TEST(SweepPool, ChunksCoverEveryRunOnce) {

@@ -123,6 +123,25 @@ TEST(SweepSpec, RunsAreTheProductOfTheAxesTimesTheControllers) {
   EXPECT_EQ(AxisValue(spec, 1, 5), 2.0);  // grid ends exactly as written
 }
 
+TEST(SweepSpec, GridsLandOnTheRoundValuesTheyHold) {
+  auto s = LoadSpecText(Bases() +
+                            "[[axis]]\nname = \"delta_min\"\nfrom = 0.05\nto = 1\ncount = 20\n"
+                            "[[axis]]\nname = \"inertia_ratio\"\nfrom = 0.25\nto = 4\ncount = 25\n"
+                            "scale = \"log\"\n",
+                        kSpecFile);
+  ASSERT_TRUE(s) << s.error.Message();
+  const auto& d = s.value->axes[0].values;
+  const auto& m = s.value->axes[1].values;
+  ASSERT_EQ(d.size(), 20u);
+  ASSERT_EQ(m.size(), 25u);
+  EXPECT_EQ(d[9], 0.5);  // the paper's Δ minimum, exactly
+  EXPECT_EQ(d[19], 1.0);
+  EXPECT_EQ(m[6], 0.5);
+  EXPECT_EQ(m[12], 1.0);  // the paper's inertia, exactly
+  EXPECT_EQ(m[18], 2.0);
+  for (std::size_t j = 1; j < m.size(); ++j) EXPECT_NEAR(m[j] / m[j - 1], std::pow(2.0, 1.0 / 6), 1e-12);
+}
+
 TEST(SweepSpec, DrawsDependOnSeedAxisAndPointOnly) {
   const std::string text = Bases() +
                            "seed = 99\n[[axis]]\nname = \"beta_ratio\"\ndistribution = \"normal\"\n"
