@@ -33,6 +33,13 @@ hil::config::ConfigError ErrorOf(const std::string& text) {
   return s.error;
 }
 
+// A spec that must load (an empty Spec, and a failure, otherwise).
+Spec SpecOf(const std::string& text) {
+  auto s = LoadSpecText(text, kSpecFile);
+  if (!s) ADD_FAILURE() << s.error.Message();
+  return s ? *s.value : Spec{};
+}
+
 // Run `index` of a spec that must load and expand (nullopt, and a failure, otherwise).
 std::optional<hil::plant::sweep::RunPlan> PlanOf(const std::string& text, uint64_t index) {
   auto s = LoadSpecText(text, kSpecFile);
@@ -106,13 +113,11 @@ TEST(SweepSpec, AnAxisMissingWhatTheBaseNeedsIsABaseError) {
 }
 
 TEST(SweepSpec, RunsAreTheProductOfTheAxesTimesTheControllers) {
-  auto s = LoadSpecText(Bases() +
-                            "[[axis]]\nname = \"delta_min\"\nvalues = [0.3, 0.6, 0.9]\n"
-                            "[[axis]]\nname = \"inertia_ratio\"\nfrom = 0.5\nto = 2\ncount = 3\n"
-                            "scale = \"log\"\n",
-                        kSpecFile);
-  ASSERT_TRUE(s) << s.error.Message();
-  const Spec& spec = *s.value;
+  const Spec spec = SpecOf(Bases() +
+                           "[[axis]]\nname = \"delta_min\"\nvalues = [0.3, 0.6, 0.9]\n"
+                           "[[axis]]\nname = \"inertia_ratio\"\nfrom = 0.5\nto = 2\ncount = 3\n"
+                           "scale = \"log\"\n");
+  ASSERT_EQ(spec.axes.size(), 2u);
   EXPECT_EQ(spec.runs(), 18u);
   EXPECT_EQ(spec.controllers, (std::vector<std::string>{"spsd", "z00"}));
   // Last axis fastest: point 1 = (0.3, 1.0), point 3 = (0.6, 0.5).
@@ -124,14 +129,13 @@ TEST(SweepSpec, RunsAreTheProductOfTheAxesTimesTheControllers) {
 }
 
 TEST(SweepSpec, GridsLandOnTheRoundValuesTheyHold) {
-  auto s = LoadSpecText(Bases() +
-                            "[[axis]]\nname = \"delta_min\"\nfrom = 0.05\nto = 1\ncount = 20\n"
-                            "[[axis]]\nname = \"inertia_ratio\"\nfrom = 0.25\nto = 4\ncount = 25\n"
-                            "scale = \"log\"\n",
-                        kSpecFile);
-  ASSERT_TRUE(s) << s.error.Message();
-  const auto& d = s.value->axes[0].values;
-  const auto& m = s.value->axes[1].values;
+  const Spec spec = SpecOf(Bases() +
+                           "[[axis]]\nname = \"delta_min\"\nfrom = 0.05\nto = 1\ncount = 20\n"
+                           "[[axis]]\nname = \"inertia_ratio\"\nfrom = 0.25\nto = 4\ncount = 25\n"
+                           "scale = \"log\"\n");
+  ASSERT_EQ(spec.axes.size(), 2u);
+  const auto& d = spec.axes[0].values;
+  const auto& m = spec.axes[1].values;
   ASSERT_EQ(d.size(), 20u);
   ASSERT_EQ(m.size(), 25u);
   EXPECT_EQ(d[9], 0.5);  // the paper's Δ minimum, exactly
