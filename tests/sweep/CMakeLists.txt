@@ -30,3 +30,11 @@ add_test(NAME sweep_slurm_test
           ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep.toml)
 set_tests_properties(sweep_slurm_test PROPERTIES LABELS slurm TIMEOUT 600 RUN_SERIAL TRUE
   SKIP_RETURN_CODE 77)
+
+# The robustness maps (tools/plot --maps) reproduce the known points from real
+# hil-sweep runs: the sampled-data edge near 0.7 ms, SP-SD certified and Z00
+# saturating at the paper's point; bad input gets exit 2.
+add_test(NAME sweep_maps_reproduce_known_points
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/maps_test.py $<TARGET_FILE:hil-sweep>
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(sweep_maps_reproduce_known_points PROPERTIES LABELS unit TIMEOUT 300)

@@ -11,6 +11,11 @@ figures:
                     (and latency_hist.png when log.csv has latency_s); with several run
                     directories also compare_error.png and compare_input.png in --out
   --sweep DIR       DIR/sweep.csv -> DIR/sweep.png (T from DIR/metrics.json if present)
+  --maps DIR        a hil-sweep table DIR/sweep.csv -> DIR/maps_{rms,saturated,peak_tau,
+                    diverged}.png and DIR/maps.json: the controllers side by side over two
+                    axes (--x, --y; default the spec's first two), the certified region
+                    (never saturated, RMS after 5 s < --rms-bound) and the design check's
+                    prediction outlined
   --timing DIR      DIR/timing.csv (+ cyclictest.csv, latency.csv) -> DIR/timing_hist.png,
                     DIR/timing_trace.png, DIR/latency_hist.png
 
@@ -35,6 +40,13 @@ def parse_args(argv):
                              "controller id (e.g. example2_z00.csv for z00)")
     parser.add_argument("--sweep", metavar="SWEEP_DIR", action="append", default=[],
                         help="draw SWEEP_DIR/sweep.csv as heat maps (repeatable)")
+    parser.add_argument("--maps", metavar="SWEEP_DIR", action="append", default=[],
+                        help="robustness maps of a hil-sweep table (repeatable)")
+    parser.add_argument("--x", metavar="AXIS", help="--maps: the axis across")
+    parser.add_argument("--y", metavar="AXIS", help="--maps: the axis up")
+    parser.add_argument("--rms-bound", type=float, default=0.01, metavar="RAD",
+                        help="--maps: RMS x_err after 5 s below this [rad] is certified "
+                             "(with no saturation); default 0.01")
     parser.add_argument("--timing", metavar="RUN_DIR", action="append", default=[],
                         help="draw RUN_DIR/timing.csv histograms and traces (repeatable)")
     parser.add_argument("--first-seconds", type=float, default=3.0, metavar="S",
@@ -42,8 +54,10 @@ def parse_args(argv):
     parser.add_argument("--compare-only", action="store_true",
                         help="with several run directories, skip the per-run figures")
     args = parser.parse_args(argv)
-    if not (args.run_dirs or args.sweep or args.timing):
-        parser.error("nothing to draw: give RUN_DIR(s), --sweep DIR or --timing DIR")
+    if not (args.run_dirs or args.sweep or args.timing or args.maps):
+        parser.error("nothing to draw: give RUN_DIR(s), --sweep DIR, --maps DIR or --timing DIR")
+    if (args.x is None) != (args.y is None):
+        parser.error("give both --x and --y, or neither")
     if args.first_seconds <= 0:
         parser.error("--first-seconds must be positive")
     return args
@@ -60,6 +74,7 @@ def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     # Imported here so that --help works without matplotlib.
     from . import runs as run_plots
+    from .maps import robustness_maps
     from .sweep import sweep_figure
     from .timing import latency_figure, timing_figures
 
@@ -69,6 +84,8 @@ def main(argv=None):
         loaded = [Run(d) for d in args.run_dirs]
         for sweep_dir in args.sweep:
             written += sweep_figure(sweep_dir)
+        for sweep_dir in args.maps:
+            written += robustness_maps(sweep_dir, args.x, args.y, args.rms_bound)
         for run_dir in args.timing:
             written += timing_figures(run_dir)
         # One run: --out (if given) receives its figures. Several: each run's own figures

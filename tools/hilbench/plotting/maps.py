@@ -10,8 +10,9 @@ by side (SP-SD, Z00, PD, as the table holds them):
 
 Over every panel: the certified region (never saturated and RMS after 5 s below
 --rms-bound), outlined in solid black; on the SP-SD panels, the design checker's
-prediction (design_guaranteed: Proposition 1's conditions, and design_sampling_ok: the
-sampled-data check at that rate and latency), outlined in dashed white. A cell that more
+predictions: the sampled-data check at that rate and latency (design_sampling_ok), dashed
+white, and Proposition 1's full guarantee (design_guaranteed: ε bound, input bound and
+sampling), dotted magenta. A cell that more
 than one run falls into (a sweep with more axes than the two drawn, or seeded samples)
 shows the worst of them (largest RMS, share, peak; diverged if any diverged; certified
 only if all are; predicted only if all are), and the title says so.
@@ -80,8 +81,8 @@ def _cells(rows, x, y, xs, ys, rms_bound):
         if c not in out:
             out[c] = {k: np.full(shape, np.nan) for k in ("rms", "saturated", "peak_tau")}
             out[c].update({k: np.zeros(shape, dtype=bool) for k in ("diverged", "given")})
-            out[c]["certified"] = np.ones(shape, dtype=bool)
-            out[c]["predicted"] = np.ones(shape, dtype=bool)
+            for k in ("certified", "sampling_ok", "guaranteed"):
+                out[c][k] = np.ones(shape, dtype=bool)
             out[c]["runs"] = np.zeros(shape, dtype=int)
         m = out[c]
         i, j = ys.index(row[y]), xs.index(row[x])
@@ -96,11 +97,11 @@ def _cells(rows, x, y, xs, ys, rms_bound):
         m["given"][i, j] = True
         m["runs"][i, j] += 1
         m["certified"][i, j] &= (not diverged) and sat == 0 and rms < rms_bound
-        predicted = row.get("design_guaranteed") == "1" and row.get("design_sampling_ok") == "1"
-        m["predicted"][i, j] &= predicted
+        m["sampling_ok"][i, j] &= row.get("design_sampling_ok") == "1"
+        m["guaranteed"][i, j] &= row.get("design_guaranteed") == "1"
     for m in out.values():
-        m["certified"] &= m["given"]
-        m["predicted"] &= m["given"]
+        for k in ("certified", "sampling_ok", "guaranteed"):
+            m[k] &= m["given"]
     return out
 
 
@@ -126,7 +127,7 @@ def _outline(ax, mask, colour, style_, label):
 
 def _ticks(ax, xs, ys, x, y):
     def labels(values):
-        return [f"{_number(v):.3g}" if not math.isnan(_number(v)) else v for v in values]
+        return [f"{_number(v):.4g}" if not math.isnan(_number(v)) else v for v in values]
     step_x = max(1, len(xs) // 8)
     step_y = max(1, len(ys) // 10)
     ax.set_xticks(range(0, len(xs), step_x))
@@ -197,7 +198,8 @@ def robustness_maps(sweep_dir, x=None, y=None, rms_bound=0.01, out_dir=None):
                               cmap=cmap, norm=norm, interpolation="nearest")
             _outline(ax, m["certified"], "black", "-", f"certified (sat 0, RMS < {rms_bound:g} rad)")
             if c == "spsd":
-                _outline(ax, m["predicted"], "white", "--", "design check: guaranteed")
+                _outline(ax, m["sampling_ok"], "white", "--", "design check: sampling ok")
+                _outline(ax, m["guaranteed"], "magenta", ":", "design check: guaranteed")
             _ticks(ax, xs, ys, x, y)
             ax.set_title(f"{CONTROLLER_LABEL.get(c, c)}: {title}", fontsize=9)
             handles, _ = ax.get_legend_handles_labels()
@@ -206,28 +208,28 @@ def robustness_maps(sweep_dir, x=None, y=None, rms_bound=0.01, out_dir=None):
             fig.colorbar(image, ax=ax, shrink=0.85)
         fig.suptitle(f"{os.path.basename(os.path.normpath(sweep_dir))}: {len(rows)} runs{worst}",
                      fontsize=10)
-        target = os.path.join(out_dir, name)
-        style.save(fig, target)
-        written.append(target)
+        written.append(style.save(fig, out_dir, name))
     summary = {"table": path, "x": x, "y": y, "x_values": xs, "y_values": ys,
                "rms_bound_rad": rms_bound, "diverged_rms_rad": DIVERGED_RMS_RAD,
                "worst_over": others if many else [], "controllers": {}}
     for c in controllers:
         m = cells[c]
-        given = int(m["given"].sum())
-        predicted, certified = m["predicted"], m["certified"]
-        summary["controllers"][c] = {
-            "cells": given,
-            "certified_cells": int(certified.sum()),
-            "predicted_cells": int(predicted.sum()),
-            "predicted_and_certified": int((predicted & certified).sum()),
-            "predicted_not_certified": int((predicted & ~certified).sum()),
-            "certified_not_predicted": int((certified & ~predicted).sum()),
+        certified = m["certified"]
+        entry = {"cells": int(m["given"].sum()), "certified_cells": int(certified.sum())}
+        for k in ("sampling_ok", "guaranteed"):
+            # where the theory is right, wrong (predicted but not certified) or
+            # conservative (certified but not predicted)
+            entry[f"{k}_cells"] = int(m[k].sum())
+            entry[f"{k}_and_certified"] = int((m[k] & certified).sum())
+            entry[f"{k}_not_certified"] = int((m[k] & ~certified).sum())
+            entry[f"certified_not_{k}"] = int((certified & ~m[k]).sum())
+        summary["controllers"][c] = dict(entry, **{
             "saturated_cells": int((m["saturated"] > 0).sum()),
             "diverged_cells": int(m["diverged"].sum()),
             "certified": [[xs[j], ys[i]] for i, j in zip(*np.nonzero(certified))],
             "saturated": [[xs[j], ys[i]] for i, j in zip(*np.nonzero(m["saturated"] > 0))],
-        }
+            "sampling_ok": [[xs[j], ys[i]] for i, j in zip(*np.nonzero(m["sampling_ok"]))],
+        })
     target = os.path.join(out_dir, "maps.json")
     with open(target + ".tmp", "w") as f:
         json.dump(summary, f, indent=1)
