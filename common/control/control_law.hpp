@@ -89,8 +89,12 @@ class ControlLaw {
                                           FromReference(ref_r.acceleration_rad_s2)};
     if (compensate_) meas = predictor_.Predict(step, meas, static_cast<S>(latency_r_));
     ControlLawOutput out;  // every member set below (no zeroing call per step)
-    out.reference_rad = static_cast<double>(ref_r.position_rad);
-    out.reference_rad_s = static_cast<double>(ref_r.velocity_rad_s);
+    if (detail_) {
+      out.reference_rad = static_cast<double>(ref_r.position_rad);
+      out.reference_rad_s = static_cast<double>(ref_r.velocity_rad_s);
+    } else {
+      out.reference_rad = out.reference_rad_s = 0.0;
+    }
     switch (kind_) {
       case control::ControllerKind::kSpsd:
         Fill(spsd_.Step(meas, ref, period_s_), out);
@@ -112,6 +116,10 @@ class ControlLaw {
   }
 
   [[nodiscard]] control::ControllerKind kind() const { return kind_; }
+  // Whether Compute fills the output's θ̂ and reference (doubles only a host
+  // observer reads; on the MCU, without one, their soft-double conversions
+  // are ~50 instructions a step). Off: they are 0. u and status always.
+  void set_detail(bool full) { detail_ = full; }
   // The last Compute's u in S (out.u_Nm is its double) [N·m]: what the task
   // encodes, without a trip through double.
   [[nodiscard]] S last_u_Nm() const { return last_u_; }
@@ -132,7 +140,7 @@ class ControlLaw {
   void Fill(const control::SpsdOutput<S>& o, ControlLawOutput& out) {
     last_u_ = o.u_Nm;
     out.u_Nm = math::ToDouble(o.u_Nm);
-    for (int j = 0; j < 4; ++j) out.theta_hat[j] = math::ToDouble(o.theta_hat(j));
+    for (int j = 0; j < 4; ++j) out.theta_hat[j] = detail_ ? math::ToDouble(o.theta_hat(j)) : 0.0;
     out.status = o.status;
   }
 
@@ -147,6 +155,7 @@ class ControlLaw {
   R latency_r_;  // L [s]
   control::KinematicPredictor<S> predictor_{};
   S last_u_{};  // [N·m]
+  bool detail_ = true;
 };
 
 }  // namespace hil::control

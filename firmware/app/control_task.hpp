@@ -99,9 +99,14 @@ template <typename S>
 class ControlTask {
  public:
   ControlTask(const ControlTaskConfig& config, CanBus& bus)
-      : config_(config), bus_(bus), law_(config.law) {}
+      : config_(config), bus_(bus), law_(config.law) {
+    law_.set_detail(false);  // θ̂ and the reference as doubles: only for an observer
+  }
 
-  void set_observer(StepObserver* o) { observer_ = o; }
+  void set_observer(StepObserver* o) {
+    observer_ = o;
+    law_.set_detail(o != nullptr);
+  }
 
   // Reads and validates every queued frame. Non-blocking.
   void Poll() {
