@@ -62,6 +62,13 @@ struct ControlTaskConfig {
   // E2E: the largest accepted counter step of State and RunControl frames
   // (2: one lost frame tolerated). The scenario's [e2e] max_counter_gap.
   uint8_t max_counter_gap = protocol::kDefaultMaxCounterGap;
+  // The start this firmware waits for: its mode (kStop: either start) and
+  // its control period (0: any). Any other RunControl frame before the start
+  // (a forged or stray frame with a valid CRC, a plant of another setup) is
+  // refused and counted, and never reaches the E2E counter check that the
+  // real start is checked with.
+  protocol::RunCommand expected_start = protocol::RunCommand::kStop;
+  uint32_t expected_period_ns = 0;
 };
 
 struct TaskCounters {
@@ -79,6 +86,8 @@ struct TaskCounters {
   uint64_t frames_ignored = 0;    // valid frames not meant for us (other ids)
   uint64_t state_conflicts = 0;   // a second, different State under a counter already used
   uint64_t stops_unbound = 0;     // RunControl stop/start frames with another run's nonce
+  uint64_t starts_refused = 0;    // RunControl frames before the start that are not the start
+                                  // expected (mode, period)
   protocol::E2eCounters state_e2e{};  // per-result counts for State frames
   protocol::E2eCounters control_e2e{};  // RunControl frames
 };
@@ -195,6 +204,8 @@ class ControlTask {
   }
 
   [[nodiscard]] bool started() const { return started_; }
+  /// The last RunControl frame refused before the start (counters().starts_refused > 0).
+  [[nodiscard]] const protocol::RunControlMsg& refused_start() const { return refused_start_; }
   [[nodiscard]] bool stop_requested() const { return stop_; }
   [[nodiscard]] protocol::RunCommand start_command() const { return start_command_; }
   [[nodiscard]] uint32_t announced_period_ns() const { return period_ns_; }
@@ -249,6 +260,12 @@ class ControlTask {
       // reach the counter check (a forged or stale frame cannot move it).
       if (st == protocol::DecodeStatus::kOk && started_ && rc.run_nonce != run_nonce_) {
         ++counters_.stops_unbound;
+        return;
+      }
+      // Before it, only the start expected.
+      if (st == protocol::DecodeStatus::kOk && !started_ && !IsExpectedStart(rc)) {
+        ++counters_.starts_refused;
+        refused_start_ = rc;
         return;
       }
       const protocol::E2eResult r = control_checker_.Check(st, f);
@@ -315,6 +332,16 @@ class ControlTask {
     command_.state_digest = latest_digest_;
     command_.counter = protocol::NextCounter(command_.counter);
     if (observer_) observer_->OnStep(lockstep ? step_ : step_ - 1, out, safe_);
+  }
+
+  [[nodiscard]] bool IsExpectedStart(const protocol::RunControlMsg& rc) const {
+    if (rc.command == protocol::RunCommand::kStop) return false;
+    if (config_.expected_start != protocol::RunCommand::kStop &&
+        rc.command != config_.expected_start) {
+      return false;
+    }
+    const uint32_t want = config_.expected_period_ns;  // ±1 ns: the same rate, rounded
+    return want == 0 || (rc.period_ns + 1U >= want && rc.period_ns <= want + 1U);
   }
 
   // What the observer sees for a State the law was not stepped on: u = 0,
@@ -408,6 +435,7 @@ class ControlTask {
   bool safe_ = false;
   uint32_t recovery_needed_ = 10;  // healthy periods that end this safe state
   bool input_rejected_ = false;
+  protocol::RunControlMsg refused_start_{};
   double last_theta_hat_[4] = {0, 0, 0, 0};  // observer only: θ̂ of the last law step
   bool overrun_flag_ = false;
   bool e2e_fault_ = false;

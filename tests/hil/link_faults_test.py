@@ -298,13 +298,19 @@ def cmd_flood(a):
         subprocess.run([H.tool("internal/hil-report"), out], stdout=subprocess.DEVNULL)
         show_first_difference(ref, out)
         log = log_bytes(out)
+        fw_path = os.path.join(out, "firmware.json")
+        if not (os.path.exists(fw_path) and os.path.exists(os.path.join(out, "metrics.json"))):
+            check(False, f"flood on {ids[0]}: both ends wrote their records (plant {prc}, "
+                  f"firmware {frc}: one gave up before the run)")
+            continue
         m = H.read_metrics(out)
         e2e = m["timing"]["e2e_commands"]
-        with open(os.path.join(out, "firmware.json")) as f:
+        with open(fw_path) as f:
             fw = json.load(f)
         counts = (f"{wall_s:.1f} s wall; plant Command E2E {json.dumps(e2e)}; firmware State E2E "
                   f"{json.dumps(fw['state_e2e'])}, conflicts {fw['state_conflicts']}, RunControl "
-                  f"unbound {fw['run_control_unbound']}")
+                  f"unbound {fw['run_control_unbound']}, refused before the start "
+                  f"{fw['run_control_refused_before_start']}")
         # Every period up to the last Command the plant applied equals hil-sim's (after
         # an E2E stop the plant's own periods follow: its supervision, not the loop).
         last = m["timing"]["supervision"]["last_command_step"]

@@ -237,6 +237,40 @@ TEST(NonceTest, StopWithAnotherRunsNonceDoesNotEndTheRun) {
   EXPECT_TRUE(task.stop_requested()) << "the run's own stop ends it";
 }
 
+// Before the start, RunControl frames other than the start expected (its mode
+// and period) are refused and never reach the E2E counter check: a flood on
+// the RunControl id let a random start (period 268 ms) through, and the
+// firmware gave up on its plant; a forged frame moving the counter reference
+// could also make the real start look out of sequence.
+TEST(NonceTest, BeforeTheStartOnlyTheExpectedStartStartsTheTask) {
+  const hil::config::Scenario s = Load("scenarios/paper/example2_spsd.toml");
+  hil::bus::MemoryBus<64> bus;
+  hil::app::ControlTaskConfig config = TaskConfigFor(s);
+  config.expected_start = protocol::RunCommand::kStartLockstep;
+  config.expected_period_ns = 1000000;
+  hil::app::ControlTask<double> task(config, bus.a());
+  CanFrame f{};
+  const auto send = [&](protocol::RunCommand cmd, uint32_t period_ns, uint8_t counter) {
+    ASSERT_EQ(protocol::Encode(protocol::RunControlMsg{cmd, period_ns, counter, 0x77}, 0, f),
+              protocol::EncodeStatus::kOk);
+    ASSERT_TRUE(bus.b().Send(f));
+  };
+  send(protocol::RunCommand::kStartLockstep, 268049646, 9);  // another period
+  send(protocol::RunCommand::kStartRealTime, 1000000, 10);   // another mode
+  send(protocol::RunCommand::kStop, 1000000, 11);            // a stop before any start
+  task.Poll();
+  EXPECT_FALSE(task.started());
+  EXPECT_EQ(task.counters().starts_refused, 3U);
+  EXPECT_EQ(task.refused_start().command, protocol::RunCommand::kStop);
+  EXPECT_EQ(task.counters().control_e2e.Of(E2eResult::kOk), 0U) << "none reached the check";
+  // The real start, whatever counter the refused ones carried (here 0 after 11:
+  // a jump that the check would have refused had 11 been its reference).
+  send(protocol::RunCommand::kStartLockstep, 1000000, 0);
+  task.Poll();
+  EXPECT_TRUE(task.started());
+  EXPECT_EQ(task.announced_period_ns(), 1000000U);
+}
+
 // ---------------------------------------------------------------------------
 // The seeded fault stage.
 

@@ -130,7 +130,7 @@ class FirmwareProcess {
         rate_hz_(o.rate_hz > 0 ? o.rate_hz : c.run.control_rate_hz),
         period_ns_(std::llround(1e9 / rate_hz_)),
         rt_bus_(bus_, Timing()),
-        task_(TaskConfig(c, rate_hz_), rt_bus_),
+        task_(TaskConfig(c, rate_hz_, o.bus.lockstep), rt_bus_),
         recorder_(static_cast<std::size_t>(
             std::min(std::max(rate_hz_ * kRecordQueueS, 4096.0), static_cast<double>(1 << 18)))) {
     task_.set_observer(&recorder_);
@@ -178,11 +178,18 @@ class FirmwareProcess {
     return timing;
   }
 
-  static app::ControlTaskConfig TaskConfig(const config::ControllerSide& c, double rate_hz) {
+  static app::ControlTaskConfig TaskConfig(const config::ControllerSide& c, double rate_hz,
+                                           bool lockstep) {
     app::ControlTaskConfig tc;
     tc.law = config::LawConfigFor(c, 1.0 / rate_hz);
     tc.node_id = static_cast<uint8_t>(c.run.node_id);
     tc.max_counter_gap = static_cast<uint8_t>(c.e2e.max_counter_gap);
+    // Only the start of this setup starts the task (a forged or stray
+    // RunControl frame with a valid CRC does not, nor a plant of another
+    // mode or rate: that one is reported when no start came).
+    tc.expected_start =
+        lockstep ? protocol::RunCommand::kStartLockstep : protocol::RunCommand::kStartRealTime;
+    tc.expected_period_ns = static_cast<uint32_t>(std::llround(1e9 / rate_hz));
     return tc;
   }
 
@@ -263,6 +270,15 @@ class FirmwareProcess {
                      "hil-firmware: no RunControl start from the plant on %s (node %d) within "
                      "%.0f s: is hil-plant running?\n",
                      o_.bus.iface.c_str(), c_.run.node_id, o_.bus.start_timeout_s);
+        if (task_.counters().starts_refused > 0) {
+          const protocol::RunControlMsg& rc = task_.refused_start();
+          std::fprintf(stderr,
+                       "hil-firmware: %" PRIu64 " other RunControl frame(s) refused; the last: "
+                       "command %u, period %u ns (this firmware: %s, %lld ns)\n",
+                       task_.counters().starts_refused, static_cast<unsigned>(rc.command),
+                       rc.period_ns, o_.bus.lockstep ? "lockstep" : "real time",
+                       static_cast<long long>(period_ns_));
+        }
         return ExitCode::kPeerTimeout;
       }
       task_.AnnounceWaiting();
@@ -541,6 +557,7 @@ class FirmwareProcess {
                  {"run_control_e2e", E2eJson(k.control_e2e)},
                  {"state_conflicts", k.state_conflicts},
                  {"run_control_unbound", k.stops_unbound},
+                 {"run_control_refused_before_start", k.starts_refused},
                  {"run_nonce", task_.run_nonce()},
                  {"e2e_fault", task_.e2e_fault()},
                  {"heap_allocations_in_loop", r.allocations},
