@@ -282,7 +282,6 @@ class LockstepPlant {
   bool command_fate_done_ = false;
   bool late_state_ = false;  // a State held back by the stage, to follow the next one
   protocol::CanFrame late_state_frame_{};
-  uint64_t states_held_lost_ = 0;
   bool late_command_ = false;  // a bound Command held back, offered after the next State
   protocol::CanFrame late_command_frame_{};
 };
