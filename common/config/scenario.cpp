@@ -622,9 +622,13 @@ std::optional<std::string> ReadScenarioText(const std::string& path, ConfigError
 // characters must never get to it. A BOM at the very start is allowed.
 //
 // The comment and string tracking follows TOML's lexical rules closely
-// enough for that: "..." and '...' end at the line's end (toml++ stops there
-// with an error, reading no further), \ escapes the next character in basic
-// strings, and a multi-line string closes on a run of 3 to 5 quotes.
+// enough for that: a quote opens a string only where a key or a value may
+// begin (at the line's start or after = [ , { or ., blanks aside: inside a
+// bare value toml++ reads a quote as part of it, and tests/fuzz found
+// `x = 0tttt::'<U+FEF8>` reaching the unreachable branch that way); "..." and
+// '...' end at the line's end (toml++ stops there with an error, reading no
+// further), \ escapes the next character in basic strings, and a multi-line
+// string closes on a run of 3 to 5 quotes.
 std::string BadCharacter(const std::string& text) {
   enum class In { kCode, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral };
   In in = In::kCode;
@@ -651,6 +655,10 @@ std::string BadCharacter(const std::string& text) {
     in = In::kCode;
     return std::min<std::size_t>(run, 5);
   };
+  unsigned char last = 0;  // the last non-blank character of code on this line (0: none)
+  auto opens_string = [&last]() {
+    return last == 0 || last == '=' || last == '[' || last == ',' || last == '{' || last == '.';
+  };
   std::size_t i = 0;
   if (n >= 3 && p[0] == 0xEF && p[1] == 0xBB && p[2] == 0xBF) i = 3;  // BOM
   while (i < n) {
@@ -666,6 +674,7 @@ std::string BadCharacter(const std::string& text) {
       std::size_t len = 1;  // bytes this step consumes (all on one line)
       if (c == '\n') {
         if (in == In::kComment || in == In::kBasic || in == In::kLiteral) in = In::kCode;
+        last = 0;
         ++line;
         column = 1;
         ++i;
@@ -675,12 +684,13 @@ std::string BadCharacter(const std::string& text) {
         case In::kCode:
           if (c == '#') {
             in = In::kComment;
-          } else if (c == '"' || c == '\'') {
+          } else if ((c == '"' || c == '\'') && opens_string()) {
             const bool multi = run_of(i, c) >= 3;
             in = c == '"' ? (multi ? In::kMultiBasic : In::kBasic)
                           : (multi ? In::kMultiLiteral : In::kLiteral);
             len = multi ? 3 : 1;
           }
+          if (c != ' ' && c != '\t') last = c;  // a string's close sets it to its quote
           break;
         case In::kComment:
           break;
@@ -690,11 +700,15 @@ std::string BadCharacter(const std::string& text) {
             len = 2;  // an escaped character (a non-ASCII one is checked as itself)
           } else if (c == '"') {
             len = close_at(i, c);
+            if (in == In::kCode) last = c;
           }
           break;
         case In::kLiteral:
         case In::kMultiLiteral:
-          if (c == '\'') len = close_at(i, c);
+          if (c == '\'') {
+            len = close_at(i, c);
+            if (in == In::kCode) last = c;
+          }
           break;
       }
       i += len;

@@ -278,6 +278,9 @@ TEST_F(ScenarioFiles, NonAsciiOutsideCommentsAndStringsIsRefusedBeforeParsing) {
       {"[run]\nx = 1 \u00b0\n", "line 2, column 7"},  // after a value
       {"a = \"x\\\"y\" # \u03c0\nb = {\u03b8 = 1}\n", "line 2, column 6"},  // escape, comment
       {"a = \"\"\"x\"\"\"\"\u03c0\n", "line 1, column 13"},  // a 4-quote close
+      // A quote inside a bare value opens no string (the fuzzer's second finding).
+      {"mb_Nm = 0tttt::'\ufef8,", "line 1, column 17"},
+      {"a = 1'\u03c0'\n", "line 1, column 7"},
   };
   for (const Case& c : cases) {
     const std::string path = Write("nonascii", c.text);
@@ -297,6 +300,14 @@ TEST_F(ScenarioFiles, NonAsciiOutsideCommentsAndStringsIsRefusedBeforeParsing) {
   const std::string msg = LoadScenario(ok).error.Message();
   EXPECT_EQ(msg.find("non-ASCII"), std::string::npos) << msg;
   EXPECT_NE(msg.find("controller"), std::string::npos) << msg;
+  // Strings where keys and values begin: in arrays over lines, inline
+  // tables, dotted keys (the error is an unknown key, not the character).
+  const std::string ok2 = Write("ascii_ok2",
+                                "tags = [ \"\u03c0\",\n  '\u03b8' ]\nt = { \"k\u03c0\" = 1 }\n"
+                                "a.\"\u03c0\" = 1\n");
+  const std::string msg2 = LoadScenario(ok2).error.Message();
+  EXPECT_EQ(msg2.find("non-ASCII"), std::string::npos) << msg2;
+  EXPECT_FALSE(msg2.empty());
 }
 
 TEST_F(ScenarioFiles, DirectoryIsReportedAsDirectory) {
