@@ -659,10 +659,20 @@ std::string BadCharacter(const std::string& text) {
   auto opens_string = [&last]() {
     return last == 0 || last == '=' || last == '[' || last == ',' || last == '{' || last == '.';
   };
+  // After a line-ending backslash in a multi-line basic string toml++ skips
+  // whitespace and asks is_horizontal_whitespace() about the next character:
+  // that one must be ASCII too (tests/fuzz found it).
+  bool trimming = false;
   std::size_t i = 0;
   if (n >= 3 && p[0] == 0xEF && p[1] == 0xBB && p[2] == 0xBF) i = 3;  // BOM
   while (i < n) {
     const unsigned char c = p[i];
+    if (trimming && c != ' ' && c != '\t' && c != '\r' && c != '\n') {
+      if (c >= 0x80) {
+        return at("non-ASCII character right after a line-ending backslash (not readable here)");
+      }
+      trimming = false;
+    }
     if (c < 0x80) {
       if (c == 0) return at("NUL byte (not allowed in TOML)");
       if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) {
@@ -696,7 +706,14 @@ std::string BadCharacter(const std::string& text) {
           break;
         case In::kBasic:
         case In::kMultiBasic:
-          if (c == '\\' && i + 1 < n && p[i + 1] != '\n' && p[i + 1] < 0x80) {
+          if (c == '\\' && in == In::kMultiBasic) {
+            std::size_t j = i + 1;
+            while (j < n && (p[j] == ' ' || p[j] == '\t' || p[j] == '\r')) ++j;
+            if (j < n && p[j] == '\n') trimming = true;  // a line-ending backslash
+          }
+          if (trimming) {
+            // the backslash alone: the blanks and newlines after it follow
+          } else if (c == '\\' && i + 1 < n && p[i + 1] != '\n' && p[i + 1] < 0x80) {
             len = 2;  // an escaped character (a non-ASCII one is checked as itself)
           } else if (c == '"') {
             len = close_at(i, c);

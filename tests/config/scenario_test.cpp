@@ -305,6 +305,12 @@ TEST_F(ScenarioFiles, NonAsciiOutsideCommentsAndStringsIsRefusedBeforeParsing) {
   const std::string ok2 = Write("ascii_ok2",
                                 "tags = [ \"\u03c0\",\n  '\u03b8' ]\nt = { \"k\u03c0\" = 1 }\n"
                                 "a.\"\u03c0\" = 1\n");
+  // After a line-ending backslash in a multi-line basic string (the fuzzer's
+  // third finding): toml++ asks about the next character as whitespace.
+  const std::string trim = Write("nonascii_trim", "a = \"\"\"x \\  \n\n  \ufcff\"\"\"\n");
+  EXPECT_EQ(LoadScenario(trim).error.Message(),
+            trim + ": line 3, column 3: non-ASCII character right after a line-ending "
+                   "backslash (not readable here)");
   const std::string msg2 = LoadScenario(ok2).error.Message();
   EXPECT_EQ(msg2.find("non-ASCII"), std::string::npos) << msg2;
   EXPECT_FALSE(msg2.empty());
