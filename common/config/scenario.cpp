@@ -706,6 +706,10 @@ std::string BadCharacter(const std::string& text) {
           break;
         case In::kBasic:
         case In::kMultiBasic:
+          if (c == '\\' && i + 1 < n && p[i + 1] >= 0x80) {
+            // No escape is non-ASCII, and toml++ asks whether it is whitespace.
+            return at("non-ASCII character after a backslash (no such escape)");
+          }
           if (c == '\\' && in == In::kMultiBasic) {
             std::size_t j = i + 1;
             while (j < n && (p[j] == ' ' || p[j] == '\t' || p[j] == '\r')) ++j;

@@ -311,6 +311,9 @@ TEST_F(ScenarioFiles, NonAsciiOutsideCommentsAndStringsIsRefusedBeforeParsing) {
   EXPECT_EQ(LoadScenario(trim).error.Message(),
             trim + ": line 3, column 3: non-ASCII character right after a line-ending "
                    "backslash (not readable here)");
+  const std::string esc = Write("nonascii_esc", "a = \"x\\\ufcff\"\n");
+  EXPECT_EQ(LoadScenario(esc).error.Message(),
+            esc + ": line 1, column 7: non-ASCII character after a backslash (no such escape)");
   const std::string msg2 = LoadScenario(ok2).error.Message();
   EXPECT_EQ(msg2.find("non-ASCII"), std::string::npos) << msg2;
   EXPECT_FALSE(msg2.empty());
