@@ -623,7 +623,8 @@ std::optional<std::string> ReadScenarioText(const std::string& path, ConfigError
 //
 // The comment and string tracking follows TOML's lexical rules closely
 // enough for that: a quote opens a string only where a key or a value may
-// begin (at the line's start or after = [ , { or ., blanks aside: inside a
+// begin (at the line's start or after = [ , { or, before the line's =, .;
+// blanks aside: inside a
 // bare value toml++ reads a quote as part of it, and tests/fuzz found
 // `x = 0tttt::'<U+FEF8>` reaching the unreachable branch that way); "..." and
 // '...' end at the line's end (toml++ stops there with an error, reading no
@@ -656,8 +657,10 @@ std::string BadCharacter(const std::string& text) {
     return std::min<std::size_t>(run, 5);
   };
   unsigned char last = 0;  // the last non-blank character of code on this line (0: none)
-  auto opens_string = [&last]() {
-    return last == 0 || last == '=' || last == '[' || last == ',' || last == '{' || last == '.';
+  bool seen_equals = false;  // on this line: after it, '.' is inside a bare value
+  auto opens_string = [&]() {
+    return last == 0 || last == '=' || last == '[' || last == ',' || last == '{' ||
+           (last == '.' && !seen_equals);
   };
   // After a line-ending backslash in a multi-line basic string toml++ skips
   // whitespace and asks is_horizontal_whitespace() about the next character:
@@ -685,6 +688,7 @@ std::string BadCharacter(const std::string& text) {
       if (c == '\n') {
         if (in == In::kComment || in == In::kBasic || in == In::kLiteral) in = In::kCode;
         last = 0;
+        seen_equals = false;
         ++line;
         column = 1;
         ++i;
@@ -700,6 +704,7 @@ std::string BadCharacter(const std::string& text) {
                           : (multi ? In::kMultiLiteral : In::kLiteral);
             len = multi ? 3 : 1;
           }
+          if (c == '=') seen_equals = true;
           if (c != ' ' && c != '\t') last = c;  // a string's close sets it to its quote
           break;
         case In::kComment:

@@ -281,6 +281,7 @@ TEST_F(ScenarioFiles, NonAsciiOutsideCommentsAndStringsIsRefusedBeforeParsing) {
       // A quote inside a bare value opens no string (the fuzzer's second finding).
       {"mb_Nm = 0tttt::'\ufef8,", "line 1, column 17"},
       {"a = 1'\u03c0'\n", "line 1, column 7"},
+      {"a = 3\"\".\"x\u03c0\"\n", "line 1, column 11"},  // '.' in a bare value
   };
   for (const Case& c : cases) {
     const std::string path = Write("nonascii", c.text);
