@@ -758,6 +758,11 @@ std::string BadCharacter(const std::string& text) {
     if (in == In::kCode) {
       return at("non-ASCII character outside a comment or a string (keys and values are ASCII)");
     }
+    if (in != In::kComment && ((cp >= 0xA1 && cp <= 0x499) || (cp >= 0xFB06 && cp <= 0xFEFE))) {
+      // toml++ 3.3.0 cannot classify these, and several paths of its parser ask.
+      return at("character the TOML parser cannot read in a string (U+00A1..U+0499, "
+                "U+FB06..U+FEFE: only in comments)");
+    }
     i += len;
     ++column;
   }

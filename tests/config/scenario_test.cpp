@@ -296,16 +296,16 @@ TEST_F(ScenarioFiles, NonAsciiOutsideCommentsAndStringsIsRefusedBeforeParsing) {
   // In a comment, a basic or a multi-line literal string it is only text:
   // the error is the next one (the missing [controller]), not the character.
   const std::string ok = Write("ascii_ok",
-                               "# 2\u03c0 f\n[scenario]\nname = \"\u03b8\u0302\" # \u00b0\n"
-                               "description = '''\n\u03c0\n'''\n");
+                               "# 2\u03c0 f\n[scenario]\nname = \"\u2264\u2014\" # \u00b0\n"
+                               "description = '''\n\u2014\n'''\n");
   const std::string msg = LoadScenario(ok).error.Message();
   EXPECT_EQ(msg.find("non-ASCII"), std::string::npos) << msg;
   EXPECT_NE(msg.find("controller"), std::string::npos) << msg;
   // Strings where keys and values begin: in arrays over lines, inline
   // tables, dotted keys (the error is an unknown key, not the character).
   const std::string ok2 = Write("ascii_ok2",
-                                "tags = [ \"\u03c0\",\n  '\u03b8' ]\nt = { \"k\u03c0\" = 1 }\n"
-                                "a.\"\u03c0\" = 1\n");
+                                "tags = [ \"\u2264\",\n  '\u2014' ]\nt = { \"k\u2264\" = 1 }\n"
+                                "a.\"\u2264\" = 1\n");
   // After a line-ending backslash in a multi-line basic string (the fuzzer's
   // third finding): toml++ asks about the next character as whitespace.
   const std::string trim = Write("nonascii_trim", "a = \"\"\"x \\  \n\n  \ufcff\"\"\"\n");
