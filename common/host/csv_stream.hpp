@@ -140,27 +140,22 @@ class RowWriter {
   /// The loop's side: never blocks, never allocates. False (and counted) when
   /// the ring is full or the writer is not running.
   bool Push(const Row& r) noexcept {
-    const std::size_t head = head_.load(std::memory_order_relaxed);
-    const std::size_t next = head + 1 == ring_.size() ? 0 : head + 1;
-    if (!running_ || next == tail_.load(std::memory_order_acquire)) {
-      dropped_.fetch_add(1, std::memory_order_relaxed);
-      return false;
-    }
-    ring_[head] = r;
-    head_.store(next, std::memory_order_release);
-    return true;
+    if (running_ && TryPush(r)) return true;
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return false;
   }
 
   /// A producer that may wait (hil-sim: no real-time loop): like Push, but
   /// when the ring is full it waits for the writer instead of dropping the
   /// row. False only when the writer is not running (counted as dropped).
   bool PushWaiting(const Row& r) noexcept {
-    while (running_ && !Push(r)) {
-      dropped_.fetch_sub(1, std::memory_order_relaxed);  // not dropped: retried
+    while (running_) {
+      if (TryPush(r)) return true;
       timespec pause{0, kWaitNs};
       nanosleep(&pause, nullptr);
     }
-    return running_;
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return false;
   }
 
   /// Stops the writer after it has written every queued row, and finishes the
@@ -187,6 +182,16 @@ class RowWriter {
   static void* Main(void* self) {
     static_cast<RowWriter*>(self)->Loop();
     return nullptr;
+  }
+
+  // Queues r unless the ring is full.
+  bool TryPush(const Row& r) noexcept {
+    const std::size_t head = head_.load(std::memory_order_relaxed);
+    const std::size_t next = head + 1 == ring_.size() ? 0 : head + 1;
+    if (next == tail_.load(std::memory_order_acquire)) return false;
+    ring_[head] = r;
+    head_.store(next, std::memory_order_release);
+    return true;
   }
 
   static int64_t NowNs() {
