@@ -56,6 +56,18 @@ bool CsvFile::Flush() {
   }
   committed_bytes_ += static_cast<long long>(used_);
   used_ = 0;
+  // Durable as it grows (SyncAsItGrows): Finish's fsync then has the last
+  // kSyncEveryBytes at most to wait for, instead of the whole file at the
+  // end of the run. (EINVAL: a file that cannot be synced, such as a pipe,
+  // is left as it is.)
+  if (sync_as_it_grows_ &&
+      committed_bytes_ - synced_bytes_ >= static_cast<long long>(kSyncEveryBytes)) {
+    if (::fdatasync(fd_) != 0 && errno != EINVAL) {
+      Fail(part_, errno);
+      return false;
+    }
+    synced_bytes_ = committed_bytes_;
+  }
   return true;
 }
 

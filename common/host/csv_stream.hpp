@@ -13,20 +13,25 @@
 //                 row as dropped), to a writer thread at normal priority that
 //                 formats them (std::to_chars) and writes them out at least
 //                 every kFlushEveryNs: at most ~kFlushEveryNs of rows are lost
-//                 with the process.
+//                 with the process. A writer that may block on the disk
+//                 (hil-sim) also fdatasyncs as the file grows, so that the
+//                 fsync at Finish waits for its tail only.
 #pragma once
 
 #include <pthread.h>
 #include <sched.h>
+#include <semaphore.h>
 #include <time.h>
 
 #include <atomic>
+#include <cerrno>
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace hil::host {
@@ -44,6 +49,7 @@ class CsvFile {
  public:
   static constexpr std::size_t kBufferBytes = 1 << 16;
   static constexpr std::size_t kMaxRowBytes = 1024;
+  static constexpr std::size_t kSyncEveryBytes = 1 << 20;  // SyncAsItGrows' step
 
   CsvFile() = default;
   CsvFile(const CsvFile&) = delete;
@@ -53,6 +59,13 @@ class CsvFile {
   /// Creates PATH.part (truncating), writes `header` and a newline. False and
   /// "PATH.part: reason" in *error on failure.
   [[nodiscard]] bool Open(const std::string& path, const std::string& header, std::string* error);
+
+  /// fdatasync every kSyncEveryBytes written, on the writing thread, so the
+  /// fsync at Finish waits for the file's tail only (hil-sim: a run as fast
+  /// as its engine). Off by default: a real-time recorder's writer must not
+  /// block on the disk between its flushes, or a kill would cost more than
+  /// kFlushEveryNs of rows. Call before Open.
+  void SyncAsItGrows(bool on) { sync_as_it_grows_ = on; }
 
   /// Room for one row of at most kMaxRowBytes (newline included).
   [[nodiscard]] char* Row() {
@@ -86,6 +99,8 @@ class CsvFile {
   std::unique_ptr<char[]> buffer_;
   std::size_t used_ = 0;
   long long committed_bytes_ = 0;  // bytes of complete rows in the file
+  long long synced_bytes_ = 0;     // of which fdatasync has returned
+  bool sync_as_it_grows_ = false;
   uint64_t rows_ = 0;
 };
 
@@ -99,27 +114,38 @@ class CsvFile {
 /// newline included) to a CsvFile from a writer thread.
 template <typename Row, typename Format>
 class RowWriter {
+  static_assert(std::is_trivially_copyable_v<Row> && std::is_trivially_default_constructible_v<Row>,
+                "rows are copied into a ring allocated uninitialised and prefaulted by memset");
+
  public:
   static constexpr int64_t kFlushEveryNs = 50'000'000;  // rows at risk: at most ~50 ms
   static constexpr int64_t kPollNs = 5'000'000;         // the writer looks every 5 ms
   static constexpr long kWaitNs = 200'000;              // PushWaiting: retry every 0.2 ms
+  static constexpr uint32_t kWakeEveryRows = 256;       // PushWaiting: wake the writer
 
   /// `capacity`: rows the ring holds (the rows the writer may lag behind).
   RowWriter(std::size_t capacity, Format format)
-      : ring_(capacity + 1), format_(format) {}
+      : ring_(new Row[capacity + 1]), ring_size_(capacity + 1), format_(format) {
+    sem_init(&wake_, 0, 0);
+  }
   RowWriter(const RowWriter&) = delete;
   RowWriter& operator=(const RowWriter&) = delete;
   ~RowWriter() {
     std::string ignored;
     (void)Finish(&ignored);
+    sem_destroy(&wake_);
   }
+
+  /// CsvFile::SyncAsItGrows for this writer's file (before Start).
+  void SyncAsItGrows(bool on) { file_.SyncAsItGrows(on); }
 
   /// Opens the file and starts the writer thread (SCHED_OTHER whatever the
   /// caller's policy: it must never compete with a SCHED_FIFO loop).
   [[nodiscard]] bool Start(const std::string& path, const std::string& header,
                            std::string* error) {
     if (!file_.Open(path, header, error)) return false;
-    for (Row& r : ring_) std::memset(static_cast<void*>(&r), 0, sizeof r);  // prefault
+    // Prefault the ring (allocated uninitialised: touched once, here).
+    std::memset(static_cast<void*>(ring_.get()), 0, sizeof(Row) * ring_size_);
     pthread_attr_t attr;
     pthread_attr_init(&attr);
     pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
@@ -150,7 +176,18 @@ class RowWriter {
   /// row. False only when the writer is not running (counted as dropped).
   bool PushWaiting(const Row& r) noexcept {
     while (running_) {
-      if (TryPush(r)) return true;
+      if (TryPush(r)) {
+        // Wake the writer every kWakeEveryRows rather than let it find a
+        // poll interval's rows at once: it keeps up as it goes, and Finish
+        // waits for the formatting of at most that many rows.
+        if (++unposted_ >= kWakeEveryRows) {
+          unposted_ = 0;
+          sem_post(&wake_);
+        }
+        return true;
+      }
+      sem_post(&wake_);  // full: the writer drains now, not at its next poll
+      unposted_ = 0;
       timespec pause{0, kWaitNs};
       nanosleep(&pause, nullptr);
     }
@@ -164,6 +201,7 @@ class RowWriter {
   [[nodiscard]] bool Finish(std::string* error) {
     if (running_) {
       stop_.store(true, std::memory_order_release);
+      sem_post(&wake_);  // the writer drains now, not at its next poll
       pthread_join(thread_, nullptr);
       running_ = false;
       finished_ok_ = file_.Finish(&finish_error_);
@@ -187,7 +225,7 @@ class RowWriter {
   // Queues r unless the ring is full.
   bool TryPush(const Row& r) noexcept {
     const std::size_t head = head_.load(std::memory_order_relaxed);
-    const std::size_t next = head + 1 == ring_.size() ? 0 : head + 1;
+    const std::size_t next = head + 1 == ring_size_ ? 0 : head + 1;
     if (next == tail_.load(std::memory_order_acquire)) return false;
     ring_[head] = r;
     head_.store(next, std::memory_order_release);
@@ -200,6 +238,19 @@ class RowWriter {
     return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
   }
 
+  // Sleeps kPollNs, or less when Finish posts the wake.
+  void Pause() {
+    timespec until{};
+    clock_gettime(CLOCK_REALTIME, &until);  // sem_timedwait's clock
+    until.tv_nsec += kPollNs;
+    if (until.tv_nsec >= 1'000'000'000) {
+      until.tv_nsec -= 1'000'000'000;
+      ++until.tv_sec;
+    }
+    while (sem_timedwait(&wake_, &until) != 0 && errno == EINTR) {
+    }
+  }
+
   // Drains what the ring holds; true if it held anything.
   bool Drain() {
     std::size_t tail = tail_.load(std::memory_order_relaxed);
@@ -208,7 +259,7 @@ class RowWriter {
     while (tail != head) {
       char* out = file_.Row();
       file_.Commit(format_.Append(ring_[tail], out, out + CsvFile::kMaxRowBytes));
-      tail = tail + 1 == ring_.size() ? 0 : tail + 1;
+      tail = tail + 1 == ring_size_ ? 0 : tail + 1;
       tail_.store(tail, std::memory_order_release);
       rows_.fetch_add(1, std::memory_order_relaxed);
     }
@@ -231,17 +282,19 @@ class RowWriter {
         Drain();
         return;  // Finish() flushes the rest
       }
-      timespec pause{0, kPollNs};
-      nanosleep(&pause, nullptr);
+      Pause();
     }
   }
 
-  std::vector<Row> ring_;
+  std::unique_ptr<Row[]> ring_;
+  std::size_t ring_size_;
   Format format_;
   CsvFile file_;
   std::atomic<std::size_t> head_{0}, tail_{0};
   std::atomic<bool> stop_{false}, failed_{false};
   std::atomic<uint64_t> dropped_{0}, rows_{0};
+  sem_t wake_;                // Finish, PushWaiting -> the writer's Pause
+  uint32_t unposted_ = 0;     // PushWaiting's rows since its last wake
   pthread_t thread_{};
   bool running_ = false, finished_ = false, finished_ok_ = true;
   std::string finish_error_;

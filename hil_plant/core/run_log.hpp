@@ -91,7 +91,9 @@ class LogStream final : public LogSink {
   };
   LogStream(std::size_t queue_rows, bool with_latency, WhenFull when_full = WhenFull::kDrop)
       : with_latency_(with_latency), wait_(when_full == WhenFull::kWait),
-        writer_(queue_rows, Format{with_latency}) {}
+        writer_(queue_rows, Format{with_latency}) {
+    writer_.SyncAsItGrows(wait_);  // hil-sim: may block on the disk, so durable as it grows
+  }
   [[nodiscard]] bool Start(const std::string& path, std::string* error) {
     return writer_.Start(path, LogCsvHeader(with_latency_), error);
   }

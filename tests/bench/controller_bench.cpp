@@ -170,8 +170,9 @@ BENCHMARK_TEMPLATE(BM_HilSimExample1, float)->Unit(benchmark::kMillisecond)->Use
 // also writing log.csv as hil-sim does (plant::LogStream, waiting when
 // full: to_chars rows formatted by a writer thread, buffered writes, fsync
 // and the final rename), alternating so both see the same
-// machine. Counters: engine_s and with_log_s per iteration, and
-// log_over_engine, the ratio issue 13 asks to keep within 1.3.
+// machine. Counters: engine_s and with_log_s per iteration, finish_s (of
+// with_log_s, LogStream::Finish: the rows still queued, the fsync, the
+// rename), and log_over_engine, the ratio issue 13 asks to keep within 1.3.
 void BM_HilSimLogOverhead(benchmark::State& state) {
   const bool ex1 = state.range(0) == 1;
   const std::string path = std::string(HIL_SOURCE_DIR) + "/scenarios/paper/" +
@@ -186,7 +187,7 @@ void BM_HilSimLogOverhead(benchmark::State& state) {
   // 6·10^4 periods and rows), so the file's open, fsync and rename weigh as in hil-sim.
   const char* tmp = std::getenv("TMPDIR");
   const std::string log_path = std::string(tmp ? tmp : "/tmp") + "/controller_bench_log.csv";
-  double engine_s = 0.0, with_log_s = 0.0;
+  double engine_s = 0.0, with_log_s = 0.0, finish_s = 0.0;
   uint64_t rows = 0;
   for (auto _ : state) {
     auto t0 = std::chrono::steady_clock::now();
@@ -194,23 +195,30 @@ void BM_HilSimLogOverhead(benchmark::State& state) {
     if (!plant::RunClosedLoop<double>(*loaded.value, opt, m1, nullptr)) {
       state.SkipWithError("loop failed");
     }
+    // A fresh run directory, as hil-sim's (it clears the previous run's
+    // files first): renaming over an existing log.csv would add the file
+    // system's replace-by-rename writeback, which a new --out never pays.
+    std::remove(log_path.c_str());
     auto t1 = std::chrono::steady_clock::now();
     plant::RunMetrics m2;
     plant::LogStream log(std::size_t{1} << 15, false, plant::LogStream::WhenFull::kWait);
     std::string err;
-    if (!log.Start(log_path, &err) ||
-        !plant::RunClosedLoop<double>(*loaded.value, opt, m2, &log) || !log.Finish(&err)) {
-      state.SkipWithError(("log run failed: " + err).c_str());
-    }
+    bool ok = log.Start(log_path, &err) &&
+              plant::RunClosedLoop<double>(*loaded.value, opt, m2, &log);
+    const auto t_finish = std::chrono::steady_clock::now();
+    ok = log.Finish(&err) && ok;
+    if (!ok) state.SkipWithError(("log run failed: " + err).c_str());
     auto t2 = std::chrono::steady_clock::now();
     engine_s += std::chrono::duration<double>(t1 - t0).count();
     with_log_s += std::chrono::duration<double>(t2 - t1).count();
+    finish_s += std::chrono::duration<double>(t2 - t_finish).count();
     rows = log.counts().rows;
   }
   std::remove(log_path.c_str());
   const auto n = static_cast<double>(state.iterations());
   state.counters["engine_s"] = engine_s / n;
   state.counters["with_log_s"] = with_log_s / n;
+  state.counters["finish_s"] = finish_s / n;  // the tail: last rows, fsync, rename
   state.counters["log_over_engine"] = with_log_s / engine_s;
   state.counters["log_rows"] = static_cast<double>(rows);
   state.SetLabel(ex1 ? "example1: 10 kHz, 1 row in 10 periods" : "example2: 1 kHz, 1 row a period");

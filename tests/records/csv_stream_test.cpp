@@ -107,6 +107,36 @@ TEST_F(CsvStream, FullQueueCountsTheRowDroppedNeverBlocks) {
   EXPECT_EQ(accepted + w.dropped(), 100005u);
 }
 
+// hil-sim's producer: PushWaiting never drops. A ring of 64 rows and 200,000
+// rows (several MiB, so the writer's periodic fdatasync runs many times):
+// every row reaches the file, in order, exactly.
+TEST_F(CsvStream, PushWaitingLosesNoRowThroughASmallRingAndPeriodicSyncs) {
+  const std::string path = dir_ + "/wait.csv";
+  Writer w(64, RowFormat{});
+  w.SyncAsItGrows(true);
+  std::string err;
+  ASSERT_TRUE(w.Start(path, "k,v", &err)) << err;
+  const uint64_t n = 200000;
+  for (uint64_t k = 0; k < n; ++k) ASSERT_TRUE(w.PushWaiting({k, std::cos(k) * 1e-3}));
+  ASSERT_TRUE(w.Finish(&err)) << err;
+  EXPECT_EQ(w.dropped(), 0u);
+  EXPECT_EQ(w.rows(), n);
+  const std::string text = ReadText(path);
+  ASSERT_GT(text.size(), 2 * hil::host::CsvFile::kSyncEveryBytes);
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  uint64_t k = 0;
+  while (std::getline(in, line)) {
+    const auto comma = line.find(',');
+    ASSERT_NE(comma, std::string::npos);
+    ASSERT_EQ(std::stoull(line.substr(0, comma)), k);
+    ASSERT_EQ(std::strtod(line.c_str() + comma + 1, nullptr), std::cos(k) * 1e-3) << line;
+    ++k;
+  }
+  EXPECT_EQ(k, n);
+}
+
 TEST_F(CsvStream, ClearOutputsRemovesTheRunsFilesOnly) {
   for (const char* f : {"log.csv", "metrics.json.tmp", "log.csv.part", "candump.log"}) {
     std::ofstream(dir_ + "/" + f) << "old";
