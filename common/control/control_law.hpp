@@ -13,9 +13,9 @@
 
 #include "common/control/latency_predictor.hpp"
 #include "common/control/pd_controller.hpp"
+#include "common/control/reference_sampler.hpp"
 #include "common/control/spsd_controller.hpp"
 #include "common/control/z00_controller.hpp"
-#include "common/model/reference.hpp"
 
 namespace hil::control {
 
@@ -52,8 +52,8 @@ class ControlLaw {
         spsd_(c.spsd.Cast<S>()),
         z00_(c.z00.Cast<S>()),
         pd_(c.pd.Cast<S>()),
-        reference_(c.reference.Cast<R>()),
-        period_r_(static_cast<R>(c.period_s)),
+        reference_(c.reference, c.period_s, c.compensation != LatencyCompensation::kOff,
+                   c.compensation_latency_s),
         period_s_(math::FromDouble<S>(c.period_s)),
         compensate_(c.compensation != LatencyCompensation::kOff),
         latency_r_(static_cast<R>(c.compensation_latency_s)) {
@@ -69,7 +69,10 @@ class ControlLaw {
 
   // The latency the compensation uses from now on [s] (kMeasured: the
   // platform's estimate). No effect with compensation off.
-  void SetLatency(double latency_s) { latency_r_ = static_cast<R>(latency_s); }
+  void SetLatency(double latency_s) {
+    latency_r_ = static_cast<R>(latency_s);
+    reference_.SetLatency(latency_s);
+  }
   [[nodiscard]] bool compensating() const { return compensate_; }
 
   // One control period: the measurement sampled at t_k = step·T_s.
@@ -82,8 +85,7 @@ class ControlLaw {
   // The same, the measurement already in S (the control task decodes the
   // State's integers straight to S: no double arithmetic on the MCU).
   [[nodiscard]] ControlLawOutput Compute(uint32_t step, control::Measurement<S> meas) {
-    const R t = static_cast<R>(step) * period_r_ + (compensate_ ? latency_r_ : R{0});
-    const control::ReferenceSample<R> ref_r = reference_.At(t);
+    const control::ReferenceSample<R> ref_r = reference_.At(step);  // at k·T_s (+ L)
     const control::ReferenceSample<S> ref{FromReference(ref_r.position_rad),
                                           FromReference(ref_r.velocity_rad_s),
                                           FromReference(ref_r.acceleration_rad_s2)};
@@ -97,7 +99,7 @@ class ControlLaw {
     }
     switch (kind_) {
       case control::ControllerKind::kSpsd:
-        Fill(spsd_.Step(meas, ref, period_s_), out);
+        Fill(spsd_.StepAtPeriod(meas, ref), out);
         break;
       case control::ControllerKind::kPd:
         Fill(pd_.Step(meas, ref, period_s_), out);
@@ -137,10 +139,14 @@ class ControlLaw {
     }
   }
 
-  void Fill(const control::SpsdOutput<S>& o, ControlLawOutput& out) {
+  [[gnu::always_inline]] void Fill(const control::SpsdOutput<S>& o, ControlLawOutput& out) {
     last_u_ = o.u_Nm;
     out.u_Nm = math::ToDouble(o.u_Nm);
-    for (int j = 0; j < 4; ++j) out.theta_hat[j] = detail_ ? math::ToDouble(o.theta_hat(j)) : 0.0;
+    if (detail_) {
+      for (int j = 0; j < 4; ++j) out.theta_hat[j] = math::ToDouble(o.theta_hat(j));
+    } else {  // four stores (GCC makes a loop of them a memset call)
+      out.theta_hat[0] = out.theta_hat[1] = out.theta_hat[2] = out.theta_hat[3] = 0.0;
+    }
     out.status = o.status;
   }
 
@@ -148,8 +154,7 @@ class ControlLaw {
   control::SpsdController<S> spsd_;
   control::Z00Controller<S> z00_;
   control::PdController<S> pd_;
-  model::ReferenceTrajectory<R> reference_;
-  R period_r_;
+  control::ReferenceSampler<R> reference_;
   S period_s_;
   bool compensate_;
   R latency_r_;  // L [s]

@@ -115,6 +115,11 @@ class SpsdController {
   };
 
   explicit SpsdController(const Config& config) : config_(config) {
+    tanh_only_ = config_.sigma1.shape == SaturationShape::kTanh &&
+                 config_.sigma2.shape == SaturationShape::kTanh;
+    for (const Saturation<S>& s : config_.sigma_a) {
+      tanh_only_ = tanh_only_ && s.shape == SaturationShape::kTanh;
+    }
     Reset();
     SetPeriod(math::ToDouble(math::FromDouble<S>(1e-3)));
   }
@@ -126,64 +131,138 @@ class SpsdController {
   }
 
   // Precomputes dt·k_a for the task's period [s] (call at configuration time:
-  // on the MCU this is the only double arithmetic). Step() uses these gains
-  // when its dt is this period, and forms dt·k_a in S otherwise.
+  // on the MCU this is the only double arithmetic) and checks the period
+  // once, as Step() checks its dt. Step() uses these gains when its dt is
+  // this period, and forms dt·k_a in S otherwise; StepAtPeriod() always.
   void SetPeriod(double period_s) {
     period_ = math::FromDouble<S>(period_s);
     for (int j = 0; j < 4; ++j) {
       dt_ka_(j) = math::FromDouble<S>(period_s * math::ToDouble(config_.k_a(j)));
     }
+    period_valid_ = math::IsFinite(period_) &&
+                    !(period_ < math::FromDouble<S>(kMinPeriodS)) &&
+                    !(math::FromDouble<S>(kMaxPeriodS) < period_);
   }
 
-  // Inline into its caller (ControlLaw::Compute): at -Os the MCU otherwise
-  // pays a call and SpsdOutput's copy per step.
-  [[nodiscard, gnu::always_inline]] SpsdOutput<S> Step(const Measurement<S>& meas, const ReferenceSample<S>& ref,
-                                   S dt_s) {
-    SpsdOutput<S> out;  // every member set on both paths (no zeroing call per step)
-    if (!StepInputsValid(meas, ref, dt_s)) {
-      out.u_Nm = math::FromDouble<S>(0.0);
-      out.theta_hat = ThetaHat();
-      out.regressor = Vec4<S>::Zero();
-      out.position_error_rad = out.u_Nm;
-      out.velocity_error_rad_s = out.u_Nm;
-      out.position_term_Nm = out.u_Nm;
-      out.velocity_term_Nm = out.u_Nm;
-      out.status = StepStatus::kRejectedInput;
-      return out;
-    }
-    out.position_error_rad = meas.position_rad - ref.position_rad;
-    out.velocity_error_rad_s = meas.velocity_rad_s - ref.velocity_rad_s;
-    out.regressor = Regressor(config_.g, config_.beta, meas.position_rad, ref);
-    out.theta_hat = ThetaHat();
-    out.position_term_Nm = config_.sigma1(config_.k1 * out.position_error_rad);
-    out.velocity_term_Nm = config_.sigma2(config_.k2 * out.velocity_error_rad_s);
-    out.u_Nm = -out.position_term_Nm - out.velocity_term_Nm + Dot4(out.regressor, out.theta_hat);
-
-    // (6b), forward Euler over this period.
-    const S drive = out.velocity_error_rad_s + config_.epsilon * out.position_term_Nm;
+  // One period of dt_s [s]: every input checked (StepInputsValid), then (4)–(6).
+  // Inline into its caller: at -Os the MCU otherwise pays a call and
+  // SpsdOutput's copy per step.
+  [[nodiscard, gnu::always_inline]] SpsdOutput<S> Step(const Measurement<S>& meas,
+                                                       const ReferenceSample<S>& ref, S dt_s) {
+    if (!StepInputsValid(meas, ref, dt_s)) return Rejected();
     const bool nominal = !(dt_s < period_) && !(period_ < dt_s);
-    for (int j = 0; j < 4; ++j) {
-      const S gain = nominal ? dt_ka_(j) : dt_s * config_.k_a(j);
-      state_.phi_hat(j) = math::MulAdd<S>(state_.phi_hat(j), -(gain * out.regressor(j)), drive);
+    if (nominal) return Advance(meas, ref, dt_ka_);
+    Vec4<S> gains;
+    for (int j = 0; j < 4; ++j) gains(j) = dt_s * config_.k_a(j);
+    return Advance(meas, ref, gains);
+  }
+
+  // One period of the length given to SetPeriod() (checked there, once):
+  // what the control law runs each period, Step(meas, ref, period) without
+  // re-checking the period. Float/double: the finiteness check is on the
+  // errors x − x_d, ẋ − ẋ_d and on ẍ_d (three products instead of six: an
+  // error is finite exactly when both its terms are and their difference
+  // does not overflow; such an overflow is rejected too, Step() would take it).
+  [[nodiscard, gnu::always_inline]] SpsdOutput<S> StepAtPeriod(const Measurement<S>& meas,
+                                                               const ReferenceSample<S>& ref) {
+    bool finite = true;
+    if constexpr (std::is_floating_point_v<S>) {
+      const S zero = 0;  // x·0 is NaN exactly for ±inf and NaN (types.hpp)
+      const S any_nan = ((meas.position_rad - ref.position_rad) * zero +
+                         (meas.velocity_rad_s - ref.velocity_rad_s) * zero) +
+                        ref.acceleration_rad_s2 * zero;
+      finite = any_nan == zero;
+    } else {
+      finite = math::IsFinite(meas.position_rad) && math::IsFinite(meas.velocity_rad_s) &&
+               math::IsFinite(ref.position_rad) && math::IsFinite(ref.velocity_rad_s) &&
+               math::IsFinite(ref.acceleration_rad_s2);
     }
-    out.status = StepStatus::kOk;
-    return out;
+    if (!period_valid_ || !finite) return Rejected();
+    return Advance(meas, ref, dt_ka_);
   }
 
   [[nodiscard, gnu::always_inline]] Vec4<S> ThetaHat() const {
-    Vec4<S> t;
-    for (int j = 0; j < 4; ++j) t(j) = config_.sigma_a[j](math::Narrow<S>(state_.phi_hat(j)));
-    return t;
+    return tanh_only_ ? ThetaHatOf<true>() : ThetaHatOf<false>();
   }
 
   [[nodiscard]] const State& state() const { return state_; }
   [[nodiscard]] const Config& config() const { return config_; }
 
  private:
+  // u of (4) and the forward-Euler step of (6b) with the gains dt·k_a, on
+  // inputs already checked. Every member of the output is set (no zeroing
+  // call per step).
+  [[nodiscard, gnu::always_inline]] SpsdOutput<S> Advance(const Measurement<S>& meas,
+                                                          const ReferenceSample<S>& ref,
+                                                          const Vec4<S>& gains) {
+    return tanh_only_ ? AdvanceWith<true>(meas, ref, gains) : AdvanceWith<false>(meas, ref, gains);
+  }
+
+  // kTanhOnly: every σ of the configuration is M·tanh (the paper's choice;
+  // decided once, in the constructor), so the step calls bound·Tanh without
+  // testing six shapes per period. The same values as σ(s) either way.
+  template <bool kTanhOnly>
+  [[nodiscard, gnu::always_inline]] static S Sigma(const Saturation<S>& sigma, S s) {
+    if constexpr (kTanhOnly) {
+      return sigma.bound * math::Tanh(s);
+    } else {
+      return sigma(s);
+    }
+  }
+
+  template <bool kTanhOnly>
+  [[nodiscard, gnu::always_inline]] Vec4<S> ThetaHatOf() const {
+    Vec4<S> t;
+#pragma GCC unroll 4
+    for (int j = 0; j < 4; ++j) {
+      t(j) = Sigma<kTanhOnly>(config_.sigma_a[j], math::Narrow<S>(state_.phi_hat(j)));
+    }
+    return t;
+  }
+
+  template <bool kTanhOnly>
+  [[nodiscard, gnu::always_inline]] SpsdOutput<S> AdvanceWith(const Measurement<S>& meas,
+                                                              const ReferenceSample<S>& ref,
+                                                              const Vec4<S>& gains) {
+    SpsdOutput<S> out;
+    out.position_error_rad = meas.position_rad - ref.position_rad;
+    out.velocity_error_rad_s = meas.velocity_rad_s - ref.velocity_rad_s;
+    out.regressor = Regressor(config_.g, config_.beta, meas.position_rad, ref);
+    out.theta_hat = ThetaHatOf<kTanhOnly>();
+    out.position_term_Nm = Sigma<kTanhOnly>(config_.sigma1, config_.k1 * out.position_error_rad);
+    out.velocity_term_Nm = Sigma<kTanhOnly>(config_.sigma2, config_.k2 * out.velocity_error_rad_s);
+    out.u_Nm = -out.position_term_Nm - out.velocity_term_Nm + Dot4(out.regressor, out.theta_hat);
+
+    // (6b), forward Euler over this period.
+    const S drive = out.velocity_error_rad_s + config_.epsilon * out.position_term_Nm;
+#pragma GCC unroll 4
+    for (int j = 0; j < 4; ++j) {
+      state_.phi_hat(j) = math::MulAdd<S>(state_.phi_hat(j), -(gains(j) * out.regressor(j)), drive);
+    }
+    out.status = StepStatus::kOk;
+    return out;
+  }
+
+  // No state touched, u = 0, θ̂ as it is.
+  [[nodiscard]] SpsdOutput<S> Rejected() const {
+    SpsdOutput<S> out;  // every member set
+    out.u_Nm = math::FromDouble<S>(0.0);
+    out.theta_hat = ThetaHat();
+    out.regressor = Vec4<S>::Zero();
+    out.position_error_rad = out.u_Nm;
+    out.velocity_error_rad_s = out.u_Nm;
+    out.position_term_Nm = out.u_Nm;
+    out.velocity_term_Nm = out.u_Nm;
+    out.status = StepStatus::kRejectedInput;
+    return out;
+  }
+
   Config config_;
   State state_;
   S period_{};
   Vec4<S> dt_ka_ = Vec4<S>::Zero();
+  bool period_valid_ = false;  // period_ passes Step()'s dt check
+  bool tanh_only_ = false;     // every σ is M·tanh
 };
 
 }  // namespace hil::control

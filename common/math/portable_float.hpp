@@ -91,6 +91,35 @@ inline float Pow2(std::int32_t n) {
   return flip ? -y : y;
 }
 
+// sin and cos of one angle given in turns, as the 32-bit binary fraction
+// turns_q32 = frac(angle / 2π) · 2^32 (the angle is 2π · turns_q32 / 2^32 rad):
+// one reduction for both, in integers and exact (the nearest quarter turn q,
+// the rest in [−1/8, 1/8) turn), then Cephes' polynomials on r in [−π/4, π/4]
+// as Sin/Cos above. The angle's resolution is 2^-32 turn (1.5e-9 rad); r is
+// the rest converted to float and scaled (two roundings: within 1e-7 rad).
+// For a phase that a caller keeps exactly in integers (the law's sinusoid
+// reference: control/reference_sampler.hpp), so no float reduction of a
+// large argument is needed. Within 2e-7 of double sin/cos (test).
+struct SinCos {
+  float sin;
+  float cos;
+};
+[[gnu::always_inline]] inline SinCos SinCosOfTurns(std::uint32_t turns_q32) {
+  const std::uint32_t biased = turns_q32 + (1U << 29);  // + 1/8 turn: q is biased's top 2 bits
+  const std::uint32_t quarter = biased >> 30;           // nearest quarter turn, 0..3
+  const auto rest = static_cast<std::int32_t>(biased & 0x3FFFFFFFU) - (1 << 29);  // [−2^29, 2^29)
+  const float r = static_cast<float>(rest) * 1.46291807926715968e-9F;  // 2π / 2^32 [rad]
+  const float s = detail::SinPoly(r);
+  const float c = detail::CosPoly(r);
+  // (sin, cos) of q quarter turns + r: (s, c), (c, −s), (−s, −c), (−c, s).
+  const bool odd = (quarter & 1U) != 0;
+  float sin_v = odd ? c : s;
+  float cos_v = odd ? s : c;
+  if ((quarter & 2U) != 0) sin_v = -sin_v;         // quarters 2, 3
+  if (((quarter + 1U) & 2U) != 0) cos_v = -cos_v;  // quarters 1, 2
+  return {sin_v, cos_v};
+}
+
 /// e^x for |x| ≤ 88 (Cephes expf polynomial after x = n·ln 2 + r).
 inline float Exp(float x) {
   const std::int32_t n = detail::RoundToInt(x * 1.44269504088896341F);  // log2(e)

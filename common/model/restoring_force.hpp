@@ -21,7 +21,8 @@ struct RestoringForce {
   RestoringShape shape = RestoringShape::kNone;
   S x_scale_rad = math::FromDouble<S>(1.0);  // only for kSaturating, > 0
 
-  [[nodiscard]] S operator()(S x_rad) const {
+  // Inline: the SP-SD regressor calls it every period (a call at -Os on the MCU).
+  [[nodiscard, gnu::always_inline]] S operator()(S x_rad) const {
     switch (shape) {
       case RestoringShape::kLinear:
         return x_rad;

@@ -166,6 +166,78 @@ TEST(SpsdController, RejectsPeriodOutOfRangeWithoutTouchingState) {
   EXPECT_EQ(ctl.Step(m, r, kMaxPeriodS).status, StepStatus::kOk);
 }
 
+// StepAtPeriod (what ControlLaw runs each period: the period checked once, at
+// SetPeriod) gives Step(meas, ref, period)'s bits, with every σ M·tanh (the
+// hoisted shape test) and with one σ of another shape, in double and float.
+template <typename S>
+void ExpectStepAtPeriodIsStepAtThatPeriod(SpsdConfig<double> cd) {
+  const double period_s = 1e-4;
+  SpsdController<S> a(cd.Cast<S>());
+  SpsdController<S> b(cd.Cast<S>());
+  a.SetPeriod(period_s);
+  b.SetPeriod(period_s);
+  const S dt = static_cast<S>(period_s);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-3, 3);
+  for (int i = 0; i < 3000; ++i) {
+    const Measurement<S> m{static_cast<S>(u(rng)), static_cast<S>(u(rng))};
+    const ReferenceSample<S> r{static_cast<S>(u(rng)), static_cast<S>(u(rng)),
+                               static_cast<S>(u(rng))};
+    const auto oa = a.StepAtPeriod(m, r);
+    const auto ob = b.Step(m, r, dt);
+    ASSERT_EQ(oa.status, StepStatus::kOk);
+    ASSERT_EQ(oa.u_Nm, ob.u_Nm) << i;
+    ASSERT_EQ(oa.theta_hat, ob.theta_hat) << i;
+    ASSERT_EQ(a.state().phi_hat, b.state().phi_hat) << i;
+  }
+}
+
+TEST(SpsdController, StepAtPeriodIsStepAtTheConfiguredPeriodBitForBit) {
+  ExpectStepAtPeriodIsStepAtThatPeriod<double>(StepConfig());
+  ExpectStepAtPeriodIsStepAtThatPeriod<float>(StepConfig());
+  SpsdConfig<double> mixed = StepConfig();  // one σ linear-tanh: the general path
+  mixed.sigma_a[2] = Saturation<double>{SaturationShape::kLinearTanh, 2.0, 0.4};
+  ExpectStepAtPeriodIsStepAtThatPeriod<double>(mixed);
+  ExpectStepAtPeriodIsStepAtThatPeriod<float>(mixed);
+  SpsdConfig<double> sigma1_linear = StepConfig();
+  sigma1_linear.sigma1 = Saturation<double>{SaturationShape::kLinearTanh, 5.0, 0.5};
+  ExpectStepAtPeriodIsStepAtThatPeriod<float>(sigma1_linear);
+}
+
+TEST(SpsdController, StepAtPeriodRejectsNonFiniteInputsAndABadPeriod) {
+  SpsdController<float> ctl(StepConfig().Cast<float>());
+  ctl.SetPeriod(1e-3);
+  const Vec4<float> before = ctl.state().phi_hat;
+  constexpr float kFloatNan = std::numeric_limits<float>::quiet_NaN();
+  constexpr float kFloatInf = std::numeric_limits<float>::infinity();
+  constexpr float kFloatMax = std::numeric_limits<float>::max();
+  for (float bad : {kFloatNan, kFloatInf, -kFloatInf}) {
+    for (const Measurement<float>& m : {Measurement<float>{bad, 0.0F}, {0.0F, bad}}) {
+      EXPECT_EQ(ctl.StepAtPeriod(m, {0.5F, 0.1F, 0.2F}).status, StepStatus::kRejectedInput);
+    }
+    for (const ReferenceSample<float>& r :
+         {ReferenceSample<float>{bad, 0, 0}, {0, bad, 0}, {0, 0, bad}}) {
+      const auto out = ctl.StepAtPeriod({1.0F, 0.0F}, r);
+      EXPECT_EQ(out.status, StepStatus::kRejectedInput);
+      EXPECT_EQ(out.u_Nm, 0.0F);
+    }
+  }
+  // An error that overflows float (finite terms) is rejected too.
+  EXPECT_EQ(ctl.StepAtPeriod({kFloatMax, 0.0F}, {-kFloatMax, 0, 0}).status,
+            StepStatus::kRejectedInput);
+  EXPECT_EQ(ctl.state().phi_hat, before);
+  // The period is checked once, at SetPeriod: outside [1 µs, 50 ms] every step is rejected.
+  for (double period_s : {0.0, 0.5e-6, 0.051, kNan}) {
+    ctl.SetPeriod(period_s);
+    EXPECT_EQ(ctl.StepAtPeriod({1.0F, 0.3F}, {0.5F, 0.1F, 0.2F}).status,
+              StepStatus::kRejectedInput)
+        << period_s;
+    EXPECT_EQ(ctl.state().phi_hat, before);
+  }
+  ctl.SetPeriod(kMaxPeriodS);
+  EXPECT_EQ(ctl.StepAtPeriod({1.0F, 0.3F}, {0.5F, 0.1F, 0.2F}).status, StepStatus::kOk);
+}
+
 TEST(SpsdController, CommandStaysWithinInputBoundForAnyEstimate) {
   // |u| ≤ M_1 + M_2 + Σ|X_j| M_aj whatever φ̂ is (the "Bounded Input" part).
   SpsdConfig<double> c = Example2Spsd();

@@ -23,6 +23,35 @@ TEST(PortableFloatTest, SinAndCosWithinAFewUlpOverTheReferenceRange) {
   EXPECT_LT(worst_cos, 3e-7);
 }
 
+// sin and cos of a 32-bit turn fraction (one exact reduction for both):
+// within 2e-7 of double over the whole circle (every 4093rd of the 2^32
+// angles, ~1 million, and the quarter-turn boundaries), and exact at the
+// quarter turns.
+TEST(PortableFloatTest, SinCosOfTurnsWithin2e7OfDoubleOverTheCircle) {
+  constexpr double kTwoPi = 6.283185307179586476925286766559;
+  double worst_sin = 0, worst_cos = 0;
+  auto check = [&](std::uint32_t turns_q32) {
+    const SinCos sc = SinCosOfTurns(turns_q32);
+    const double angle = kTwoPi * static_cast<double>(turns_q32) / 4294967296.0;
+    worst_sin = std::fmax(worst_sin, std::fabs(static_cast<double>(sc.sin) - std::sin(angle)));
+    worst_cos = std::fmax(worst_cos, std::fabs(static_cast<double>(sc.cos) - std::cos(angle)));
+  };
+  for (std::uint64_t t = 0; t < (std::uint64_t{1} << 32); t += 4093) {
+    check(static_cast<std::uint32_t>(t));
+  }
+  for (std::uint32_t q = 0; q < 8; ++q) {  // around every eighth turn
+    for (int d = -3; d <= 3; ++d) check((q << 29) + static_cast<std::uint32_t>(d));
+  }
+  EXPECT_LT(worst_sin, 2e-7);
+  EXPECT_LT(worst_cos, 2e-7);
+  const float s[4] = {0.0F, 1.0F, 0.0F, -1.0F}, c[4] = {1.0F, 0.0F, -1.0F, 0.0F};
+  for (std::uint32_t q = 0; q < 4; ++q) {
+    const SinCos sc = SinCosOfTurns(q << 30);
+    EXPECT_EQ(sc.sin, s[q]) << q;
+    EXPECT_EQ(sc.cos, c[q]) << q;
+  }
+}
+
 TEST(PortableFloatTest, TanhWithin5e7AndSaturates) {
   double worst = 0;
   for (int i = -20000; i <= 20000; ++i) {

@@ -162,6 +162,9 @@ class SilRun {
         kNode, start);
     (void)bus_.b().Send(start);
     task_.Poll();
+    // As the task runs it without an observer: u and status, no θ̂ or
+    // reference doubles (ControlLaw::set_detail).
+    law_twin_.set_detail(false);
     InstructionCounter::Start();
     overhead_ = CounterOverhead();
   }
