@@ -154,16 +154,16 @@ set_tests_properties(qemu_pil_m3_lockstep_example2_fixed_bit_identical_to_sim PR
   LABELS qemu TIMEOUT 900 RUN_SERIAL ON)
 
 # Instructions per step on the M4F (Example 1, first 0.5 s, -icount shift=0;
-# deterministic): the whole float task period within issue 12's goal (1,200:
-# 1184 measured), the float control step (ControlLaw::Compute on the
-# measurement in S, 573 measured; the goal of 400 is not reached) and fixed
-# (3075 / 3820) ~10 % above what docs/mcu.md's "after" column measured, so a
-# regression fails here.
+# deterministic): the float control step (ControlLaw::Compute on the
+# measurement in S, as the task runs it) at issue 12's goal of 400 (368
+# measured), the whole float task period (997 measured; the goal is 1,200) and
+# fixed (2720 / 3486) ~10 % above what docs/mcu.md's third round measured, so
+# a regression fails here.
 add_test(NAME mcu_step_and_task_period_within_instruction_budgets
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/instruction_costs.py
           --root ${PROJECT_SOURCE_DIR} --build ${HIL_MCU_BUILD_DIR}
-          --max float.control_step=630 --max float.task_period=1200
-          --max fixed.control_step=3400 --max fixed.task_period=4220)
+          --max float.control_step=400 --max float.task_period=1100
+          --max fixed.control_step=3000 --max fixed.task_period=3830)
 set_tests_properties(mcu_step_and_task_period_within_instruction_budgets
   PROPERTIES LABELS qemu TIMEOUT 900)
 
