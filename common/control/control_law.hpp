@@ -3,9 +3,11 @@
 // time from the scenario's [controller] table, without heap or virtual calls.
 //
 // S is the controller's scalar (double, float, fixed point). The reference
-// and time are computed in R = ReferenceScalar<S> (double on the host, float
-// for float and fixed builds so the MCU never needs software double math in
-// the loop), then converted to S.
+// is computed in R = ReferenceScalar<S> (double on the host, float for float
+// and fixed builds so the MCU never needs software double math in the loop;
+// reference_sampler.hpp: a float sinusoid from an integer phase of the step),
+// then converted to S. SP-SD runs SpsdController::StepAtPeriod: the period is
+// the configured one, checked once.
 #pragma once
 
 #include <cstdint>

@@ -181,9 +181,8 @@ class SpsdController {
     return Advance(meas, ref, dt_ka_);
   }
 
-  [[nodiscard, gnu::always_inline]] Vec4<S> ThetaHat() const {
-    return tanh_only_ ? ThetaHatOf<true>() : ThetaHatOf<false>();
-  }
+  // θ̂ = s_a(φ̂) now (the step computes the same inline).
+  [[nodiscard]] Vec4<S> ThetaHat() const { return ThetaHatOf<false>(); }
 
   [[nodiscard]] const State& state() const { return state_; }
   [[nodiscard]] const Config& config() const { return config_; }
@@ -192,10 +191,17 @@ class SpsdController {
   // u of (4) and the forward-Euler step of (6b) with the gains dt·k_a, on
   // inputs already checked. Every member of the output is set (no zeroing
   // call per step).
+  // The tanh-only step inline; any other shape through one call (flash: a
+  // second inline copy of the step costs ~2 KiB on the MCU).
   [[nodiscard, gnu::always_inline]] SpsdOutput<S> Advance(const Measurement<S>& meas,
                                                           const ReferenceSample<S>& ref,
                                                           const Vec4<S>& gains) {
-    return tanh_only_ ? AdvanceWith<true>(meas, ref, gains) : AdvanceWith<false>(meas, ref, gains);
+    return tanh_only_ ? AdvanceWith<true>(meas, ref, gains) : AdvanceAnyShape(meas, ref, gains);
+  }
+  [[nodiscard, gnu::noinline]] SpsdOutput<S> AdvanceAnyShape(const Measurement<S>& meas,
+                                                             const ReferenceSample<S>& ref,
+                                                             const Vec4<S>& gains) {
+    return AdvanceWith<false>(meas, ref, gains);
   }
 
   // kTanhOnly: every σ of the configuration is M·tanh (the paper's choice;
@@ -243,8 +249,8 @@ class SpsdController {
     return out;
   }
 
-  // No state touched, u = 0, θ̂ as it is.
-  [[nodiscard]] SpsdOutput<S> Rejected() const {
+  // No state touched, u = 0, θ̂ as it is (a call: the rare path).
+  [[nodiscard, gnu::noinline]] SpsdOutput<S> Rejected() const {
     SpsdOutput<S> out;  // every member set
     out.u_Nm = math::FromDouble<S>(0.0);
     out.theta_hat = ThetaHat();
