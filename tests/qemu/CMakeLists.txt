@@ -155,9 +155,9 @@ set_tests_properties(qemu_pil_m3_lockstep_example2_fixed_bit_identical_to_sim PR
 
 # Instructions per step on the M4F (Example 1, first 0.5 s, -icount shift=0;
 # deterministic): the float control step (ControlLaw::Compute on the
-# measurement in S, as the task runs it) at issue 12's goal of 400 (368
-# measured), the whole float task period (997 measured; the goal is 1,200) and
-# fixed (2720 / 3486) ~10 % above what docs/mcu.md's third round measured, so
+# measurement in S, as the task runs it) at issue 12's goal of 400 (366
+# measured), the whole float task period (995 measured; the goal is 1,200) and
+# fixed (2716 / 3482) ~10 % above what docs/mcu.md's third round measured, so
 # a regression fails here.
 add_test(NAME mcu_step_and_task_period_within_instruction_budgets
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/instruction_costs.py
