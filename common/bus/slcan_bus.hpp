@@ -88,6 +88,9 @@ class SlcanBus final : public CanBus {
   /// kApplication: the adapter acknowledged "O". kAdapter: a peer opened us.
   bool IsOpen() const { return open_step_ == OpenStep::kOpen; }
 
+  /// Every queued byte has been handed to the port (nothing left to flush).
+  bool TxIdle() const { return tx_used_ == 0; }
+
   /// kAdapter: the bitrate code of the last accepted "Sn" (8 if none).
   std::uint8_t bitrate_code() const { return bitrate_code_; }
 

@@ -78,6 +78,22 @@ TEST_F(UsartTest, DropsBytesWithFramingOrParityErrorsAndCountsOverruns) {
   EXPECT_EQ(fake.regs.sr & kSrErrors, 0U);  // cleared by the SR-then-DR reads
 }
 
+TEST_F(UsartTest, ReceiveInterruptEnableKeepsTheFrameSetupAndPendingFollowsRxne) {
+  ASSERT_EQ(uart.Init(UsartConfig{}), UsartStatus::kOk);
+  uart.EnableReceiveInterrupt();
+  EXPECT_EQ(fake.regs.cr1, kCr1Ue | kCr1Te | kCr1Re | kCr1Rxneie);  // RXNEIE only: no TXEIE
+  EXPECT_FALSE(uart.ReceivePending());
+  fake.Receive("z");
+  EXPECT_TRUE(uart.ReceivePending());
+  EXPECT_TRUE(uart.ReceivePending());  // looking reads nothing
+  std::uint8_t b = 0;
+  ASSERT_EQ(uart.ReadByte(b), UsartStatus::kOk);
+  EXPECT_EQ(b, 'z');
+  EXPECT_FALSE(uart.ReceivePending());
+  fake.regs.sr |= kSrOre;  // an overrun without data still wakes the wait
+  EXPECT_TRUE(uart.ReceivePending());
+}
+
 TEST_F(UsartTest, WriteWaitsForTxeWithoutBlocking) {
   ASSERT_EQ(uart.Init(UsartConfig{}), UsartStatus::kOk);
   fake.transmitter_instant = false;
@@ -133,13 +149,15 @@ TEST_F(UsartTest, ABusyTransmitterKeepsTheRestOfALineForLater) {
   protocol::CanFrame f;
   f.id = 0x7FF;
   f.dlc = 1;
-  ASSERT_TRUE(slcan.Send(f));  // queued whole, not written yet
+  ASSERT_TRUE(slcan.Send(f));    // queued whole, not written yet
+  EXPECT_FALSE(slcan.TxIdle());  // the lockstep wait must not sleep on it
   for (int i = 0; i < 20; ++i) {
     fake.SendPending();
     slcan.Service(0);
   }
   fake.SendPending();
   EXPECT_EQ(fake.sent, "\rt7FF100\r");
+  EXPECT_TRUE(slcan.TxIdle());
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ add_library(hil_stm32f4_bxcan STATIC bxcan.cpp bxcan_bus.cpp board.cpp)
 target_link_libraries(hil_stm32f4_bxcan PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
 # USART driver (the SLCAN transport's serial line) and board bring-up.
-add_library(hil_stm32f4_usart STATIC usart.cpp board.cpp)
+add_library(hil_stm32f4_usart STATIC usart.cpp usart_wait.cpp board.cpp)
 target_link_libraries(hil_stm32f4_usart PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
 # hil_stm32f4_image(NAME SOURCES... [LIBS...] [STACK_SIZE bytes])

@@ -72,6 +72,14 @@ class Usart {
   /// Puts one byte in DR if TXE; kBusy otherwise. Never waits.
   [[nodiscard]] UsartStatus WriteByte(std::uint8_t byte);
 
+  /// Sets RXNEIE: the USART's interrupt line follows RXNE (and ORE), what
+  /// WaitForUsart1Receive (usart_wait.hpp) sleeps on. No handler is needed:
+  /// that wait enables the line in the NVIC only while PRIMASK is set.
+  void EnableReceiveInterrupt() { regs_.cr1 = regs_.cr1 | usart::kCr1Rxneie; }
+
+  /// A byte waits in DR (RXNE) or an overrun is flagged; nothing is read.
+  bool ReceivePending() const { return (regs_.sr & (usart::kSrRxne | usart::kSrOre)) != 0; }
+
   const UsartCounters& counters() const { return counters_; }
 
  private:

@@ -43,7 +43,7 @@ inline constexpr std::uint32_t kSrErrors = kSrPe | kSrFe | kSrNf | kSrOre;
 // CR1 (30.6.4).
 inline constexpr std::uint32_t kCr1Re = 1U << 2;      // receiver enable
 inline constexpr std::uint32_t kCr1Te = 1U << 3;      // transmitter enable
-inline constexpr std::uint32_t kCr1Rxneie = 1U << 5;  // RXNE interrupt (unused: polled)
+inline constexpr std::uint32_t kCr1Rxneie = 1U << 5;  // RXNE interrupt (the wait of usart_wait.hpp)
 inline constexpr std::uint32_t kCr1Pce = 1U << 10;    // parity control
 inline constexpr std::uint32_t kCr1M = 1U << 12;      // 9 data bits
 inline constexpr std::uint32_t kCr1Ue = 1U << 13;     // USART enable

@@ -12,6 +12,12 @@
 // integrator, or float). Lockstep answers each State as soon as it is read;
 // real time steps once per SysTick at the period RunControl announces.
 //
+// Semihosting arguments (tools/run-pil passes them):
+//  - `role=adapter`: the image is the SLCAN adapter (it answers the open
+//    commands of the kernel's slcan driver, slcand); default `application`
+//    (it opens the channel of an adapter, can-utils' slcanpty).
+//  - `rx_wait=spin`: lockstep polls the USART between frames, as before;
+//    default `wfi`: sleeps until a byte arrives (usart_wait.hpp).
 // Exit status: 0 after RunControl stop, 4 on an unusable period, 3 when
 // `peer_wait=S` (semihosting argument; default: wait forever) passed without
 // an adapter acknowledging the channel (tools/size-report's stack probe runs
@@ -30,6 +36,7 @@
 #include "firmware/platform/stm32f4/semihosting.hpp"
 #include "firmware/platform/stm32f4/systick.hpp"
 #include "firmware/platform/stm32f4/usart.hpp"
+#include "firmware/platform/stm32f4/usart_wait.hpp"
 #include "sil_scenario.hpp"  // generated: hil::sil_scenario
 
 using Scalar = hil::stm32f4::ImageScalar;
@@ -71,20 +78,37 @@ void PrintCount(const char* name, T value) {
 
 }  // namespace
 
-// peer_wait=S from the semihosting command line [ns]; 0 = wait forever.
-std::uint64_t PeerWaitNs() {
+// True when `key=` of the command line has exactly `value`.
+bool ArgumentIs(const char* command_line, const char* key, const char* value) {
+  const char* p = hil::stm32f4::FindArgument(command_line, key);
+  if (p == nullptr) return false;
+  while (*value != '\0' && *p == *value) ++p, ++value;
+  return *value == '\0' && (*p == '\0' || *p == ' ');
+}
+
+struct ImageArguments {
+  std::uint64_t peer_wait_ns = 0;  ///< peer_wait=S [ns]; 0 = wait forever
+  bool adapter_role = false;       ///< role=adapter
+  bool spin_wait = false;          ///< rx_wait=spin
+};
+
+ImageArguments ReadArguments() {
   char command_line[128];
+  ImageArguments args;
+  if (!hil::stm32f4::semihosting::CommandLine(command_line, sizeof(command_line))) return args;
   double wait_s = 0.0;
-  if (hil::stm32f4::semihosting::CommandLine(command_line, sizeof(command_line))) {
-    (void)hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "peer_wait"), wait_s);
-  }
-  return wait_s > 0.0 ? static_cast<std::uint64_t>(wait_s * 1e9) : 0;
+  (void)hil::stm32f4::ParseDecimal(hil::stm32f4::FindArgument(command_line, "peer_wait"), wait_s);
+  args.peer_wait_ns = wait_s > 0.0 ? static_cast<std::uint64_t>(wait_s * 1e9) : 0;
+  args.adapter_role = ArgumentIs(command_line, "role", "adapter");
+  args.spin_wait = ArgumentIs(command_line, "rx_wait", "spin");
+  return args;
 }
 
 int main() {
   hil::stm32f4::InstructionCounter::Start();
   WideClock clock;
-  const std::uint64_t peer_wait_ns = PeerWaitNs();
+  const ImageArguments args = ReadArguments();
+  const std::uint64_t peer_wait_ns = args.peer_wait_ns;
   hil::stm32f4::EnableUsart1();
   static hil::stm32f4::Usart uart(
       *reinterpret_cast<hil::stm32f4::usart::UsartRegisters*>(hil::stm32f4::usart::kUsart1Base));
@@ -92,7 +116,10 @@ int main() {
   uart_config.clock_hz = hil::stm32f4::kApb2ClockHz;
   (void)uart.Init(uart_config);  // 115200 from 84 MHz: reachable (static_assert in usart.hpp)
   static hil::stm32f4::UsartSerialPort port(uart);
-  static hil::bus::SlcanBus<16, 512> bus(port, hil::bus::SlcanConfig{});
+  hil::bus::SlcanConfig slcan_config;
+  slcan_config.role =
+      args.adapter_role ? hil::bus::SlcanRole::kAdapter : hil::bus::SlcanRole::kApplication;
+  static hil::bus::SlcanBus<16, 512> bus(port, slcan_config);
 
   hil::app::ControlTaskConfig config;
   config.law = hil::sil_scenario::MakeLawConfig(1.0 / hil::sil_scenario::kControlRateHz);
@@ -104,7 +131,10 @@ int main() {
         .Append(hil::sil_scenario::kName)
         .Append(", ")
         .Append(kScalarName)
-        .Append(", SLCAN on USART1");
+        .Append(", SLCAN on USART1, ")
+        .Append(args.adapter_role ? "adapter" : "application")
+        .Append(" role, lockstep wait ")
+        .Append(args.spin_wait ? "spin" : "wfi");
     PrintLine(line);
   }
 
@@ -124,8 +154,18 @@ int main() {
     }
     task.Poll();
   }
-  if (hil::stm32f4::RunStartedTask(task, "[hil-pil] unusable control period", [&clock] {
+  // Lockstep: between frames, sleep until the next byte (nothing queued to
+  // send, no frame parsed and waiting); real time sleeps on SysTick instead.
+  const bool sleep_between_frames =
+      !args.spin_wait && task.start_command() == hil::protocol::RunCommand::kStartLockstep;
+  if (sleep_between_frames) uart.EnableReceiveInterrupt();
+  std::uint32_t waits = 0;
+  if (hil::stm32f4::RunStartedTask(task, "[hil-pil] unusable control period", [&] {
         bus.Service(clock.NowNs());
+        if (sleep_between_frames && bus.TxIdle() && !bus.WaitReadable(0)) {
+          hil::stm32f4::WaitForUsart1Receive(uart);
+          ++waits;
+        }
       }) != hil::stm32f4::RunTaskResult::kStopped) {
     return kExitBadPeriod;
   }
@@ -148,5 +188,7 @@ int main() {
   PrintCount("bus_rx_overruns", b.rx_overruns);
   PrintCount("uart_overruns", uart.counters().overruns);
   PrintCount("uart_dropped_bytes", uart.counters().dropped_bytes);
+  PrintCount("uart_rx_bytes", uart.counters().rx_bytes);
+  PrintCount("rx_waits", waits);
   return 0;
 }
