@@ -116,6 +116,10 @@ def main():
     ap.add_argument("--tolerance-rad", type=float)
     ap.add_argument("--candump", action="store_true",
                     help="check candump's decoded frames against the log")
+    ap.add_argument("--bridge", choices=("slcanpty", "slcand"),
+                    help="tools/run-pil --bridge (default: run-pil's)")
+    ap.add_argument("--rx-wait", choices=("wfi", "spin"),
+                    help="tools/run-pil --rx-wait (default: run-pil's)")
     ap.add_argument("--target", choices=("m4f", "m3"), default="m4f",
                     help="m3: the STM32F205 (Cortex-M3, no FPU) image of the mcu-m3 tree")
     a = ap.parse_args()
@@ -130,6 +134,7 @@ def main():
                "--target", a.target]
         if a.inject_faults:
             cmd.append("--inject-faults")
+        cmd += bridge_args(a)
         r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         check(r.returncode == 0, f"run-pil exits 0 (got {r.returncode})")
         if r.returncode != 0:
@@ -178,8 +183,29 @@ def main():
         times = state_times(os.path.join(pil, "candump.log"))
         if len(times) > 1 and times[-1] > times[0]:
             print(f"figure pil_lockstep_periods_per_s {(len(times) - 1) / (times[-1] - times[0]):.1f}"
-                  f" ({a.target} {a.scalar}, {len(times)} States over {times[-1] - times[0]:.1f} s wall)")
+                  f" ({a.target} {a.scalar}, {bridge_label(pil)}, {len(times)} States over "
+                  f"{times[-1] - times[0]:.1f} s wall, load average {os.getloadavg()[0]:.2f})")
     return summary()
+
+
+def bridge_args(a):
+    """run-pil's --bridge / --rx-wait when the caller chose them."""
+    out = []
+    if a.bridge:
+        out += ["--bridge", a.bridge]
+    if a.rx_wait:
+        out += ["--rx-wait", a.rx_wait]
+    return out
+
+
+def bridge_label(pil_dir):
+    """'bridge B, image wait W' from the run's bridge.json."""
+    try:
+        with open(os.path.join(pil_dir, "bridge.json")) as f:
+            b = json.load(f)
+        return f"bridge {b['bridge']}, image wait {b['image_rx_wait']}"
+    except (OSError, ValueError, KeyError):
+        return "bridge ?"
 
 
 def summary():

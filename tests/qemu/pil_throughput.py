@@ -33,14 +33,19 @@ def main():
     ap.add_argument("--scalar", choices=("fixed", "float"), default="fixed")
     ap.add_argument("--duration", type=float, default=1.0)
     ap.add_argument("--scenario", default="scenarios/paper/example2_spsd.toml")
+    ap.add_argument("--bridge", choices=("slcanpty", "slcand"),
+                    help="tools/run-pil --bridge (default: run-pil's)")
+    ap.add_argument("--rx-wait", choices=("wfi", "spin"),
+                    help="tools/run-pil --rx-wait (default: run-pil's)")
     ap.add_argument("--target", choices=("m4f", "m3"), default="m4f")
     a = ap.parse_args()
+    load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "pil")
         r = subprocess.run([os.path.join(a.root, "tools/run-pil"), os.path.join(a.root, a.scenario),
                             "--lockstep", "--scalar", a.scalar, "--duration", str(a.duration),
                             "--target", a.target, "--out", out, "--no-plot", "--quiet",
-                            "--compare-vcan"],
+                            "--compare-vcan"] + pil_test.bridge_args(a),
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         check(r.returncode == 0, f"run-pil --compare-vcan exits 0 (got {r.returncode})")
         vcan = os.path.join(out, "vcan")
@@ -65,7 +70,8 @@ def main():
         if a.scalar == "fixed":
             check(p_rows == v_rows, "PIL and vcan log.csv identical (plant columns)")
         print(f"figure pil_lockstep_periods_per_s {p_rate:.1f} ({a.target} {a.scalar}, "
-              f"{pil['loop_wall_s']:.2f} s wall)")
+              f"{pil_test.bridge_label(out)}, {pil['loop_wall_s']:.2f} s wall, "
+              f"load average before {load_before:.2f}, after {os.getloadavg()[0]:.2f})")
         print(f"figure vcan_lockstep_periods_per_s {v_rate:.1f} (hil-firmware {a.scalar}, same boot, "
               f"{ref['loop_wall_s']:.2f} s wall)")
         if v_rate > 0 and p_rate > 0:
