@@ -95,9 +95,10 @@ hil_add_qemu_test(qemu_firmware_image_reports_missing_can_controller 3 hil-mcu-f
          "^\\[hil\\] stack high-water: [0-9]+ of 8192 bytes; exit 3$")
 
 # Processor in the loop (tools/run-pil: QEMU's USART as an SLCAN line, slcanpty
-# and hil-plant on vcan0 inside User-Mode Linux). Short runs: the serial path
-# costs 25-60 ms per period here (QEMU hands the USART one byte per main-loop
-# turn), so CI runs the first 2 s (fixed, faults injected on the serial side:
+# or slcand + cangw, and hil-plant on vcan0 inside User-Mode Linux). Short
+# runs: the serial path costs 2.5-7 ms per period here (slcand + the image's
+# WFI wait; QEMU hands the USART one byte per main-loop turn), so CI runs the
+# first 2 s (fixed, faults injected on the serial side:
 # counted, never applied) and 1 s (float: bit-identical since the float law
 # sums Xᵀθ̂ in one written order on both sides); the 10 s runs of the acceptance
 # are `tests/qemu/pil_test.py --duration 10` (docs/mcu.md has the figures).
@@ -116,7 +117,8 @@ set_tests_properties(qemu_pil_lockstep_example2_fixed_bit_identical_to_sim_with_
 # same order on both sides), and the frames candump recorded decode to the
 # run's log (one State and one Command per period, the wire integers of the
 # logged x, ẋ and u). The image for example1 is built in
-# build/mcu-pil/example1 by run-pil. 264 s here (82.5 periods per second).
+# build/mcu-pil/example1 by run-pil. 168 s here (153 periods per second, load
+# ~6; 264 s at 82.5 periods per second on the slcanpty + polling path).
 add_test(NAME qemu_pil_lockstep_example1_10khz_float_2s_bit_identical_to_sim_candump_is_log
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pil_test.py --root ${PROJECT_SOURCE_DIR}
           --scenario scenarios/paper/example1.toml --scalar float --duration 2 --candump)

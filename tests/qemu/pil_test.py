@@ -1,10 +1,12 @@
 #!/usr/bin/python3
 """Processor in the loop, lockstep: tools/run-pil (the hil-mcu-pil-SCALAR image
-under QEMU, SLCAN over its USART, slcanpty and hil-plant on vcan0 inside
-User-Mode Linux) against hil-sim on the host.
+under QEMU, SLCAN over its USART, the bridge — slcand + cangw by default, or
+slcanpty — and hil-plant on vcan0 inside User-Mode Linux) against hil-sim on
+the host.
 
   pil_test.py --root DIR --scalar fixed|float --duration S [--inject-faults]
               [--tolerance-rad TOL] [--target m4f|m3] [--scenario FILE] [--candump]
+              [--bridge slcand|slcanpty] [--rx-wait wfi|spin]
 
 Checks: run-pil exits 0; the plant's log.csv equals hil-sim's byte for byte in
 every column the plant records (t, x, x_d, error, velocities, u, tau, delta;

@@ -4,14 +4,16 @@ boot (benchmark: prints figures; checks only that both runs did what they
 report).
 
   pil_throughput.py --root DIR [--scalar fixed|float] [--duration S] [--target m4f|m3]
+                    [--bridge slcand|slcanpty] [--rx-wait wfi|spin]
 
 Runs `tools/run-pil SCENARIO --lockstep --compare-vcan`: the image under QEMU
-over the serial path (USART -> pty -> UML ttyS1 -> slcanpty -> vcan0), then,
+over the serial path (USART -> pty -> UML ttyS1 -> the bridge -> vcan0), then,
 in the same boot, hil-firmware on vcan0 against the same plant. Both plants'
 metrics.json give timing.loop_periods_per_s (periods over the run loop's wall
 time). Prints both rates, their ratio, and the serial path's share of a PIL
 period's wall time, 1 - rate_pil / rate_vcan (QEMU, the USART model, the pty,
-UML's serial line and slcanpty: everything the vcan run does not have).
+UML's serial line and the bridge: everything the vcan run does not have).
+Prints the bridge, the image's wait and the load average beside the figures.
 Checks: both runs exit 0, the same number of periods, and (fixed) the two
 log.csv identical in the plant's columns.
 """
