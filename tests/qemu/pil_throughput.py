@@ -4,14 +4,16 @@ boot (benchmark: prints figures; checks only that both runs did what they
 report).
 
   pil_throughput.py --root DIR [--scalar fixed|float] [--duration S] [--target m4f|m3]
+                    [--bridge slcand|slcanpty] [--rx-wait wfi|spin]
 
 Runs `tools/run-pil SCENARIO --lockstep --compare-vcan`: the image under QEMU
-over the serial path (USART -> pty -> UML ttyS1 -> slcanpty -> vcan0), then,
+over the serial path (USART -> pty -> UML ttyS1 -> the bridge -> vcan0), then,
 in the same boot, hil-firmware on vcan0 against the same plant. Both plants'
 metrics.json give timing.loop_periods_per_s (periods over the run loop's wall
 time). Prints both rates, their ratio, and the serial path's share of a PIL
 period's wall time, 1 - rate_pil / rate_vcan (QEMU, the USART model, the pty,
-UML's serial line and slcanpty: everything the vcan run does not have).
+UML's serial line and the bridge: everything the vcan run does not have).
+Prints the bridge, the image's wait and the load average beside the figures.
 Checks: both runs exit 0, the same number of periods, and (fixed) the two
 log.csv identical in the plant's columns.
 """
@@ -33,14 +35,19 @@ def main():
     ap.add_argument("--scalar", choices=("fixed", "float"), default="fixed")
     ap.add_argument("--duration", type=float, default=1.0)
     ap.add_argument("--scenario", default="scenarios/paper/example2_spsd.toml")
+    ap.add_argument("--bridge", choices=("slcanpty", "slcand"),
+                    help="tools/run-pil --bridge (default: run-pil's)")
+    ap.add_argument("--rx-wait", choices=("wfi", "spin"),
+                    help="tools/run-pil --rx-wait (default: run-pil's)")
     ap.add_argument("--target", choices=("m4f", "m3"), default="m4f")
     a = ap.parse_args()
+    load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "pil")
         r = subprocess.run([os.path.join(a.root, "tools/run-pil"), os.path.join(a.root, a.scenario),
                             "--lockstep", "--scalar", a.scalar, "--duration", str(a.duration),
                             "--target", a.target, "--out", out, "--no-plot", "--quiet",
-                            "--compare-vcan"],
+                            "--compare-vcan"] + pil_test.bridge_args(a),
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         check(r.returncode == 0, f"run-pil --compare-vcan exits 0 (got {r.returncode})")
         vcan = os.path.join(out, "vcan")
@@ -65,7 +72,8 @@ def main():
         if a.scalar == "fixed":
             check(p_rows == v_rows, "PIL and vcan log.csv identical (plant columns)")
         print(f"figure pil_lockstep_periods_per_s {p_rate:.1f} ({a.target} {a.scalar}, "
-              f"{pil['loop_wall_s']:.2f} s wall)")
+              f"{pil_test.bridge_label(out)}, {pil['loop_wall_s']:.2f} s wall, "
+              f"load average before {load_before:.2f}, after {os.getloadavg()[0]:.2f})")
         print(f"figure vcan_lockstep_periods_per_s {v_rate:.1f} (hil-firmware {a.scalar}, same boot, "
               f"{ref['loop_wall_s']:.2f} s wall)")
         if v_rate > 0 and p_rate > 0:
