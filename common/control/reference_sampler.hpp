@@ -83,7 +83,9 @@ class ReferenceSampler {
   static constexpr double kTwoPi = 6.283185307179586476925286766559;
 
   // frac(turns) · 2^64, truncated (error < 2^-64 turn): two exact 32-bit steps.
+  // A non-finite turn count (never from a validated scenario) gives 0.
   static uint64_t TurnsQ64(double turns) {
+    if (!std::isfinite(turns)) return 0;
     const double fraction = turns - std::floor(turns);          // [0, 1)
     const double high = std::floor(fraction * 4294967296.0);    // exact scaling by 2^32
     const double low = std::floor((fraction * 4294967296.0 - high) * 4294967296.0);
