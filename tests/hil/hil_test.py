@@ -336,6 +336,11 @@ def measure_round_trip(path, rate_hz):
 # The plant's own timer: its wake latency p99 above one period means the host starved the
 # VM during the run (the plant's wake is not the loop's doing: it sleeps on its own clock).
 DISTURBED_WAKE_P99_PERIODS = 1.0
+# ... or the minimal round trip's p99 moved by more than the latency gate's 1.3x between the
+# measurements before and after the run.
+FLOOR_DRIFT_LIMIT = 1.3
+# Attempts at most: a retry only after gates failed on a disturbed host.
+REALTIME_ATTEMPTS = 3
 
 
 def realtime_attempt(a, work):
@@ -410,10 +415,17 @@ def realtime_attempt(a, work):
         print("real time: report only (the rate this environment sustains; no acceptance gate)")
         return True, False, "report"
     period_us = 1e6 / rate
-    disturbed = max(wake_p99_us) > DISTURBED_WAKE_P99_PERIODS * period_us
-    summary = (f"plant wake p99 {', '.join(f'{w:.0f}' for w in wake_p99_us)} us "
-               f"(host {'disturbed' if disturbed else 'quiet'}: bound "
-               f"{DISTURBED_WAKE_P99_PERIODS * period_us:.0f} us)")
+    # The floor itself moved: the minimal round trip's p99 before and after the run differ
+    # by more than the latency gate's own margin, so the VM's load changed under the
+    # attempt and its latency ratio compares two different machines.
+    floor_drift = max(pp["p99_us"], after["p99_us"]) / max(1e-9, min(pp["p99_us"],
+                                                                     after["p99_us"]))
+    disturbed = (max(wake_p99_us) > DISTURBED_WAKE_P99_PERIODS * period_us or
+                 floor_drift > FLOOR_DRIFT_LIMIT)
+    summary = (f"plant wake p99 {', '.join(f'{w:.0f}' for w in wake_p99_us)} us (bound "
+               f"{DISTURBED_WAKE_P99_PERIODS * period_us:.0f} us), round-trip p99 before/after "
+               f"{pp['p99_us']:.0f}/{after['p99_us']:.0f} us ({floor_drift:.2f}x, bound "
+               f"{FLOOR_DRIFT_LIMIT}x): host {'disturbed' if disturbed else 'quiet'}")
     return r.returncode == 0, disturbed, summary
 
 
@@ -424,19 +436,23 @@ def cmd_realtime(a):
     RMS after 5 s <= 2x lockstep's, SP-SD's RMS <= 1/5 of Z00's, latency p50/p99 <= 1.3x the
     round trip's. Overruns: timing_vcan_overruns_within_1pct on --out.
 
-    One retry, only when the gates failed on a host that starved the VM during the attempt
-    (the plant's own timer wake p99 above a period: not the loop's doing); both attempts are
-    reported, and the second decides. A failure on a quiet host fails at once."""
+    A retry (up to REALTIME_ATTEMPTS attempts in all) only when the gates failed on a host
+    that disturbed the attempt: the plant's own timer wake p99 above a period (not the loop's
+    doing), or the minimal round trip's p99 moving by more than 1.3x between before and after
+    the run (the floor the latency is compared with changed under it). Every attempt is
+    reported and kept; the last decides. A failure on a quiet host fails at once."""
     base = a.out or tempfile.mkdtemp(prefix="hil-realtime-")
+    attempt = 1
     ok, disturbed, summary = realtime_attempt(a, base)
-    report(f"real time: attempt 1: gates {'held' if ok else 'FAILED'}; {summary}")
-    if not ok and disturbed:
-        keep = base.rstrip("/") + "_attempt1"
+    report(f"real time: attempt {attempt}: gates {'held' if ok else 'FAILED'}; {summary}")
+    while not ok and disturbed and attempt < REALTIME_ATTEMPTS:
+        keep = base.rstrip("/") + f"_attempt{attempt}"
         shutil.rmtree(keep, ignore_errors=True)
         os.rename(base, keep)
-        report(f"real time: attempt 1 kept in {keep}; one retry (the host was disturbed)")
+        report(f"real time: attempt {attempt} kept in {keep}; a retry (the host was disturbed)")
+        attempt += 1
         ok, disturbed, summary = realtime_attempt(a, base)
-        report(f"real time: attempt 2: gates {'held' if ok else 'FAILED'}; {summary}")
+        report(f"real time: attempt {attempt}: gates {'held' if ok else 'FAILED'}; {summary}")
     check(ok, "real-time acceptance gates (realtime-report, above)")
     if not a.out:
         shutil.rmtree(base, ignore_errors=True)
