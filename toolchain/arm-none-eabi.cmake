@@ -1,6 +1,6 @@
 # arm-none-eabi toolchain for the STM32F405 (Cortex-M4F). Only ABI-wide flags
 # live here; the linker script and map file are set on the image targets
-# (firmware/platform/stm32f4/CMakeLists.txt). Another core includes this file
+# (firmware/platform/stm32/CMakeLists.txt). Another core includes this file
 # after setting HIL_ARM_CPU_FLAGS (toolchain/arm-none-eabi-cortex-m3.cmake).
 set(CMAKE_SYSTEM_NAME Generic)
 set(CMAKE_SYSTEM_PROCESSOR arm)

@@ -4,7 +4,7 @@
 // classic CAN frames, one bounded wait, and counters. Implementations:
 //   bus::MemoryBus (memory_bus.hpp)            hil-sim, tests
 //   host::SocketCanBus (platform/linux)    hil-firmware, hil-plant on vcan0/can0
-//   the bxCAN driver (platform/stm32f4)        the MCU
+//   the bxCAN driver (platform/stm32)        the MCU
 //
 // Pigweed style: the public methods are non-virtual and call private virtual
 // Do* hooks, so the contract (and any checks added later) lives in one place.

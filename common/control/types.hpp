@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "common/math/scalar_math.hpp"
+#include "common/model/reference_sample.hpp"
 
 namespace hil::control {
 
@@ -15,13 +16,8 @@ struct Measurement {
   S velocity_rad_s;
 };
 
-// Desired trajectory at the sampling instant (Assumption 4).
-template <typename S>
-struct ReferenceSample {
-  S position_rad;
-  S velocity_rad_s;
-  S acceleration_rad_s2;
-};
+// Desired trajectory at the sampling instant (common/model/reference_sample.hpp).
+using model::ReferenceSample;
 
 enum class StepStatus : uint8_t {
   kOk = 0,

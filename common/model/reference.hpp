@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "common/control/types.hpp"
 #include "common/math/scalar_math.hpp"
+#include "common/model/reference_sample.hpp"
 
 namespace hil::model {
 
@@ -38,7 +38,7 @@ struct ReferenceTrajectory {
   R t_start_s = R(0);
   R duration_s = R(1);
 
-  [[nodiscard]] control::ReferenceSample<R> At(R t_s) const {
+  [[nodiscard]] ReferenceSample<R> At(R t_s) const {
     if (shape == ReferenceShape::kSinusoid) {
       const R w = angular_frequency_rad_s;
       const R arg = w * t_s + phase_rad;

@@ -17,10 +17,10 @@
 #include "common/config/law_config.hpp"
 #include "common/protocol/messages.hpp"
 #include "firmware/app/control_task.hpp"
-#include "hil_plant/core/lockstep_plant.hpp"
-#include "hil_plant/core/run_log.hpp"
-#include "hil_plant/core/run_metrics.hpp"
-#include "hil_plant/core/run_plan.hpp"
+#include "hil_plant/emulator/lockstep_plant.hpp"
+#include "hil_plant/run/run_log.hpp"
+#include "hil_plant/emulator/run_metrics.hpp"
+#include "hil_plant/run/run_plan.hpp"
 
 namespace hil::plant {
 

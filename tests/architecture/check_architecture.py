@@ -6,20 +6,26 @@
 
 Parts and what each may include (project headers; any part may include
 itself):
-  common_mcu      common/{control,model,protocol,bus,fixed,math}: MCU-safe,
-                  Eigen and the freestanding standard library only
-  common_config   common/config: host-only scenario loader
-  common_host     common/host: host-only plumbing (SocketCAN, clock, CLI, JSON)
-  firmware_app    firmware/app: the control task
-  firmware_linux  firmware/platform/linux: hil-firmware
-  firmware_stm32  firmware/platform/stm32f4: the MCU
-  plant_core      hil_plant/core: the emulator, its stepper, run records
-  plant_can       hil_plant/can: hil-plant
-  plant_sim       hil_plant/sim: hil-sim, hil-scenario-header
+  common_mcu        common/{control,model,protocol,bus,fixed,math}: MCU-safe,
+                    Eigen and the freestanding standard library only; inside
+                    it, model/ sits below control/ (model never includes control)
+  common_config     common/config: host-only scenario loader
+  common_design     common/design: host-only design analysis of a scenario
+  common_host       common/host: host-only plumbing (SocketCAN, clock, CLI, JSON)
+  firmware_app      firmware/app: the control task
+  firmware_linux    firmware/platform/linux: hil-firmware
+  firmware_stm32    firmware/platform/stm32: the MCU (STM32F405 and STM32F205)
+  plant_emulator    hil_plant/emulator: the emulator and its stepper (MCU-safe)
+  plant_run         hil_plant/run: a run's plan and records (host)
+  plant_process     hil_plant/process: hil-plant
+  plant_sim         hil_plant/sim: hil-sim
+  plant_sweep       hil_plant/sweep: hil-sweep
+  plant_mcu_header  hil_plant/mcu_header: hil-scenario-header
 Named composition points, the only crossings between firmware/ and
-hil_plant/: hil_plant/sim links the firmware task, and the MCU's SIL image
-(firmware/platform/stm32f4/images/sil_main.cpp) links the plant's MCU-safe
-core. Everything the MCU compiles (firmware/platform/stm32f4, transitively)
+hil_plant/: hil_plant/sim links the firmware task (and hil_plant/sweep runs
+hil-sim's loop), and the MCU's SIL image
+(firmware/platform/stm32/images/sil_main.cpp) links the plant's MCU-safe
+emulator. Everything the MCU compiles (firmware/platform/stm32, transitively)
 must be MCU-safe: no host-only part, no hosted-only standard header.
 Exit status 0 when every rule holds, 1 with one line per violation.
 """
@@ -30,23 +36,36 @@ import sys
 
 MCU_SAFE_COMMON = ("control", "model", "protocol", "bus", "fixed", "math")
 
+HOST_COMMON = {"common_mcu", "common_config", "common_design", "common_host"}
 ALLOWED = {
     "common_mcu": {"common_mcu"},
     "common_config": {"common_mcu", "common_config"},
+    "common_design": {"common_mcu", "common_design"},
     "common_host": {"common_mcu", "common_host"},
     "firmware_app": {"common_mcu", "firmware_app"},
-    "firmware_linux": {"common_mcu", "common_config", "common_host", "firmware_app",
-                       "firmware_linux"},
+    "firmware_linux": HOST_COMMON | {"firmware_app", "firmware_linux"},
     "firmware_stm32": {"common_mcu", "firmware_app", "firmware_stm32"},
-    "plant_core": {"common_mcu", "common_config", "common_host", "plant_core"},
-    "plant_can": {"common_mcu", "common_config", "common_host", "plant_core", "plant_can"},
-    "plant_sim": {"common_mcu", "common_config", "common_host", "plant_core", "plant_sim",
-                  "firmware_app"},
+    "plant_emulator": {"common_mcu", "plant_emulator"},
+    "plant_run": HOST_COMMON | {"plant_emulator", "plant_run"},
+    "plant_process": HOST_COMMON | {"plant_emulator", "plant_run", "plant_process"},
+    "plant_sim": HOST_COMMON | {"plant_emulator", "plant_run", "plant_sim", "firmware_app"},
+    "plant_sweep": HOST_COMMON | {"plant_emulator", "plant_run", "plant_sim", "plant_sweep"},
+    "plant_mcu_header": HOST_COMMON | {"plant_emulator", "plant_run", "plant_mcu_header"},
 }
 
-# The MCU's SIL image may use the plant's MCU-safe core (its one exception).
-SIL_IMAGE = "firmware/platform/stm32f4/images/sil_main.cpp"
-SIL_EXTRA = {"plant_core"}
+# Parts that are MCU-safe by declaration: no hosted standard header, ever.
+MCU_SAFE_PARTS = ("common_mcu", "firmware_app", "plant_emulator")
+# Parts the MCU build may never reach.
+HOST_ONLY_PARTS = ("common_config", "common_design", "common_host", "firmware_linux",
+                   "plant_run", "plant_process", "plant_sim", "plant_sweep", "plant_mcu_header")
+
+# The MCU's SIL image may use the plant's MCU-safe emulator (its one exception).
+SIL_IMAGE = "firmware/platform/stm32/images/sil_main.cpp"
+SIL_EXTRA = {"plant_emulator"}
+
+# Layers inside common_mcu: a folder may not include the folders above it.
+COMMON_BELOW = {"model": ("control",), "math": ("control", "model", "protocol", "bus"),
+                "fixed": ("control", "model", "protocol", "bus")}
 
 # Standard headers that need a hosted library (heap, I/O, threads, OS).
 HOSTED_ONLY = {
@@ -69,14 +88,26 @@ def part_of(rel):
     if p[0] == "common" and len(p) > 2:
         if p[1] in MCU_SAFE_COMMON:
             return "common_mcu"
-        return {"config": "common_config", "host": "common_host"}.get(p[1])
+        return {"config": "common_config", "design": "common_design",
+                "host": "common_host"}.get(p[1])
     if p[0] == "firmware" and len(p) > 2:
         if p[1] == "app":
             return "firmware_app"
         if p[1] == "platform" and len(p) > 3:
-            return {"linux": "firmware_linux", "stm32f4": "firmware_stm32"}.get(p[2])
+            return {"linux": "firmware_linux", "stm32": "firmware_stm32"}.get(p[2])
     if p[0] == "hil_plant" and len(p) > 2:
-        return {"core": "plant_core", "can": "plant_can", "sim": "plant_sim"}.get(p[1])
+        return {"emulator": "plant_emulator", "run": "plant_run", "process": "plant_process",
+                "sim": "plant_sim", "sweep": "plant_sweep",
+                "mcu_header": "plant_mcu_header"}.get(p[1])
+    return None
+
+
+def layer_problem(rel, target):
+    """A common/ MCU-safe folder including one above it, or None."""
+    p, t = rel.split("/"), target.split("/")
+    if p[0] == "common" and t[0] == "common" and len(p) > 2 and len(t) > 2:
+        if t[1] in COMMON_BELOW.get(p[1], ()):
+            return f"common/{p[1]} may not include {target} (common/{t[1]} is above it)"
     return None
 
 
@@ -123,12 +154,11 @@ def check(root):
                 graph[rel].append((n, target))
                 if tpart not in allowed:
                     problems.append(f"{rel}:{n}: {part} may not include {target} ({tpart})")
-            elif part == "common_mcu" and is_hosted(target):
-                problems.append(f"{rel}:{n}: common/ (MCU-safe) may not include <{target}> "
+                elif (layer := layer_problem(rel, target)):
+                    problems.append(f"{rel}:{n}: {layer}")
+            elif part in MCU_SAFE_PARTS and is_hosted(target):
+                problems.append(f"{rel}:{n}: {part} (MCU-safe) may not include <{target}> "
                                 "(hosted standard library or host-only library)")
-            elif part in ("firmware_app",) and is_hosted(target):
-                problems.append(f"{rel}:{n}: firmware/app may not include <{target}> "
-                                "(it runs on the MCU)")
     # Everything the MCU compiles, transitively, must be MCU-safe.
     mcu_roots = [f for f in graph if part_of(f) == "firmware_stm32"]
     seen = set()
@@ -139,12 +169,11 @@ def check(root):
             continue
         seen.add(rel)
         part = part_of(rel)
-        if part in ("common_config", "common_host", "firmware_linux", "plant_can", "plant_sim"):
+        if part in HOST_ONLY_PARTS:
             problems.append(f"{rel}: host-only, but the MCU build reaches it from {via}")
             continue
         for n, kind, target in includes(os.path.join(root, rel)):
-            if kind == '<' and is_hosted(target) and part in ("plant_core", "common_mcu",
-                                                              "firmware_app"):
+            if kind == '<' and is_hosted(target) and part in MCU_SAFE_PARTS:
                 problems.append(f"{rel}:{n}: <{target}> is hosted-only, but the MCU build "
                                 f"reaches this file from {via}")
         for n, target in graph.get(rel, []):
@@ -158,8 +187,11 @@ def check(root):
 FORBIDDEN_LINKS = {
     "common": ("hil_firmware", "hil_plant", "hil_sim", "hil_stm32"),
     "firmware": ("hil_plant", "hil_sim"),
-    "hil_plant/core": ("hil_firmware", "hil_stm32", "hil_sim"),
-    "hil_plant/can": ("hil_firmware", "hil_stm32", "hil_sim"),
+    "hil_plant/emulator": ("hil_firmware", "hil_stm32", "hil_sim", "hil_config", "hil_host",
+                           "hil_design", "hil_plant_run"),
+    "hil_plant/run": ("hil_firmware", "hil_stm32", "hil_sim"),
+    "hil_plant/process": ("hil_firmware", "hil_stm32", "hil_sim"),
+    "hil_plant/mcu_header": ("hil_firmware", "hil_stm32", "hil_sim"),
 }
 LINK = re.compile(r"target_link_libraries\s*\(([^)]*)\)", re.S)
 

@@ -21,7 +21,7 @@
 #include "common/control/z00_controller.hpp"
 #include "common/control/control_law.hpp"
 #include "hil_plant/sim/closed_loop.hpp"
-#include "hil_plant/core/plant_emulator.hpp"
+#include "hil_plant/emulator/plant_emulator.hpp"
 #include "tests/support/paper_configs.hpp"
 
 namespace {

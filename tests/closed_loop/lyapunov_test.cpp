@@ -18,9 +18,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "common/control/design_check.hpp"
+#include "common/design/design_check.hpp"
 #include "common/control/spsd_controller.hpp"
-#include "hil_plant/core/plant_emulator.hpp"
+#include "hil_plant/emulator/plant_emulator.hpp"
 #include "tests/support/paper_configs.hpp"
 
 namespace hil::testing {

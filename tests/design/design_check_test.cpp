@@ -2,7 +2,7 @@
 // computed here by hand, the input bound of the proof ("Bounded Input"),
 // whether a configuration is inside Proposition 1, and the sampled-data
 // bandwidth / rate / latency warnings of paper-notes.md.
-#include "common/control/design_check.hpp"
+#include "common/design/design_check.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <cmath>
 
 #include "common/config/scenario.hpp"
-#include "hil_plant/core/run_output.hpp"
+#include "hil_plant/run/run_output.hpp"
 #include "tests/support/paper_configs.hpp"
 
 namespace hil::control {

@@ -11,9 +11,9 @@
 #include <cstdio>
 #include <string>
 
-#include "common/control/design_check.hpp"
+#include "common/design/design_check.hpp"
 #include "common/host/output_files.hpp"
-#include "hil_plant/core/run_output.hpp"
+#include "hil_plant/run/run_output.hpp"
 #include "tests/closed_loop/closed_loop_support.hpp"
 
 namespace hil::control {

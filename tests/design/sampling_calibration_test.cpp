@@ -8,8 +8,8 @@
 
 #include <cstdio>
 
-#include "common/control/design_check.hpp"
-#include "hil_plant/core/run_output.hpp"
+#include "common/design/design_check.hpp"
+#include "hil_plant/run/run_output.hpp"
 #include "tests/closed_loop/closed_loop_support.hpp"
 
 namespace hil::control {

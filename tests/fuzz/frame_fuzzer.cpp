@@ -38,8 +38,8 @@
 #include "common/protocol/e2e.hpp"
 #include "common/protocol/messages.hpp"
 #include "firmware/app/control_task.hpp"
-#include "hil_plant/core/lockstep_plant.hpp"
-#include "hil_plant/core/run_plan.hpp"
+#include "hil_plant/emulator/lockstep_plant.hpp"
+#include "hil_plant/run/run_plan.hpp"
 #include "tests/fuzz/fuzz_input.hpp"
 
 namespace hil::fuzz {

@@ -19,7 +19,7 @@
 #include "common/protocol/e2e.hpp"
 #include "common/protocol/messages.hpp"
 #include "firmware/app/control_task.hpp"
-#include "hil_plant/core/lockstep_plant.hpp"
+#include "hil_plant/emulator/lockstep_plant.hpp"
 #include "hil_plant/sim/closed_loop.hpp"
 
 namespace {

@@ -4,7 +4,7 @@
 hil_add_gtest(run_metrics_test
   SOURCES run_metrics_test.cpp
   LABELS unit
-  LIBS hil_plant_core)
+  LIBS hil_plant_run)
 target_compile_definitions(run_metrics_test PRIVATE
   HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HIL_SIM_PATH="$<TARGET_FILE:hil-sim>")

@@ -10,9 +10,9 @@
 #include <string>
 
 #include "common/host/output_files.hpp"
-#include "hil_plant/core/run_log.hpp"
-#include "hil_plant/core/run_metrics.hpp"
-#include "hil_plant/core/run_output.hpp"
+#include "hil_plant/run/run_log.hpp"
+#include "hil_plant/emulator/run_metrics.hpp"
+#include "hil_plant/run/run_output.hpp"
 
 namespace hil::plant {
 namespace {

@@ -3,9 +3,9 @@
 hil_add_gtest(model_unit_test
   SOURCES fault_schedule_test.cpp plant_test.cpp reference_test.cpp
   LABELS unit
-  LIBS hil_common hil_plant_core)
+  LIBS hil_common hil_plant_run)
 
 hil_add_gtest(plant_allocation_test
   SOURCES plant_allocation_test.cpp
   LABELS unit
-  LIBS hil_plant_core hil_alloc_counter)
+  LIBS hil_plant_run hil_alloc_counter)

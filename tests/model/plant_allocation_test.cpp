@@ -10,8 +10,8 @@
 
 #include "common/host/alloc_counter.hpp"
 #include "common/protocol/messages.hpp"
-#include "hil_plant/core/lockstep_plant.hpp"
-#include "hil_plant/core/run_metrics.hpp"
+#include "hil_plant/emulator/lockstep_plant.hpp"
+#include "hil_plant/emulator/run_metrics.hpp"
 #include "tests/support/paper_configs.hpp"
 
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "common/model/actuator_model.hpp"
-#include "hil_plant/core/plant_emulator.hpp"
+#include "hil_plant/emulator/plant_emulator.hpp"
 #include "tests/support/paper_configs.hpp"
 
 namespace hil::plant {

@@ -4,12 +4,12 @@
 # tree fails the test with a message saying how to build it.
 set(HIL_MCU_BUILD_DIR ${PROJECT_SOURCE_DIR}/build/mcu CACHE PATH
     "Build tree of the mcu preset whose images the qemu tests run")
-set(_images ${HIL_MCU_BUILD_DIR}/firmware/platform/stm32f4/images)
+set(_images ${HIL_MCU_BUILD_DIR}/firmware/platform/stm32/images)
 # The STM32F205 (Cortex-M3, no FPU) tree of the mcu-m3 preset: the same SIL and
 # PIL images, soft-float and fixed, run on QEMU's netduino2.
 set(HIL_MCU_M3_BUILD_DIR ${PROJECT_SOURCE_DIR}/build/mcu-m3 CACHE PATH
     "Build tree of the mcu-m3 preset whose images the qemu tests run")
-set(_m3_images ${HIL_MCU_M3_BUILD_DIR}/firmware/platform/stm32f4/images)
+set(_m3_images ${HIL_MCU_M3_BUILD_DIR}/firmware/platform/stm32/images)
 
 # hil_add_qemu_test(NAME STATUS IMAGE [ICOUNT] [IMAGES dir] [ARGS image-args...] [EXPECT regex...])
 # Runs IMAGE (of IMAGES, default the mcu tree's) with tools/run-qemu; passes

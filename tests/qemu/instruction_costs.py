@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Instructions per control step and per task period of the SIL images of one
 mcu build tree, float and fixed, measured in the same run (QEMU -icount
-shift=0: TIM2 counts executed instructions, firmware/platform/stm32f4/
+shift=0: TIM2 counts executed instructions, firmware/platform/stm32/
 instruction_counter.hpp; the images print "cost control_step ..." and
 "cost task_period ..." lines).
 
@@ -48,7 +48,7 @@ def main():
     ap.add_argument("--fixed-below-float", action="store_true")
     ap.add_argument("--max", action="append", default=[], metavar="FIGURE=N")
     a = ap.parse_args()
-    images = os.path.join(a.build, "firmware/platform/stm32f4/images")
+    images = os.path.join(a.build, "firmware/platform/stm32/images")
     failures = 0
 
     def check(ok, what):

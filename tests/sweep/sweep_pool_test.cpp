@@ -10,8 +10,8 @@
 
 #include <unistd.h>
 
-#include "hil_plant/sim/sweep_spec.hpp"
-#include "hil_plant/sim/sweep_table.hpp"
+#include "hil_plant/sweep/sweep_spec.hpp"
+#include "hil_plant/sweep/sweep_table.hpp"
 
 namespace {
 

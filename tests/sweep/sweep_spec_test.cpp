@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "hil_plant/sim/sweep_spec.hpp"
+#include "hil_plant/sweep/sweep_spec.hpp"
 
 namespace {
 

@@ -1,9 +1,0 @@
-# hil-plant: the plant emulator process on SocketCAN. Uses hil_plant/core,
-# common/ and common/host only: never firmware/ (tests/architecture).
-add_library(hil_plant_node STATIC plant_node.cpp)
-target_link_libraries(hil_plant_node PUBLIC hil_plant_core hil_host PRIVATE hil_warnings)
-
-# build/host/bin/hil-plant
-add_executable(hil-plant hil_plant_main.cpp)
-target_link_libraries(hil-plant PRIVATE hil_plant_node hil_host hil_warnings)
-set_target_properties(hil-plant PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
