@@ -109,6 +109,174 @@ def read_compute_us(path):
         return [int(line.split(",")[k]) / 1e3 for line in f if line.strip()]
 
 
+class Report:
+    """What a run's check prints (lines) and writes to timing_check.json (out)."""
+
+    def __init__(self, fw_timing, cyclictest):
+        self.out = {"firmware": fw_timing, "cyclictest": cyclictest, "checks": [], "ratios": {}}
+        self.lines = []
+
+    def fig(self, name, h, unit="us"):
+        self.lines.append(f"  {name:<34} p50 {h['p50_us']:9.1f}  p99 {h['p99_us']:9.1f}  "
+                          f"p99.9 {h['p999_us']:9.1f}  max {h['max_us']:9.1f} {unit}")
+
+    def check(self, name, ok, detail):
+        self.out["checks"].append({"name": name, "ok": bool(ok), "detail": detail})
+
+
+def write_cyclictest_csv(d, hist):
+    with open(os.path.join(d, "cyclictest.csv"), "w") as f:
+        f.write("latency_us\n")
+        for us, n in hist:
+            f.write(f"{us}\n" * n)
+
+
+def report_loop(rep, t, plant, ct):
+    """The firmware loop's figures, the plant's command latency and the task
+    over cyclictest ratio; returns the plant's p50 command latency [us] or None."""
+    T_us = t["period_target_ns"] / 1e3
+    periods, skipped, overruns = t["periods"], t["skipped_periods"], t["overrun_periods"]
+    wake = t["wake_latency"]
+    rep.lines.append(f"firmware loop: {periods} periods at {T_us:g} us, {overruns} overrun "
+                     f"({100 * overruns / max(periods, 1):.2f} %), {skipped} wakes skipped, "
+                     f"longest streak {t.get('longest_overrun_streak', '?')}, safe-state "
+                     f"entries {t.get('safe_state_entries', '?')} "
+                     f"(k = {t['safe_state_after_overruns']})")
+    rep.fig("task wake-up latency", wake)
+    if ct:
+        rep.fig("cyclictest latency (same boot)", ct)
+    rep.fig("task compute", t["compute"])
+    rep.fig("task period jitter |period - T|", t["period_jitter"])
+    rep.fig("round trip cmd -> next state", t["round_trip"])
+    pl_p50 = plant.get("timing", {}).get("command_latency_p50_us")
+    if pl_p50 is not None:
+        rep.lines.append(f"  {'plant: state sent -> command rx':<34} p50 {pl_p50:9.1f}  p99 "
+                         f"{plant['timing']['command_latency_p99_us']:9.1f} us")
+    if ct:
+        ratios = rep.out["ratios"]
+        r = wake["p99_us"] / ct["p99_us"] if ct["p99_us"] > 0 else float("inf")
+        ratios["wake_p99_task_over_cyclictest"] = r
+        ratios["wake_p50_task_over_cyclictest"] = (
+            wake["p50_us"] / ct["p50_us"] if ct["p50_us"] > 0 else float("inf"))
+        rep.lines.append(f"  ratio task/cyclictest wake-up p99 {r:.2f}, p50 "
+                         f"{ratios['wake_p50_task_over_cyclictest']:.2f}")
+    return pl_p50
+
+
+def report_transport(rep, d, t, pl_p50):
+    """Transport part of the loop's round trip: (cmd sent -> state c+1 rx) +
+    (state c sent -> cmd rx) - T = one-way state + one-way command, both user
+    send -> kernel receive; with vcan-pingpong's figures beside it."""
+    rtt = t["round_trip"]
+    if pl_p50 is None or not rtt["count"]:
+        return
+    loop_wire = rtt["p50_us"] + pl_p50 - t["period_target_ns"] / 1e3
+    rep.out["ratios"]["loop_transport_rtt_p50_us"] = loop_wire
+    pp = load_json(os.path.join(d, "pingpong.json"), required=False)
+    rep.lines.append(f"  loop transport round trip p50 (rtt + plant latency - T) "
+                     f"{loop_wire:.1f} us")
+    if pp:
+        rep.out["pingpong"] = pp
+        rep.fig("vcan-pingpong rtt_user", pp["rtt_user"])
+        rep.fig("vcan-pingpong rtt_wire", pp["rtt_wire"])
+        rw = loop_wire / pp["rtt_wire"]["p50_us"]
+        rep.out["ratios"]["loop_transport_over_pingpong_wire_p50"] = rw
+        rep.lines.append(f"  ratio loop transport / ping-pong wire p50 {rw:.2f} (not comparable "
+                         f"on vcan: synchronous loopback, docs/timing.md); loop cmd->state "
+                         f"p50 / ping-pong user p50 {rtt['p50_us'] / pp['rtt_user']['p50_us']:.2f}")
+
+
+def report_throughput(rep, d):
+    """Lockstep throughput against hil-sim and against raw vcan-pingpong, and
+    the controller benchmarks, when the run left their files."""
+    tp = load_json(os.path.join(d, "throughput.json"), required=False)
+    if tp:
+        rep.out["throughput"] = tp
+        r = tp["lockstep_sim_s_per_wall_s"] / tp["hil_sim_sim_s_per_wall_s"]
+        rep.out["ratios"]["lockstep_over_hil_sim_throughput"] = r
+        rep.lines.append(f"  throughput (sim s / wall s): lockstep over vcan0 "
+                         f"{tp['lockstep_sim_s_per_wall_s']:.3g}, hil-sim "
+                         f"{tp['hil_sim_sim_s_per_wall_s']:.3g}, ratio {r:.3g}")
+    b2b = load_json(os.path.join(d, "pingpong_b2b.json"), required=False)
+    lm = load_json(os.path.join(d, "lockstep", "metrics.json"), required=False)
+    if b2b and lm and lm.get("timing", {}).get("loop_periods_per_s"):
+        lp = lm["timing"]["loop_periods_per_s"]
+        r = lp / b2b["round_trips_per_s"]
+        rep.out["ratios"]["lockstep_periods_over_pingpong_round_trips"] = r
+        rep.lines.append(f"  lockstep {lp:.0f} periods/s vs raw vcan-pingpong (back to back, "
+                         f"minimal) {b2b['round_trips_per_s']:.0f} round trips/s: ratio {r:.2f} "
+                         f"(goal >= 0.85)")
+    cb = load_json(os.path.join(d, "controller_bench.json"), required=False)
+    if cb:
+        rep.out["controller_bench"] = {b["name"]: b["cpu_time"] for b in cb.get("benchmarks", [])
+                                       if "Step" in b["name"] or "ControlLaw" in b["name"]}
+        for name, ns in rep.out["controller_bench"].items():
+            rep.lines.append(f"  controller step {name:<40} {ns:9.1f} ns")
+
+
+def check_gates(rep, d, fw, t, plant, ct, hist):
+    """The CI gates into rep.out["checks"] and the overrun gate's verdict into
+    rep.out["overrun_gate"]; returns (overrun share, the ideal loop's overrun
+    share here or None)."""
+    T_ns = t["period_target_ns"]
+    periods, skipped, overruns = t["periods"], t["skipped_periods"], t["overrun_periods"]
+    rep.check("heap_allocations_in_loop == 0 over >= 10^4 periods",
+              fw["heap_allocations_in_loop"] == 0 and periods >= 10000,
+              f"{fw['heap_allocations_in_loop']} allocations over {periods} periods")
+    first, nxt, last = t["first_planned_wake_ns"], t["next_planned_wake_ns"], t["last_done_ns"]
+    rep.check("grid: next - first == (periods + skipped) * T",
+              nxt - first == (periods + skipped) * T_ns,
+              f"{nxt - first} ns vs ({periods} + {skipped}) x {T_ns}")
+    rep.check("grid: next - T <= last_done < next", nxt - T_ns <= last < nxt,
+              f"last_done - next = {last - nxt} ns")
+    slots, n_plant = periods + skipped, plant["periods"]
+    rep.check("period slots within 2 % of the plant's duration x rate",
+              abs(slots - n_plant) <= 0.02 * n_plant, f"{slots} slots vs {n_plant} plant periods")
+    share = overruns / max(periods, 1)
+    env = None
+    trace = os.path.join(d, "timing.csv")
+    if ct and os.path.isfile(trace):
+        env = ideal_overrun_share(hist, ct["overflows"], read_compute_us(trace), T_ns / 1e3)
+        rep.out["ratios"]["ideal_overrun_share"] = env
+        rep.lines.append(f"  ideal loop's overrun share here, P(cyclictest latency + task "
+                         f"compute >= T) {100 * env:.2f} %; task {100 * share:.2f} %")
+    env_limited = env is not None and env > 0.005
+    rep.out["overrun_gate"] = ("environment-limited" if env_limited
+                               else "pass" if share <= 0.01 else "fail")
+    wake = t["wake_latency"]
+    if ct:
+        rep.check("task p99 wake-up <= 1.5 x cyclictest p99",
+                  wake["p99_us"] <= 1.5 * ct["p99_us"],
+                  f"{wake['p99_us']:.1f} us vs 1.5 x {ct['p99_us']:.1f} us")
+    else:
+        rep.check("cyclictest output present", False,
+                  f"{os.path.join(d, 'cyclictest.txt')} missing")
+    # Page faults in the loop are reported, not gated: under UML they were 133-204 per run
+    # with --rt (mlockall ok), not stable enough for a bound (docs/timing.md).
+    return share, env
+
+
+def verdict(args, rep, share, env):
+    """The exit status for --overrun-gate, --check or neither, with its lines."""
+    if args.overrun_gate:
+        msg = f"overrun periods {100 * share:.2f} % (gate 1 %)"
+        if rep.out["overrun_gate"] == "environment-limited":
+            print(f"timing-check: SKIPPED {msg}: an ideal loop with this task's compute would "
+                  f"overrun in {100 * env:.2f} % of periods here (cyclictest latency + compute "
+                  f">= T), so the 1 % gate cannot be met in this environment")
+            return 77
+        print(f"timing-check: {'ok' if share <= 0.01 else 'FAIL'} {msg}")
+        return 0 if share <= 0.01 else 1
+    if args.check:
+        bad = [c for c in rep.out["checks"] if not c["ok"]]
+        for c in rep.out["checks"]:
+            print(f"  {'ok  ' if c['ok'] else 'FAIL'} {c['name']}: {c['detail']}")
+        if bad:
+            print(f"timing-check: {len(bad)} gate(s) failed", file=sys.stderr)
+            return 1
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dir")
@@ -125,141 +293,19 @@ def main():
     ct_path = os.path.join(d, "cyclictest.txt")
     ct, hist = parse_cyclictest(ct_path) if os.path.isfile(ct_path) else (None, None)
     if ct:
-        with open(os.path.join(d, "cyclictest.csv"), "w") as f:
-            f.write("latency_us\n")
-            for us, n in hist:
-                f.write(f"{us}\n" * n)
+        write_cyclictest_csv(d, hist)
 
-    out = {"firmware": t, "cyclictest": ct, "checks": [], "ratios": {}}
-    lines = []
-    T_ns = t["period_target_ns"]
-    T_us = T_ns / 1e3
-    periods, skipped, overruns = t["periods"], t["skipped_periods"], t["overrun_periods"]
-    wake, compute, rtt = t["wake_latency"], t["compute"], t["round_trip"]
-
-    def fig(name, h, unit="us"):
-        lines.append(f"  {name:<34} p50 {h['p50_us']:9.1f}  p99 {h['p99_us']:9.1f}  "
-                     f"p99.9 {h['p999_us']:9.1f}  max {h['max_us']:9.1f} {unit}")
-
-    lines.append(f"firmware loop: {periods} periods at {T_us:g} us, {overruns} overrun "
-                 f"({100 * overruns / max(periods, 1):.2f} %), {skipped} wakes skipped, longest "
-                 f"streak {t.get('longest_overrun_streak', '?')}, safe-state entries "
-                 f"{t.get('safe_state_entries', '?')} (k = {t['safe_state_after_overruns']})")
-    fig("task wake-up latency", wake)
-    if ct:
-        fig("cyclictest latency (same boot)", ct)
-    fig("task compute", compute)
-    fig("task period jitter |period - T|", t["period_jitter"])
-    fig("round trip cmd -> next state", rtt)
-    pl_p50 = plant.get("timing", {}).get("command_latency_p50_us")
-    if pl_p50 is not None:
-        lines.append(f"  {'plant: state sent -> command rx':<34} p50 {pl_p50:9.1f}  p99 "
-                     f"{plant['timing']['command_latency_p99_us']:9.1f} us")
-
-    if ct:
-        r = wake["p99_us"] / ct["p99_us"] if ct["p99_us"] > 0 else float("inf")
-        out["ratios"]["wake_p99_task_over_cyclictest"] = r
-        out["ratios"]["wake_p50_task_over_cyclictest"] = (
-            wake["p50_us"] / ct["p50_us"] if ct["p50_us"] > 0 else float("inf"))
-        lines.append(f"  ratio task/cyclictest wake-up p99 {r:.2f}, p50 "
-                     f"{out['ratios']['wake_p50_task_over_cyclictest']:.2f}")
-
-    # Transport part of the loop's round trip: (cmd sent -> state c+1 rx) + (state c sent ->
-    # cmd rx) - T = one-way state + one-way command, both user send -> kernel receive.
-    if pl_p50 is not None and rtt["count"]:
-        loop_wire = rtt["p50_us"] + pl_p50 - T_us
-        out["ratios"]["loop_transport_rtt_p50_us"] = loop_wire
-        pp = load_json(os.path.join(d, "pingpong.json"), required=False)
-        lines.append(f"  loop transport round trip p50 (rtt + plant latency - T) {loop_wire:.1f} us")
-        if pp:
-            out["pingpong"] = pp
-            fig("vcan-pingpong rtt_user", pp["rtt_user"])
-            fig("vcan-pingpong rtt_wire", pp["rtt_wire"])
-            rw = loop_wire / pp["rtt_wire"]["p50_us"]
-            out["ratios"]["loop_transport_over_pingpong_wire_p50"] = rw
-            lines.append(f"  ratio loop transport / ping-pong wire p50 {rw:.2f} (not comparable on vcan: "
-                         f"synchronous loopback, docs/timing.md); loop cmd->state "
-                         f"p50 / ping-pong user p50 {rtt['p50_us'] / pp['rtt_user']['p50_us']:.2f}")
-    tp = load_json(os.path.join(d, "throughput.json"), required=False)
-    if tp:
-        out["throughput"] = tp
-        r = tp["lockstep_sim_s_per_wall_s"] / tp["hil_sim_sim_s_per_wall_s"]
-        out["ratios"]["lockstep_over_hil_sim_throughput"] = r
-        lines.append(f"  throughput (sim s / wall s): lockstep over vcan0 "
-                     f"{tp['lockstep_sim_s_per_wall_s']:.3g}, hil-sim "
-                     f"{tp['hil_sim_sim_s_per_wall_s']:.3g}, ratio {r:.3g}")
-    b2b = load_json(os.path.join(d, "pingpong_b2b.json"), required=False)
-    lm = load_json(os.path.join(d, "lockstep", "metrics.json"), required=False)
-    if b2b and lm and lm.get("timing", {}).get("loop_periods_per_s"):
-        lp = lm["timing"]["loop_periods_per_s"]
-        r = lp / b2b["round_trips_per_s"]
-        out["ratios"]["lockstep_periods_over_pingpong_round_trips"] = r
-        lines.append(f"  lockstep {lp:.0f} periods/s vs raw vcan-pingpong (back to back, minimal) "
-                     f"{b2b['round_trips_per_s']:.0f} round trips/s: ratio {r:.2f} (goal >= 0.85)")
-    cb = load_json(os.path.join(d, "controller_bench.json"), required=False)
-    if cb:
-        out["controller_bench"] = {b["name"]: b["cpu_time"] for b in cb.get("benchmarks", [])
-                                   if "Step" in b["name"] or "ControlLaw" in b["name"]}
-        for name, ns in out["controller_bench"].items():
-            lines.append(f"  controller step {name:<40} {ns:9.1f} ns")
-
-    lines.append(f"  heap allocations in loop {fw['heap_allocations_in_loop']}, page faults in "
-                 f"loop {fw['page_faults_in_loop']} (rt: mlockall {fw['rt_memory_locked']}, "
-                 f"FIFO {fw['rt_sched_fifo']})")
-
-    def check(name, ok, detail):
-        out["checks"].append({"name": name, "ok": bool(ok), "detail": detail})
-
-    check("heap_allocations_in_loop == 0 over >= 10^4 periods",
-          fw["heap_allocations_in_loop"] == 0 and periods >= 10000,
-          f"{fw['heap_allocations_in_loop']} allocations over {periods} periods")
-    first, nxt, last = t["first_planned_wake_ns"], t["next_planned_wake_ns"], t["last_done_ns"]
-    check("grid: next - first == (periods + skipped) * T",
-          nxt - first == (periods + skipped) * T_ns,
-          f"{nxt - first} ns vs ({periods} + {skipped}) x {T_ns}")
-    check("grid: next - T <= last_done < next", nxt - T_ns <= last < nxt,
-          f"last_done - next = {last - nxt} ns")
-    slots, n_plant = periods + skipped, plant["periods"]
-    check("period slots within 2 % of the plant's duration x rate",
-          abs(slots - n_plant) <= 0.02 * n_plant, f"{slots} slots vs {n_plant} plant periods")
-    share = overruns / max(periods, 1)
-    env = None
-    trace = os.path.join(d, "timing.csv")
-    if ct and os.path.isfile(trace):
-        env = ideal_overrun_share(hist, ct["overflows"], read_compute_us(trace), T_us)
-        out["ratios"]["ideal_overrun_share"] = env
-        lines.append(f"  ideal loop's overrun share here, P(cyclictest latency + task compute >= T)"
-                     f" {100 * env:.2f} %; task {100 * overruns / max(periods, 1):.2f} %")
-    env_limited = env is not None and env > 0.005
-    out["overrun_gate"] = ("environment-limited" if env_limited
-                           else "pass" if share <= 0.01 else "fail")
-    if ct:
-        check("task p99 wake-up <= 1.5 x cyclictest p99",
-              wake["p99_us"] <= 1.5 * ct["p99_us"],
-              f"{wake['p99_us']:.1f} us vs 1.5 x {ct['p99_us']:.1f} us")
-    else:
-        check("cyclictest output present", False, f"{ct_path} missing")
-    # Page faults in the loop are reported, not gated: under UML they were 133-204 per run
-    # with --rt (mlockall ok), not stable enough for a bound (docs/timing.md).
+    rep = Report(t, ct)
+    pl_p50 = report_loop(rep, t, plant, ct)
+    report_transport(rep, d, t, pl_p50)
+    report_throughput(rep, d)
+    rep.lines.append(f"  heap allocations in loop {fw['heap_allocations_in_loop']}, page faults "
+                     f"in loop {fw['page_faults_in_loop']} (rt: mlockall {fw['rt_memory_locked']}, "
+                     f"FIFO {fw['rt_sched_fifo']})")
+    share, env = check_gates(rep, d, fw, t, plant, ct, hist)
 
     with open(os.path.join(d, "timing_check.json"), "w") as f:
-        json.dump(out, f, indent=1)
+        json.dump(rep.out, f, indent=1)
     if not args.quiet:
-        print("\n".join(lines))
-    if args.overrun_gate:
-        msg = f"overrun periods {100 * share:.2f} % (gate 1 %)"
-        if out["overrun_gate"] == "environment-limited":
-            print(f"timing-check: SKIPPED {msg}: an ideal loop with this task's compute would "
-                  f"overrun in {100 * env:.2f} % of periods here (cyclictest latency + compute "
-                  f">= T), so the 1 % gate cannot be met in this environment")
-            return 77
-        print(f"timing-check: {'ok' if share <= 0.01 else 'FAIL'} {msg}")
-        return 0 if share <= 0.01 else 1
-    if args.check:
-        bad = [c for c in out["checks"] if not c["ok"]]
-        for c in out["checks"]:
-            print(f"  {'ok  ' if c['ok'] else 'FAIL'} {c['name']}: {c['detail']}")
-        if bad:
-            print(f"timing-check: {len(bad)} gate(s) failed", file=sys.stderr)
-            return 1
-    return 0
+        print("\n".join(rep.lines))
+    return verdict(args, rep, share, env)
