@@ -146,11 +146,8 @@ FIGURES = (
 )
 
 
-def robustness_maps(sweep_dir, x=None, y=None, rms_bound=0.01, out_dir=None):
-    """Writes the maps of SWEEP_DIR/sweep.csv into out_dir (default SWEEP_DIR); returns
-    the files written."""
-    path = os.path.join(sweep_dir, "sweep.csv")
-    _, rows, axes = read_table(path)
+def _chosen_axes(path, axes, x, y, rms_bound):
+    """The (x, y) axes of the maps: the first two of the sweep unless given."""
     if x is None and y is None:
         if len(axes) < 2:
             raise BadInput(path, f"maps need two axes; the table has {axes or 'none'}")
@@ -162,6 +159,72 @@ def robustness_maps(sweep_dir, x=None, y=None, rms_bound=0.01, out_dir=None):
         raise BadInput(path, f"--x and --y are the same axis ({x})")
     if not rms_bound > 0:
         raise BadInput(path, f"--rms-bound must be > 0 (got {rms_bound})")
+    return x, y
+
+
+def _colour_scale(cells, controllers, key):
+    """One colour scale for a figure's panels: log for the RMS, 0..1 for
+    divergence, 0..max otherwise."""
+    finite = np.concatenate([cells[c][key][np.isfinite(cells[c][key])].ravel()
+                             for c in controllers]) if key != "diverged" else np.array([0, 1])
+    if key == "rms":
+        positive = finite[finite > 0]
+        lo = positive.min() if positive.size else 1e-6
+        hi = max(positive.max() if positive.size else 1.0, lo * 10)
+        return LogNorm(vmin=lo, vmax=hi)
+    if key == "diverged":
+        return Normalize(vmin=0, vmax=1)
+    return Normalize(vmin=0, vmax=max(finite.max() if finite.size else 1.0, 1e-9))
+
+
+def _panel(fig, ax, c, m, key, title, norm, axes_values, rms_bound):
+    """One controller's map of one figure, with the certified region and the
+    design check's regions outlined."""
+    xs, ys, x, y = axes_values
+    grid = m[key].astype(float)
+    if key == "rms":
+        grid = np.where(np.isinf(grid), np.nan, grid)
+    cmap = plt.get_cmap("viridis" if key != "diverged" else "Reds").copy()
+    cmap.set_bad("0.6")
+    image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto",
+                      cmap=cmap, norm=norm, interpolation="nearest")
+    _outline(ax, m["certified"], "black", "-", f"certified (sat 0, RMS < {rms_bound:g} rad)")
+    if c == "spsd":
+        _outline(ax, m["sampling_ok"], "white", "--", "design check: sampling ok")
+        _outline(ax, m["guaranteed"], "magenta", ":", "design check: guaranteed")
+    _ticks(ax, xs, ys, x, y)
+    ax.set_title(f"{CONTROLLER_LABEL.get(c, c)}: {title}", fontsize=9)
+    handles, _ = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(loc="upper right", fontsize=6, framealpha=0.7)
+    fig.colorbar(image, ax=ax, shrink=0.85)
+
+
+def _controller_summary(m, xs, ys):
+    certified = m["certified"]
+    entry = {"cells": int(m["given"].sum()), "certified_cells": int(certified.sum())}
+    for k in ("sampling_ok", "guaranteed"):
+        # where the theory is right, wrong (predicted but not certified) or
+        # conservative (certified but not predicted)
+        entry[f"{k}_cells"] = int(m[k].sum())
+        entry[f"{k}_and_certified"] = int((m[k] & certified).sum())
+        entry[f"{k}_not_certified"] = int((m[k] & ~certified).sum())
+        entry[f"certified_not_{k}"] = int((certified & ~m[k]).sum())
+    return dict(entry, **{
+        "saturated_cells": int((m["saturated"] > 0).sum()),
+        "diverged_cells": int(m["diverged"].sum()),
+        "certified": [[xs[j], ys[i]] for i, j in zip(*np.nonzero(certified))],
+        "saturated": [[xs[j], ys[i]] for i, j in zip(*np.nonzero(m["saturated"] > 0))],
+        "sampling_ok": [[xs[j], ys[i]] for i, j in zip(*np.nonzero(m["sampling_ok"]))],
+    })
+
+
+def robustness_maps(sweep_dir, x=None, y=None, rms_bound=0.01, out_dir=None):
+    """Writes the maps of SWEEP_DIR/sweep.csv into out_dir (default SWEEP_DIR); returns
+    the files written."""
+    path = os.path.join(sweep_dir, "sweep.csv")
+    _, rows, axes = read_table(path)
+    x, y = _chosen_axes(path, axes, x, y, rms_bound)
     xs, _ = _axis_values(rows, x)
     ys, _ = _axis_values(rows, y)
     cells = _cells(rows, x, y, xs, ys, rms_bound)
@@ -176,36 +239,9 @@ def robustness_maps(sweep_dir, x=None, y=None, rms_bound=0.01, out_dir=None):
     for key, name, title in FIGURES:
         fig, axs = plt.subplots(1, len(controllers), figsize=(4.6 * len(controllers), 4.2),
                                 squeeze=False, constrained_layout=True)
-        finite = np.concatenate([cells[c][key][np.isfinite(cells[c][key])].ravel()
-                                 for c in controllers]) if key != "diverged" else np.array([0, 1])
-        if key == "rms":
-            positive = finite[finite > 0]
-            lo = positive.min() if positive.size else 1e-6
-            hi = max(positive.max() if positive.size else 1.0, lo * 10)
-            norm = LogNorm(vmin=lo, vmax=hi)
-        elif key == "diverged":
-            norm = Normalize(vmin=0, vmax=1)
-        else:
-            norm = Normalize(vmin=0, vmax=max(finite.max() if finite.size else 1.0, 1e-9))
+        norm = _colour_scale(cells, controllers, key)
         for ax, c in zip(axs[0], controllers):
-            m = cells[c]
-            grid = m[key].astype(float)
-            if key == "rms":
-                grid = np.where(np.isinf(grid), np.nan, grid)
-            cmap = plt.get_cmap("viridis" if key != "diverged" else "Reds").copy()
-            cmap.set_bad("0.6")
-            image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto",
-                              cmap=cmap, norm=norm, interpolation="nearest")
-            _outline(ax, m["certified"], "black", "-", f"certified (sat 0, RMS < {rms_bound:g} rad)")
-            if c == "spsd":
-                _outline(ax, m["sampling_ok"], "white", "--", "design check: sampling ok")
-                _outline(ax, m["guaranteed"], "magenta", ":", "design check: guaranteed")
-            _ticks(ax, xs, ys, x, y)
-            ax.set_title(f"{CONTROLLER_LABEL.get(c, c)}: {title}", fontsize=9)
-            handles, _ = ax.get_legend_handles_labels()
-            if handles:
-                ax.legend(loc="upper right", fontsize=6, framealpha=0.7)
-            fig.colorbar(image, ax=ax, shrink=0.85)
+            _panel(fig, ax, c, cells[c], key, title, norm, (xs, ys, x, y), rms_bound)
         fig.suptitle(f"{os.path.basename(os.path.normpath(sweep_dir))}: {len(rows)} runs{worst}",
                      fontsize=10)
         written.append(style.save(fig, out_dir, name))
@@ -213,23 +249,7 @@ def robustness_maps(sweep_dir, x=None, y=None, rms_bound=0.01, out_dir=None):
                "rms_bound_rad": rms_bound, "diverged_rms_rad": DIVERGED_RMS_RAD,
                "worst_over": others if many else [], "controllers": {}}
     for c in controllers:
-        m = cells[c]
-        certified = m["certified"]
-        entry = {"cells": int(m["given"].sum()), "certified_cells": int(certified.sum())}
-        for k in ("sampling_ok", "guaranteed"):
-            # where the theory is right, wrong (predicted but not certified) or
-            # conservative (certified but not predicted)
-            entry[f"{k}_cells"] = int(m[k].sum())
-            entry[f"{k}_and_certified"] = int((m[k] & certified).sum())
-            entry[f"{k}_not_certified"] = int((m[k] & ~certified).sum())
-            entry[f"certified_not_{k}"] = int((certified & ~m[k]).sum())
-        summary["controllers"][c] = dict(entry, **{
-            "saturated_cells": int((m["saturated"] > 0).sum()),
-            "diverged_cells": int(m["diverged"].sum()),
-            "certified": [[xs[j], ys[i]] for i, j in zip(*np.nonzero(certified))],
-            "saturated": [[xs[j], ys[i]] for i, j in zip(*np.nonzero(m["saturated"] > 0))],
-            "sampling_ok": [[xs[j], ys[i]] for i, j in zip(*np.nonzero(m["sampling_ok"]))],
-        })
+        summary["controllers"][c] = _controller_summary(cells[c], xs, ys)
     target = os.path.join(out_dir, "maps.json")
     with open(target + ".tmp", "w") as f:
         json.dump(summary, f, indent=1)

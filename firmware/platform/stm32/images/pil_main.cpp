@@ -16,12 +16,12 @@
 //  - `role=adapter`: the image is the SLCAN adapter (it answers the open
 //    commands of the kernel's slcan driver, slcand); default `application`
 //    (it opens the channel of an adapter, can-utils' slcanpty).
-//  - `rx_wait=spin`: lockstep polls the USART between frames, as before;
-//    default `wfi`: sleeps until a byte arrives (usart_wait.hpp).
+//  - `rx_wait=spin`: lockstep polls the USART between frames; default
+//    `wfi`: sleeps until a byte arrives (usart_wait.hpp).
 // Exit status: 0 after RunControl stop, 4 on an unusable period, 3 when
 // `peer_wait=S` (semihosting argument; default: wait forever) passed without
 // an adapter acknowledging the channel (tools/size-report's stack probe runs
-// the image alone). Before it ends it flushes the line and prints its counters
+// the image alone). At the end it flushes the line and prints its counters
 // (frames, rejected frames, malformed SLCAN lines, UART errors).
 #include <cstdint>
 
@@ -104,48 +104,33 @@ ImageArguments ReadArguments() {
   return args;
 }
 
-int main() {
-  hil::stm32f4::InstructionCounter::Start();
-  WideClock clock;
-  const ImageArguments args = ReadArguments();
-  const std::uint64_t peer_wait_ns = args.peer_wait_ns;
-  hil::stm32f4::EnableUsart1();
-  static hil::stm32f4::Usart uart(
-      *reinterpret_cast<hil::stm32f4::usart::UsartRegisters*>(hil::stm32f4::usart::kUsart1Base));
-  hil::stm32f4::UsartConfig uart_config;
-  uart_config.clock_hz = hil::stm32f4::kApb2ClockHz;
-  (void)uart.Init(uart_config);  // 115200 from 84 MHz: reachable (static_assert in usart.hpp)
-  static hil::stm32f4::UsartSerialPort port(uart);
-  hil::bus::SlcanConfig slcan_config;
-  slcan_config.role =
-      args.adapter_role ? hil::bus::SlcanRole::kAdapter : hil::bus::SlcanRole::kApplication;
-  static hil::bus::SlcanBus<16, 512> bus(port, slcan_config);
+namespace {
 
-  hil::app::ControlTaskConfig config;
-  config.law = hil::sil_scenario::MakeLawConfig(1.0 / hil::sil_scenario::kControlRateHz);
-  config.node_id = kNodeId;
-  static hil::app::ControlTask<Scalar> task(config, bus);
-  {
-    ConsoleLine line;
-    line.Append("[hil-pil] ")
-        .Append(hil::sil_scenario::kName)
-        .Append(", ")
-        .Append(kScalarName)
-        .Append(", SLCAN on USART1, ")
-        .Append(args.adapter_role ? "adapter" : "application")
-        .Append(" role, lockstep wait ")
-        .Append(args.spin_wait ? "spin" : "wfi");
-    PrintLine(line);
-  }
+using PilBus = hil::bus::SlcanBus<16, 512>;
+using PilTask = hil::app::ControlTask<Scalar>;
 
-  // Open the channel (S8, O, repeated until acked), then announce ourselves
-  // until RunControl(start).
+void PrintBanner(const ImageArguments& args) {
+  ConsoleLine line;
+  line.Append("[hil-pil] ")
+      .Append(hil::sil_scenario::kName)
+      .Append(", ")
+      .Append(kScalarName)
+      .Append(", SLCAN on USART1, ")
+      .Append(args.adapter_role ? "adapter" : "application")
+      .Append(" role, lockstep wait ")
+      .Append(args.spin_wait ? "spin" : "wfi");
+  PrintLine(line);
+}
+
+// Opens the channel (S8, O, repeated until acked), then announces the task
+// until RunControl(start). False when peer_wait passed with no adapter.
+bool WaitForStart(PilTask& task, PilBus& bus, WideClock& clock, std::uint64_t peer_wait_ns) {
   std::uint64_t next_announce_ns = 0;
   while (!task.started()) {
     const std::uint64_t now = clock.NowNs();
     if (peer_wait_ns != 0 && !bus.IsOpen() && now > peer_wait_ns) {
       PrintLine("[hil-pil] no SLCAN adapter acknowledged the channel (peer_wait passed)");
-      return kExitNoPeer;
+      return false;
     }
     bus.Service(now);
     if (bus.IsOpen() && now >= next_announce_ns) {
@@ -154,23 +139,11 @@ int main() {
     }
     task.Poll();
   }
-  // Lockstep: between frames, sleep until the next byte (nothing queued to
-  // send, no frame parsed and waiting); real time sleeps on SysTick instead.
-  const bool sleep_between_frames =
-      !args.spin_wait && task.start_command() == hil::protocol::RunCommand::kStartLockstep;
-  if (sleep_between_frames) uart.EnableReceiveInterrupt();
-  std::uint32_t waits = 0;
-  if (hil::stm32f4::RunStartedTask(task, "[hil-pil] unusable control period", [&] {
-        bus.Service(clock.NowNs());
-        if (sleep_between_frames && bus.TxIdle() && !bus.WaitReadable(0)) {
-          hil::stm32f4::WaitForUsart1Receive(uart);
-          ++waits;
-        }
-      }) != hil::stm32f4::RunTaskResult::kStopped) {
-    return kExitBadPeriod;
-  }
-  for (int i = 0; i < 1000; ++i) bus.Service(clock.NowNs());  // the last Command out
+  return true;
+}
 
+void PrintCounters(const PilTask& task, const PilBus& bus, const hil::stm32f4::Usart& uart,
+                   std::uint32_t waits) {
   const auto& c = task.counters();
   const auto& s = bus.slcan_stats();
   const auto b = bus.Stats();
@@ -190,5 +163,49 @@ int main() {
   PrintCount("uart_dropped_bytes", uart.counters().dropped_bytes);
   PrintCount("uart_rx_bytes", uart.counters().rx_bytes);
   PrintCount("rx_waits", waits);
+}
+
+}  // namespace
+
+int main() {
+  hil::stm32f4::InstructionCounter::Start();
+  WideClock clock;
+  const ImageArguments args = ReadArguments();
+  hil::stm32f4::EnableUsart1();
+  static hil::stm32f4::Usart uart(
+      *reinterpret_cast<hil::stm32f4::usart::UsartRegisters*>(hil::stm32f4::usart::kUsart1Base));
+  hil::stm32f4::UsartConfig uart_config;
+  uart_config.clock_hz = hil::stm32f4::kApb2ClockHz;
+  (void)uart.Init(uart_config);  // 115200 from 84 MHz: reachable (static_assert in usart.hpp)
+  static hil::stm32f4::UsartSerialPort port(uart);
+  hil::bus::SlcanConfig slcan_config;
+  slcan_config.role =
+      args.adapter_role ? hil::bus::SlcanRole::kAdapter : hil::bus::SlcanRole::kApplication;
+  static PilBus bus(port, slcan_config);
+
+  hil::app::ControlTaskConfig config;
+  config.law = hil::sil_scenario::MakeLawConfig(1.0 / hil::sil_scenario::kControlRateHz);
+  config.node_id = kNodeId;
+  static PilTask task(config, bus);
+  PrintBanner(args);
+  if (!WaitForStart(task, bus, clock, args.peer_wait_ns)) return kExitNoPeer;
+
+  // Lockstep: between frames, sleep until the next byte (nothing queued to
+  // send, no frame parsed and waiting); real time sleeps on SysTick instead.
+  const bool sleep_between_frames =
+      !args.spin_wait && task.start_command() == hil::protocol::RunCommand::kStartLockstep;
+  if (sleep_between_frames) uart.EnableReceiveInterrupt();
+  std::uint32_t waits = 0;
+  if (hil::stm32f4::RunStartedTask(task, "[hil-pil] unusable control period", [&] {
+        bus.Service(clock.NowNs());
+        if (sleep_between_frames && bus.TxIdle() && !bus.WaitReadable(0)) {
+          hil::stm32f4::WaitForUsart1Receive(uart);
+          ++waits;
+        }
+      }) != hil::stm32f4::RunTaskResult::kStopped) {
+    return kExitBadPeriod;
+  }
+  for (int i = 0; i < 1000; ++i) bus.Service(clock.NowNs());  // the last Command out
+  PrintCounters(task, bus, uart, waits);
   return 0;
 }
