@@ -46,7 +46,7 @@ def format_value(value):
     return repr(float(value))
 
 
-def main(argv=None):
+def parse_args(argv):
     ap = argparse.ArgumentParser(
         description="Decode a candump -L log of the hil_bench protocol with its DBC.")
     ap.add_argument("log", help="candump -L / -l log file ('-' for stdin)")
@@ -59,8 +59,94 @@ def main(argv=None):
     ap.add_argument("--fail-on-invalid", action="store_true",
                     help="exit 3 if any frame is invalid")
     ap.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
-    args = ap.parse_args(argv)
+    return ap.parse_args(argv)
 
+
+class SplitFiles:
+    """DIR/<Message>.csv per message (no directory: writes nothing)."""
+
+    def __init__(self, dbc, directory):
+        self.dbc, self.directory = dbc, directory
+        self.writers, self.files = {}, []
+        if directory:
+            os.makedirs(directory, exist_ok=True)
+
+    def write(self, name, can_id, row_head, values):
+        if not self.directory or not name:
+            return
+        if name not in self.writers:
+            f = open(os.path.join(self.directory, f"{name}.csv"), "w", newline="",
+                     encoding="utf-8")
+            self.files.append(f)
+            w = csv.writer(f, lineterminator="\n")
+            sig_names = [s.name for s in self.dbc.message_of(can_id).signals]
+            w.writerow(["time_s", "can_id", "node", "status"] + sig_names)
+            self.writers[name] = (w, sig_names)
+        w, sig_names = self.writers[name]
+        w.writerow(row_head + [format_value(values[n]) if n in values else "" for n in sig_names])
+
+    def close(self):
+        for f in self.files:
+            f.close()
+
+
+class Counts:
+    def __init__(self):
+        self.total = 0
+        self.per_message, self.per_status = Counter(), Counter()
+        self.per_message_status = {}
+
+    def summary(self, dbc):
+        invalid = sum(n for s, n in self.per_status.items() if s in INVALID)
+        return {
+            "dbc_version": dbc.version,
+            "frames": self.total,
+            "invalid": invalid,
+            "per_message": dict(self.per_message),
+            "per_status": dict(self.per_status),
+            "per_message_status": {k: dict(v) for k, v in self.per_message_status.items()},
+        }
+
+
+def decode_log(log, decoder, names, writer, split):
+    """Every frame of the log into writer's CSV (and split's files); the counts."""
+    counts = Counts()
+    for line in log:
+        if not line.strip():
+            continue
+        counts.total += 1
+        parsed = codec.parse_candump_line(line)
+        if parsed is None:
+            counts.per_status["unparsed"] += 1
+            counts.per_message["(unparsed)"] += 1
+            continue
+        time_s, iface, can_id, data, kind = parsed
+        name, status, values = decoder.decode(can_id, data, kind)
+        label = name or "(unknown)"
+        counts.per_message[label] += 1
+        counts.per_status[status] += 1
+        counts.per_message_status.setdefault(label, Counter())[status] += 1
+        std = not (can_id & (codec.CAN_EFF_FLAG | codec.CAN_ERR_FLAG))
+        id_text = f"{can_id & 0x7FF:03X}" if std else f"{can_id & 0x1FFFFFFF:08X}"
+        node = str(can_id & 0xF) if std else ""
+        row = [time_s, iface, id_text, node, name, status]
+        row += [format_value(values[n]) if n in values else "" for n in names]
+        writer.writerow(row)
+        split.write(name, can_id, [time_s, id_text, node, status], values)
+    return counts
+
+
+def print_summary(counts, summary):
+    print(f"decode-candump: {summary['frames']} frames, {summary['invalid']} invalid "
+          f"({summary['dbc_version']})", file=sys.stderr)
+    for label in sorted(counts.per_message):
+        detail = ", ".join(f"{s} {n}" for s, n in
+                           sorted(counts.per_message_status.get(label, {}).items()))
+        print(f"  {label:16s} {counts.per_message[label]:8d}  {detail}", file=sys.stderr)
+
+
+def main(argv=None):
+    args = parse_args(argv)
     try:
         dbc = codec.Dbc(args.dbc)
     except OSError as e:
@@ -79,72 +165,21 @@ def main(argv=None):
     out = open(args.output, "w", newline="", encoding="utf-8") if args.output else sys.stdout
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(header)
-    split_writers, split_files = {}, []
-    if args.split_dir:
-        os.makedirs(args.split_dir, exist_ok=True)
-
-    per_message, per_status = Counter(), Counter()
-    per_message_status = {}
-    total = 0
+    split = SplitFiles(dbc, args.split_dir)
     with log:
-        for line in log:
-            if not line.strip():
-                continue
-            total += 1
-            parsed = codec.parse_candump_line(line)
-            if parsed is None:
-                per_status["unparsed"] += 1
-                per_message["(unparsed)"] += 1
-                continue
-            time_s, iface, can_id, data, kind = parsed
-            name, status, values = decoder.decode(can_id, data, kind)
-            label = name or "(unknown)"
-            per_message[label] += 1
-            per_status[status] += 1
-            per_message_status.setdefault(label, Counter())[status] += 1
-            std = not (can_id & (codec.CAN_EFF_FLAG | codec.CAN_ERR_FLAG))
-            id_text = f"{can_id & 0x7FF:03X}" if std else f"{can_id & 0x1FFFFFFF:08X}"
-            node = str(can_id & 0xF) if std else ""
-            row = [time_s, iface, id_text, node, name, status]
-            row += [format_value(values[n]) if n in values else "" for n in names]
-            writer.writerow(row)
-            if args.split_dir and name:
-                if name not in split_writers:
-                    f = open(os.path.join(args.split_dir, f"{name}.csv"), "w", newline="",
-                             encoding="utf-8")
-                    split_files.append(f)
-                    w = csv.writer(f, lineterminator="\n")
-                    sig_names = [s.name for s in dbc.message_of(can_id).signals]
-                    w.writerow(["time_s", "can_id", "node", "status"] + sig_names)
-                    split_writers[name] = (w, sig_names)
-                w, sig_names = split_writers[name]
-                w.writerow([time_s, id_text, node, status] +
-                           [format_value(values[n]) if n in values else "" for n in sig_names])
+        counts = decode_log(log, decoder, names, writer, split)
     if out is not sys.stdout:
         out.close()
-    for f in split_files:
-        f.close()
+    split.close()
 
-    invalid = sum(n for s, n in per_status.items() if s in INVALID)
-    summary = {
-        "dbc_version": dbc.version,
-        "frames": total,
-        "invalid": invalid,
-        "per_message": dict(per_message),
-        "per_status": dict(per_status),
-        "per_message_status": {k: dict(v) for k, v in per_message_status.items()},
-    }
+    summary = counts.summary(dbc)
     if args.summary_json:
         with open(args.summary_json, "w", encoding="utf-8") as f:
             json.dump(summary, f, indent=2, sort_keys=True)
             f.write("\n")
     if not args.quiet:
-        print(f"decode-candump: {total} frames, {invalid} invalid ({dbc.version})",
-              file=sys.stderr)
-        for label in sorted(per_message):
-            detail = ", ".join(f"{s} {n}" for s, n in
-                               sorted(per_message_status.get(label, {}).items()))
-            print(f"  {label:16s} {per_message[label]:8d}  {detail}", file=sys.stderr)
-    if args.fail_on_invalid and invalid:
+        print_summary(counts, summary)
+    if args.fail_on_invalid and summary["invalid"]:
         return 3
     return 0
+

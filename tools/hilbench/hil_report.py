@@ -204,43 +204,15 @@ def bus_load(metrics, fw, dbc):
     }
 
 
-def main():
-    if len(sys.argv) != 2:
-        print(__doc__, file=sys.stderr)
-        sys.exit(2)
-    run_dir = sys.argv[1]
-    metrics_path = os.path.join(run_dir, "metrics.json")
-    cut = not os.path.exists(metrics_path)
-    if cut:
-        metrics = recompute_metrics(run_dir)
-        tmp = metrics_path + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(metrics, f, indent=2)
-        os.replace(tmp, metrics_path)
-    else:
-        with open(metrics_path) as f:
-            metrics = json.load(f)
-    rate = metrics.get("control_rate_hz") or 1000.0
-    merged = merge_estimates(run_dir, rate)
-    fw = {}
-    fw_path = os.path.join(run_dir, "firmware.json")
-    if os.path.exists(fw_path):
-        with open(fw_path) as f:
-            fw = json.load(f)
-    dbc = Dbc()
-    load = bus_load(metrics, fw, dbc)
-    counts = record_counts(run_dir, dbc)
-    record = check_record(counts, metrics, fw) if counts is not None else None
-    if record is not None:
-        metrics["bus_record"] = record
-        tmp = metrics_path + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(metrics, f, indent=2)
-        os.replace(tmp, metrics_path)
-    if load is not None or counts is not None:
-        with open(os.path.join(run_dir, "bus.json"), "w") as f:
-            json.dump(dict(load or {}, record=counts, record_check=record), f, indent=2)
+def write_json_atomically(path, obj):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(obj, f, indent=2)
+    os.replace(tmp, path)
 
+
+def print_run(metrics, rate):
+    """The run's figures (metrics.json) and the plant's timing."""
     print(f"run: {metrics.get('scenario')} ({metrics.get('controller')}), {metrics.get('mode')}, "
           f"{rate:.0f} Hz, {metrics.get('duration_s')} s")
     print(f"  RMS x_err after 5 s {figure(metrics, 'rms_error_after_5s_rad', '.3e', 'rad')}, "
@@ -258,22 +230,29 @@ def main():
     if b:
         print(f"  plant: {b.get('commands_applied')} commands applied, {b.get('commands_rejected')} "
               f"rejected, {b.get('unknown_ids')} unknown ids, {b.get('states_resent')} states re-sent")
-    if fw:
-        print(f"  firmware: {fw.get('steps')} steps, {fw.get('rejected_frames')} frames rejected, "
-              f"{fw.get('stale_periods')} stale periods, heap allocations in loop "
-              f"{fw.get('heap_allocations_in_loop')}, page faults in loop {fw.get('page_faults_in_loop')}")
-        ft = fw.get("timing")
-        if ft and "state_to_command" in ft:  # event-triggered
-            w = ft["state_to_command"]
-            print(f"  firmware (event-triggered) State -> Command p50 {w['p50_us']:.0f} us, p99 "
-                  f"{w['p99_us']:.0f} us, max {w['max_us']:.0f} us; overrun periods "
-                  f"{ft.get('overrun_periods')} of {ft.get('periods')}, stale waits "
-                  f"{ft.get('stale_waits')}")
-        elif ft:
-            w = ft["wake_latency"]
-            print(f"  firmware wake latency p50 {w['p50_us']:.0f} us, p99 {w['p99_us']:.0f} us, "
-                  f"p99.9 {w['p999_us']:.0f} us, max {w['max_us']:.0f} us; overrun periods "
-                  f"{ft.get('overrun_periods')} of {ft.get('periods')}")
+
+
+def print_firmware(fw):
+    """The firmware's counters and its loop timing (firmware.json)."""
+    print(f"  firmware: {fw.get('steps')} steps, {fw.get('rejected_frames')} frames rejected, "
+          f"{fw.get('stale_periods')} stale periods, heap allocations in loop "
+          f"{fw.get('heap_allocations_in_loop')}, page faults in loop {fw.get('page_faults_in_loop')}")
+    ft = fw.get("timing")
+    if ft and "state_to_command" in ft:  # event-triggered
+        w = ft["state_to_command"]
+        print(f"  firmware (event-triggered) State -> Command p50 {w['p50_us']:.0f} us, p99 "
+              f"{w['p99_us']:.0f} us, max {w['max_us']:.0f} us; overrun periods "
+              f"{ft.get('overrun_periods')} of {ft.get('periods')}, stale waits "
+              f"{ft.get('stale_waits')}")
+    elif ft:
+        w = ft["wake_latency"]
+        print(f"  firmware wake latency p50 {w['p50_us']:.0f} us, p99 {w['p99_us']:.0f} us, "
+              f"p99.9 {w['p999_us']:.0f} us, max {w['max_us']:.0f} us; overrun periods "
+              f"{ft.get('overrun_periods')} of {ft.get('periods')}")
+
+
+def print_bus(load, record):
+    """Bus load from the counters and the candump record's check."""
     if load:
         nominal = load["load_at_1Mbit_percent_at_scenario_rate"]
         print(f"  bus: {load['states_sent']} States ({load['states_resent']} of them re-sent) "
@@ -286,6 +265,43 @@ def main():
                   f"States and {record['commands_in_record']} Commands sent")
         else:
             print(f"hil-report: ERROR: {record['problem']}", file=sys.stderr)
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        sys.exit(2)
+    run_dir = sys.argv[1]
+    metrics_path = os.path.join(run_dir, "metrics.json")
+    cut = not os.path.exists(metrics_path)
+    if cut:
+        metrics = recompute_metrics(run_dir)
+        write_json_atomically(metrics_path, metrics)
+    else:
+        with open(metrics_path) as f:
+            metrics = json.load(f)
+    rate = metrics.get("control_rate_hz") or 1000.0
+    merged = merge_estimates(run_dir, rate)
+    fw = {}
+    fw_path = os.path.join(run_dir, "firmware.json")
+    if os.path.exists(fw_path):
+        with open(fw_path) as f:
+            fw = json.load(f)
+    dbc = Dbc()
+    load = bus_load(metrics, fw, dbc)
+    counts = record_counts(run_dir, dbc)
+    record = check_record(counts, metrics, fw) if counts is not None else None
+    if record is not None:
+        metrics["bus_record"] = record
+        write_json_atomically(metrics_path, metrics)
+    if load is not None or counts is not None:
+        with open(os.path.join(run_dir, "bus.json"), "w") as f:
+            json.dump(dict(load or {}, record=counts, record_check=record), f, indent=2)
+
+    print_run(metrics, rate)
+    if fw:
+        print_firmware(fw)
+    print_bus(load, record)
     if merged:
         print(f"  merged firmware estimates into {merged} log rows")
     if cut:
