@@ -31,6 +31,9 @@ add_library(hil_warnings INTERFACE)
 target_compile_options(hil_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Werror -Wshadow -Wdouble-promotion -Wnon-virtual-dtor)
 
+# hil_scenario_header(): the MCU images' scenario header (cmake/).
+include(${PROJECT_SOURCE_DIR}/cmake/hil_scenario_header.cmake)
+
 add_subdirectory(common)
 add_subdirectory(firmware)
 # HIL_FUZZ (the fuzz preset: clang, libFuzzer): the libFuzzer harnesses of

@@ -1,7 +1,8 @@
 # tests/mcu_header/: the MCU images' scenario header. For each scenario,
 # hil-scenario-header writes it at build time into this test's binary
-# directory, and a test compiled against it compares MakeLawConfig and
-# MakePlantConfig with the loader's LawConfigFor / PlantConfigFor bit for bit
+# directory (hil_scenario_header(), as for the images), and a test compiled
+# against it compares MakeLawConfig and MakePlantConfig with the loader's
+# LawConfigFor / PlantConfigFor bit for bit
 # (one executable per scenario: every header defines the same names). The
 # paper's scenarios, and two more covering the PD law, the minimum-jerk
 # reference, linear_tanh, the saturating and linear g, a Z00 initial estimate
@@ -14,19 +15,12 @@ set(_scenarios
   ${CMAKE_CURRENT_SOURCE_DIR}/data/z00_variant.toml)
 foreach(_scenario ${_scenarios})
   get_filename_component(_name ${_scenario} NAME_WE)
-  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/${_name})
-  add_custom_command(
-    OUTPUT ${_dir}/sil_scenario.hpp
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${_dir}
-    COMMAND hil-scenario-header ${_scenario} ${_dir}/sil_scenario.hpp
-    DEPENDS hil-scenario-header ${_scenario}
-    COMMENT "Scenario header from ${_name}.toml"
-    VERBATIM)
   hil_add_gtest(scenario_header_${_name}_test
-    SOURCES generated_header_test.cpp ${_dir}/sil_scenario.hpp
+    SOURCES generated_header_test.cpp
     LABELS unit
     LIBS hil_plant_run hil_config)
-  target_include_directories(scenario_header_${_name}_test PRIVATE ${_dir})
+  hil_scenario_header(TARGET scenario_header_${_name} SCENARIO ${_scenario}
+                      DIR ${CMAKE_CURRENT_BINARY_DIR}/${_name} FOR scenario_header_${_name}_test)
   target_compile_definitions(scenario_header_${_name}_test PRIVATE
     HIL_SCENARIO_FILE="${_scenario}")
 endforeach()

@@ -30,13 +30,18 @@ add_library(hil_stm32_runtime OBJECT
   instruction_counter.cpp)
 target_link_libraries(hil_stm32_runtime PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
-# bxCAN driver and the control task's CanBus on it.
-add_library(hil_stm32_bxcan STATIC bxcan.cpp bxcan_bus.cpp board.cpp)
-target_link_libraries(hil_stm32_bxcan PUBLIC hil_firmware_app PRIVATE hil_warnings)
+# Board bring-up (clock enables, pin functions for CAN1 and USART1), used by
+# both drivers below.
+add_library(hil_stm32_board STATIC board.cpp)
+target_link_libraries(hil_stm32_board PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
-# USART driver (the SLCAN transport's serial line) and board bring-up.
-add_library(hil_stm32_usart STATIC usart.cpp usart_wait.cpp board.cpp)
-target_link_libraries(hil_stm32_usart PUBLIC hil_firmware_app PRIVATE hil_warnings)
+# bxCAN driver and the control task's CanBus on it.
+add_library(hil_stm32_bxcan STATIC bxcan.cpp bxcan_bus.cpp)
+target_link_libraries(hil_stm32_bxcan PUBLIC hil_firmware_app hil_stm32_board PRIVATE hil_warnings)
+
+# USART driver (the SLCAN transport's serial line).
+add_library(hil_stm32_usart STATIC usart.cpp usart_wait.cpp)
+target_link_libraries(hil_stm32_usart PUBLIC hil_firmware_app hil_stm32_board PRIVATE hil_warnings)
 
 # hil_stm32_image(NAME SOURCES... [LIBS...] [STACK_SIZE bytes])
 # An .elf image with the platform's linker script, a map file and the no-heap
