@@ -7,12 +7,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "common/control/spsd_controller.hpp"
 #include "common/fixed/fixed_scalar_math.hpp"
 #include "common/model/reference.hpp"
+#include "tests/support/case_name.hpp"
 
 namespace hil::fixed {
 namespace {
@@ -41,24 +43,46 @@ control::Saturation<double> Tanh(double bound) {
   return control::Saturation<double>{control::SaturationShape::kTanh, bound, 0.5};
 }
 
+// The paper's SP-SD tuning of one example: σ1 = tanh(5), σ2 = tanh(2), the
+// adaptive channels' tanh bounds and gains.
+struct SpsdGains {
+  double k1, k2;
+  double sigma_a[4], k_a[4];
+  double epsilon, beta;
+  model::RestoringShape g;
+};
+
+control::SpsdConfig<double> Spsd(const SpsdGains& gains) {
+  control::SpsdConfig<double> c{};
+  c.k1 = gains.k1;
+  c.k2 = gains.k2;
+  c.sigma1 = Tanh(5);
+  c.sigma2 = Tanh(2);
+  c.sigma_a = {Tanh(gains.sigma_a[0]), Tanh(gains.sigma_a[1]), Tanh(gains.sigma_a[2]),
+               Tanh(gains.sigma_a[3])};
+  c.k_a = Eigen::Vector4d(gains.k_a[0], gains.k_a[1], gains.k_a[2], gains.k_a[3]);
+  c.epsilon = gains.epsilon;
+  c.beta = gains.beta;
+  c.g = model::RestoringForce<double>{gains.g, 1.0};
+  return c;
+}
+
+model::ReferenceTrajectory<double> Sinusoid(double offset_rad, double w_rad_s) {
+  model::ReferenceTrajectory<double> ref{};
+  ref.shape = model::ReferenceShape::kSinusoid;
+  ref.offset_rad = offset_rad;
+  ref.amplitude_rad = 1.0;
+  ref.angular_frequency_rad_s = w_rad_s;
+  return ref;
+}
+
 Example Example1() {
   Example e{};
   e.name = "Example 1";
   e.plant = {13e-4, 17e-4, 0.478, 10.78e-4, 0.0, 9.5, false};
-  auto& c = e.config;
-  c.k1 = 75;
-  c.k2 = 0.1;
-  c.sigma1 = Tanh(5);
-  c.sigma2 = Tanh(2);
-  c.sigma_a = {Tanh(2), Tanh(2), Tanh(2), Tanh(0)};
-  c.k_a = Eigen::Vector4d(20, 15, 20, 0);
-  c.epsilon = 0.25;
-  c.beta = 10.78e-4;
-  c.g = model::RestoringForce<double>{model::RestoringShape::kNone, 1.0};
-  e.ref.shape = model::ReferenceShape::kSinusoid;
-  e.ref.offset_rad = kPi / 4;
-  e.ref.amplitude_rad = 1.0;
-  e.ref.angular_frequency_rad_s = kPi / 4;
+  e.config =
+      Spsd({75, 0.1, {2, 2, 2, 0}, {20, 15, 20, 0}, 0.25, 10.78e-4, model::RestoringShape::kNone});
+  e.ref = Sinusoid(kPi / 4, kPi / 4);
   e.dt_s = 1e-4;
   e.duration_s = 100.0;
   e.delta = [](double t) { return (t >= 30.0 && t < 70.0) ? 0.7 : 1.0; };
@@ -70,20 +94,8 @@ Example Example2() {
   e.name = "Example 2";
   const double m = 0.55, l = 0.3;
   e.plant = {m * l * l, 0.093, 0.01, 1.0, m * 9.81 * l, 12.0, true};
-  auto& c = e.config;
-  c.k1 = 15;
-  c.k2 = 5;
-  c.sigma1 = Tanh(5);
-  c.sigma2 = Tanh(2);
-  c.sigma_a = {Tanh(2), Tanh(2), Tanh(2), Tanh(2)};
-  c.k_a = Eigen::Vector4d(6.5, 10, 8, 5);
-  c.epsilon = 0.38;
-  c.beta = 1.0;
-  c.g = model::RestoringForce<double>{model::RestoringShape::kSine, 1.0};
-  e.ref.shape = model::ReferenceShape::kSinusoid;
-  e.ref.offset_rad = kPi / 2;
-  e.ref.amplitude_rad = 1.0;
-  e.ref.angular_frequency_rad_s = 2 * kPi / 3;
+  e.config = Spsd({15, 5, {2, 2, 2, 2}, {6.5, 10, 8, 5}, 0.38, 1.0, model::RestoringShape::kSine});
+  e.ref = Sinusoid(kPi / 2, 2 * kPi / 3);
   e.dt_s = 1e-3;
   e.duration_s = 60.0;
   e.delta = [](double t) {
@@ -161,8 +173,20 @@ void Report(const char* ex, const char* type, Result& r, const Result& ref) {
       r.max_diff_vs_double, r.peak_u, 100.0 * r.saturated_share);
 }
 
+struct ClosedLoopCase {
+  const char* name;
+  Example (*make)();
+  double double_rms_bound;  // RMS x̄ after 5 s of the double controller [rad]
+};
+
+// The case by its name in failure messages.
+void PrintTo(const ClosedLoopCase& c, std::ostream* os) { *os << c.name; }
+
+class FixedClosedLoopTest : public ::testing::TestWithParam<ClosedLoopCase> {};
+
 // Runs the example with each controller scalar and compares with double.
-void ExpectFixedTracksLikeDouble(const Example& e, double double_rms_bound) {
+TEST_P(FixedClosedLoopTest, FixedControllerTracksLikeDouble) {
+  const Example e = GetParam().make();
   Result d = RunLoop<double>(e);
   Result f = RunLoop<float>(e);
   Result q32 = RunLoop<Q32>(e);
@@ -171,20 +195,17 @@ void ExpectFixedTracksLikeDouble(const Example& e, double double_rms_bound) {
   Report(e.name, "float", f, d);
   Report(e.name, "Q32", q32, d);
   Report(e.name, "Q16", q16, d);
-  EXPECT_LT(d.rms_after_5s, double_rms_bound);
+  EXPECT_LT(d.rms_after_5s, GetParam().double_rms_bound);
   EXPECT_LE(q32.rms_after_5s, 2.0 * d.rms_after_5s);
   EXPECT_EQ(q32.saturated_share, 0.0);
   EXPECT_LE(q32.peak_u, e.plant.torque_limit);
   EXPECT_LE(q32.max_diff_vs_double, 1e-6);
 }
 
-TEST(FixedClosedLoopTest, Example1FixedControllerTracksLikeDouble) {
-  ExpectFixedTracksLikeDouble(Example1(), 2e-4);
-}
-
-TEST(FixedClosedLoopTest, Example2FixedControllerTracksLikeDouble) {
-  ExpectFixedTracksLikeDouble(Example2(), 1e-2);
-}
+INSTANTIATE_TEST_SUITE_P(Paper, FixedClosedLoopTest,
+                         ::testing::Values(ClosedLoopCase{"Example1", Example1, 2e-4},
+                                           ClosedLoopCase{"Example2", Example2, 1e-2}),
+                         hil::testing::CaseName());
 
 }  // namespace
 }  // namespace hil::fixed

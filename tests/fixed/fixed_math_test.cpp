@@ -7,8 +7,11 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <ostream>
+#include <string>
 
 #include "common/fixed/fixed_scalar_math.hpp"
+#include "tests/support/case_name.hpp"
 
 namespace hil::fixed {
 namespace {
@@ -69,28 +72,45 @@ TEST(FixedTanhTest, IsOddAndMonotone) {
   }
 }
 
-TEST(FixedSinCosTest, Q16ErrorOverTheWholeRange) {
-  const auto s = [](Q16 x) { return Sin(x); };
-  const auto c = [](Q16 x) { return Cos(x); };
-  const auto rs = [](double x) { return std::sin(x); };
-  const auto rc = [](double x) { return std::cos(x); };
-  // Dense near the origin, sparse out to the format's limit (range reduction).
-  EXPECT_LE(MaxError<Q16>(s, rs, -20.0, 20.0, 1.1e-4), HalfLsb<Q16>() + kSinCoreError);
-  EXPECT_LE(MaxError<Q16>(c, rc, -20.0, 20.0, 1.1e-4), HalfLsb<Q16>() + kSinCoreError);
-  EXPECT_LE(MaxError<Q16>(s, rs, -32767.0, 32767.0, 0.37), HalfLsb<Q16>() + kSinCoreError);
-  EXPECT_LE(MaxError<Q16>(c, rc, -32767.0, 32767.0, 0.37), HalfLsb<Q16>() + kSinCoreError);
+// Largest |sin or cos in Q − libm| over [lo, hi] in steps of `step`.
+template <typename Q, bool kCosine>
+double SinCosError(double lo, double hi, double step) {
+  const auto f = [](Q x) { return kCosine ? Cos(x) : Sin(x); };
+  const auto r = [](double x) { return kCosine ? std::cos(x) : std::sin(x); };
+  return MaxError<Q>(f, r, lo, hi, step);
 }
 
-TEST(FixedSinCosTest, Q32ErrorOverAWideRange) {
-  const auto s = [](Q32 x) { return Sin(x); };
-  const auto c = [](Q32 x) { return Cos(x); };
-  const auto rs = [](double x) { return std::sin(x); };
-  const auto rc = [](double x) { return std::cos(x); };
-  EXPECT_LE(MaxError<Q32>(s, rs, -10.0, 10.0, 1.7e-5), HalfLsb<Q32>() + kSinCoreError);
-  EXPECT_LE(MaxError<Q32>(c, rc, -10.0, 10.0, 1.7e-5), HalfLsb<Q32>() + kSinCoreError);
-  // Large arguments: libm at the represented value is still the reference.
-  EXPECT_LE(MaxError<Q32>(s, rs, -1e6, 1e6, 97.3), HalfLsb<Q32>() + kSinCoreError);
+struct SinCosCase {
+  const char* name;
+  double (*max_error)(double lo, double hi, double step);
+  double lo, hi, step;
+  double half_lsb;  // of the format's output
+};
+
+// The case by its name in failure messages.
+void PrintTo(const SinCosCase& c, std::ostream* os) { *os << c.name; }
+
+class FixedSinCosError : public ::testing::TestWithParam<SinCosCase> {};
+
+TEST_P(FixedSinCosError, IsBelowHalfLsbPlusCoreBound) {
+  const SinCosCase& c = GetParam();
+  EXPECT_LE(c.max_error(c.lo, c.hi, c.step), c.half_lsb + kSinCoreError);
 }
+
+// Q16: dense near the origin, sparse out to the format's limit (range
+// reduction). Q32: a wide range, and large arguments where libm at the
+// represented value is still the reference.
+INSTANTIATE_TEST_SUITE_P(
+    Ranges, FixedSinCosError,
+    ::testing::Values(
+        SinCosCase{"Q16Sin", SinCosError<Q16, false>, -20.0, 20.0, 1.1e-4, HalfLsb<Q16>()},
+        SinCosCase{"Q16Cos", SinCosError<Q16, true>, -20.0, 20.0, 1.1e-4, HalfLsb<Q16>()},
+        SinCosCase{"Q16SinWhole", SinCosError<Q16, false>, -32767.0, 32767.0, 0.37, HalfLsb<Q16>()},
+        SinCosCase{"Q16CosWhole", SinCosError<Q16, true>, -32767.0, 32767.0, 0.37, HalfLsb<Q16>()},
+        SinCosCase{"Q32Sin", SinCosError<Q32, false>, -10.0, 10.0, 1.7e-5, HalfLsb<Q32>()},
+        SinCosCase{"Q32Cos", SinCosError<Q32, true>, -10.0, 10.0, 1.7e-5, HalfLsb<Q32>()},
+        SinCosCase{"Q32SinLarge", SinCosError<Q32, false>, -1e6, 1e6, 97.3, HalfLsb<Q32>()}),
+    hil::testing::CaseName());
 
 TEST(FixedSinCosTest, ExactAtQuadrantPoints) {
   EXPECT_EQ(Sin(Q16()), Q16());
@@ -195,12 +215,10 @@ TEST(ToScaled, FloatGivesTheDoubleRoutesIntegerEverywhere) {
   EXPECT_EQ(math::ToScaled<float>(0.5F, 1, kI32Min, kI32Max), 1);
   EXPECT_EQ(math::ToScaled<float>(-0.5F, 1, kI32Min, kI32Max), -1);
   EXPECT_EQ(math::ToScaled<float>(2.5F, 1, kI32Min, kI32Max), 3);
-  EXPECT_EQ(math::ToScaled<float>(std::numeric_limits<float>::quiet_NaN(), 1000000, kI32Min,
-                                  kI32Max),
-            0);
-  EXPECT_EQ(math::ToScaled<float>(std::numeric_limits<float>::infinity(), 1000000, kI32Min,
-                                  kI32Max),
-            0);
+  EXPECT_EQ(
+      math::ToScaled<float>(std::numeric_limits<float>::quiet_NaN(), 1000000, kI32Min, kI32Max), 0);
+  EXPECT_EQ(
+      math::ToScaled<float>(std::numeric_limits<float>::infinity(), 1000000, kI32Min, kI32Max), 0);
   EXPECT_EQ(math::ToScaled<float>(3000.0F, 1000000, kI32Min, kI32Max), kI32Max);
   EXPECT_EQ(math::ToScaled<float>(-3000.0F, 1000000, kI32Min, kI32Max), kI32Min);
   EXPECT_GT(checked, 1000000);
@@ -217,7 +235,7 @@ TEST(ToScaled, Q16GivesTheDoubleRoutesInteger) {
       mismatches += a != d ? 1 : 0;
     }
   }
-  EXPECT_EQ(math::ToScaled<Q16>(Q16::FromRaw(1), 32768, kI32Min, kI32Max), 1);    // 0.5: away
+  EXPECT_EQ(math::ToScaled<Q16>(Q16::FromRaw(1), 32768, kI32Min, kI32Max), 1);  // 0.5: away
   EXPECT_EQ(math::ToScaled<Q16>(Q16::FromRaw(-1), 32768, kI32Min, kI32Max), -1);
   EXPECT_EQ(mismatches, 0);
 }

@@ -7,6 +7,13 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tests/support/case_name.hpp"
 
 namespace hil::model {
 namespace {
@@ -25,78 +32,129 @@ ScheduleError Check(const FaultSchedule& s, std::size_t* index = nullptr) {
   return s.Validate(index);
 }
 
-TEST(FaultSchedule, AcceptsPaperSchedules) {
-  EXPECT_EQ(Check(Example1Schedule()), ScheduleError::kOk);
-  FaultSchedule e2;
-  ASSERT_TRUE(e2.Add(0.0, 1.0) && e2.Add(10.0, 0.5) && e2.Add(30.0, 0.8) && e2.Add(40.0, 1.0));
-  e2.set_delta_min(0.5);
-  e2.set_min_dwell_s(1.0);
-  EXPECT_EQ(Check(e2), ScheduleError::kOk);
-  EXPECT_EQ(Check(FaultSchedule::Healthy()), ScheduleError::kOk);
-}
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-TEST(FaultSchedule, RejectsEmptySchedule) {
-  EXPECT_EQ(Check(FaultSchedule{}), ScheduleError::kEmpty);
-}
+// A schedule written out: its segments (t [s], Δ) and the bounds that are set
+// (unset ones keep FaultSchedule's defaults), and what Validate() says of it.
+struct ScheduleCase {
+  const char* name;
+  std::vector<std::pair<double, double>> segments;
+  std::optional<double> delta_min, min_dwell_s, max_jump;
+  ScheduleError error = ScheduleError::kOk;
+  std::optional<std::size_t> index = std::nullopt;  // the segment Validate() names
+};
 
-TEST(FaultSchedule, RejectsFirstSegmentNotAtZero) {
+FaultSchedule Make(const ScheduleCase& c) {
   FaultSchedule s;
-  ASSERT_TRUE(s.Add(0.5, 1.0));
+  for (const auto& [t_s, delta] : c.segments) EXPECT_TRUE(s.Add(t_s, delta)) << t_s;
+  if (c.delta_min) s.set_delta_min(*c.delta_min);
+  if (c.min_dwell_s) s.set_min_dwell_s(*c.min_dwell_s);
+  if (c.max_jump) s.set_max_jump(*c.max_jump);
+  return s;
+}
+
+// The case by its name in failure messages.
+void PrintTo(const ScheduleCase& c, std::ostream* os) { *os << c.name; }
+
+class FaultScheduleValidate : public ::testing::TestWithParam<ScheduleCase> {};
+
+TEST_P(FaultScheduleValidate, ReportsTheErrorAndItsSegment) {
+  const ScheduleCase& c = GetParam();
   std::size_t i = 99;
-  EXPECT_EQ(Check(s, &i), ScheduleError::kFirstNotAtZero);
-  EXPECT_EQ(i, 0U);
+  EXPECT_EQ(Check(Make(c), &i), c.error);
+  if (c.index) {
+    EXPECT_EQ(i, *c.index);
+  }
 }
 
-TEST(FaultSchedule, RejectsNonIncreasingTimes) {
-  FaultSchedule equal;
-  ASSERT_TRUE(equal.Add(0.0, 1.0) && equal.Add(5.0, 0.9) && equal.Add(5.0, 0.8));
-  equal.set_delta_min(0.5);
-  std::size_t i = 0;
-  EXPECT_EQ(Check(equal, &i), ScheduleError::kTimesNotIncreasing);
-  EXPECT_EQ(i, 2U);
-  FaultSchedule back;
-  ASSERT_TRUE(back.Add(0.0, 1.0) && back.Add(5.0, 0.9) && back.Add(3.0, 0.8));
-  back.set_delta_min(0.5);
-  EXPECT_EQ(Check(back, &i), ScheduleError::kTimesNotIncreasing);
-  EXPECT_EQ(i, 2U);
-}
+const std::vector<std::pair<double, double>> kExample1{{0.0, 1.0}, {30.0, 0.7}, {70.0, 1.0}};
+const std::vector<std::pair<double, double>> kDwell{{0.0, 1.0}, {2.0, 0.8}, {2.5, 1.0}};
+const std::vector<std::pair<double, double>> kJump{{0.0, 1.0}, {10.0, 0.8}, {20.0, 0.5}};
 
-TEST(FaultSchedule, RejectsDwellShorterThanMinimum) {
-  FaultSchedule s;
-  ASSERT_TRUE(s.Add(0.0, 1.0) && s.Add(2.0, 0.8) && s.Add(2.5, 1.0));
-  s.set_delta_min(0.8);
-  s.set_min_dwell_s(1.0);
-  std::size_t i = 0;
-  EXPECT_EQ(Check(s, &i), ScheduleError::kDwellTooShort);
-  EXPECT_EQ(i, 2U);
-  s.set_min_dwell_s(0.5);  // exactly the dwell: allowed
+// Accepted: the paper's schedules, and each bound met exactly.
+INSTANTIATE_TEST_SUITE_P(
+    Accepts, FaultScheduleValidate,
+    ::testing::Values(
+        ScheduleCase{"Example1", kExample1, 0.7, 1.0, {}},
+        ScheduleCase{"Example2", {{0.0, 1.0}, {10.0, 0.5}, {30.0, 0.8}, {40.0, 1.0}}, 0.5, 1.0, {}},
+        ScheduleCase{"DwellExactlyTheMinimum", kDwell, 0.8, 0.5, {}},
+        ScheduleCase{"ValueAtDeltaMin", {{0.0, 0.7}}, 0.7, {}, {}},
+        ScheduleCase{"JumpWithinBound", kJump, 0.5, {}, 0.3 + 1e-12}),
+    hil::testing::CaseName());
+
+// Refused, one error each: the error code and the segment it names.
+INSTANTIATE_TEST_SUITE_P(
+    Rejects, FaultScheduleValidate,
+    ::testing::Values(
+        ScheduleCase{"Empty", {}, {}, {}, {}, ScheduleError::kEmpty},
+        ScheduleCase{
+            "FirstSegmentNotAtZero", {{0.5, 1.0}}, {}, {}, {}, ScheduleError::kFirstNotAtZero, 0},
+        ScheduleCase{"EqualTimes",
+                     {{0.0, 1.0}, {5.0, 0.9}, {5.0, 0.8}},
+                     0.5,
+                     {},
+                     {},
+                     ScheduleError::kTimesNotIncreasing,
+                     2},
+        ScheduleCase{"TimeGoingBack",
+                     {{0.0, 1.0}, {5.0, 0.9}, {3.0, 0.8}},
+                     0.5,
+                     {},
+                     {},
+                     ScheduleError::kTimesNotIncreasing,
+                     2},
+        ScheduleCase{
+            "DwellShorterThanMinimum", kDwell, 0.8, 1.0, {}, ScheduleError::kDwellTooShort, 2},
+        ScheduleCase{"ValueBelowDeltaMin",
+                     {{0.0, 1.0}, {10.0, 0.6}},
+                     0.7,
+                     {},
+                     {},
+                     ScheduleError::kValueOutOfRange,
+                     1},
+        ScheduleCase{"ValueAboveOne",
+                     {{0.0, 1.0}, {10.0, 1.0001}},
+                     0.7,
+                     {},
+                     {},
+                     ScheduleError::kValueOutOfRange,
+                     1},
+        ScheduleCase{"ValueZero",
+                     {{0.0, 1.0}, {10.0, 0.0}},
+                     0.7,
+                     {},
+                     {},
+                     ScheduleError::kValueOutOfRange,
+                     1},
+        ScheduleCase{"ValueNegative",
+                     {{0.0, 1.0}, {10.0, -1.0}},
+                     0.7,
+                     {},
+                     {},
+                     ScheduleError::kValueOutOfRange,
+                     1},
+        ScheduleCase{"ValueNaN",
+                     {{0.0, 1.0}, {10.0, kNaN}},
+                     0.7,
+                     {},
+                     {},
+                     ScheduleError::kValueOutOfRange,
+                     1},
+        ScheduleCase{"DeltaMinZero", kExample1, 0.0, 1.0, {}, ScheduleError::kDeltaMinOutOfRange},
+        ScheduleCase{
+            "DeltaMinNegative", kExample1, -0.2, 1.0, {}, ScheduleError::kDeltaMinOutOfRange},
+        ScheduleCase{
+            "DeltaMinAboveOne", kExample1, 1.5, 1.0, {}, ScheduleError::kDeltaMinOutOfRange},
+        ScheduleCase{"DeltaMinNaN", kExample1, kNaN, 1.0, {}, ScheduleError::kDeltaMinOutOfRange},
+        // 1 -> 0.8 is within 0.25, 0.8 -> 0.5 is not.
+        ScheduleCase{"JumpLargerThanBound", kJump, 0.5, {}, 0.25, ScheduleError::kJumpTooLarge, 2}),
+    hil::testing::CaseName());
+
+TEST(FaultSchedule, AcceptsTheHealthySchedule) {
+  FaultSchedule s = FaultSchedule::Healthy();
   EXPECT_EQ(Check(s), ScheduleError::kOk);
-}
-
-TEST(FaultSchedule, RejectsValueOutsideDeltaMinToOne) {
-  for (double bad : {0.6, 1.0001, 0.0, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
-    FaultSchedule s;
-    ASSERT_TRUE(s.Add(0.0, 1.0) && s.Add(10.0, bad));
-    s.set_delta_min(0.7);
-    std::size_t i = 0;
-    EXPECT_EQ(Check(s, &i), ScheduleError::kValueOutOfRange) << bad;
-    EXPECT_EQ(i, 1U);
-  }
-  FaultSchedule edge;  // δ_m itself is allowed
-  ASSERT_TRUE(edge.Add(0.0, 0.7));
-  edge.set_delta_min(0.7);
-  EXPECT_EQ(Check(edge), ScheduleError::kOk);
-}
-
-TEST(FaultSchedule, RejectsDeltaMinOutsideZeroToOne) {
-  for (double bad : {0.0, -0.2, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
-    FaultSchedule s = Example1Schedule();
-    s.set_delta_min(bad);
-    EXPECT_EQ(Check(s), ScheduleError::kDeltaMinOutOfRange) << bad;
-  }
-  FaultSchedule one = FaultSchedule::Healthy();
-  one.set_delta_min(1.0);
-  EXPECT_EQ(Check(one), ScheduleError::kOk);
+  s.set_delta_min(1.0);  // δ_m = 1 itself is allowed
+  EXPECT_EQ(Check(s), ScheduleError::kOk);
 }
 
 TEST(FaultSchedule, RejectsMoreSegmentsThanCapacity) {
@@ -108,18 +166,6 @@ TEST(FaultSchedule, RejectsMoreSegmentsThanCapacity) {
   EXPECT_FALSE(s.Add(100.0, 1.0));
   EXPECT_EQ(s.size(), FaultSchedule::kMaxSegments);
   EXPECT_EQ(Check(s), ScheduleError::kTooManySegments);
-}
-
-TEST(FaultSchedule, RejectsJumpLargerThanBound) {
-  FaultSchedule s;
-  ASSERT_TRUE(s.Add(0.0, 1.0) && s.Add(10.0, 0.8) && s.Add(20.0, 0.5));
-  s.set_delta_min(0.5);
-  s.set_max_jump(0.25);
-  std::size_t i = 0;
-  EXPECT_EQ(Check(s, &i), ScheduleError::kJumpTooLarge);
-  EXPECT_EQ(i, 2U);  // 1 → 0.8 is fine, 0.8 → 0.5 is not
-  s.set_max_jump(0.3 + 1e-12);
-  EXPECT_EQ(Check(s), ScheduleError::kOk);
 }
 
 TEST(FaultSchedule, EveryErrorHasAMessage) {

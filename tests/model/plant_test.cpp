@@ -35,6 +35,15 @@ double Err(const PlantState& a, const PlantState& b) {
   return std::hypot(a.position_rad - b.position_rad, a.velocity_rad_s - b.velocity_rad_s);
 }
 
+// Example 1's plant from rest with tau_Nm held over `periods` periods of 1 ms,
+// integrated as the emulator does (RK4 steps of at most 0.25 ms).
+PlantState HeldFromRest(double tau_Nm, int periods) {
+  const PlantParams p = hil::testing::Example1Plant();
+  PlantState s{0, 0};
+  for (int k = 0; k < periods; ++k) s = IntegrateSegment(p, s, tau_Nm, 1e-3, 2.5e-4);
+  return s;
+}
+
 TEST(Rk4, MatchesClosedFormAndConvergesWithFourthOrder) {
   const PlantParams p = Oscillator();
   const double t = 2.0, tau = 1.0;
@@ -172,9 +181,7 @@ TEST(PlantEmulator, HoldsCommandOverPeriodsUntilNextOne) {
     EXPECT_EQ(r.u_Nm, 1.5);
     EXPECT_EQ(r.tau_Nm, 1.5);
   }
-  const PlantParams p = hil::testing::Example1Plant();
-  PlantState s{0, 0};
-  for (int k = 0; k < 7; ++k) s = IntegrateSegment(p, s, 1.5, 1e-3, 2.5e-4);
+  const PlantState s = HeldFromRest(1.5, 7);
   EXPECT_EQ(plant.state().position_rad, s.position_rad);
   EXPECT_EQ(plant.state().velocity_rad_s, s.velocity_rad_s);
   EXPECT_EQ(plant.step(), 7U);
@@ -211,10 +218,7 @@ TEST(PlantEmulator, OverrideReplacesScheduleUntilCleared) {
     EXPECT_EQ(r.delta, 0.5);
     EXPECT_DOUBLE_EQ(r.tau_Nm, 2.0);
   }
-  const PlantParams p = hil::testing::Example1Plant();
-  PlantState s{0, 0};
-  for (int k = 0; k < 4; ++k) s = IntegrateSegment(p, s, 2.0, 1e-3, 2.5e-4);
-  EXPECT_EQ(plant.state().velocity_rad_s, s.velocity_rad_s);
+  EXPECT_EQ(plant.state().velocity_rad_s, HeldFromRest(2.0, 4).velocity_rad_s);
 
   plant.ClearDeltaOverride();
   EXPECT_FALSE(plant.delta_override_active());
