@@ -5,24 +5,19 @@ this environment holds is refused with its reason and exit 2.
 
   demo_test.py --root SOURCE_DIR [--duration S]
 """
-import argparse
 import os
 import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from support import check, parser  # noqa: E402
+
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
-def check(cond, msg):
-    print(("ok: " if cond else "FAIL: ") + msg, flush=True)
-    if not cond:
-        sys.exit(1)
-
-
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--root", required=True)
+    ap = parser()
     ap.add_argument("--duration", default="8")
     a = ap.parse_args()
     demo = os.path.join(a.root, "tools", "demo")

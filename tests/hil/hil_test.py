@@ -15,7 +15,6 @@ Linux where the host kernel has no CAN). Each subcommand is one CTest test:
                                are counted and never applied
 Exit: 0 pass, 1 fail (message says what), 77 skip.
 """
-import argparse
 import csv
 import json
 import os
@@ -25,6 +24,10 @@ import subprocess
 import sys
 import tempfile
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import support  # noqa: E402
+from support import check, fail  # noqa: E402,F401  (link_faults_test uses H.check)
 
 ARGS = None
 
@@ -36,17 +39,6 @@ def report(line):
     path = os.path.join(os.path.dirname(os.path.abspath(ARGS.bin)), "hil_test_report.txt")
     with open(path, "a") as f:
         f.write(f"[{ARGS.cmd} {os.path.basename(ARGS.scenario)}] {line}\n")
-
-
-def fail(msg):
-    report(f"FAIL: {msg}")
-    sys.exit(1)
-
-
-def check(cond, msg):
-    if not cond:
-        fail(msg)
-    print(f"ok: {msg}", flush=True)
 
 
 def tool(name):
@@ -587,9 +579,7 @@ def cmd_record(a):
 
 def main():
     global ARGS
-    p = argparse.ArgumentParser()
-    p.add_argument("--bin", required=True)
-    p.add_argument("--root", required=True)
+    p = support.parser(bin_dir=True)
     sub = p.add_subparsers(dest="cmd", required=True)
     for name in ("lockstep", "realtime", "faults", "record"):
         s = sub.add_parser(name)
@@ -608,6 +598,7 @@ def main():
                        help="realtime --z00: latency compensation (measured L) on, off, or on "
                        "only when the round trip's p99 is above the design check's edge")
     ARGS = p.parse_args()
+    support.set_report(report)
     {"lockstep": cmd_lockstep, "realtime": cmd_realtime, "faults": cmd_faults,
      "record": cmd_record}[ARGS.cmd](ARGS)
 

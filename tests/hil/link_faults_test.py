@@ -17,7 +17,6 @@
                                  divergence), forged RunControl stops (ignored)
 Exit: 0 pass, 1 fail, 77 skip.
 """
-import argparse
 import json
 import os
 import re
@@ -362,9 +361,7 @@ def cmd_flood(a):
 
 
 def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("--bin", required=True)
-    p.add_argument("--root", required=True)
+    p = H.support.parser(bin_dir=True)
     sub = p.add_subparsers(dest="cmd", required=True)
     for name in ("loss", "kill", "outage", "flood"):
         s = sub.add_parser(name)
@@ -374,6 +371,7 @@ def main():
         s.add_argument("duration", type=float)
     a = p.parse_args()
     H.ARGS = a
+    H.support.set_report(report)
     {"loss": cmd_loss, "kill": cmd_kill, "outage": cmd_outage, "flood": cmd_flood}[a.cmd](a)
 
 

@@ -16,7 +16,6 @@ changing when the firmware dies.
   records_test.py --bin BIN --root SRC {kill|signal} {lockstep|realtime} SCENARIO
 Exit: 0 pass, 1 fail (message says what).
 """
-import argparse
 import json
 import os
 import signal
@@ -25,19 +24,11 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from support import check, fail, parser  # noqa: E402
+
 A = None
 MAX_LOST_S = 0.100  # rows at risk when a process dies
-
-
-def fail(msg):
-    print(f"FAIL: {msg}", flush=True)
-    sys.exit(1)
-
-
-def check(cond, msg):
-    if not cond:
-        fail(msg)
-    print(f"ok: {msg}", flush=True)
 
 
 def start(out, mode, duration=30, fw_extra=()):
@@ -206,9 +197,7 @@ def signal_case(mode):
 
 def main():
     global A
-    p = argparse.ArgumentParser()
-    p.add_argument("--bin", required=True)
-    p.add_argument("--root", required=True)
+    p = parser(bin_dir=True)
     p.add_argument("cmd", choices=["kill", "signal"])
     p.add_argument("mode", choices=["lockstep", "realtime"])
     p.add_argument("scenario")

@@ -18,11 +18,13 @@ one line per image and figure (min / mean / max). Checks:
                         SCALAR.task_period (e.g. float.control_step=1600).
 Exit 1 when an image fails or a check does not hold.
 """
-import argparse
 import os
 import re
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "hil"))
+import support  # noqa: E402
 
 COST = re.compile(r"^cost (\w+) scalar=\S+ instructions min=(\d+) mean=(\d+) max=(\d+) steps=(\d+)$")
 
@@ -41,20 +43,15 @@ def measure(root, image, duration):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--root", required=True)
+    ap = support.parser()
     ap.add_argument("--build", required=True)
     ap.add_argument("--duration", type=float, default=0.5)
     ap.add_argument("--fixed-below-float", action="store_true")
     ap.add_argument("--max", action="append", default=[], metavar="FIGURE=N")
     a = ap.parse_args()
     images = os.path.join(a.build, "firmware/platform/stm32/images")
-    failures = 0
-
-    def check(ok, what):
-        nonlocal failures
-        print(("ok   " if ok else "FAIL ") + what)
-        failures += 0 if ok else 1
+    tally = support.Tally()
+    check = tally.check
 
     costs = {}
     for scalar in ("float", "fixed"):
@@ -84,8 +81,9 @@ def main():
         value = costs.get(scalar, {}).get(figure, {}).get("mean")
         check(value is not None and value <= int(limit),
               f"{name} mean {value} <= {limit} instructions")
+    failures = len(tally.failures)
     print(f"{'FAILED' if failures else 'passed'}: {failures} check(s) failed")
-    return 1 if failures else 0
+    return tally.exit_status()
 
 
 if __name__ == "__main__":

@@ -24,7 +24,6 @@ logged x and ẋ and the Command's U the wire integer of the logged u. Prints
 the PIL lockstep throughput (periods per second of wall time, from candump's
 time stamps of the first and last State).
 """
-import argparse
 import csv
 import json
 import os
@@ -32,14 +31,11 @@ import subprocess
 import sys
 import tempfile
 
-failures = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "hil"))
+import support  # noqa: E402
 
-
-def check(ok, what):
-    global failures
-    print(("ok   " if ok else "FAIL ") + what)
-    if not ok:
-        failures += 1
+TALLY = support.Tally()
+check = TALLY.check
 
 
 def plant_columns(path):
@@ -109,8 +105,7 @@ def compare_candump(root, pil):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--root", required=True)
+    ap = support.parser()
     ap.add_argument("--scalar", choices=("fixed", "float"), required=True)
     ap.add_argument("--duration", type=float, required=True)
     ap.add_argument("--scenario", default="scenarios/paper/example2_spsd.toml")
@@ -212,8 +207,9 @@ def bridge_label(pil_dir):
 
 def summary():
     """Prints the verdict of the checks so far; the exit status."""
+    failures = len(TALLY.failures)
     print(f"{'FAILED' if failures else 'passed'}: {failures} check(s) failed")
-    return 1 if failures else 0
+    return TALLY.exit_status()
 
 
 if __name__ == "__main__":

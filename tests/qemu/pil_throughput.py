@@ -17,7 +17,6 @@ Prints the bridge, the image's wait and the load average beside the figures.
 Checks: both runs exit 0, the same number of periods, and (fixed) the two
 log.csv identical in the plant's columns.
 """
-import argparse
 import json
 import os
 import subprocess
@@ -30,8 +29,7 @@ from pil_test import check, plant_columns  # noqa: E402
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--root", required=True)
+    ap = pil_test.support.parser()
     ap.add_argument("--scalar", choices=("fixed", "float"), default="fixed")
     ap.add_argument("--duration", type=float, default=1.0)
     ap.add_argument("--scenario", default="scenarios/paper/example2_spsd.toml")
@@ -58,7 +56,7 @@ def main():
                 codes[k] = v
         check(codes.get("vcan_plant") == "0" and codes.get("vcan_firmware") == "0",
               f"vcan lockstep run in the same boot exits 0 ({codes})")
-        if pil_test.failures:
+        if pil_test.TALLY.failures:
             print(r.stdout[-3000:])
             return 1
         with open(os.path.join(out, "metrics.json")) as f:

@@ -18,13 +18,11 @@ import subprocess
 import sys
 import tempfile
 
-failures = []
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "hil"))
+import support  # noqa: E402
 
-
-def check(ok, what):
-    print(("ok: " if ok else "FAIL: ") + what)
-    if not ok:
-        failures.append(what)
+TALLY = support.Tally()
+check, failures = TALLY.check, TALLY.failures
 
 
 def spec(base, controllers, *axes):
