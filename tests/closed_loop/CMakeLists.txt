@@ -1,4 +1,4 @@
-# tests/closed_loop/ (slow): issue 2's acceptance on the paper's scenarios,
+# tests/closed_loop/ (slow): the closed loop's acceptance on the paper's scenarios,
 # the sampled-data findings, the trajectories against tests/data/reference/,
 # and the Lyapunov check of eqs. (10)–(12).
 

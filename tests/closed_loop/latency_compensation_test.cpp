@@ -1,7 +1,7 @@
-// Issue 9's hil-sim acceptance for latency compensation (in-process, hil-sim's
+// hil-sim's acceptance of latency compensation (in-process, hil-sim's
 // engine): Example 2 SP-SD at 1 kHz keeps its RMS x̄ after 5 s within 2× the
 // zero-latency figure up to 0.9 ms of latency with the compensation matched
-// to the latency, in double and float; without it the edge is where it was
+// to the latency, in double and float; without it the sampled-data edge holds
 // (0.6 ms holds, 0.7 ms saturates), and turning compensation off is exactly
 // the scenario as loaded (the law unchanged to the bit).
 #include <gtest/gtest.h>

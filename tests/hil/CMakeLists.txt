@@ -11,7 +11,7 @@ add_test(NAME hil_lockstep_example2_z00_bit_identical_to_sim
          COMMAND /usr/bin/python3 ${_hil} lockstep ${_paper}/example2_z00.toml 60)
 add_test(NAME hil_lockstep_example1_first_35s_bit_identical_to_sim
          COMMAND /usr/bin/python3 ${_hil} lockstep ${_paper}/example1.toml 35)
-# Issue 9's acceptance, event-triggered at 1 kHz, 60 s each: SP-SD with latency
+# The real-time acceptance, event-triggered at 1 kHz, 60 s each: SP-SD with latency
 # compensation on (the firmware's measured L) and Z00 in the same conditions, against a
 # minimal paced vcan round trip of this boot (before and after). One retry only when the
 # host starved the VM during the attempt (the plant's own timer wake p99 above a period).
@@ -57,7 +57,7 @@ add_test(NAME hil_bus_record_stalled_or_killed_recorder
          COMMAND /usr/bin/python3 ${_hil} record ${_paper}/example2_spsd.toml 10)
 set_tests_properties(hil_bus_record_stalled_or_killed_recorder PROPERTIES LABELS vcan
                      TIMEOUT 600)
-# Link faults (issue 10): the seeded fault stage in lockstep (bit-identical to
+# Link faults: the seeded fault stage in lockstep (bit-identical to
 # hil-sim, 10 % loss), kill -9 of the firmware (the plant's supervision), a
 # 100 ms outage in real time, floods on unrelated and on the protocol's ids.
 set(_faults ${CMAKE_CURRENT_SOURCE_DIR}/link_faults_test.py --bin ${PROJECT_BINARY_DIR}/bin
@@ -76,13 +76,10 @@ set_tests_properties(
   hil_faults_firmware_killed_plant_torque_off_within_n
   hil_faults_realtime_outage_100ms_safe_and_recovers
   PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)
-# The flood acceptance (issue 10): each flood paced at what a 1 Mbit/s CAN
-# bus carries (8 frames per ms at most; 1.3-3.4 k frames/s reached under
-# UML), not cangen -g 0, which starved User-Mode Linux's single CPU. 80-460 s
-# under UML here (idle vs loaded). Of 7 runs here: the last 3 passed in a row
-# (after the pre-start State fix in ControlTask; the last 2 also with the
-# forged stops from one raw socket); earlier, one run found that bug and one
-# counted 12 of 16 forged stops sent by one cansend each.
+# The flood acceptance: each flood paced at what a 1 Mbit/s CAN bus carries
+# (8 frames per ms at most; 1.3-3.4 k frames/s reached under UML), not
+# cangen -g 0, which starves User-Mode Linux's single CPU; the forged stops
+# go out from one raw socket. 80-460 s under UML (idle vs loaded).
 set_tests_properties(hil_faults_floods_never_diverge_silently
                      PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)
 # Crash-safe records (docs/records.md): kill -9 of either process, lockstep and

@@ -8,8 +8,9 @@ Linux where the host kernel has no CAN). Each subcommand is one CTest test:
                                log bit-identical to hil-sim's; candump's
                                record decodes to the plant's states/commands
   realtime SCENARIO DURATION   event-triggered real time against a minimal paced
-    [--z00 Z00] [--out DIR]    vcan round trip of the same boot; with --z00, issue 9's
-                               acceptance (tools/realtime-report gates, no skip)
+    [--z00 Z00] [--out DIR]    vcan round trip of the same boot; with --z00, the
+                               real-time acceptance (tools/realtime-report gates,
+                               no skip)
   faults SCENARIO              cansend of FaultInject changes Δ live; frames
                                with a wrong CRC, counter, length or unknown id
                                are counted and never applied
@@ -350,7 +351,7 @@ def realtime_attempt(a, work):
                                            text=True).stdout)
         edge_us = 1e6 * design["max_latency_s"]
         # On by default: under UML the loop's latency tail (p99.9, VM stalls) lies beyond
-        # the edge even when the round trip's p99 does not (issue 9; docs/timing.md).
+        # the edge even when the round trip's p99 does not (docs/timing.md).
         compensate = a.compensation == "on" or (a.compensation == "auto" and
                                                 pp["p99_us"] >= edge_us)
         report(f"real time: latency edge at this rate {edge_us:.0f} us (design check); round "
@@ -375,8 +376,8 @@ def realtime_attempt(a, work):
           f"latency measured for {t['command_latency_samples']} commands over {m['periods']} "
           "plant periods")
     wake_p99_us = [t["plant_wake_latency"]["p99_us"]]
-    # Latency: p50 and p99 at issue 9's 1.3x of the minimal round trip (1.06-1.09x measured
-    # here on an idle VM once the period had no clock read and read its backlog whole).
+    # Latency: p50 and p99 within 1.3x of the minimal round trip (1.06-1.09x measured on an
+    # idle VM, with a period that reads no clock and reads its backlog whole).
     gates = ["--max-saturated", "0.001", "--max-rms-ratio", "2",
              "--max-latency-ratio", "1.3", "--max-latency-p99-ratio", "1.3"]
     if a.z00:
@@ -423,7 +424,7 @@ def realtime_attempt(a, work):
 
 def cmd_realtime(a):
     """Event-triggered real time against the same boot's minimal paced vcan round trip.
-    With --z00 Z00_SCENARIO (the acceptance of issue 9): SP-SD with latency compensation on
+    With --z00 Z00_SCENARIO (the real-time acceptance): SP-SD with latency compensation on
     (--compensation; measured L), then Z00 in the same conditions; gates: saturated <= 0.1 %,
     RMS after 5 s <= 2x lockstep's, SP-SD's RMS <= 1/5 of Z00's, latency p50/p99 <= 1.3x the
     round trip's. Overruns: timing_vcan_overruns_within_1pct on --out.
@@ -532,7 +533,7 @@ def cmd_faults(a):
 
 def cmd_record(a):
     """The bus record is complete or the run says it is not: candump stopped (SIGSTOP)
-    for 4 s mid-run (longer than the 3 s after which `candump -T 3000` used to quit)
+    for 4 s mid-run (longer than the 3 s after which `candump -T 3000` quits)
     resumes and drains, so the record is complete; candump killed mid-run leaves a cut
     record, which hil-report names with both counts (exit 1) and never turns into a
     load figure."""

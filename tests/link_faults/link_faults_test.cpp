@@ -1,4 +1,4 @@
-// Issue 10, supervision and faults, without vcan0: the E2E receive state
+// Link supervision and faults, without vcan0: the E2E receive state
 // machine, the Command binding and limit, the RunControl nonce, every
 // single-bit flip of State, Command and RunControl detected, duplicates never
 // applied twice, the seeded fault stage (repeatable, order-free, its shares),

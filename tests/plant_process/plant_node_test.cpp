@@ -213,7 +213,7 @@ bool StartRealTime(Bench& bench) {
 // stall of 10 periods) integrates the missed periods with the held command
 // and does not trip the timeout (no State went out in them: no controller
 // could have answered); a firmware that stops answering trips it after
-// timeout_periods of the plant's own States, as before.
+// timeout_periods of the plant's own States.
 TEST(PlantNodeTest, RealTimeLateWakeDoesNotTripTheTimeoutASilentFirmwareDoes) {
   const hil::config::Scenario s = Example2();
   PlantNodeOptions o = Options(s, 1.0);

@@ -65,7 +65,7 @@ set_tests_properties(mcu_images_fit_flash_ram_and_stack_budgets PROPERTIES LABEL
 
 # Software-in-the-loop on the target against the host's double build, the
 # paper's Example 1 over its full 100 s (1e6 periods at 10 kHz):
-#  - float: max |x̄_mcu − x̄_host| ≤ 1e-4 rad, never saturating (issue 4);
+#  - float: max |x̄_mcu − x̄_host| ≤ 1e-4 rad, never saturating;
 #  - fixed (common/fixed ControlFixed: Q15.16 signals, Q32 integrator): max |x̄ diff| ≤ 5e-4
 #    rad (documented bound: Q16's LSB is 1.5e-5 rad and the worst difference sits in the
 #    first 0.05 s transient, where |x̄| ~ 0.4 rad), never saturating, RMS x̄ after 5 s at
@@ -111,10 +111,10 @@ add_test(NAME qemu_pil_lockstep_example2_float_bit_identical_to_sim
 set_tests_properties(qemu_pil_lockstep_example2_fixed_bit_identical_to_sim_with_faults_injected
   qemu_pil_lockstep_example2_float_bit_identical_to_sim PROPERTIES
   LABELS qemu TIMEOUT 900 RUN_SERIAL ON)
-# Issue 12: Example 1 at 10 kHz, float on the M4F, the first 2 s (20 000
-# periods): log.csv bit-identical to hil-sim --scalar float (the issue's
-# bound is max |x̄ - hil-sim float| ≤ 1e-6 rad; the float law now adds in the
-# same order on both sides), and the frames candump recorded decode to the
+# Example 1 at 10 kHz, float on the M4F, the first 2 s (20 000 periods):
+# log.csv bit-identical to hil-sim --scalar float (the float law adds in the
+# same order on both sides; the acceptance bound is max |x̄ - hil-sim float|
+# ≤ 1e-6 rad), and the frames candump recorded decode to the
 # run's log (one State and one Command per period, the wire integers of the
 # logged x, ẋ and u). The image for example1 is built in
 # build/mcu-pil/example1 by run-pil. 168 s here (153 periods per second, load
@@ -125,7 +125,7 @@ add_test(NAME qemu_pil_lockstep_example1_10khz_float_2s_bit_identical_to_sim_can
 set_tests_properties(qemu_pil_lockstep_example1_10khz_float_2s_bit_identical_to_sim_candump_is_log
   PROPERTIES LABELS qemu TIMEOUT 1800 RUN_SERIAL ON)
 
-# The FPU-less target (issue 12 item 5): the mcu-m3 tree (STM32F205, Cortex-M3,
+# The FPU-less target: the mcu-m3 tree (STM32F205, Cortex-M3,
 # soft-float) on QEMU's netduino2. Start-up without an FPU, the same size
 # budgets, no heap, fixed point cheaper than soft-float (both measured in the
 # same run), and PIL lockstep bit-identical to hil-sim --scalar fixed (a short
@@ -157,10 +157,9 @@ set_tests_properties(qemu_pil_m3_lockstep_example2_fixed_bit_identical_to_sim PR
 
 # Instructions per step on the M4F (Example 1, first 0.5 s, -icount shift=0;
 # deterministic): the float control step (ControlLaw::Compute on the
-# measurement in S, as the task runs it) at issue 12's goal of 400 (366
-# measured), the whole float task period (995 measured; the goal is 1,200) and
-# fixed (2716 / 3482) ~10 % above what docs/mcu.md's third round measured, so
-# a regression fails here.
+# measurement in S, as the task runs it) within 400 (366 measured), the whole
+# float task period within 1,200 (995 measured) and fixed (2716 / 3482) ~10 %
+# above the figures of docs/mcu.md, so a regression fails here.
 add_test(NAME mcu_step_and_task_period_within_instruction_budgets
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/instruction_costs.py
           --root ${PROJECT_SOURCE_DIR} --build ${HIL_MCU_BUILD_DIR}

@@ -342,7 +342,7 @@ TEST(SocketCanVcanTest, ReopeningAnOpenBusIsRefused) {
 namespace hil::host {
 namespace {
 
-// Issue 9, the lean period: the frame a wait returned is acted on without a
+// The lean period: the frame a wait returned is acted on without a
 // second (EAGAIN) read, and a Poll of queued frames costs one recvmmsg.
 TEST(SocketCanVcanTest, OneSystemCallPerFrameAfterAWaitAndOneBatchPerPoll) {
   const IdFilter only_this[] = {{0x5A3, 0x7FF}};

@@ -1,4 +1,4 @@
-# tests/timing/: the periodic task's timing (issue 5).
+# tests/timing/: the periodic task's timing.
 #  - loop_timing_test (unit): histogram quantiles, the skip policy on a fake
 #    clock, the safe-state rule, the round-trip meter.
 #  - vcan-pingpong (build/host/bin): raw vcan round trip between two processes,
