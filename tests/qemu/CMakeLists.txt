@@ -53,6 +53,12 @@ add_test(NAME mcu_build_fails_when_image_links_heap_through_own_sbrk
           hil-mcu-heap-probe-sbrk "check-no-heap: .* links heap symbols")
 set_tests_properties(mcu_images_link_no_heap mcu_build_fails_when_image_calls_malloc
   mcu_build_fails_when_image_links_heap_through_own_sbrk PROPERTIES LABELS qemu)
+# An mcu tree without the host's hil-scenario-header stops configuring and
+# says which tool and which cache variable (HIL_HOST_BUILD_DIR).
+add_test(NAME mcu_configure_stops_without_host_scenario_header_tool
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/expect_configure_failure.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(mcu_configure_stops_without_host_scenario_header_tool
+  PROPERTIES LABELS qemu TIMEOUT 120)
 # Two builds in one tree must not run at once.
 set_tests_properties(mcu_build_fails_when_image_calls_malloc
   mcu_build_fails_when_image_links_heap_through_own_sbrk PROPERTIES RESOURCE_LOCK hil_mcu_build_tree)
