@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "common/config/config_error.hpp"
 #include "common/control/pd_controller.hpp"
 #include "common/control/spsd_controller.hpp"
 #include "common/control/types.hpp"
@@ -23,13 +24,6 @@
 #include "common/model/reference.hpp"
 
 namespace hil::config {
-
-struct ConfigError {
-  std::string file;
-  std::string key;     // dotted path, e.g. "controller.spsd.k1"; empty for syntax errors
-  std::string reason;
-  [[nodiscard]] std::string Message() const;  // "FILE: KEY: REASON"
-};
 
 struct RunSettings {
   double duration_s = 0.0;
@@ -120,13 +114,6 @@ struct RunOrigin {
 /// CheckIntegration with the scenario's plant.
 [[nodiscard]] std::optional<ConfigError> CheckOverrides(const Scenario& s, const RunSettings& run,
                                                         const RunOrigin& origin);
-
-template <typename T>
-struct Loaded {
-  std::optional<T> value;
-  ConfigError error;
-  explicit operator bool() const { return value.has_value(); }
-};
 
 [[nodiscard]] Loaded<Scenario> LoadScenario(const std::string& path);
 [[nodiscard]] Loaded<ControllerSide> LoadControllerSide(const std::string& path);

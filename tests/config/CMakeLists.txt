@@ -21,3 +21,11 @@ target_compile_definitions(bad_input_test PRIVATE
   HIL_PLANT_PATH="$<TARGET_FILE:hil-plant>"
   HIL_FIRMWARE_PATH="$<TARGET_FILE:hil-firmware>")
 add_dependencies(bad_input_test hil-sim hil-plant hil-firmware)
+
+# The TOML layer itself: getters' file/key/reason errors, unknown keys, the
+# character guard's refused and kept characters.
+hil_add_gtest(toml_reader_test
+  SOURCES toml_reader_test.cpp
+  LABELS unit
+  LIBS hil_config)
+target_compile_definitions(toml_reader_test PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
