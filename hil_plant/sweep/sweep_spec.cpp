@@ -1,22 +1,20 @@
-// Sweep specifications: parsing, checks and expansion (sweep_spec.hpp).
-#define TOML_HEADER_ONLY 1
-#define TOML_EXCEPTIONS 0
+// Sweep specifications: parsing, checks and expansion (sweep_spec.hpp), on
+// the TOML layer (common/config/toml_reader.hpp): the character guard, the
+// getters' file/key/reason errors, unknown keys refused.
 #include "hil_plant/sweep/sweep_spec.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <set>
 #include <sstream>
 
-#include <toml++/toml.h>
-
+#include "common/config/toml_reader.hpp"
 #include "hil_plant/sweep/sweep_table.hpp"
 
 namespace hil::plant::sweep {
 namespace {
 
 using config::ConfigError;
+using config::Table;
 
 struct AxisName {
   const char* name;
@@ -51,192 +49,127 @@ std::string Join(const std::vector<std::string>& v) {
   return s;
 }
 
-// The first error of a spec (later checks are skipped once one is set).
-struct Errors {
-  std::string file;
-  std::optional<ConfigError> first;
-  void Fail(const std::string& key, const std::string& reason) {
-    if (!first) first = ConfigError{file, key, reason};
-  }
-  [[nodiscard]] bool ok() const { return !first; }
-};
-
-std::optional<double> Number(const toml::node* n) {
-  if (!n) return std::nullopt;
-  if (auto d = n->as_floating_point()) return d->get();
-  if (auto i = n->as_integer()) return static_cast<double>(i->get());
-  return std::nullopt;
+// A count at `key` (required): a whole number in [1, kMaxAxisCount]; 0 on error.
+uint64_t Count(Table& t, const std::string& key) {
+  const double v = t.Whole(key, 1, static_cast<double>(kMaxAxisCount));
+  return t.ok() ? static_cast<uint64_t>(v) : 0;
 }
 
-// A number at `key` of `t`: required, finite; nullopt (and an error) otherwise.
-std::optional<double> NeedNumber(const toml::table& t, const std::string& key,
-                                 const std::string& path, Errors& e) {
-  const toml::node* n = t.get(key);
-  if (!n) {
-    e.Fail(path + key, "missing");
-    return std::nullopt;
+// The axis `name` of `t` names (once in the spec), or null after an error.
+const AxisName* ReadAxisName(Table& t, const Spec& spec) {
+  const toml::node* n = t.Node("name");
+  if (!n || !n->is_string()) {
+    t.Fail("name", "missing: one of " + Join(AxisNames()));
+    return nullptr;
   }
-  auto v = Number(n);
-  if (!v || !std::isfinite(*v)) {
-    e.Fail(path + key, "must be a finite number");
-    return std::nullopt;
-  }
-  return v;
-}
-
-std::optional<uint64_t> Count(const toml::table& t, const std::string& key,
-                              const std::string& path, Errors& e) {
-  const auto v = NeedNumber(t, key, path, e);
-  if (!v) return std::nullopt;
-  if (*v != std::floor(*v) || *v < 1 || *v > static_cast<double>(kMaxAxisCount)) {
-    e.Fail(path + key, "must be a whole number in [1, " + std::to_string(kMaxAxisCount) + "]");
-    return std::nullopt;
-  }
-  return static_cast<uint64_t>(*v);
-}
-
-void RejectUnknown(const toml::table& t, const std::set<std::string>& known,
-                   const std::string& path, Errors& e) {
-  for (const auto& [k, v] : t) {
-    (void)v;
-    if (!known.count(std::string(k.str()))) e.Fail(path + std::string(k.str()), "unknown key");
-  }
-}
-
-void ReadAxis(const toml::table& t, std::size_t i, Spec& spec, Errors& e) {
-  const std::string path = "axis[" + std::to_string(i) + "].";
-  Axis a;
-  const auto* name = t.get_as<std::string>("name");
-  if (!name) {
-    e.Fail(path + "name", "missing: one of " + Join(AxisNames()));
-    return;
-  }
-  a.name = name->get();
+  const std::string name = *n->value<std::string>();
   const auto* known = std::find_if(std::begin(kAxisNames), std::end(kAxisNames),
-                                   [&](const AxisName& n) { return a.name == n.name; });
+                                   [&](const AxisName& a) { return name == a.name; });
   if (known == std::end(kAxisNames)) {
-    e.Fail(path + "name", "unknown axis \"" + a.name + "\" (expected one of: " +
-                              Join(AxisNames()) + ")");
+    t.Fail("name", "unknown axis \"" + name + "\" (expected one of: " + Join(AxisNames()) + ")");
+    return nullptr;
+  }
+  for (const Axis& other : spec.axes) {
+    if (other.name == name) t.Fail("name", "axis \"" + name + "\" given twice");
+  }
+  return known;
+}
+
+// values = [...]: numbers, or restoring shapes for g_shape.
+void ReadValues(Table& t, Axis& a) {
+  t.RejectUnknown({"name", "values"});
+  if (a.kind == AxisKind::kGShape) {
+    a.labels = t.StringList("values", {"none", "linear", "sin", "saturating"}, "a restoring shape");
+    for (std::size_t j = 0; j < a.labels.size(); ++j) a.values.push_back(static_cast<double>(j));
+  } else {
+    a.values = t.NumberList("values");
+  }
+  a.source = Axis::Source::kValues;
+}
+
+// from, to, count[, scale]: a linear or a log grid, its ends exactly as written.
+void ReadGrid(Table& t, Axis& a) {
+  t.RejectUnknown({"name", "from", "to", "count", "scale"});
+  const double from = t.Number("from");
+  const double to = t.Number("to");
+  const uint64_t count = Count(t, "count");
+  const std::string scale = t.String("scale", {"linear", "log"}, "linear");
+  if (!t.ok()) return;
+  if (scale == "log" && !(from > 0 && to > 0)) {
+    t.Fail(from > 0 ? "to" : "from", "a log grid needs from > 0 and to > 0");
     return;
   }
-  a.kind = known->kind;
-  for (const Axis& other : spec.axes) {
-    if (other.name == a.name) e.Fail(path + "name", "axis \"" + a.name + "\" given twice");
+  if (count == 1 && from != to) {
+    t.Fail("count", "a grid of 1 point needs from = to (or use values = [...])");
+    return;
   }
-  const bool has_values = t.contains("values");
-  const bool has_grid = t.contains("from") || t.contains("to") || t.contains("count");
-  const bool has_dist = t.contains("distribution");
+  // Linear: (from·(n−1−j) + to·j)/(n−1); log: from·(to/from)^(j/(n−1)). Both
+  // land on round values where they should (0.05..1 by 20 holds 0.5; 0.25..4
+  // by 25 holds 0.5, 1, 2).
+  const double n1 = static_cast<double>(count - 1);
+  for (uint64_t j = 0; j < count; ++j) {
+    const double jd = static_cast<double>(j);
+    a.values.push_back(count == 1       ? from
+                       : scale == "log" ? from * std::pow(to / from, jd / n1)
+                                        : (from * (n1 - jd) + to * jd) / n1);
+  }
+  a.values.front() = from;
+  a.values.back() = to;
+  a.source = Axis::Source::kGrid;
+}
+
+// distribution = "uniform" (min, max) or "normal" (mean, sd[, min, max]), samples.
+void ReadDistribution(Table& t, Axis& a) {
+  const toml::node* n = t.Node("distribution");
+  const std::string d = n ? n->value<std::string>().value_or("") : "";
+  if (d == "uniform") {
+    t.RejectUnknown({"name", "distribution", "min", "max", "samples"});
+    a.a = t.Number("min");
+    a.b = t.Number("max");
+    if (!(a.a < a.b)) t.Fail("max", "must be greater than min");
+    a.source = Axis::Source::kUniform;
+  } else if (d == "normal") {
+    t.RejectUnknown({"name", "distribution", "mean", "sd", "min", "max", "samples"});
+    a.a = t.Number("mean");
+    a.b = t.Number("sd");
+    if (!(a.b > 0)) t.Fail("sd", "must be > 0");
+    a.lo = t.Number("min", a.lo);
+    a.hi = t.Number("max", a.hi);
+    if (!(a.lo < a.hi)) t.Fail("max", "must be greater than min");
+    if (!(a.lo <= a.a && a.a <= a.hi)) t.Fail("mean", "must lie within [min, max]");
+    a.source = Axis::Source::kNormal;
+  } else {
+    t.Fail("distribution", "must be \"uniform\" (min, max) or \"normal\" (mean, sd[, min, max])");
+    return;
+  }
+  a.count = Count(t, "samples");
+}
+
+// One [[axis]] table: its name and exactly one source of values.
+void ReadAxis(Table& t, Spec& spec) {
+  const AxisName* known = ReadAxisName(t, spec);
+  if (!known || !t.ok()) return;
+  Axis a;
+  a.name = known->name;
+  a.kind = known->kind;
+  const bool has_values = t.Has("values");
+  const bool has_grid = t.Has("from") || t.Has("to") || t.Has("count");
+  const bool has_dist = t.Has("distribution");
   if (int(has_values) + int(has_grid) + int(has_dist) != 1) {
-    e.Fail(path + "name", "axis \"" + a.name +
-                              "\": give exactly one of values = [...], from/to/count, or "
-                              "distribution");
+    t.Fail("name", "axis \"" + a.name +
+                       "\": give exactly one of values = [...], from/to/count, or distribution");
     return;
   }
   if (has_values) {
-    RejectUnknown(t, {"name", "values"}, path, e);
-    const toml::array* arr = t.get_as<toml::array>("values");
-    if (!arr) {
-      e.Fail(path + "values", "must be an array of numbers");
-      return;
-    }
-    if (arr->empty()) {
-      e.Fail(path + "values", "empty: an axis needs at least one value");
-      return;
-    }
-    for (std::size_t j = 0; a.kind == AxisKind::kGShape && j < arr->size(); ++j) {
-      const auto v = arr->get(j)->value<std::string>();
-      if (!v || !arr->get(j)->is_string()) {
-        e.Fail(path + "values[" + std::to_string(j) + "]",
-               "must be a restoring shape (\"none\", \"linear\", \"sin\", \"saturating\")");
-        return;
-      }
-      a.labels.push_back(*v);
-      a.values.push_back(static_cast<double>(j));
-    }
-    for (std::size_t j = 0; a.kind != AxisKind::kGShape && j < arr->size(); ++j) {
-      const auto v = Number(arr->get(j));
-      if (!v || !std::isfinite(*v)) {
-        e.Fail(path + "values[" + std::to_string(j) + "]", "must be a finite number");
-        return;
-      }
-      a.values.push_back(*v);
-    }
-    a.source = Axis::Source::kValues;
+    ReadValues(t, a);
   } else if (a.kind == AxisKind::kGShape) {
-    e.Fail(path + "name", "g_shape takes values = [\"sin\", \"linear\", ...] only");
-    return;
+    t.Fail("name", "g_shape takes values = [\"sin\", \"linear\", ...] only");
   } else if (has_grid) {
-    RejectUnknown(t, {"name", "from", "to", "count", "scale"}, path, e);
-    const auto from = NeedNumber(t, "from", path, e);
-    const auto to = NeedNumber(t, "to", path, e);
-    const auto count = Count(t, "count", path, e);
-    std::string scale = "linear";
-    if (const toml::node* s = t.get("scale")) {
-      if (!s->is_string() || (s->value<std::string>() != "linear" &&
-                              s->value<std::string>() != "log")) {
-        e.Fail(path + "scale", "must be \"linear\" or \"log\"");
-        return;
-      }
-      scale = *s->value<std::string>();
-    }
-    if (!from || !to || !count) return;
-    if (scale == "log" && !(*from > 0 && *to > 0)) {
-      e.Fail(path + (*from > 0 ? "to" : "from"), "a log grid needs from > 0 and to > 0");
-      return;
-    }
-    if (*count == 1 && *from != *to) {
-      e.Fail(path + "count", "a grid of 1 point needs from = to (or use values = [...])");
-      return;
-    }
-    // Linear: (from·(n−1−j) + to·j)/(n−1); log: from·(to/from)^(j/(n−1)). Both
-    // land on round values where they should (0.05..1 by 20 holds 0.5; 0.25..4
-    // by 25 holds 0.5, 1, 2).
-    const double n1 = static_cast<double>(*count - 1);
-    for (uint64_t j = 0; j < *count; ++j) {
-      const double jd = static_cast<double>(j);
-      a.values.push_back(*count == 1       ? *from
-                         : scale == "log" ? *from * std::pow(*to / *from, jd / n1)
-                                          : (*from * (n1 - jd) + *to * jd) / n1);
-    }
-    // The ends exactly as written.
-    a.values.front() = *from;
-    a.values.back() = *to;
-    a.source = Axis::Source::kGrid;
+    ReadGrid(t, a);
   } else {
-    const auto* dist = t.get_as<std::string>("distribution");
-    const std::string d = dist ? dist->get() : "";
-    if (d == "uniform") {
-      RejectUnknown(t, {"name", "distribution", "min", "max", "samples"}, path, e);
-      const auto lo = NeedNumber(t, "min", path, e);
-      const auto hi = NeedNumber(t, "max", path, e);
-      if (lo && hi && !(*lo < *hi)) e.Fail(path + "max", "must be greater than min");
-      if (lo && hi) a.a = *lo, a.b = *hi;
-      a.source = Axis::Source::kUniform;
-    } else if (d == "normal") {
-      RejectUnknown(t, {"name", "distribution", "mean", "sd", "min", "max", "samples"}, path, e);
-      const auto mean = NeedNumber(t, "mean", path, e);
-      const auto sd = NeedNumber(t, "sd", path, e);
-      if (sd && !(*sd > 0)) e.Fail(path + "sd", "must be > 0");
-      if (mean && sd) a.a = *mean, a.b = *sd;
-      if (t.contains("min")) {
-        if (auto v = NeedNumber(t, "min", path, e)) a.lo = *v;
-      }
-      if (t.contains("max")) {
-        if (auto v = NeedNumber(t, "max", path, e)) a.hi = *v;
-      }
-      if (!(a.lo < a.hi)) e.Fail(path + "max", "must be greater than min");
-      if (mean && !(a.lo <= *mean && *mean <= a.hi)) {
-        e.Fail(path + "mean", "must lie within [min, max]");
-      }
-      a.source = Axis::Source::kNormal;
-    } else {
-      e.Fail(path + "distribution", "must be \"uniform\" (min, max) or \"normal\" (mean, sd[, min, max])");
-      return;
-    }
-    const auto samples = Count(t, "samples", path, e);
-    if (samples) a.count = *samples;
+    ReadDistribution(t, a);
   }
-  if (!e.ok()) return;
+  if (!t.ok()) return;
   if (a.count == 0) a.count = a.values.size();
   spec.axes.push_back(std::move(a));
 }
@@ -251,79 +184,64 @@ std::string Resolve(const std::string& spec_file, const std::string& p) {
   return Folder(spec_file) + p;
 }
 
-void ReadBase(const toml::table& root, Spec& spec, Errors& e) {
-  const toml::node* base = root.get("base");
-  const toml::array* ctrl = root.get_as<toml::array>("controllers");
-  if (root.contains("controllers") && !ctrl) {
-    e.Fail("controllers", "must be an array of controller names (\"spsd\", \"z00\", \"pd\")");
-    return;
-  }
-  std::vector<std::string> listed;
-  if (ctrl) {
-    if (ctrl->empty()) e.Fail("controllers", "empty: name at least one controller");
-    for (std::size_t j = 0; j < ctrl->size(); ++j) {
-      const auto s = ctrl->get(j)->value<std::string>();
-      const std::string key = "controllers[" + std::to_string(j) + "]";
-      if (!s || (*s != "spsd" && *s != "z00" && *s != "pd")) {
-        e.Fail(key, "must be \"spsd\", \"z00\" or \"pd\"");
-        return;
-      }
-      if (std::find(listed.begin(), listed.end(), *s) != listed.end()) {
-        e.Fail(key, "\"" + *s + "\" listed twice");
-      }
-      listed.push_back(*s);
+// controllers = [...] (optional): each once.
+std::vector<std::string> ReadControllers(Table& root) {
+  if (!root.Has("controllers")) return {};
+  const std::vector<std::string> listed = root.StringList("controllers", {"spsd", "z00", "pd"});
+  for (std::size_t j = 1; j < listed.size(); ++j) {
+    if (std::find(listed.begin(), listed.begin() + j, listed[j]) != listed.begin() + j) {
+      root.Fail("controllers[" + std::to_string(j) + "]", "\"" + listed[j] + "\" listed twice");
     }
   }
-  if (!base) {
-    e.Fail("base", "missing: the base scenario file (or { spsd = FILE, z00 = FILE, pd = FILE })");
+  return listed;
+}
+
+// The base scenario of `file`, named `key` in errors, with its controller's kind.
+std::optional<std::string> BaseKind(Table& root, const std::string& key, const std::string& file) {
+  auto loaded = config::LoadScenario(file);
+  if (!loaded) {
+    root.Fail(key, "cannot use \"" + file + "\": " + loaded.error.Message());
+    return std::nullopt;
+  }
+  return std::string(control::ToString(loaded.value->controller.kind));
+}
+
+// base = FILE: one scenario, one controller.
+void ReadOneBase(Table& root, std::vector<std::string> listed, Spec& spec) {
+  const std::string file = Resolve(spec.file, *root.Node("base")->value<std::string>());
+  const auto kind = BaseKind(root, "base", file);
+  if (!kind) return;
+  if (listed.empty()) listed.push_back(*kind);
+  if (listed.size() != 1 || listed[0] != *kind) {
+    root.Fail("controllers", "base \"" + file + "\" is one scenario (controller.kind = \"" + *kind +
+                                 "\"); to compare controllers give base = { spsd = FILE, z00 = "
+                                 "FILE, pd = FILE }");
     return;
   }
-  if (const auto s = base->value<std::string>(); s && base->is_string()) {
-    const std::string file = Resolve(spec.file, *s);
-    auto loaded = config::LoadScenario(file);
-    if (!loaded) {
-      e.Fail("base", "cannot use \"" + file + "\": " + loaded.error.Message());
-      return;
-    }
-    const std::string kind = control::ToString(loaded.value->controller.kind);
-    if (listed.empty()) listed.push_back(kind);
-    if (listed.size() != 1 || listed[0] != kind) {
-      e.Fail("controllers", "base \"" + file + "\" is one scenario (controller.kind = \"" + kind +
-                                "\"); to compare controllers give base = { spsd = FILE, z00 = "
-                                "FILE, pd = FILE }");
-      return;
-    }
-    spec.controllers = listed;
-    spec.base_files = {file};
-    return;
-  }
-  const toml::table* bt = base->as_table();
-  if (!bt) {
-    e.Fail("base", "must be a scenario file or a table { spsd = FILE, z00 = FILE, pd = FILE }");
-    return;
-  }
-  RejectUnknown(*bt, {"spsd", "z00", "pd"}, "base.", e);
+  spec.controllers = listed;
+  spec.base_files = {file};
+}
+
+// base = { spsd = FILE, z00 = FILE, pd = FILE }: one scenario per controller.
+void ReadBaseTable(Table& root, std::vector<std::string> listed, Spec& spec) {
+  Table bt = root.Sub("base", true);
+  bt.RejectUnknown({"spsd", "z00", "pd"});
   if (listed.empty()) {
     for (const char* k : {"spsd", "z00", "pd"}) {
-      if (bt->contains(k)) listed.push_back(k);
+      if (bt.Has(k)) listed.push_back(k);
     }
   }
-  if (listed.empty()) e.Fail("base", "empty: name a scenario for at least one controller");
+  if (listed.empty()) root.Fail("base", "empty: name a scenario for at least one controller");
   for (const std::string& c : listed) {
-    const auto s = bt->get(c) ? bt->get(c)->value<std::string>() : std::nullopt;
-    if (!s) {
-      e.Fail("base." + c, "missing: controllers lists \"" + c + "\" (a scenario file)");
+    if (!bt.Has(c)) {
+      bt.Fail(c, "missing: controllers lists \"" + c + "\" (a scenario file)");
       return;
     }
-    const std::string file = Resolve(spec.file, *s);
-    auto loaded = config::LoadScenario(file);
-    if (!loaded) {
-      e.Fail("base." + c, "cannot use \"" + file + "\": " + loaded.error.Message());
-      return;
-    }
-    const std::string kind = control::ToString(loaded.value->controller.kind);
-    if (kind != c) {
-      e.Fail("base." + c, "\"" + file + "\" has controller.kind = \"" + kind + "\"");
+    const std::string file = Resolve(spec.file, bt.Text(c));
+    const auto kind = root.ok() ? BaseKind(root, "base." + c, file) : std::nullopt;
+    if (!kind) return;
+    if (*kind != c) {
+      bt.Fail(c, "\"" + file + "\" has controller.kind = \"" + *kind + "\"");
       return;
     }
     spec.base_files.push_back(file);
@@ -331,77 +249,69 @@ void ReadBase(const toml::table& root, Spec& spec, Errors& e) {
   spec.controllers = listed;
 }
 
+void ReadBase(Table& root, Spec& spec) {
+  const std::vector<std::string> listed = ReadControllers(root);
+  if (!root.ok()) return;
+  const toml::node* base = root.Node("base");
+  if (!base) {
+    root.Fail("base",
+              "missing: the base scenario file (or { spsd = FILE, z00 = FILE, pd = FILE })");
+  } else if (base->is_string()) {
+    ReadOneBase(root, listed, spec);
+  } else if (base->is_table()) {
+    ReadBaseTable(root, listed, spec);
+  } else {
+    root.Fail("base", "must be a scenario file or a table { spsd = FILE, z00 = FILE, pd = FILE }");
+  }
+}
+
+// duration_s, seed, metrics (all optional).
+void ReadSettings(Table& root, Spec& spec) {
+  if (root.Has("duration_s")) {
+    spec.duration_s = root.Number("duration_s");
+    if (!(*spec.duration_s > 0)) root.Fail("duration_s", "must be > 0 s");
+  }
+  if (root.Has("seed")) {
+    spec.seed = static_cast<uint64_t>(root.Whole("seed", 0, 9007199254740992.0));
+  }
+  const std::vector<std::string> names = MetricNames();
+  const std::vector<std::string> metrics =
+      root.ok() && root.Has("metrics") ? root.StringList("metrics", {}) : names;
+  for (std::size_t j = 0; j < metrics.size() && root.ok(); ++j) {
+    if (std::find(names.begin(), names.end(), metrics[j]) == names.end()) {
+      root.Fail("metrics[" + std::to_string(j) + "]",
+                "unknown metric (expected one of: " + Join(names) + ")");
+    }
+  }
+  spec.metrics = metrics.empty() ? names : metrics;
+}
+
+void FillSpec(Table& root, Spec& spec) {
+  spec.file = root.file();
+  root.RejectUnknown({"base", "controllers", "duration_s", "seed", "metrics", "axis"});
+  if (root.ok()) ReadBase(root, spec);
+  if (root.ok()) ReadSettings(root, spec);
+  if (root.ok() && root.Has("axis") && !root.Node("axis")->is_array()) {
+    root.Fail("axis", "must be [[axis]] tables");
+  }
+  if (root.ok()) {
+    for (Table& t : root.Tables("axis")) {
+      if (root.ok()) ReadAxis(t, spec);
+    }
+  }
+  if (!root.ok()) return;
+  double points = 1;
+  for (const Axis& a : spec.axes) points *= static_cast<double>(a.count);
+  const double runs = points * static_cast<double>(spec.controllers.size());
+  if (runs > static_cast<double>(kMaxRuns)) {
+    root.Fail("axis", "the axes expand to " + Str(runs) + " runs (at most " +
+                          std::to_string(kMaxRuns) + ")");
+  }
+  spec.points = static_cast<uint64_t>(points);
+}
+
 config::Loaded<Spec> Parse(const std::string& text, const std::string& file) {
-  config::Loaded<Spec> out;
-  Errors e{file, std::nullopt};
-  toml::parse_result parsed = toml::parse(text, file);
-  if (!parsed) {
-    const auto& err = parsed.error();
-    out.error = {file, "",
-                 std::string(err.description()) + " (line " +
-                     std::to_string(err.source().begin.line) + ")"};
-    return out;
-  }
-  const toml::table& root = parsed.table();
-  Spec spec;
-  spec.file = file;
-  RejectUnknown(root, {"base", "controllers", "duration_s", "seed", "metrics", "axis"}, "", e);
-  if (e.ok()) ReadBase(root, spec, e);
-  if (e.ok() && root.contains("duration_s")) {
-    const auto d = NeedNumber(root, "duration_s", "", e);
-    if (d && !(*d > 0)) e.Fail("duration_s", "must be > 0 s");
-    if (d) spec.duration_s = *d;
-  }
-  if (e.ok() && root.contains("seed")) {
-    const auto s = NeedNumber(root, "seed", "", e);
-    if (s && (*s != std::floor(*s) || *s < 0 || *s > 9007199254740992.0)) {
-      e.Fail("seed", "must be a whole number in [0, 2^53]");
-    }
-    if (s && e.ok()) spec.seed = static_cast<uint64_t>(*s);
-  }
-  if (e.ok() && root.contains("metrics")) {
-    const toml::array* m = root.get_as<toml::array>("metrics");
-    const std::vector<std::string> names = MetricNames();
-    if (!m || m->empty()) e.Fail("metrics", "must be a non-empty array of metric names");
-    for (std::size_t j = 0; m && e.ok() && j < m->size(); ++j) {
-      const auto s = m->get(j)->value<std::string>();
-      if (!s || std::find(names.begin(), names.end(), *s) == names.end()) {
-        e.Fail("metrics[" + std::to_string(j) + "]",
-               "unknown metric (expected one of: " + Join(names) + ")");
-      } else {
-        spec.metrics.push_back(*s);
-      }
-    }
-  }
-  if (spec.metrics.empty()) spec.metrics = MetricNames();
-  if (e.ok()) {
-    const toml::node* axes = root.get("axis");
-    const toml::array* arr = axes ? axes->as_array() : nullptr;
-    if (axes && !arr) e.Fail("axis", "must be [[axis]] tables");
-    for (std::size_t i = 0; arr && e.ok() && i < arr->size(); ++i) {
-      const toml::table* t = arr->get(i)->as_table();
-      if (!t) {
-        e.Fail("axis[" + std::to_string(i) + "]", "must be a table");
-      } else {
-        ReadAxis(*t, i, spec, e);
-      }
-    }
-  }
-  if (e.ok()) {
-    double points = 1;
-    for (const Axis& a : spec.axes) points *= static_cast<double>(a.count);
-    if (points * static_cast<double>(spec.controllers.size()) > static_cast<double>(kMaxRuns)) {
-      e.Fail("axis", "the axes expand to " + Str(points * spec.controllers.size()) +
-                         " runs (at most " + std::to_string(kMaxRuns) + ")");
-    }
-    spec.points = static_cast<uint64_t>(points);
-  }
-  if (!e.ok()) {
-    out.error = *e.first;
-    return out;
-  }
-  out.value = std::move(spec);
-  return out;
+  return config::ReadText<Spec>(text, file, FillSpec);
 }
 
 uint64_t Mix(uint64_t x) {  // splitmix64's finalizer
@@ -456,7 +366,7 @@ double AxisValue(const Spec& spec, std::size_t axis_index, uint64_t point) {
         if (v >= a.lo && v <= a.hi) return v;
       }
       return a.a;  // 64 redraws outside: the window is far in a tail; the mean
-  }
+    }
   }
   return 0.0;
 }
@@ -469,27 +379,176 @@ std::string AxisCell(const Spec& spec, std::size_t axis_index, uint64_t point) {
 }
 
 config::Loaded<Spec> LoadSpec(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    config::Loaded<Spec> out;
-    out.error = {path, "", "cannot read the file"};
-    return out;
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return Parse(ss.str(), path);
+  config::Loaded<Spec> out;
+  const std::optional<std::string> text = config::ReadSpecText(path, "sweep spec", &out.error);
+  if (!text) return out;
+  return Parse(*text, path);
 }
 
 config::Loaded<Spec> LoadSpecText(const std::string& text, const std::string& file) {
   return Parse(text, file);
 }
 
+namespace {
+
+// The values of a base scenario the axes scale.
+struct BaseValues {
+  double inertia = 0, known_beta = 0, alpha = 0, viscous = 0, coulomb = 0, delta_low = 1;
+  std::size_t low_segment = 0;  // first segment at the lowest Δ
+};
+
+bool HasAxis(const Spec& s, AxisKind k) {
+  return std::any_of(s.axes.begin(), s.axes.end(), [k](const Axis& a) { return a.kind == k; });
+}
+
+double NumberAt(const toml::table& t, const char* key) { return *t.get(key)->value<double>(); }
+
+// What the delta axes need of the base `file` (named `key`): a [fault]
+// schedule dropping below 1, and for delta_dwell_s a segment after its lowest.
+std::optional<ConfigError> ReadDeltaBase(const Spec& spec, const std::string& key,
+                                         const std::string& file, const toml::table& base,
+                                         BaseValues& b) {
+  const toml::array* sched = base.at_path("fault.schedule").as_array();
+  double low = 1.0;
+  for (std::size_t i = 0; sched && i < sched->size(); ++i) {
+    const auto* seg = sched->get(i)->as_table();
+    const auto d = seg && seg->get("delta") ? seg->get("delta")->value<double>() : std::nullopt;
+    if (d && *d < low) low = *d, b.low_segment = i;
+  }
+  if (!sched || !(low < 1.0)) {
+    return ConfigError{spec.file, key,
+                       "delta_min / delta_dwell_s: \"" + file +
+                           "\" has no [fault] schedule that drops below 1 (nothing to scale)"};
+  }
+  b.delta_low = low;
+  if (HasAxis(spec, AxisKind::kDeltaDwell) && b.low_segment + 1 >= sched->size()) {
+    return ConfigError{spec.file, key,
+                       "delta_dwell_s: the lowest segment of \"" + file +
+                           "\"'s schedule is its last (it lasts to the end of the run)"};
+  }
+  return std::nullopt;
+}
+
+// The base scenario `file` (controller `c` of the spec): its values, and
+// whether it has what the spec's axes need.
+std::optional<ConfigError> ReadBaseValues(const Spec& spec, std::size_t c, const toml::table& base,
+                                          BaseValues& b) {
+  const std::string& file = spec.base_files[c];
+  auto loaded = config::LoadScenario(file);
+  if (!loaded) return loaded.error;
+  const config::Scenario& s = *loaded.value;
+  b.inertia = s.plant.params.inertia_kg_m2;
+  b.known_beta = s.controller.spsd.beta;
+  if (s.controller.kind == control::ControllerKind::kZ00) b.known_beta = s.controller.z00.beta;
+  if (s.controller.kind == control::ControllerKind::kPd) b.known_beta = s.controller.pd.beta;
+  b.alpha = s.plant.params.alpha_Nm;
+  b.viscous = s.plant.params.viscous_Nm_s_rad;
+  b.coulomb = s.plant.params.coulomb_Nm;
+  const std::string key = "base." + spec.controllers[c];
+  if (HasAxis(spec, AxisKind::kGScale) && !(b.alpha > 0)) {
+    return ConfigError{spec.file, key,
+                       "g_scale: \"" + file + "\" has no restoring term (plant.alpha_Nm = 0)"};
+  }
+  if (HasAxis(spec, AxisKind::kDeltaMin) || HasAxis(spec, AxisKind::kDeltaDwell)) {
+    return ReadDeltaBase(spec, key, file, base, b);
+  }
+  return std::nullopt;
+}
+
+toml::table& SubTable(toml::table& t, const char* name) {
+  if (!t.get_as<toml::table>(name)) t.insert_or_assign(name, toml::table{});
+  return *t.get_as<toml::table>(name);
+}
+
+// delta_min = x: the lowest segment lands on x exactly, the others' dips scaled
+// with it; rounding never moves another below it.
+void ApplyDeltaMin(toml::table& t, const BaseValues& b, double x) {
+  toml::array& sched = *SubTable(t, "fault").get_as<toml::array>("schedule");
+  for (auto& n : sched) {
+    toml::table& seg = *n.as_table();
+    const double d = NumberAt(seg, "delta");
+    const double v = d == b.delta_low ? x : 1.0 - (1.0 - d) * (1.0 - x) / (1.0 - b.delta_low);
+    seg.insert_or_assign("delta", std::min(1.0, std::max(x, v)));
+  }
+  SubTable(t, "fault").insert_or_assign("delta_min", x);
+}
+
+// delta_dwell_s = x: the segments after the lowest one shift so that it lasts x.
+void ApplyDeltaDwell(toml::table& t, const BaseValues& b, double x) {
+  toml::table& fault = SubTable(t, "fault");
+  toml::array& sched = *fault.get_as<toml::array>("schedule");
+  auto time = [&sched](std::size_t j) { return NumberAt(*sched.get(j)->as_table(), "t_s"); };
+  const double shift = x - (time(b.low_segment + 1) - time(b.low_segment));
+  for (std::size_t j = b.low_segment + 1; j < sched.size(); ++j) {
+    sched.get(j)->as_table()->insert_or_assign("t_s", time(j) + shift);
+  }
+  const toml::node* dwell = fault.get("min_dwell_s");
+  if (dwell && dwell->value<double>() && *dwell->value<double>() > x) {
+    fault.insert_or_assign("min_dwell_s", x);
+  }
+}
+
+// control_rate_hz = x, the log rate lowered to it when above.
+void ApplyControlRate(toml::table& t, double x) {
+  toml::table& run = SubTable(t, "run");
+  run.insert_or_assign("control_rate_hz", x);
+  const toml::node* log = run.get("log_rate_hz");
+  if (log && log->value<double>() && *log->value<double>() > x) {
+    run.insert_or_assign("log_rate_hz", x);
+  }
+}
+
+// The axes that write one [plant] value: the base's value times x.
+struct PlantScale {
+  AxisKind kind;
+  const char* key;
+  double BaseValues::*base;
+};
+constexpr PlantScale kPlantScales[] = {
+    {AxisKind::kInertiaRatio, "inertia_kg_m2", &BaseValues::inertia},
+    {AxisKind::kBetaRatio, "beta_s_rad", &BaseValues::known_beta},
+    {AxisKind::kGScale, "alpha_Nm", &BaseValues::alpha},
+    {AxisKind::kViscousRatio, "viscous_Nm_s_rad", &BaseValues::viscous},
+    {AxisKind::kCoulombRatio, "coulomb_Nm", &BaseValues::coulomb},
+};
+
+// Axis `a`'s value x written into the base scenario's table `t`.
+void ApplyAxis(toml::table& t, const BaseValues& b, const Axis& a, double x) {
+  switch (a.kind) {
+    case AxisKind::kDeltaMin:
+      return ApplyDeltaMin(t, b, x);
+    case AxisKind::kDeltaDwell:
+      return ApplyDeltaDwell(t, b, x);
+    case AxisKind::kInertiaRatio:
+    case AxisKind::kBetaRatio:
+    case AxisKind::kGScale:
+    case AxisKind::kViscousRatio:
+    case AxisKind::kCoulombRatio:
+      for (const PlantScale& p : kPlantScales) {
+        if (p.kind == a.kind) SubTable(t, "plant").insert_or_assign(p.key, b.*p.base * x);
+      }
+      return;
+    case AxisKind::kControlRate:
+      return ApplyControlRate(t, x);
+    case AxisKind::kCommandLatency:
+      SubTable(t, "run").insert_or_assign("command_latency_s", x);
+      return;
+    case AxisKind::kGShape:
+      SubTable(t, "plant").insert_or_assign("restoring", a.labels[static_cast<std::size_t>(x)]);
+      return;
+    case AxisKind::kLossShare:
+      SubTable(SubTable(t, "fault"), "bus").insert_or_assign("loss_share", x);
+      return;
+  }
+}
+
+}  // namespace
+
 // The bases' TOML and the values the axes scale.
 struct Expander::Bases {
   struct One {
     toml::table table;
-    double inertia = 0, known_beta = 0, alpha = 0, viscous = 0, coulomb = 0, delta_low = 1;
-    std::size_t low_segment = 0;  // first segment at the lowest Δ
+    BaseValues values;
   };
   std::vector<One> bases;
 };
@@ -498,64 +557,23 @@ Expander::Expander(Spec spec, std::unique_ptr<Bases> bases)
     : spec_(std::move(spec)), bases_(std::move(bases)) {}
 Expander::~Expander() = default;
 
-namespace {
-bool HasAxis(const Spec& s, AxisKind k) {
-  return std::any_of(s.axes.begin(), s.axes.end(), [k](const Axis& a) { return a.kind == k; });
-}
-}  // namespace
-
 config::Loaded<std::shared_ptr<const Expander>> Expander::Make(const Spec& spec) {
   config::Loaded<std::shared_ptr<const Expander>> out;
   auto bases = std::make_unique<Bases>();
   for (std::size_t c = 0; c < spec.base_files.size(); ++c) {
     const std::string& file = spec.base_files[c];
-    toml::parse_result r = toml::parse_file(file);
-    if (!r) {
-      out.error = {file, "", std::string(r.error().description())};
+    std::optional<std::string> text = config::ReadSpecText(file, "scenario file", &out.error);
+    if (!text) return out;
+    config::Loaded<toml::table> parsed = config::ParseText(*text, file);
+    if (!parsed) {
+      out.error = parsed.error;
       return out;
     }
     Bases::One b;
-    b.table = std::move(r.table());
-    auto loaded = config::LoadScenario(file);
-    if (!loaded) {
-      out.error = loaded.error;
+    b.table = std::move(*parsed.value);
+    if (auto e = ReadBaseValues(spec, c, b.table, b.values)) {
+      out.error = *e;
       return out;
-    }
-    const config::Scenario& s = *loaded.value;
-    b.inertia = s.plant.params.inertia_kg_m2;
-    b.known_beta = s.controller.spsd.beta;
-    if (s.controller.kind == control::ControllerKind::kZ00) b.known_beta = s.controller.z00.beta;
-    if (s.controller.kind == control::ControllerKind::kPd) b.known_beta = s.controller.pd.beta;
-    b.alpha = s.plant.params.alpha_Nm;
-    b.viscous = s.plant.params.viscous_Nm_s_rad;
-    b.coulomb = s.plant.params.coulomb_Nm;
-    const std::string key = "base." + spec.controllers[c];
-    if (HasAxis(spec, AxisKind::kGScale) && !(b.alpha > 0)) {
-      out.error = {spec.file, key, "g_scale: \"" + file + "\" has no restoring term (plant.alpha_Nm = 0)"};
-      return out;
-    }
-    const bool delta_axis = HasAxis(spec, AxisKind::kDeltaMin) || HasAxis(spec, AxisKind::kDeltaDwell);
-    if (delta_axis) {
-      const toml::array* sched = b.table.at_path("fault.schedule").as_array();
-      double low = 1.0;
-      for (std::size_t i = 0; sched && i < sched->size(); ++i) {
-        const auto* seg = sched->get(i)->as_table();
-        const auto d = seg ? Number(seg->get("delta")) : std::nullopt;
-        if (d && *d < low) low = *d, b.low_segment = i;
-      }
-      if (!sched || !(low < 1.0)) {
-        out.error = {spec.file, key,
-                     "delta_min / delta_dwell_s: \"" + file +
-                         "\" has no [fault] schedule that drops below 1 (nothing to scale)"};
-        return out;
-      }
-      b.delta_low = low;
-      if (HasAxis(spec, AxisKind::kDeltaDwell) && b.low_segment + 1 >= sched->size()) {
-        out.error = {spec.file, key,
-                     "delta_dwell_s: the lowest segment of \"" + file +
-                         "\"'s schedule is its last (it lasts to the end of the run)"};
-        return out;
-      }
     }
     bases->bases.push_back(std::move(b));
   }
@@ -572,78 +590,13 @@ config::Loaded<RunPlan> Expander::Plan(uint64_t index) const {
   p.seed = PointSeed(spec_.seed, p.point);
   const Bases::One& b = bases_->bases[p.controller];
   toml::table t = b.table;
-  auto sub = [&t](const char* name) -> toml::table& {
-    if (!t.get_as<toml::table>(name)) t.insert_or_assign(name, toml::table{});
-    return *t.get_as<toml::table>(name);
-  };
   std::string what = "sweep run " + std::to_string(index) + ", " + spec_.controllers[p.controller];
-  if (spec_.duration_s) sub("run").insert_or_assign("duration_s", *spec_.duration_s);
+  if (spec_.duration_s) SubTable(t, "run").insert_or_assign("duration_s", *spec_.duration_s);
   for (std::size_t i = 0; i < spec_.axes.size(); ++i) {
     const double x = AxisValue(spec_, i, p.point);
     p.axis_values.push_back(x);
     what += ", " + spec_.axes[i].name + " = " + AxisCell(spec_, i, p.point);
-    switch (spec_.axes[i].kind) {
-      case AxisKind::kDeltaMin: {
-        toml::array& sched = *sub("fault").get_as<toml::array>("schedule");
-        for (auto& n : sched) {
-          toml::table& seg = *n.as_table();
-          const double d = *Number(seg.get("delta"));
-          // The lowest segment lands on x exactly; rounding never moves another below it.
-          const double v = d == b.delta_low ? x : 1.0 - (1.0 - d) * (1.0 - x) / (1.0 - b.delta_low);
-          seg.insert_or_assign("delta", std::min(1.0, std::max(x, v)));
-        }
-        sub("fault").insert_or_assign("delta_min", x);
-        break;
-      }
-      case AxisKind::kDeltaDwell: {
-        toml::table& fault = sub("fault");
-        toml::array& sched = *fault.get_as<toml::array>("schedule");
-        auto time = [&sched](std::size_t j) { return *Number(sched.get(j)->as_table()->get("t_s")); };
-        const double shift = x - (time(b.low_segment + 1) - time(b.low_segment));
-        for (std::size_t j = b.low_segment + 1; j < sched.size(); ++j) {
-          sched.get(j)->as_table()->insert_or_assign("t_s", time(j) + shift);
-        }
-        if (const auto dwell = Number(fault.get("min_dwell_s")); dwell && *dwell > x) {
-          fault.insert_or_assign("min_dwell_s", x);
-        }
-        break;
-      }
-      case AxisKind::kInertiaRatio:
-        sub("plant").insert_or_assign("inertia_kg_m2", b.inertia * x);
-        break;
-      case AxisKind::kBetaRatio:
-        sub("plant").insert_or_assign("beta_s_rad", b.known_beta * x);
-        break;
-      case AxisKind::kGScale:
-        sub("plant").insert_or_assign("alpha_Nm", b.alpha * x);
-        break;
-      case AxisKind::kControlRate: {
-        toml::table& run = sub("run");
-        run.insert_or_assign("control_rate_hz", x);
-        if (const auto log = Number(run.get("log_rate_hz")); log && *log > x) {
-          run.insert_or_assign("log_rate_hz", x);
-        }
-        break;
-      }
-      case AxisKind::kCommandLatency:
-        sub("run").insert_or_assign("command_latency_s", x);
-        break;
-      case AxisKind::kViscousRatio:
-        sub("plant").insert_or_assign("viscous_Nm_s_rad", b.viscous * x);
-        break;
-      case AxisKind::kCoulombRatio:
-        sub("plant").insert_or_assign("coulomb_Nm", b.coulomb * x);
-        break;
-      case AxisKind::kGShape:
-        sub("plant").insert_or_assign("restoring", spec_.axes[i].labels[static_cast<std::size_t>(x)]);
-        break;
-      case AxisKind::kLossShare: {
-        toml::table& fault = sub("fault");
-        if (!fault.get_as<toml::table>("bus")) fault.insert_or_assign("bus", toml::table{});
-        fault.get_as<toml::table>("bus")->insert_or_assign("loss_share", x);
-        break;
-      }
-    }
+    ApplyAxis(t, b.values, spec_.axes[i], x);
   }
   // The point's seed drives the seeded fault stage, if the run has one.
   if (toml::table* fault = t.get_as<toml::table>("fault")) {

@@ -38,6 +38,24 @@ expect_bad base_missing "base: cannot use \"$tmp/nope.toml\"" $'base = "nope.tom
 expect_bad bad_run "(sweep run 1, spsd, delta_min = 0): fault.delta_min" "$base"$'\n[[axis]]\nname = "delta_min"\nvalues = [0.5, 0]\n'
 expect_bad bad_flags "--chunk and --chunks go together" "$base"$'\n'"$axis" --chunk 1
 
+# The pattern toml++ 3.3.0 reaches __builtin_unreachable on, in a sweep spec:
+# refused by the character guard (its message, not toml++'s syntax error)
+# with the file, the line and column and the reason; under the asan preset
+# UBSan would report the unreachable branch if toml++ ever saw it.
+repro=$src/tests/data/sweep_toml_unreachable.toml
+set +e
+"$bin" "$repro" --out "$tmp/out-repro" >"$tmp/repro.out" 2>&1
+rc=$?
+set -e
+want="$repro: line 5, column 15: non-ASCII character outside a comment or a string"
+if [[ $rc -ne 2 ]] || ! grep -qF -- "$want" "$tmp/repro.out" || grep -q 'syntax error' "$tmp/repro.out" ||
+  [[ -e $tmp/out-repro ]]; then
+  echo "FAIL toml_unreachable: exit $rc (want 2), output: $(cat "$tmp/repro.out")"
+  fails=$((fails + 1))
+else
+  echo "ok   toml_unreachable: $(head -n1 "$tmp/repro.out")"
+fi
+
 # A good spec: --list has one line per run, the run writes sweep.csv.
 printf '%s\nduration_s = 1.0\n%s' "$base" "$axis" >"$tmp/good.toml"
 [[ $("$bin" "$tmp/good.toml" --list | wc -l) -eq 2 ]] || { echo "FAIL list"; fails=$((fails + 1)); }
