@@ -1,6 +1,7 @@
-# tests/fuzz: libFuzzer harnesses (issue 10): the frame decoders + E2E +
-# ControlTask/LockstepPlant (frame_fuzzer), and the scenario loader
-# (scenario_fuzzer), each with its committed seed corpus in corpus/NAME/.
+# tests/fuzz: libFuzzer harnesses: the frame decoders + E2E +
+# ControlTask/LockstepPlant (frame_fuzzer), the scenario loader
+# (scenario_fuzzer) and the sweep-spec loader with its expansion
+# (sweep_fuzzer), each with its committed seed corpus in corpus/NAME/.
 #
 #  - The fuzz preset (clang-14, -fsanitize=fuzzer,address,undefined,
 #    HIL_FUZZ=ON) builds only these and registers one ~60 s run of each
@@ -11,7 +12,7 @@
 #  - Every other tree (host, asan; GCC) builds them with replay_main.cpp and
 #    replays the committed corpus once (label unit): under the asan preset
 #    that is the corpus under ASan + UBSan with GCC.
-set(_fuzzers frame scenario)
+set(_fuzzers frame scenario sweep)
 set(HIL_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzz test runs (libFuzzer -max_total_time)")
 
 if(HIL_FUZZ)
@@ -37,7 +38,6 @@ else()
       COMMAND ${_f}_fuzzer_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${_f})
     set_tests_properties(fuzz_corpus_${_f}_replays PROPERTIES LABELS unit TIMEOUT 120)
   endforeach()
-  set(_scenario_fuzzer scenario_fuzzer_replay)
 endif()
 
 foreach(_f ${_fuzzers})
@@ -47,19 +47,26 @@ foreach(_f ${_fuzzers})
   endif()
   target_link_libraries(${_t} PRIVATE hil_config hil_firmware_app hil_warnings)
   target_compile_definitions(${_t} PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(_f STREQUAL "sweep")
+    target_link_libraries(${_t} PRIVATE hil_sweep_lib)
+  endif()
 endforeach()
 
-# The reproducer of Debian toml++ 3.3.0's __builtin_unreachable: an error from
-# both loaders, no sanitizer report (it is in the loader's corpus too).
+# The reproducer of Debian toml++ 3.3.0's __builtin_unreachable, as a
+# scenario and inside a sweep spec: an error from every loader, no sanitizer
+# report (each is in its loader's corpus too).
+set(_scenario_fuzzer scenario_fuzzer_replay)
+set(_sweep_fuzzer sweep_fuzzer_replay)
+set(_repro_label unit)
 if(HIL_FUZZ)
   set(_scenario_fuzzer scenario_fuzzer)
+  set(_sweep_fuzzer sweep_fuzzer)
+  set(_repro_label fuzz)
 endif()
 add_test(NAME fuzz_toml_unreachable_reproducer_is_an_error
   COMMAND ${_scenario_fuzzer} ${PROJECT_SOURCE_DIR}/tests/data/toml_unreachable.toml)
-set_tests_properties(fuzz_toml_unreachable_reproducer_is_an_error PROPERTIES
-  ENVIRONMENT "HIL_FUZZ_EXPECT=error")
-if(HIL_FUZZ)
-  set_tests_properties(fuzz_toml_unreachable_reproducer_is_an_error PROPERTIES LABELS fuzz)
-else()
-  set_tests_properties(fuzz_toml_unreachable_reproducer_is_an_error PROPERTIES LABELS unit)
-endif()
+add_test(NAME fuzz_sweep_toml_unreachable_reproducer_is_an_error
+  COMMAND ${_sweep_fuzzer} ${PROJECT_SOURCE_DIR}/tests/data/sweep_toml_unreachable.toml)
+set_tests_properties(fuzz_toml_unreachable_reproducer_is_an_error
+  fuzz_sweep_toml_unreachable_reproducer_is_an_error PROPERTIES
+  ENVIRONMENT "HIL_FUZZ_EXPECT=error" LABELS ${_repro_label})

@@ -10,6 +10,10 @@
 //    same [run] (the firmware and the plant agree on the run).
 // HIL_FUZZ_EXPECT=error (the replay of tests/data/toml_unreachable.toml):
 // a loaded value is a finding.
+// The shield alone (config::Shield, docs/toml.md) must keep toml++ from its
+// unreachable branch: valid UTF-8 without control characters (what toml++
+// itself checks before classifying) is also parsed shielded with the
+// guard's lexer bypassed, so UBSan reports any code point the shield misses.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -18,6 +22,8 @@
 #include <string>
 
 #include "common/config/scenario.hpp"
+#include "common/config/toml_guard.hpp"
+#include "common/config/toml_reader.hpp"
 #include "tests/fuzz/fuzz_input.hpp"
 
 namespace {
@@ -45,6 +51,34 @@ void CheckRunUsable(const hil::config::RunSettings& run) {
   HIL_FUZZ_CHECK(run.node_id >= 0 && run.node_id <= 15);
 }
 
+// Valid UTF-8 (no overlong form, surrogate or code point past U+10FFFF)
+// with no control character but tab, LF and CR.
+bool PlainUtf8(const std::string& text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  for (std::size_t i = 0; i < text.size();) {
+    const unsigned c = p[i];
+    if (c < 0x80) {
+      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) return false;
+      ++i;
+      continue;
+    }
+    const std::size_t len = (c & 0xE0) == 0xC0   ? 2
+                            : (c & 0xF0) == 0xE0 ? 3
+                            : (c & 0xF8) == 0xF0 ? 4
+                                                 : 0;
+    if (len == 0 || i + len > text.size()) return false;
+    uint32_t cp = c & (len == 2 ? 0x1F : len == 3 ? 0x0F : 0x07);
+    for (std::size_t j = 1; j < len; ++j) {
+      if ((p[i + j] & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (p[i + j] & 0x3F);
+    }
+    const uint32_t min_cp = len == 2 ? 0x80 : len == 3 ? 0x800 : 0x10000;
+    if (cp < min_cp || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += len;
+  }
+  return true;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
@@ -58,7 +92,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const hil::config::Scenario& s = *scenario.value;
     CheckRunUsable(s.controller.run);
     HIL_FUZZ_CHECK(!hil::config::CheckIntegration(s.plant.params, s.controller.run, kName));
-    HIL_FUZZ_CHECK(s.plant.params.inertia_kg_m2 > 0.0 && std::isfinite(s.plant.params.inertia_kg_m2));
+    HIL_FUZZ_CHECK(s.plant.params.inertia_kg_m2 > 0.0 &&
+                   std::isfinite(s.plant.params.inertia_kg_m2));
     HIL_FUZZ_CHECK(std::isfinite(s.plant.params.torque_limit_Nm));
     // The firmware reads the same file: it must load its side, the same run.
     HIL_FUZZ_CHECK(static_cast<bool>(controller));
@@ -67,5 +102,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     HIL_FUZZ_CHECK(controller.value->kind == s.controller.kind);
   }
   if (controller) CheckRunUsable(controller.value->run);
+  if (PlainUtf8(text)) (void)toml::parse(hil::config::Shield(text), std::string(kName));
   return 0;
 }
