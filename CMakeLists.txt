@@ -18,6 +18,20 @@ else()
   set(HIL_MCU OFF)
 endif()
 
+# A build directory first configured while its compiler was missing (e.g.
+# `cmake --preset mcu` before tools/setup installed gcc-arm-none-eabi) keeps
+# empty per-configuration flags in its cache: every later build would be
+# silently unoptimised. Refuse it, naming the directory to delete.
+if(CMAKE_BUILD_TYPE)
+  string(TOUPPER "${CMAKE_BUILD_TYPE}" _hil_config)
+  if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug" AND "${CMAKE_CXX_FLAGS_${_hil_config}}" STREQUAL "")
+    message(FATAL_ERROR
+      "${CMAKE_BINARY_DIR}: CMAKE_CXX_FLAGS_${_hil_config} is empty in this build's cache "
+      "(it was configured before its compiler existed?). Delete ${CMAKE_BINARY_DIR} and "
+      "configure again (tools/setup installs the compilers).")
+  endif()
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Same float bits on the host and the MCU: no contraction of a*b + c into a
