@@ -4,7 +4,7 @@
 //  - Example 1 (10 kHz): never saturates, small error through the Δ drop at
 //    30 s and the recovery at 70 s, |u| larger while Δ = 0.7;
 //  - Example 2 (1 kHz): SP-SD never saturates, Z00 does, SP-SD ≥ 5× better;
-//  - the sampled-data findings (rate and latency against saturation and error);
+//  - the sampled-data findings of docs/paper_notes.md;
 //  - figures near the independent reference table, trajectories near
 //    tests/data/reference/*.csv.
 #include <gtest/gtest.h>
@@ -29,7 +29,7 @@ constexpr double kFigureTolerance = 0.15;
 
 void ExpectNearFigure(double measured, double reference, const char* what) {
   EXPECT_NEAR(measured, reference, kFigureTolerance * std::fabs(reference))
-      << what << ": measured " << measured << ", reference " << reference;
+      << what << ": measured " << measured << ", docs/paper_notes.md " << reference;
 }
 
 double MaxAbsErrorIn(const plant::RunLog& log, double t0, double t1) {
@@ -186,7 +186,7 @@ TEST_F(Example2, FiguresMatchIndependentReferenceTable) {
   ExpectNearFigure(z00_->m.max_abs_error_after_5s_rad, 0.223, "Z00 max after 5 s");
 }
 
-// The sampled-data table of the independent reference (rate, latency: saturation, error).
+// The sampled-data table of docs/paper_notes.md ("Sampling and latency").
 struct SampledCase {
   const char* scenario;
   double rate_hz, latency_s;
@@ -231,7 +231,7 @@ TEST(SamplingFindings, Example1AtOneKilohertzIsAtLeastTenTimesWorseThanAtTen) {
   const RunResult fast = RunScenario(s, 10000, 0, false);
   const RunResult slow = RunScenario(s, 1000, 0, false);
   const double ratio = slow.m.rms_error_after_5s_rad / fast.m.rms_error_after_5s_rad;
-  std::printf("  example1 RMS 1 kHz / 10 kHz = %.1f (reference: 47)\n", ratio);
+  std::printf("  example1 RMS 1 kHz / 10 kHz = %.1f (docs/paper_notes.md: 47)\n", ratio);
   EXPECT_GE(ratio, 10.0);
   EXPECT_LT(slow.m.peak_abs_tau_Nm, 9.5);  // worse tracking, still no saturation
 }

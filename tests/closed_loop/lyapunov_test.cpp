@@ -1,5 +1,5 @@
-// The Lyapunov function of eqs. (10)–(12), read with the mass in the cross
-// term (ε·m·σ1·ẋ̄, γ = Δ = 1), along a simulated trajectory of a
+// The Lyapunov function of eqs. (10)–(12), read as docs/paper_notes.md says
+// (cross term ε·m·σ1·ẋ̄, γ = Δ = 1), along a simulated trajectory of a
 // configuration that satisfies (7): Example 2's plant and gains, Δ = 1,
 // ε = 0.9 × bound (7) with δ_m = 1, 20 s. The loop is driven here directly
 // (PlantEmulator + SpsdController, no bus quantization) at 10 kHz and 20 kHz
@@ -117,7 +117,7 @@ double MaxRise(const std::vector<double>& v) {
 TEST(Lyapunov, ConfigurationSatisfiesEq7WithDeltaOne) {
   double bound = 0;
   const auto c = GuaranteedConfig(&bound);
-  // Independent reference: 0.9 × bound = 0.00242.
+  // docs/paper_notes.md: 0.9 × bound = 0.00242.
   EXPECT_NEAR(c.epsilon, 0.00242, 1e-5);
   control::DesignInputs in;
   in.plant = Example2Plant();
@@ -167,7 +167,7 @@ LyapunovRun* Lyapunov10k::r10_ = nullptr;
 LyapunovRun* Lyapunov10k::r20_ = nullptr;
 
 TEST_F(Lyapunov10k, V2StartsAndEndsAtIndependentFigures) {
-  // Independent reference (DOP853, 20 s): 7.88 → 2.12. Measured: 7.8844 → 2.1212
+  // docs/paper_notes.md (DOP853, 20 s): 7.88 → 2.12. Measured: 7.8844 → 2.1212
   // (10 kHz), 2.1220 (20 kHz).
   EXPECT_NEAR(r10_->v2.front(), 7.88, 0.01);
   EXPECT_NEAR(ValueAt(*r10_, r10_->v2, 20.0), 2.12, 0.02);
@@ -185,8 +185,8 @@ TEST_F(Lyapunov10k, V2IsNonIncreasingToIntegrationTolerance) {
   EXPECT_LT(MaxRise(r20_->v2), MaxRise(r10_->v2));
   EXPECT_LT(r10_->v2.back(), ValueAt(*r10_, r10_->v2, 20.0));  // keeps falling after 20 s
   // The check discriminates: with (11) as printed (cross term ε σ1 ẋ̄, no m)
-  // the same trajectory's "V2" rises by 1.0e-2 (the independent reference:
-  // up to 1.7e-3 in its run), 100x the tolerance.
+  // the same trajectory's "V2" rises by 1.0e-2 (docs/paper_notes.md: up to
+  // 1.7e-3 in its run), 100x the tolerance.
   EXPECT_GT(MaxRise(r10_->v2_printed), 10 * kTolerance);
 }
 

@@ -1,4 +1,4 @@
-// The paper's two examples written out by hand (its Section 5), for
+// The paper's two examples written out by hand (docs/paper_notes.md), for
 // tests that must not depend on the scenario loader. Test-only.
 #pragma once
 

@@ -19,7 +19,7 @@ ERROR_METRICS = ((r"RMS $\bar{x}$ after 5 s", "rms_error_after_5s_rad"),
                  (r"max $|\bar{x}|$ after 5 s", "max_abs_error_after_5s_rad"),
                  (r"final $|\bar{x}|$", "final_abs_error_rad"))
 # What the logged estimates stand for, per controller. SP-SD: the weights of the regressor
-# X = [ẍ_d, ẋ_d, tanh(βẋ_d), g(x)], ideally θ*/Δ (eq. (5)); Z00 logs its
+# X = [ẍ_d, ẋ_d, tanh(βẋ_d), g(x)], ideally θ*/Δ (docs/paper_notes.md, eq. (5)); Z00 logs its
 # scalar φ̂ (f_c estimate) in the first column; PD logs its fixed nominal θ.
 THETA_MEANING = {
     "SP-SD": (r"weight of $\ddot{x}_d$, ideally m/Δ", r"weight of $\dot{x}_d$, ideally f_v/Δ",
