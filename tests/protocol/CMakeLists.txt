@@ -1,6 +1,7 @@
-# Protocol (common/protocol): CRC, E2E, codec, DBC agreement, fuzz.
+# Protocol (common/protocol): CRC, E2E, the message catalogue, the codec, DBC
+# agreement, fuzz.
 hil_add_gtest(protocol_test
-  SOURCES crc8_test.cpp e2e_test.cpp messages_test.cpp dbc_agreement_test.cpp fuzz_test.cpp
+  SOURCES crc8_test.cpp e2e_test.cpp catalogue_test.cpp messages_test.cpp dbc_agreement_test.cpp fuzz_test.cpp
   LABELS unit
   LIBS hil_common)
 target_compile_definitions(protocol_test PRIVATE

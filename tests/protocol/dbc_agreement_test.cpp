@@ -23,7 +23,8 @@
 #include <string_view>
 #include <vector>
 
-#include "common/protocol/messages.hpp"
+#include "common/protocol/message_catalogue.hpp"
+#include "common/protocol/message_codec.hpp"
 
 #ifndef HIL_DBC_PATH
 #error "HIL_DBC_PATH must name common/protocol/hil_bench.dbc"

@@ -1,7 +1,8 @@
 // Compiled with arm-none-eabi-g++ by the protocol_compiles_for_cortex_m4 test:
 // the protocol headers must build freestanding-style for the STM32F405
 // (-fno-exceptions -fno-rtti, no host headers, warnings as errors).
-#include "common/protocol/messages.hpp"
+#include "common/protocol/message_catalogue.hpp"  // first: builds on its own
+#include "common/protocol/message_codec.hpp"
 
 namespace hil::protocol {
 

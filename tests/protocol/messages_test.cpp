@@ -22,34 +22,6 @@ uint64_t Bits(double x) {
   return u;
 }
 
-TEST(MessageIdTest, IdIsMessageIdShiftedByFourOrNode) {
-  EXPECT_EQ(MakeCanId(MessageId::kState, 0), 0x010U);
-  EXPECT_EQ(MakeCanId(MessageId::kCommand, 1), 0x021U);
-  EXPECT_EQ(MakeCanId(MessageId::kFirmwareStatus, 15), 0x11FU);
-  EXPECT_EQ(MessageIdOf(0x021), 0x02);
-  EXPECT_EQ(NodeIdOf(0x021), 1);
-  ASSERT_NE(FindMessage(0x10F), nullptr);
-  EXPECT_STREQ(FindMessage(0x10F)->name, "PlantStatus");
-  EXPECT_EQ(FindMessage(0x050), nullptr);
-  EXPECT_EQ(FindMessage(0x810), nullptr);  // not an 11-bit id
-}
-
-TEST(MessageIdTest, ControlPathHasTheLowestIds) {
-  for (const MessageInfo& info : kMessages) {
-    if (info.id == MessageId::kState || info.id == MessageId::kCommand) continue;
-    EXPECT_GT(MakeCanId(info.id, 0), MakeCanId(MessageId::kCommand, 15)) << info.name;
-  }
-}
-
-TEST(MessageIdTest, DataIdsAreDistinct) {
-  for (std::size_t i = 0; i < kMessages.size(); ++i) {
-    for (std::size_t j = i + 1; j < kMessages.size(); ++j) {
-      EXPECT_NE(kMessages[i].data_id, kMessages[j].data_id);
-      EXPECT_NE(kMessages[i].id, kMessages[j].id);
-    }
-  }
-}
-
 TEST(StateMsgTest, EncodesTheDocumentedLayout) {
   // position 1e-6 rad * 0x0123456 = raw 0x0123456, velocity raw -2 = 0xFFFFFE.
   const StateMsg msg{0x0123456 * kPosLsb, -2 * kVelLsb, 5};
