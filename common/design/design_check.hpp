@@ -24,16 +24,13 @@
 //    (period + command latency). Above kMaxPhaseLagRad the loop degrades.
 //    This is a heuristic fitted to the sweep of Example 2 SP-SD over
 //    {500 … 2000} Hz × {0 … 1.2} ms (kSamplingCalibration) and consistent
-//    with paper-notes.md's sampled runs of Example 1; not calibrated for
-//    other loops.
-// MCU-safe (no heap, no exceptions, no host headers), like all of control/.
+//    with the sampled runs of Example 1; not calibrated for other loops.
+// Host-only (hil-sim --check, the run's design report, hil-sweep): never in
+// an MCU image. The checks are in design_check.cpp.
 #pragma once
 
-#include <algorithm>
 #include <array>
-#include <cmath>
 #include <cstdint>
-#include <limits>
 
 #include "common/control/pd_controller.hpp"
 #include "common/control/spsd_controller.hpp"
@@ -161,177 +158,9 @@ inline constexpr std::array<SamplingCalibrationPoint, 42> kSamplingCalibration{{
   return pole_rad_s * (period_s + latency_s) > kMaxPhaseLagRad;
 }
 
-namespace design_detail {
-
-// ‖h‖₁ of 1/(m s² + f_v s + α) [rad/(N·m)]; ∞ when it is not finite.
-[[nodiscard]] inline double ImpulseResponseL1(double m, double fv, double alpha) {
-  if (!(alpha > 0.0) || !(fv > 0.0) || !(m > 0.0)) return std::numeric_limits<double>::infinity();
-  const double zeta = fv / (2.0 * std::sqrt(m * alpha));
-  if (zeta >= 1.0) return 1.0 / alpha;  // h ≥ 0: ‖h‖₁ = H(0)
-  const double arg = 3.14159265358979323846 * zeta / (2.0 * std::sqrt(1.0 - zeta * zeta));
-  return 1.0 / (alpha * std::tanh(arg));
-}
-
-// sup |g| over |x| ≤ r.
-[[nodiscard]] inline double GSup(const model::RestoringForce<double>& g, double r) {
-  const double b = g.Bound();
-  return b >= 0.0 ? b : r;  // the only unbounded shape is g(x) = x
-}
-
-// Fastest pole of m s² + c s + k = 0 [rad/s].
-[[nodiscard]] inline double FastestPole(double m, double c, double k) {
-  const double disc = c * c - 4.0 * m * k;
-  return disc < 0.0 ? std::sqrt(k / m) : (c + std::sqrt(disc)) / (2.0 * m);
-}
-
-}  // namespace design_detail
-
-[[nodiscard]] inline DesignReport CheckDesign(const DesignInputs& in) {
-  namespace dd = design_detail;
-  DesignReport r;
-  r.kind = in.kind;
-  r.period_s = in.period_s;
-  r.latency_s = in.latency_s;
-  const auto& p = in.plant;
-  const double m = p.inertia_kg_m2, fv = p.viscous_Nm_s_rad, fc = p.coulomb_Nm;
-  r.torque_limit_Nm = p.torque_limit_Nm;
-  r.g_shape = p.g.shape;
-  r.theta_star = {m, fv, fc, p.alpha_Nm};
-  const double dm = in.delta_min;
-  const double inf = std::numeric_limits<double>::infinity();
-
-  // Assumption 3.
-  r.schedule_error = in.schedule.Validate();
-  r.assumption3_holds = r.schedule_error == model::ScheduleError::kOk;
-  r.delta_min = dm;
-  r.min_dwell_s = in.schedule.min_dwell_s();
-
-  // Assumption 4 and the initial error, sampled over the horizon.
-  const int samples = 20000;
-  for (int i = 0; i <= samples; ++i) {
-    const auto ref = in.reference.At(in.duration_s * i / samples);
-    r.sup_xd_rad = std::max(r.sup_xd_rad, std::fabs(ref.position_rad));
-    r.sup_xd_dot_rad_s = std::max(r.sup_xd_dot_rad_s, std::fabs(ref.velocity_rad_s));
-    r.sup_xd_ddot_rad_s2 = std::max(r.sup_xd_ddot_rad_s2, std::fabs(ref.acceleration_rad_s2));
-  }
-  r.assumption4_holds = std::isfinite(r.sup_xd_rad) && std::isfinite(r.sup_xd_dot_rad_s) &&
-                        std::isfinite(r.sup_xd_ddot_rad_s2);
-  const double initial_error = std::fabs(in.initial.position_rad - in.reference.At(0.0).position_rad);
-  r.tracking_range_rad = r.sup_xd_rad + initial_error;
-
-  // Assumption 1, and the range over which g enters the bounds.
-  const model::RestoringForce<double>& g_ctrl =
-      in.kind == ControllerKind::kPd ? in.pd.g : in.controller.g;
-  r.restoring_bounded = p.g.Bound() >= 0.0 || p.alpha_Nm == 0.0;
-  r.restoring_bound_Nm = r.restoring_bounded ? std::fabs(p.alpha_Nm) * std::max(0.0, p.g.Bound()) : inf;
-  if (g_ctrl.Bound() >= 0.0) {
-    r.position_range = PositionRange::kAnyPosition;
-    r.reach_rad = inf;
-  } else {
-    const double x0 = in.initial.position_rad, v0 = in.initial.velocity_rad_s;
-    // The oscillator argument needs the plant's own restoring force to be α·x.
-    const bool spring = p.g.shape == model::RestoringShape::kLinear && p.alpha_Nm > 0.0;
-    const double free = spring ? std::sqrt(x0 * x0 + m * v0 * v0 / p.alpha_Nm) : inf;
-    r.reach_rad = free + dd::ImpulseResponseL1(m, fv, p.alpha_Nm) * (p.torque_limit_Nm + fc);
-    r.position_range = std::isfinite(r.reach_rad) ? PositionRange::kPlantReach
-                                                  : PositionRange::kUnbounded;
-  }
-  r.g_sup = dd::GSup(g_ctrl, r.reach_rad);
-  const double g_track = dd::GSup(g_ctrl, r.tracking_range_rad);
-
-  const double torque_limit = p.torque_limit_Nm;
-  double damping = 0.0, stiffness = 0.0;
-  if (in.kind == ControllerKind::kZ00) {
-    const auto& z = in.z00;
-    // τ = Y φ̂ − K_1 tanh(x̄) − K_2 tanh(ẋ): |Y| ≤ 1, φ̂ ∈ [0, B] by the projection.
-    r.m12_Nm = z.k1 + z.k2;
-    r.feedforward_sup_Nm = std::fabs(z.phi_max);
-    r.input_bound_Nm = r.feedforward_sup_Nm + r.m12_Nm;
-    r.input_bound_tight_Nm = r.input_bound_tracking_Nm = r.input_bound_Nm;
-    damping = fv + z.k2;  // tanh slope 1, on ẋ = ẋ̄ + ẋ_d
-    stiffness = z.k1;
-  } else {
-    const bool pd = in.kind == ControllerKind::kPd;
-    const Saturation<double>& s1 = pd ? in.pd.sigma1 : in.controller.sigma1;
-    const Saturation<double>& s2 = pd ? in.pd.sigma2 : in.controller.sigma2;
-    const double k1 = pd ? in.pd.k1 : in.controller.k1, k2 = pd ? in.pd.k2 : in.controller.k2;
-    const double beta = pd ? in.pd.beta : in.controller.beta;
-    damping = fv + k2 * s2.MaxSlope();
-    stiffness = k1 * s1.MaxSlope();
-    const double m12 = s1.Bound() + s2.Bound();
-    r.m12_Nm = m12;
-    // Weights of |X_j|: SP-SD the estimate bounds M_aj, PD |θ_nominal,j|.
-    std::array<double, 4> w{};
-    for (int j = 0; j < 4; ++j) {
-      w[j] = pd ? std::fabs(in.pd.theta_nominal(j)) : in.controller.sigma_a[j].Bound();
-    }
-    r.estimate_bounds = w;
-    r.estimate_bound_norm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]);
-    double sup_norm2 = 0.0, sup_weighted = 0.0, sup_norm2_track = 0.0, sup_weighted_track = 0.0;
-    for (int i = 0; i <= samples; ++i) {
-      const auto ref = in.reference.At(in.duration_s * i / samples);
-      const double x1 = ref.acceleration_rad_s2, x2 = ref.velocity_rad_s;
-      const double x3 = std::tanh(beta * ref.velocity_rad_s);
-      const double n3 = x1 * x1 + x2 * x2 + x3 * x3;
-      sup_norm2 = std::max(sup_norm2, n3 + r.g_sup * r.g_sup);
-      sup_norm2_track = std::max(sup_norm2_track, n3 + g_track * g_track);
-      // PD: |X·θ| ≤ |X_1..3·θ_1..3| + |θ_4| sup|g|; SP-SD: Σ|X_j| M_aj.
-      const double head = pd ? std::fabs(x1 * in.pd.theta_nominal(0) +
-                                          x2 * in.pd.theta_nominal(1) + x3 * in.pd.theta_nominal(2))
-                             : std::fabs(x1) * w[0] + std::fabs(x2) * w[1] + std::fabs(x3) * w[2];
-      sup_weighted = std::max(sup_weighted, head + r.g_sup * w[3]);
-      sup_weighted_track = std::max(sup_weighted_track, head + g_track * w[3]);
-    }
-    r.sup_regressor_norm = std::sqrt(sup_norm2);
-    r.feedforward_sup_Nm = sup_weighted;
-    r.input_bound_tight_Nm = m12 + sup_weighted;
-    r.input_bound_Nm = pd ? r.input_bound_tight_Nm : m12 + r.sup_regressor_norm * r.estimate_bound_norm;
-    r.input_bound_tracking_Nm =
-        pd ? m12 + sup_weighted_track : m12 + std::sqrt(sup_norm2_track) * r.estimate_bound_norm;
-  }
-  r.input_margin_Nm = torque_limit - r.input_bound_Nm;
-  r.input_bound_ok = std::isfinite(r.input_bound_Nm) && r.input_margin_Nm > 0.0;
-  r.input_bound_tight_ok =
-      std::isfinite(r.input_bound_tight_Nm) && r.input_bound_tight_Nm < torque_limit;
-
-  if (in.kind == ControllerKind::kSpsd) {
-    const auto& c = in.controller;
-    const double k1s = c.k1 * c.sigma1.MaxSlope();
-    const double tanh_slope = 1.0;  // σ'_TM: max slope of tanh
-    r.c2 = c.k2 * c.sigma2.MaxSlope() + fc * p.beta_s_rad * tanh_slope + fv + 1.0;
-    r.epsilon_terms = {std::sqrt(m * dm / k1s), fv / (m * k1s),
-                       4.0 * dm * fv / (4.0 * m * dm * k1s + r.c2 * r.c2)};
-    r.epsilon_max = *std::min_element(r.epsilon_terms.begin(), r.epsilon_terms.end());
-    r.epsilon = c.epsilon;
-    r.epsilon_ok = c.epsilon <= r.epsilon_max;
-    const std::array<double, 4>& theta_star = r.theta_star;
-    r.assumption2_holds = true;
-    for (int j = 0; j < 4; ++j) {
-      const double maj = c.sigma_a[j].Bound();
-      r.theta_within_bounds[j] = std::fabs(theta_star[j]) < maj || theta_star[j] == 0.0;
-      r.assumption2_holds = r.assumption2_holds && r.theta_within_bounds[j];
-      r.estimate_covers[j] = maj > std::fabs(theta_star[j]) / dm;
-    }
-    r.guaranteed = r.restoring_bounded && r.assumption2_holds && r.assumption3_holds &&
-                   r.assumption4_holds && r.epsilon_ok && r.input_bound_ok;
-  }
-
-  // Linearised error loop m s² + c s + k = 0 and the phase lost over T_s + L.
-  r.loop_pole_rad_s = dd::FastestPole(m, damping, stiffness);
-  r.phase_lag_rad = r.loop_pole_rad_s * (in.period_s + in.latency_s);
-  r.sampling_ok = !SamplingHeuristicWarns(r.loop_pole_rad_s, in.period_s, in.latency_s);
-  const double lag_budget_s = kMaxPhaseLagRad / r.loop_pole_rad_s;
-  r.max_period_s = std::max(0.0, lag_budget_s - in.latency_s);
-  r.max_latency_s = std::max(0.0, lag_budget_s - in.period_s);
-  // With compensation (hil-sim sweeps, docs/timing.md: Example 2 at 1 kHz,
-  // L_c = L holds RMS 5.71e-3 up to 4 ms; L_c = 0.7 ms fixed holds for L in
-  // 0–1.3 ms and saturates at 1.5 ms): the residual age |L − L_c| counts.
-  r.compensation_latency_s = in.compensation_latency_s;
-  r.compensation_needed = !r.sampling_ok;
-  r.compensated_phase_lag_rad =
-      r.loop_pole_rad_s * (in.period_s + std::fabs(in.latency_s - in.compensation_latency_s));
-  r.compensation_enough = !(r.compensated_phase_lag_rad > kMaxPhaseLagRad);
-  return r;
-}
+/// Checks a controller's design on a scenario (docs/design_check.md): the
+/// paper's Assumptions 1-4, the SP-SD ε bound (7), the input bounds of each
+/// law and the sampled-data heuristic, with and without latency compensation.
+[[nodiscard]] DesignReport CheckDesign(const DesignInputs& in);
 
 }  // namespace hil::control

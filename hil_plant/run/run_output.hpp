@@ -1,12 +1,11 @@
-// Writing a run directory (log.csv + metrics.json) and the design report, in
-// the one format shared by hil-sim and hil-plant.
+// Writing a run directory (log.csv + metrics.json), in the one format shared
+// by hil-sim and hil-plant. The design report in it is design_report.hpp's.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "common/config/scenario.hpp"
-#include "common/design/design_check.hpp"
 #include "hil_plant/run/run_log.hpp"
 #include "hil_plant/emulator/run_metrics.hpp"
 
@@ -20,18 +19,6 @@ struct RunDescription {
   double duration_s = 0;
   std::string status = "completed";  // or what ended the run ("interrupted", ...)
 };
-
-// The design checker's inputs for a scenario at a rate and latency (every
-// controller kind: SP-SD gets Proposition 1's conditions, Z00 and PD their
-// actuator bound and the sampling check).
-[[nodiscard]] control::DesignInputs DesignInputsFor(const config::Scenario& s,
-                                                    double control_rate_hz, double latency_s);
-
-[[nodiscard]] host::Json DesignJson(const control::DesignReport& r);
-// Human-readable report (several lines), for hil-sim's --check and summary:
-// every assumption checked, what a failure does to the guarantee, units on
-// every figure. DesignJson holds the same for --check --json and metrics.json.
-[[nodiscard]] std::string DesignText(const control::DesignReport& r);
 
 // The files a run directory of hil-sim / hil-plant holds (ClearOutputs
 // removes them, and their .part/.tmp, before a run).

@@ -23,6 +23,7 @@
 #include "common/host/output_files.hpp"
 #include "common/host/progress.hpp"
 #include "common/host/scalar_kind.hpp"
+#include "hil_plant/run/design_report.hpp"
 #include "hil_plant/run/run_output.hpp"
 #include "hil_plant/run/run_plan.hpp"
 #include "hil_plant/sim/scalar_dispatch.hpp"

@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "common/design/design_check.hpp"
-#include "hil_plant/run/run_output.hpp"
+#include "hil_plant/run/design_report.hpp"
 #include "hil_plant/run/run_plan.hpp"
 #include "hil_plant/sim/scalar_dispatch.hpp"
 

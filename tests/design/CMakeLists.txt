@@ -3,7 +3,7 @@
 hil_add_gtest(design_unit_test
   SOURCES design_check_test.cpp
   LABELS unit
-  LIBS hil_common hil_plant_run)
+  LIBS hil_common hil_design hil_plant_run)
 target_compile_definitions(design_unit_test PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Runs hil-sim's engine in-process and the hil-sim binary (--check, --json).

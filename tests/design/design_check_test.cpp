@@ -10,7 +10,7 @@
 #include <cmath>
 
 #include "common/config/scenario.hpp"
-#include "hil_plant/run/run_output.hpp"
+#include "hil_plant/run/design_report.hpp"
 #include "tests/support/paper_configs.hpp"
 
 namespace hil::control {

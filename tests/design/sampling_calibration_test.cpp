@@ -9,7 +9,7 @@
 #include <cstdio>
 
 #include "common/design/design_check.hpp"
-#include "hil_plant/run/run_output.hpp"
+#include "hil_plant/run/design_report.hpp"
 #include "tests/closed_loop/closed_loop_support.hpp"
 
 namespace hil::control {
