@@ -26,6 +26,7 @@
 #include <cstring>
 
 #include "common/math/portable_float.hpp"
+#include "common/math/round_half_away.hpp"
 
 namespace hil::math {
 
@@ -55,7 +56,8 @@ struct IeeeScalarTraits {
   // finite -> clamp(0): protocol's ToRaw on static_cast<double>(x).
   [[nodiscard]] static int64_t ToScaled(F x, int32_t per_unit, int64_t min, int64_t max) {
     if (!std::isfinite(x)) return 0 < min ? min : (0 > max ? max : 0);
-    const double scaled = std::round(static_cast<double>(x) * static_cast<double>(per_unit));
+    const double scaled =
+        RoundHalfAway(static_cast<double>(x) * static_cast<double>(per_unit));
     if (scaled < static_cast<double>(min)) return min;
     if (scaled > static_cast<double>(max)) return max;
     return static_cast<int64_t>(scaled);

@@ -191,8 +191,17 @@ constexpr uint64_t PayloadWord(const CanFrame& frame) {
   return word;
 }
 
+/// The same CRC over a frame held in memory: an 8-byte frame's bytes are
+/// read one by one, as the tables want them (no word to shift apart).
 constexpr uint8_t E2eCrc(uint16_t data_id, const CanFrame& frame) {
-  return E2eCrcOfWord(data_id, PayloadWord(frame), frame.dlc);
+  if (frame.dlc < kMaxDlc) return E2eCrcOfWord(data_id, PayloadWord(frame), frame.dlc);
+  const auto& s = internal::kCrc8Slices;
+  const uint8_t id_bytes[2] = {static_cast<uint8_t>(data_id & 0xFFU),
+                               static_cast<uint8_t>(data_id >> 8)};
+  const uint8_t reg = Crc8FoldN<2>(kCrc8Init, id_bytes);
+  const auto& d = frame.data;
+  return Crc8Finish(static_cast<uint8_t>(s[6][reg] ^ s[6][d[1]] ^ s[5][d[2]] ^ s[4][d[3]] ^
+                                         s[3][d[4]] ^ s[2][d[5]] ^ s[1][d[6]] ^ s[0][d[7]]));
 }
 
 /// Stores a payload word into the frame's 8 data bytes (little-endian).

@@ -376,6 +376,22 @@ inline constexpr std::array<MessageInfo, 6> kMessages = {{
      TableOf(kFirmwareStatusFields)},
 }};
 
+/// Whether an 11-bit id carries one of kMessages (any node): FindMessage(id)
+/// != nullptr, without walking the table.
+constexpr bool IsKnownMessage(uint32_t can_id) {
+  if (can_id > kMaxStandardId) return false;
+  switch (static_cast<MessageId>(MessageIdOf(can_id))) {
+    case MessageId::kState:
+    case MessageId::kCommand:
+    case MessageId::kFaultInject:
+    case MessageId::kRunControl:
+    case MessageId::kPlantStatus:
+    case MessageId::kFirmwareStatus:
+      return true;
+  }
+  return false;
+}
+
 /// The message an 11-bit id carries (any node), or nullptr if none.
 constexpr const MessageInfo* FindMessage(uint32_t can_id) {
   if (can_id > kMaxStandardId) return nullptr;

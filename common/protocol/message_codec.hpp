@@ -21,6 +21,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "common/math/round_half_away.hpp"
 #include "common/protocol/can_frame.hpp"
 #include "common/protocol/e2e.hpp"
 #include "common/protocol/message_catalogue.hpp"
@@ -53,7 +54,7 @@ inline Raw ToRaw(double physical, double scale, int64_t min, int64_t max) {
     const int64_t zero = 0 < min ? min : (0 > max ? max : 0);
     return {zero, EncodeStatus::kNotFinite};
   }
-  const double scaled = std::round(physical * scale);
+  const double scaled = math::RoundHalfAway(physical * scale);
   if (scaled < static_cast<double>(min)) return {min, EncodeStatus::kSaturated};
   if (scaled > static_cast<double>(max)) return {max, EncodeStatus::kSaturated};
   return {static_cast<int64_t>(scaled), EncodeStatus::kOk};

@@ -296,22 +296,11 @@ class ControlTask {
   void StepOn(const protocol::StateRawMsg& s) {
     const bool lockstep = start_command_ == protocol::RunCommand::kStartLockstep;
     if (lockstep) step_ = state_step_;
-    ControlLawOutput out;
-    if (protocol::ReadingsAvailable(s)) {
-      // The State's integers straight to S (double: exactly StateMsg's values).
-      const control::Measurement<S> meas{
-          math::FromScaled<S>(s.position_raw, static_cast<int32_t>(protocol::kPositionScale)),
-          math::FromScaled<S>(s.velocity_raw, static_cast<int32_t>(protocol::kVelocityScale))};
-      out = law_.Compute(step_, meas);
-      if (observer_) {
-        for (int j = 0; j < 4; ++j) last_theta_hat_[j] = out.theta_hat[j];
-      }
-    } else {
-      // "Not available" (the plant's sensor had no valid reading): the law is
-      // not stepped on it; the task answers from its safe state, u = 0.
-      ++counters_.readings_unavailable;
-      out = RejectedOutput();
-    }
+    // "Not available" (the plant's sensor had no valid reading): the law is
+    // not stepped on it; the task answers from its safe state, u = 0.
+    const bool available = protocol::ReadingsAvailable(s);
+    if (!available) ++counters_.readings_unavailable;
+    const ControlLawOutput out = available ? StepLaw(s) : RejectedOutput();
     if (!lockstep) ++step_;
     steps_taken_ = true;
     ++counters_.steps;
@@ -332,6 +321,19 @@ class ControlTask {
     command_.state_digest = latest_digest_;
     command_.counter = protocol::NextCounter(command_.counter);
     if (observer_) observer_->OnStep(lockstep ? step_ : step_ - 1, out, safe_);
+  }
+
+  // One law step on the State's integers, straight to S (double: exactly
+  // StateMsg's values).
+  ControlLawOutput StepLaw(const protocol::StateRawMsg& s) {
+    const control::Measurement<S> meas{
+        math::FromScaled<S>(s.position_raw, static_cast<int32_t>(protocol::kPositionScale)),
+        math::FromScaled<S>(s.velocity_raw, static_cast<int32_t>(protocol::kVelocityScale))};
+    const ControlLawOutput out = law_.Compute(step_, meas);
+    if (observer_) {
+      for (int j = 0; j < 4; ++j) last_theta_hat_[j] = out.theta_hat[j];
+    }
+    return out;
   }
 
   [[nodiscard]] bool IsExpectedStart(const protocol::RunControlMsg& rc) const {

@@ -67,7 +67,7 @@ class LockstepPlant {
       // One State held back at a time: the stage never holds two in a row.
       if (late_state_) state_fate_.reordered = false;
       // Held back, State k reaches the firmware only after State k + 1.
-      expect_answer_ = !state_fate_.reordered && DeliverToFirmwareView(out.frame, state_fate_);
+      expect_answer_ = !state_fate_.reordered && DeliverEncodedState(out.frame, state_fate_);
     }
     state_sent_ = true;
     if (state_fate_.lost || state_fate_.reordered) out.copies = 0;
@@ -213,13 +213,20 @@ class LockstepPlant {
   }
 
  private:
-  [[nodiscard]] bool stage_on() const { return emulator_.bus_faults().active(); }
+  [[nodiscard]] bool stage_on() const { return emulator_.bus_faults_active(); }
 
   [[nodiscard]] model::FrameFate FateOf(model::LinkDirection d) const {
     if (!stage_on()) return model::FrameFate{};
     return model::FateOf(emulator_.bus_faults(), d, emulator_.step(), emulator_.time_s());
   }
 
+  // The same for the State just encoded (StateFrameOf): encoded (DLC 8; 0
+  // when the node id was refused) and not corrupted, it always decodes (id,
+  // DLC, CRC, every field in range), so only its counter is left to check.
+  bool DeliverEncodedState(const protocol::CanFrame& frame, const model::FrameFate& fate) {
+    if (fate.lost || fate.corrupt || frame.dlc == 0) return DeliverToFirmwareView(frame, fate);
+    return protocol::IsNewData(firmware_view_.Check(protocol::DecodeStatus::kOk, frame));
+  }
 
   // The firmware's E2E check of States, run on what the stage delivers:
   // whether the firmware will see new data (and so answer).

@@ -50,7 +50,10 @@ class PlantEmulator {
   static constexpr std::size_t kMaxPending = 64;
 
   explicit PlantEmulator(const PlantEmulatorConfig& config)
-      : config_(config), state_(config.initial), bus_faults_(config.bus_faults) {}
+      : config_(config),
+        state_(config.initial),
+        bus_faults_(config.bus_faults),
+        bus_faults_active_(bus_faults_.active()) {}
 
   // t_k = k·T_s (a product, never an accumulated sum, so every process that
   // runs the same scenario computes the same instants).
@@ -92,14 +95,18 @@ class PlantEmulator {
   void SetLinkLossOverride(double share) {
     bus_faults_.loss_share = share;
     loss_override_active_ = true;
+    bus_faults_active_ = bus_faults_.active();
   }
   void ClearLinkLossOverride() {
     bus_faults_.loss_share = config_.bus_faults.loss_share;
     loss_override_active_ = false;
+    bus_faults_active_ = bus_faults_.active();
   }
   [[nodiscard]] bool link_loss_override_active() const { return loss_override_active_; }
   // The fault stage in effect: [fault.bus] with the live override, if any.
   [[nodiscard]] const model::BusFaultConfig& bus_faults() const { return bus_faults_; }
+  // bus_faults().active(), kept as the stage changes (asked several times a period).
+  [[nodiscard]] bool bus_faults_active() const { return bus_faults_active_; }
 
   // Supervision: while on, the drive ignores the held command and applies its
   // safe reaction torque (computed from its own state at each period's start).
@@ -199,6 +206,7 @@ class PlantEmulator {
   bool override_active_ = false;
   double override_delta_ = 1.0;
   model::BusFaultConfig bus_faults_;
+  bool bus_faults_active_ = false;  // bus_faults_.active()
   bool loss_override_active_ = false;
   bool safe_reaction_ = false;
   bool stuck_captured_ = false;

@@ -104,7 +104,7 @@ class PlantPort {
   [[nodiscard]] bool Accept(const protocol::CanFrame& f, PlantEmulator& emulator,
                             protocol::CommandMsg& command) {
     verdict_ = CommandVerdict::kNone;
-    if (!protocol::FindMessage(f.id)) {
+    if (!protocol::IsKnownMessage(f.id)) {
       ++counters_.unknown_ids;
       return false;
     }

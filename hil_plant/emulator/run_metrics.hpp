@@ -68,10 +68,10 @@ class RunMetrics {
     if (t_s >= kSettleTimeS) {
       ++n_after_;
       sum_sq_after_ += error_rad * error_rad;
-      max_after_ = std::fmax(max_after_, std::fabs(error_rad));
+      max_after_ = PeakOf(max_after_, std::fabs(error_rad));
     }
-    peak_u_ = std::fmax(peak_u_, std::fabs(u_Nm));
-    peak_tau_ = std::fmax(peak_tau_, std::fabs(tau_Nm));
+    peak_u_ = PeakOf(peak_u_, std::fabs(u_Nm));
+    peak_tau_ = PeakOf(peak_tau_, std::fabs(tau_Nm));
     if (saturated) ++n_saturated_;
     if (t_s < kSettleTimeS) {
       // the start-up transient says nothing about the fault
@@ -108,6 +108,12 @@ class RunMetrics {
 
  private:
   uint64_t n_ = 0, n_after_ = 0, n_saturated_ = 0, n_faulty_ = 0, n_healthy_ = 0;
+  // std::fmax(peak, magnitude) for a peak that is never NaN (it starts at 0):
+  // a NaN magnitude leaves it as it is. Inline, without the library call.
+  static double PeakOf(double peak, double magnitude) {
+    return magnitude > peak ? magnitude : peak;
+  }
+
   double sum_sq_ = 0.0, sum_sq_after_ = 0.0, max_after_ = 0.0;
   double peak_u_ = 0.0, peak_tau_ = 0.0, last_error_ = 0.0;
   double sum_abs_u_faulty_ = 0.0, sum_abs_u_healthy_ = 0.0;

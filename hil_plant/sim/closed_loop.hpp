@@ -66,6 +66,7 @@ template <typename S>
       node, f);
   (void)bus.b().Send(f);
   task.Poll();
+  uint64_t next_progress = 0;  // k of the next progress call (every progress_every)
   for (uint64_t k = 0; k < n; ++k) {
     // State k through the seeded fault stage (the same stage hil-plant runs).
     const StateOut out = plant.StateFrames();
@@ -77,7 +78,10 @@ template <typename S>
     if (!plant.ready()) return false;
     const PeriodRecord rec = plant.Advance();
     recorder.Record(rec, plant.command_Nm(), latest.theta_hat, std::nan(""));
-    if (progress && k % progress_every == 0) progress(k, n);
+    if (progress && k == next_progress) {
+      progress(k, n);
+      next_progress += progress_every;
+    }
   }
   if (progress) progress(n, n);
   return true;

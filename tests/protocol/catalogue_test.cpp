@@ -22,6 +22,12 @@ TEST(MessageIdTest, IdIsMessageIdShiftedByFourOrNode) {
   EXPECT_EQ(FindMessage(0x810), nullptr);  // not an 11-bit id
 }
 
+TEST(MessageIdTest, IsKnownMessageAgreesWithFindMessageOnEveryId) {
+  for (uint32_t id = 0; id <= 0x1000; ++id) {
+    EXPECT_EQ(IsKnownMessage(id), FindMessage(id) != nullptr) << std::hex << id;
+  }
+}
+
 TEST(MessageIdTest, ControlPathHasTheLowestIds) {
   for (const MessageInfo& info : kMessages) {
     if (info.id == MessageId::kState || info.id == MessageId::kCommand) continue;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <random>
 
 namespace hil::protocol {
 namespace {
@@ -45,6 +46,22 @@ TEST(E2eTest, BytesPastTheDlcAreNotCovered) {
   E2eProtect(0xB103, 1, frame);
   frame.data[5] ^= 0xFF;
   EXPECT_TRUE(E2eCrcMatches(0xB103, frame));
+}
+
+TEST(E2eTest, FrameCrcFromItsBytesIsTheWordCrcAndTheBytewiseCrc) {
+  std::mt19937 rng(8);
+  for (int i = 0; i < 20000; ++i) {
+    CanFrame f{};
+    f.dlc = static_cast<uint8_t>(rng() % 9);
+    for (auto& b : f.data) b = static_cast<uint8_t>(rng());
+    const auto data_id = static_cast<uint16_t>(rng());
+    const uint8_t id_bytes[2] = {static_cast<uint8_t>(data_id & 0xFFU),
+                                 static_cast<uint8_t>(data_id >> 8)};
+    uint8_t reg = Crc8Update(kCrc8Init, id_bytes, 2);
+    if (f.dlc > 1) reg = Crc8Update(reg, &f.data[1], f.dlc - 1U);
+    ASSERT_EQ(E2eCrc(data_id, f), Crc8Finish(reg)) << "dlc " << int{f.dlc};
+    ASSERT_EQ(E2eCrc(data_id, f), E2eCrcOfWord(data_id, PayloadWord(f), f.dlc));
+  }
 }
 
 TEST(E2eCheckerTest, FirstFrameIsOkWhateverItsCounter) {

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <vector>
 
 namespace hil::protocol {
 namespace {
@@ -90,6 +91,30 @@ TEST(StateMsgTest, RoundsToNearest) {
   EXPECT_EQ(Quantize(StateMsg{-2.6e-6, 0, 0}).position_rad, -3e-6);
   EXPECT_EQ(Quantize(StateMsg{0, -1.6e-4, 0}).velocity_rad_s, -2e-4);
   EXPECT_EQ(Quantize(StateMsg{0, 1.4e-4, 0}).velocity_rad_s, 1e-4);
+}
+
+TEST(ToRawTest, RoundingIsStdRoundOnTiesNeighboursAndRandomValues) {
+  std::vector<double> xs = {0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994,
+                            -0.49999999999999994, 4503599627370495.5, -4503599627370495.5,
+                            4503599627370496.0, 9007199254740993.0, 1e300, -1e300, 0.0, -0.0};
+  std::mt19937_64 rng(20);
+  std::uniform_real_distribution<double> wide(-3e9, 3e9);
+  std::uniform_int_distribution<int64_t> ties(-3'000'000'000, 3'000'000'000);
+  for (int i = 0; i < 100000; ++i) {
+    xs.push_back(wide(rng));
+    xs.push_back(static_cast<double>(ties(rng)) + 0.5);
+    xs.push_back(std::nextafter(static_cast<double>(ties(rng)) + 0.5, 0.0));
+  }
+  for (const double x : xs) {
+    const double want = std::round(x);
+    const double got = math::RoundHalfAway(x);
+    ASSERT_EQ(got, want) << std::hexfloat << x;  // equal up to the sign of a zero
+    const internal::Raw raw = internal::ToRaw(x, 1.0, kTorqueRawMin, kTorqueRawMax);
+    const int64_t clamped = want < static_cast<double>(kTorqueRawMin)   ? kTorqueRawMin
+                            : want > static_cast<double>(kTorqueRawMax) ? kTorqueRawMax
+                                                                        : static_cast<int64_t>(want);
+    ASSERT_EQ(raw.value, clamped) << std::hexfloat << x;
+  }
 }
 
 TEST(StateMsgTest, OutOfRangeSaturatesAndSaysSo) {
