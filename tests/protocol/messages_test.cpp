@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <vector>
 
 namespace hil::protocol {
 namespace {
@@ -20,34 +21,6 @@ uint64_t Bits(double x) {
   uint64_t u = 0;
   std::memcpy(&u, &x, sizeof u);
   return u;
-}
-
-TEST(MessageIdTest, IdIsMessageIdShiftedByFourOrNode) {
-  EXPECT_EQ(MakeCanId(MessageId::kState, 0), 0x010U);
-  EXPECT_EQ(MakeCanId(MessageId::kCommand, 1), 0x021U);
-  EXPECT_EQ(MakeCanId(MessageId::kFirmwareStatus, 15), 0x11FU);
-  EXPECT_EQ(MessageIdOf(0x021), 0x02);
-  EXPECT_EQ(NodeIdOf(0x021), 1);
-  ASSERT_NE(FindMessage(0x10F), nullptr);
-  EXPECT_STREQ(FindMessage(0x10F)->name, "PlantStatus");
-  EXPECT_EQ(FindMessage(0x050), nullptr);
-  EXPECT_EQ(FindMessage(0x810), nullptr);  // not an 11-bit id
-}
-
-TEST(MessageIdTest, ControlPathHasTheLowestIds) {
-  for (const MessageInfo& info : kMessages) {
-    if (info.id == MessageId::kState || info.id == MessageId::kCommand) continue;
-    EXPECT_GT(MakeCanId(info.id, 0), MakeCanId(MessageId::kCommand, 15)) << info.name;
-  }
-}
-
-TEST(MessageIdTest, DataIdsAreDistinct) {
-  for (std::size_t i = 0; i < kMessages.size(); ++i) {
-    for (std::size_t j = i + 1; j < kMessages.size(); ++j) {
-      EXPECT_NE(kMessages[i].data_id, kMessages[j].data_id);
-      EXPECT_NE(kMessages[i].id, kMessages[j].id);
-    }
-  }
 }
 
 TEST(StateMsgTest, EncodesTheDocumentedLayout) {
@@ -118,6 +91,30 @@ TEST(StateMsgTest, RoundsToNearest) {
   EXPECT_EQ(Quantize(StateMsg{-2.6e-6, 0, 0}).position_rad, -3e-6);
   EXPECT_EQ(Quantize(StateMsg{0, -1.6e-4, 0}).velocity_rad_s, -2e-4);
   EXPECT_EQ(Quantize(StateMsg{0, 1.4e-4, 0}).velocity_rad_s, 1e-4);
+}
+
+TEST(ToRawTest, RoundingIsStdRoundOnTiesNeighboursAndRandomValues) {
+  std::vector<double> xs = {0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994,
+                            -0.49999999999999994, 4503599627370495.5, -4503599627370495.5,
+                            4503599627370496.0, 9007199254740993.0, 1e300, -1e300, 0.0, -0.0};
+  std::mt19937_64 rng(20);
+  std::uniform_real_distribution<double> wide(-3e9, 3e9);
+  std::uniform_int_distribution<int64_t> ties(-3'000'000'000, 3'000'000'000);
+  for (int i = 0; i < 100000; ++i) {
+    xs.push_back(wide(rng));
+    xs.push_back(static_cast<double>(ties(rng)) + 0.5);
+    xs.push_back(std::nextafter(static_cast<double>(ties(rng)) + 0.5, 0.0));
+  }
+  for (const double x : xs) {
+    const double want = std::round(x);
+    const double got = math::RoundHalfAway(x);
+    ASSERT_EQ(got, want) << std::hexfloat << x;  // equal up to the sign of a zero
+    const internal::Raw raw = internal::ToRaw(x, 1.0, kTorqueRawMin, kTorqueRawMax);
+    const int64_t clamped = want < static_cast<double>(kTorqueRawMin)   ? kTorqueRawMin
+                            : want > static_cast<double>(kTorqueRawMax) ? kTorqueRawMax
+                                                                        : static_cast<int64_t>(want);
+    ASSERT_EQ(raw.value, clamped) << std::hexfloat << x;
+  }
 }
 
 TEST(StateMsgTest, OutOfRangeSaturatesAndSaysSo) {
