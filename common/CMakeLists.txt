@@ -7,9 +7,10 @@
 # fixed/ and math/. The same headers compile for host and MCU with the flags of
 # whoever includes them.
 #
-# Host-only part (never linked into an MCU image): config/ (the TOML scenario
-# loader), design/ (the design checker) and host/ (SocketCAN, clock, RT setup, CLI flags, output files, exit
-# codes). tests/architecture checks who includes what.
+# Host-only part (never linked into an MCU image): error/ (the host side's one
+# error type), config/ (the TOML scenario loader), design/ (the design checker)
+# and host/ (SocketCAN, clock, RT setup, CLI flags, output files, exit codes).
+# tests/architecture checks who includes what.
 
 add_library(hil_common INTERFACE)
 target_include_directories(hil_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/..)
@@ -19,6 +20,7 @@ target_link_libraries(hil_common INTERFACE Eigen3::Eigen)
 target_compile_definitions(hil_common INTERFACE EIGEN_NO_MALLOC EIGEN_MPL2_ONLY)
 
 if(NOT HIL_MCU)
+  add_subdirectory(error)
   add_subdirectory(config)
   add_subdirectory(design)
   add_subdirectory(host)

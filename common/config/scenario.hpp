@@ -17,6 +17,7 @@
 #include "common/control/spsd_controller.hpp"
 #include "common/control/types.hpp"
 #include "common/control/z00_controller.hpp"
+#include "common/error/error.hpp"
 #include "common/model/actuator_model.hpp"
 #include "common/model/fault_schedule.hpp"
 #include "common/model/link_faults.hpp"
@@ -24,10 +25,9 @@
 
 namespace hil::config {
 
-struct ConfigError {
-  std::string file;
-  std::string key;     // dotted path, e.g. "controller.spsd.k1"; empty for syntax errors
-  std::string reason;
+// The host's one error type (common/error), its key a dotted path, e.g.
+// "controller.spsd.k1", empty for syntax errors.
+struct ConfigError : host::Error {
   [[nodiscard]] std::string Message() const;  // "FILE: KEY: REASON"
 };
 
@@ -122,11 +122,7 @@ struct RunOrigin {
                                                         const RunOrigin& origin);
 
 template <typename T>
-struct Loaded {
-  std::optional<T> value;
-  ConfigError error;
-  explicit operator bool() const { return value.has_value(); }
-};
+using Loaded = host::Result<T, ConfigError>;
 
 [[nodiscard]] Loaded<Scenario> LoadScenario(const std::string& path);
 [[nodiscard]] Loaded<ControllerSide> LoadControllerSide(const std::string& path);

@@ -1,15 +1,17 @@
 # common/host/: HOST-ONLY code both Linux processes (hil-firmware, hil-plant)
 # and hil-sim share, and no MCU image ever links: the SocketCAN transport, the
 # clock and real-time setup, the command-line flags of the bus nodes, output
-# files (JSON via nlohmann-json, text), exit codes and the scalar kind.
-# It may use common/'s MCU-safe libraries and POSIX; never firmware/ or
+# files (JSON via nlohmann-json, text), exit codes, the scalar kind and the
+# process-main helper. Errors are common/error's host::Error.
+# It may use common/'s MCU-safe libraries, common/error and POSIX; never firmware/ or
 # hil_plant/ (tests/architecture checks it).
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
-add_library(hil_host STATIC socketcan_bus.cpp rt_setup.cpp output_files.cpp csv_stream.cpp)
+add_library(hil_host STATIC socketcan_bus.cpp rt_setup.cpp output_files.cpp csv_stream.cpp
+            stop_signal.cpp)
 find_package(Threads REQUIRED)
-target_link_libraries(hil_host PUBLIC hil_common nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
+target_link_libraries(hil_host PUBLIC hil_common hil_error nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
                       PRIVATE hil_warnings)
 
 # Linking this replaces operator new and wraps malloc/calloc/realloc so the

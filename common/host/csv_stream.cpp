@@ -13,31 +13,25 @@ CsvFile::~CsvFile() {
 }
 
 void CsvFile::Fail(const std::string& what, int err) {
-  if (error_.empty()) error_ = what + ": " + std::strerror(err);
+  if (error_.ok()) error_ = Status::Fail(what, std::strerror(err));
 }
 
-bool CsvFile::Open(const std::string& path, const std::string& header, std::string* error) {
+Status CsvFile::Open(const std::string& path, const std::string& header) {
   path_ = path;
   part_ = path + ".part";
   buffer_.reset(new char[kBufferBytes]);
   std::memset(buffer_.get(), 0, kBufferBytes);  // prefault
   fd_ = ::open(part_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) {
-    *error = part_ + ": " + std::strerror(errno);
-    return false;
-  }
+  if (fd_ < 0) return Status::Fail(part_, std::strerror(errno));
   std::memcpy(buffer_.get(), header.data(), header.size());
   buffer_[header.size()] = '\n';
   used_ = header.size() + 1;
-  if (!Flush()) {
-    *error = error_;
-    return false;
-  }
-  return true;
+  (void)Flush();
+  return error_;
 }
 
 bool CsvFile::Flush() {
-  if (!error_.empty() || fd_ < 0) {
+  if (!error_.ok() || fd_ < 0) {
     used_ = 0;  // after an error rows are counted, not written
     return false;
   }
@@ -71,11 +65,8 @@ bool CsvFile::Flush() {
   return true;
 }
 
-bool CsvFile::Finish(std::string* error) {
-  if (fd_ < 0) {
-    if (!error_.empty()) *error = error_;
-    return error_.empty();
-  }
+Status CsvFile::Finish() {
+  if (fd_ < 0) return error_;
   bool ok = Flush();
   if (ok && ::fsync(fd_) != 0 && errno != EINVAL) {
     Fail(part_, errno);
@@ -90,22 +81,20 @@ bool CsvFile::Finish(std::string* error) {
     Fail(path_, errno);
     ok = false;
   }
-  if (!ok) *error = error_;
-  return ok;
+  return error_;
 }
 
-bool ClearOutputs(const std::string& dir, const std::vector<std::string>& names,
-                  std::string* error) {
+Status ClearOutputs(const std::string& dir, const std::vector<std::string>& names) {
   for (const std::string& name : names) {
     for (const char* suffix : {"", ".part", ".tmp"}) {
       const std::string p = dir + "/" + name + suffix;
       if (::unlink(p.c_str()) != 0 && errno != ENOENT) {
-        *error = p + ": cannot remove the previous run's file: " + std::strerror(errno);
-        return false;
+        return Status::Fail(p, std::string("cannot remove the previous run's file: ") +
+                                   std::strerror(errno));
       }
     }
   }
-  return true;
+  return Status();
 }
 
 }  // namespace hil::host

@@ -34,6 +34,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "common/error/error.hpp"
+
 namespace hil::host {
 
 /// Appends the shortest text that reads back as exactly `v` (std::to_chars:
@@ -56,9 +58,9 @@ class CsvFile {
   CsvFile& operator=(const CsvFile&) = delete;
   ~CsvFile();
 
-  /// Creates PATH.part (truncating), writes `header` and a newline. False and
-  /// "PATH.part: reason" in *error on failure.
-  [[nodiscard]] bool Open(const std::string& path, const std::string& header, std::string* error);
+  /// Creates PATH.part (truncating), writes `header` and a newline. On
+  /// failure the error names PATH.part and the reason.
+  [[nodiscard]] Status Open(const std::string& path, const std::string& header);
 
   /// fdatasync every kSyncEveryBytes written, on the writing thread, so the
   /// fsync at Finish waits for the file's tail only (hil-sim: a run as fast
@@ -81,13 +83,13 @@ class CsvFile {
   /// Writes every committed row out. False after a write error (kept: later
   /// rows are counted but not written).
   bool Flush();
-  /// Flushes, closes and renames PATH.part to PATH. False and the first
-  /// error ("PATH: reason") in *error; the .part file is then left in place,
-  /// cut back to its last complete row.
-  [[nodiscard]] bool Finish(std::string* error);
+  /// Flushes, closes and renames PATH.part to PATH. On failure the first
+  /// error (naming the file); the .part file is then left in place, cut back
+  /// to its last complete row.
+  [[nodiscard]] Status Finish();
 
-  [[nodiscard]] bool failed() const { return !error_.empty(); }
-  [[nodiscard]] const std::string& error() const { return error_; }
+  [[nodiscard]] bool failed() const { return !error_.ok(); }
+  [[nodiscard]] const Status& status() const { return error_; }
   [[nodiscard]] uint64_t rows() const { return rows_; }
   [[nodiscard]] const std::string& path() const { return path_; }
 
@@ -95,7 +97,8 @@ class CsvFile {
   void Fail(const std::string& what, int err);
 
   int fd_ = -1;
-  std::string path_, part_, error_;
+  std::string path_, part_;
+  Status error_;  // the first error; later ones are its consequences
   std::unique_ptr<char[]> buffer_;
   std::size_t used_ = 0;
   long long committed_bytes_ = 0;  // bytes of complete rows in the file
@@ -106,9 +109,8 @@ class CsvFile {
 
 /// Removes the files of `names` under `dir` (and their .part and .tmp),
 /// so that a reused --out never shows an older run's file beside the new
-/// ones. False and "DIR/NAME: reason" on the first failure.
-[[nodiscard]] bool ClearOutputs(const std::string& dir, const std::vector<std::string>& names,
-                                std::string* error);
+/// ones. The first failure names DIR/NAME and the reason.
+[[nodiscard]] Status ClearOutputs(const std::string& dir, const std::vector<std::string>& names);
 
 /// Writes each row (formatted by Format::Append(row, out, end) -> end, the
 /// newline included) to a CsvFile from a writer thread.
@@ -131,8 +133,7 @@ class RowWriter {
   RowWriter(const RowWriter&) = delete;
   RowWriter& operator=(const RowWriter&) = delete;
   ~RowWriter() {
-    std::string ignored;
-    (void)Finish(&ignored);
+    (void)Finish();
     sem_destroy(&wake_);
   }
 
@@ -141,9 +142,8 @@ class RowWriter {
 
   /// Opens the file and starts the writer thread (SCHED_OTHER whatever the
   /// caller's policy: it must never compete with a SCHED_FIFO loop).
-  [[nodiscard]] bool Start(const std::string& path, const std::string& header,
-                           std::string* error) {
-    if (!file_.Open(path, header, error)) return false;
+  [[nodiscard]] Status Start(const std::string& path, const std::string& header) {
+    if (Status opened = file_.Open(path, header); !opened) return opened;
     // Prefault the ring (allocated uninitialised: touched once, here).
     std::memset(static_cast<void*>(ring_.get()), 0, sizeof(Row) * ring_size_);
     pthread_attr_t attr;
@@ -156,11 +156,11 @@ class RowWriter {
     const int rc = pthread_create(&thread_, &attr, &RowWriter::Main, this);
     pthread_attr_destroy(&attr);
     if (rc != 0) {
-      *error = path + ": cannot start its writer thread: " + std::strerror(rc);
-      return false;
+      return Status::Fail(path, std::string("cannot start its writer thread: ") +
+                                    std::strerror(rc));
     }
     running_ = true;
-    return true;
+    return Status();
   }
 
   /// The loop's side: never blocks, never allocates. False (and counted) when
@@ -196,19 +196,17 @@ class RowWriter {
   }
 
   /// Stops the writer after it has written every queued row, and finishes the
-  /// file (renamed to its final name). False with the reason in *error after
-  /// an I/O error. Idempotent.
-  [[nodiscard]] bool Finish(std::string* error) {
+  /// file (renamed to its final name). The I/O error, if one occurred.
+  /// Idempotent.
+  [[nodiscard]] Status Finish() {
     if (running_) {
       stop_.store(true, std::memory_order_release);
       sem_post(&wake_);  // the writer drains now, not at its next poll
       pthread_join(thread_, nullptr);
       running_ = false;
-      finished_ok_ = file_.Finish(&finish_error_);
-      finished_ = true;
+      finish_status_ = file_.Finish();
     }
-    if (finished_ && !finished_ok_) *error = finish_error_;
-    return !finished_ || finished_ok_;
+    return finish_status_;
   }
 
   [[nodiscard]] uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
@@ -296,8 +294,8 @@ class RowWriter {
   sem_t wake_;                // Finish, PushWaiting -> the writer's Pause
   uint32_t unposted_ = 0;     // PushWaiting's rows since its last wake
   pthread_t thread_{};
-  bool running_ = false, finished_ = false, finished_ok_ = true;
-  std::string finish_error_;
+  bool running_ = false;
+  Status finish_status_;  // Finish's result (success before it ran)
 };
 
 }  // namespace hil::host

@@ -7,13 +7,10 @@
 
 namespace hil::host {
 
-bool WriteTextFile(const std::string& path, const std::string& text, std::string* error) {
+Status WriteTextFile(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) {
-    if (error) *error = path + ": " + std::strerror(errno);
-    return false;
-  }
+  if (!f) return Status::Fail(path, std::strerror(errno));
   bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() &&
             std::fputc('\n', f) != EOF && std::fflush(f) == 0;
   int saved = errno;
@@ -25,23 +22,20 @@ bool WriteTextFile(const std::string& path, const std::string& text, std::string
     ok = false;
     saved = errno;
   }
-  if (!ok) {
-    std::remove(tmp.c_str());
-    if (error) *error = path + ": " + std::strerror(saved);
-  }
-  return ok;
+  if (ok) return Status();
+  std::remove(tmp.c_str());
+  return Status::Fail(path, std::strerror(saved));
 }
 
-bool WriteJsonFile(const std::string& path, const Json& json, std::string* error) {
+Status WriteJsonFile(const std::string& path, const Json& json) {
   // nlohmann-json writes NaN/inf as null; replace invalid UTF-8 instead of throwing.
-  return WriteTextFile(path, json.dump(2, ' ', false, Json::error_handler_t::replace), error);
+  return WriteTextFile(path, json.dump(2, ' ', false, Json::error_handler_t::replace));
 }
 
-bool MakeDirectory(const std::string& dir, std::string* error) {
+Status MakeDirectory(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec && error) *error = dir + ": " + ec.message();
-  return !ec;
+  return ec ? Status::Fail(dir, ec.message()) : Status();
 }
 
 }  // namespace hil::host

@@ -11,21 +11,21 @@
 #include <nlohmann/json.hpp>
 
 #include "common/bus/can_bus.hpp"
+#include "common/error/error.hpp"
 
 namespace hil::host {
 
 using Json = nlohmann::ordered_json;
 
-/// Writes `text` (plus a final newline) to `path`; false and "PATH: reason"
-/// in *error on failure.
-[[nodiscard]] bool WriteTextFile(const std::string& path, const std::string& text,
-                                 std::string* error);
+/// Writes `text` (plus a final newline) to `path`; on failure the error
+/// names PATH and the reason.
+[[nodiscard]] Status WriteTextFile(const std::string& path, const std::string& text);
 
 /// Writes `json` indented by 2; non-finite numbers are written as null.
-[[nodiscard]] bool WriteJsonFile(const std::string& path, const Json& json, std::string* error);
+[[nodiscard]] Status WriteJsonFile(const std::string& path, const Json& json);
 
-/// Creates `dir` (and parents) if needed; false and "DIR: reason" on failure.
-[[nodiscard]] bool MakeDirectory(const std::string& dir, std::string* error);
+/// Creates `dir` (and parents) if needed; on failure the error names DIR.
+[[nodiscard]] Status MakeDirectory(const std::string& dir);
 
 /// A finite double as itself, NaN/inf as JSON null.
 [[nodiscard]] inline Json NumberOrNull(double v) {

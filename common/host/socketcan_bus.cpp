@@ -29,9 +29,19 @@ constexpr int kMaxSkippedPerReceive = 64;
 // filter's mask and clear in its id.
 constexpr canid_t kStandardDataOnly = CAN_EFF_FLAG | CAN_RTR_FLAG;
 
-[[gnu::format(printf, 3, 4)]] SocketCanError MakeError(SocketCanErrc code, int sys_errno,
+// One step of Open(): a code, the errno behind it and a one-line message
+// (a fixed buffer: a step allocates nothing).
+struct OpenAttempt {
+  SocketCanErrc code = SocketCanErrc::kOk;
+  int sys_errno = 0;
+  std::array<char, 224> message{};
+
+  [[nodiscard]] bool ok() const { return code == SocketCanErrc::kOk; }
+};
+
+[[gnu::format(printf, 3, 4)]] OpenAttempt MakeError(SocketCanErrc code, int sys_errno,
                                                        const char* fmt, ...) {
-  SocketCanError error;
+  OpenAttempt error;
   error.code = code;
   error.sys_errno = sys_errno;
   va_list args;
@@ -91,7 +101,7 @@ void SocketCanBus::Close() {
 
 namespace {
 
-SocketCanError CheckOptions(const SocketCanOptions& options, const char* name) {
+OpenAttempt CheckOptions(const SocketCanOptions& options, const char* name) {
   const std::size_t name_length = std::strlen(name);
   if (name_length == 0 || name_length >= IFNAMSIZ) {
     return MakeError(SocketCanErrc::kBadArgument, 0,
@@ -103,14 +113,14 @@ SocketCanError CheckOptions(const SocketCanOptions& options, const char* name) {
     return MakeError(SocketCanErrc::kBadArgument, 0, "%zu receive filters (at most %zu)",
                      options.filter_count, SocketCanBus::kMaxFilters);
   }
-  return SocketCanError{};
+  return OpenAttempt{};
 }
 
 // A blocking raw CAN socket: Receive/Send pass MSG_DONTWAIT, WaitReadable
 // blocks with SO_RCVTIMEO. fd < 0 with the reason on failure.
-SocketCanError OpenRawSocket(int& fd) {
+OpenAttempt OpenRawSocket(int& fd) {
   fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
-  if (fd >= 0) return SocketCanError{};
+  if (fd >= 0) return OpenAttempt{};
   const int e = errno;
   if (IsNoCanErrno(e)) {
     return MakeError(SocketCanErrc::kNoCanSupport, e,
@@ -134,7 +144,7 @@ ifreq Request(const char* name) {
 }
 
 // The interface exists, is CAN and is up; its index in `ifindex`.
-SocketCanError CheckInterface(int fd, const char* name, int& ifindex) {
+OpenAttempt CheckInterface(int fd, const char* name, int& ifindex) {
   ifreq ifr = Request(name);
   if (::ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
     const int e = errno;
@@ -155,12 +165,12 @@ SocketCanError CheckInterface(int fd, const char* name, int& ifindex) {
                      "CAN interface '%s' is down; bring it up with 'ip link set %s up'", name,
                      name);
   }
-  return SocketCanError{};
+  return OpenAttempt{};
 }
 
-SocketCanError SetOption(int fd, const char* name, int level, int option, const void* value,
+OpenAttempt SetOption(int fd, const char* name, int level, int option, const void* value,
                          socklen_t size, const char* what) {
-  if (::setsockopt(fd, level, option, value, size) == 0) return SocketCanError{};
+  if (::setsockopt(fd, level, option, value, size) == 0) return OpenAttempt{};
   const int e = errno;
   return MakeError(SocketCanErrc::kSetOptionFailed, e, "setsockopt(%s) on '%s': %s", what, name,
                    std::strerror(e));
@@ -168,7 +178,7 @@ SocketCanError SetOption(int fd, const char* name, int level, int option, const 
 
 // Receive filters (11-bit data frames only), error frames, kernel receive
 // time stamps, drop counts and buffer sizes.
-SocketCanError ConfigureSocket(int fd, const char* name, const SocketCanOptions& options) {
+OpenAttempt ConfigureSocket(int fd, const char* name, const SocketCanOptions& options) {
   std::array<can_filter, SocketCanBus::kMaxFilters> filters{};
   std::size_t filter_count = options.filter_count;
   for (std::size_t i = 0; i < filter_count; ++i) {
@@ -180,7 +190,7 @@ SocketCanError ConfigureSocket(int fd, const char* name, const SocketCanOptions&
     filters[0].can_mask = kStandardDataOnly;
     filter_count = 1;
   }
-  SocketCanError error =
+  OpenAttempt error =
       SetOption(fd, name, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
                 static_cast<socklen_t>(filter_count * sizeof(can_filter)), "CAN_RAW_FILTER");
   const can_err_mask_t err_mask = options.receive_error_frames ? CAN_ERR_MASK : 0;
@@ -206,28 +216,27 @@ SocketCanError ConfigureSocket(int fd, const char* name, const SocketCanOptions&
   return error;
 }
 
-SocketCanError Bind(int fd, const char* name, int ifindex) {
+OpenAttempt Bind(int fd, const char* name, int ifindex) {
   sockaddr_can address{};
   address.can_family = AF_CAN;
   address.can_ifindex = ifindex;
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0) {
-    return SocketCanError{};
+    return OpenAttempt{};
   }
   const int e = errno;
   return MakeError(SocketCanErrc::kBindFailed, e, "bind to CAN interface '%s': %s", name,
                    std::strerror(e));
 }
 
-}  // namespace
-
-SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
-  if (fd_ >= 0) {
+// Every step of Open() up to a bound socket, in `fd` on success (closed
+// again after any failure past socket()).
+OpenAttempt OpenBound(const SocketCanOptions& options, bool already_open, int& fd) {
+  if (already_open) {
     return MakeError(SocketCanErrc::kAlreadyOpen, 0, "SocketCAN bus is already open");
   }
   const char* name = options.interface != nullptr ? options.interface : "";
-  SocketCanError error = CheckOptions(options, name);
+  OpenAttempt error = CheckOptions(options, name);
   if (!error.ok()) return error;
-  int fd = -1;
   error = OpenRawSocket(fd);
   if (!error.ok()) return error;
   int ifindex = 0;
@@ -235,9 +244,20 @@ SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
   if (error.ok()) error = ConfigureSocket(fd, name, options);
   if (error.ok()) error = Bind(fd, name, ifindex);
   if (!error.ok()) {
-    ::close(fd);  // any failure after socket() closes it before returning
-    return error;
+    ::close(fd);
+    fd = -1;
   }
+  return error;
+}
+
+}  // namespace
+
+Status SocketCanBus::Open(const SocketCanOptions& options) {
+  int fd = -1;
+  const OpenAttempt attempt = OpenBound(options, fd_ >= 0, fd);
+  open_error_ = attempt.code;
+  open_errno_ = attempt.sys_errno;
+  if (!attempt.ok()) return Status(Error{"", "", attempt.message.data()});
   fd_ = fd;
   stats_ = bus::BusStats{};
   socket_drops_ = 0;
@@ -245,7 +265,7 @@ SocketCanError SocketCanBus::Open(const SocketCanOptions& options) {
   system_calls_ = 0;
   last_send_errno_ = 0;
   last_receive_errno_ = 0;
-  return SocketCanError{};
+  return Status();
 }
 
 bool SocketCanBus::DoReceive(protocol::CanFrame& frame) {

@@ -24,8 +24,9 @@
 //  - system_calls(): every recvmsg/send/setsockopt since Open(), so tests and
 //    benchmarks can count them per period
 //
-// Open() reports errors as values with errno and a message that says what to
-// do. Nothing allocates after Open() (nor in it).
+// Open() reports errors as values (host::Status: a message that says what to
+// do; the code and errno behind it in open_error()/open_errno()). Nothing
+// allocates after Open(), nor in it unless it fails (the message).
 #pragma once
 
 #include <array>
@@ -38,6 +39,7 @@
 #include <sys/uio.h>
 
 #include "common/bus/can_bus.hpp"
+#include "common/error/error.hpp"
 
 namespace hil::host {
 
@@ -53,16 +55,6 @@ enum class SocketCanErrc : uint8_t {
   kSocketFailed = 8,     ///< socket() failed otherwise
   kSetOptionFailed = 9,  ///< a setsockopt() failed
   kBindFailed = 10,
-};
-
-/// Result of Open(): a code, the errno behind it and a one-line message.
-struct SocketCanError {
-  SocketCanErrc code = SocketCanErrc::kOk;
-  int sys_errno = 0;
-  std::array<char, 224> message{};
-
-  [[nodiscard]] bool ok() const { return code == SocketCanErrc::kOk; }
-  [[nodiscard]] const char* what() const { return message.data(); }
 };
 
 struct SocketCanOptions {
@@ -84,11 +76,15 @@ class SocketCanBus final : public bus::CanBus {
   SocketCanBus() = default;
   ~SocketCanBus();
 
-  /// Opens and binds the socket. On failure the bus stays closed.
-  [[nodiscard]] SocketCanError Open(const SocketCanOptions& options);
+  /// Opens and binds the socket. On failure the bus stays closed and
+  /// open_error() says why.
+  [[nodiscard]] Status Open(const SocketCanOptions& options);
   void Close();
 
   [[nodiscard]] bool is_open() const { return fd_ >= 0; }
+  /// Why the last Open() failed (kOk after a success), and the errno behind it.
+  [[nodiscard]] SocketCanErrc open_error() const { return open_error_; }
+  [[nodiscard]] int open_errno() const { return open_errno_; }
   /// The socket, for an epoll set; owned by the bus.
   [[nodiscard]] int fd() const { return fd_; }
   /// errno of the last failed Send() (0 if none failed).
@@ -122,6 +118,8 @@ class SocketCanBus final : public bus::CanBus {
   bool batch_short_ = false;  // the last batch did not fill up: the queue was empty
 
   int fd_ = -1;
+  SocketCanErrc open_error_ = SocketCanErrc::kOk;
+  int open_errno_ = 0;
   bool round_ended_ = false;  // the wait's short batch was handed out: next Receive() is empty
   uint64_t system_calls_ = 0;
   int64_t receive_timeout_ns_ = -2;  // SO_RCVTIMEO currently set (-2: unknown)

@@ -94,8 +94,8 @@ class LogStream final : public LogSink {
         writer_(queue_rows, Format{with_latency}) {
     writer_.SyncAsItGrows(wait_);  // hil-sim: may block on the disk, so durable as it grows
   }
-  [[nodiscard]] bool Start(const std::string& path, std::string* error) {
-    return writer_.Start(path, LogCsvHeader(with_latency_), error);
+  [[nodiscard]] host::Status Start(const std::string& path) {
+    return writer_.Start(path, LogCsvHeader(with_latency_));
   }
   void Push(const LogRow& r) override {
     if (wait_) {
@@ -104,7 +104,7 @@ class LogStream final : public LogSink {
       (void)writer_.Push(r);
     }
   }
-  [[nodiscard]] bool Finish(std::string* error) { return writer_.Finish(error); }
+  [[nodiscard]] host::Status Finish() { return writer_.Finish(); }
   [[nodiscard]] LogCounts counts() const { return {writer_.rows(), writer_.dropped()}; }
 
  private:

@@ -365,10 +365,10 @@ std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm) {
   return b;
 }
 
-bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
-                       const RunDescription& run, const MetricsSummary& m, const LogCounts& log,
-                       const host::Json* timing, std::string* error) {
-  if (!host::MakeDirectory(dir, error)) return false;
+host::Status WriteRunDirectory(const std::string& dir, const config::Scenario& s,
+                               const RunDescription& run, const MetricsSummary& m,
+                               const LogCounts& log, const host::Json* timing) {
+  if (host::Status made = host::MakeDirectory(dir); !made) return made;
   host::Json j;
   j["scenario"] = s.controller.name;
   j["scenario_file"] = s.file;
@@ -387,7 +387,7 @@ bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
   j["design"] = DesignJson(
       control::CheckDesign(DesignInputsFor(s, run.control_rate_hz, run.command_latency_s)));
   if (timing) j["timing"] = *timing;
-  return host::WriteJsonFile(dir + "/metrics.json", j, error);
+  return host::WriteJsonFile(dir + "/metrics.json", j);
 }
 
 }  // namespace hil::plant

@@ -41,11 +41,10 @@ inline const std::vector<std::string>& RunDirectoryFiles() {
 }
 
 // Writes metrics.json (tmp + rename) beside the log.csv streamed during the
-// run, with a "timing" block if given. False + reason on error.
-[[nodiscard]] bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
-                                     const RunDescription& run, const MetricsSummary& m,
-                                     const LogCounts& log, const host::Json* timing,
-                                     std::string* error);
+// run, with a "timing" block if given; the error names the file.
+[[nodiscard]] host::Status WriteRunDirectory(const std::string& dir, const config::Scenario& s,
+                                             const RunDescription& run, const MetricsSummary& m,
+                                             const LogCounts& log, const host::Json* timing);
 
 [[nodiscard]] std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm);
 

@@ -9,6 +9,8 @@ itself):
   common_mcu        common/{control,model,protocol,bus,fixed,math}: MCU-safe,
                     Eigen and the freestanding standard library only; inside
                     it, model/ sits below control/ (model never includes control)
+  common_error      common/error: host-only error type (Error, Result, Status),
+                    header-only, includes no other part
   common_config     common/config: host-only scenario loader
   common_design     common/design: host-only design analysis of a scenario
   common_host       common/host: host-only plumbing (SocketCAN, clock, CLI, JSON)
@@ -36,12 +38,13 @@ import sys
 
 MCU_SAFE_COMMON = ("control", "model", "protocol", "bus", "fixed", "math")
 
-HOST_COMMON = {"common_mcu", "common_config", "common_design", "common_host"}
+HOST_COMMON = {"common_mcu", "common_error", "common_config", "common_design", "common_host"}
 ALLOWED = {
     "common_mcu": {"common_mcu"},
-    "common_config": {"common_mcu", "common_config"},
+    "common_error": {"common_error"},
+    "common_config": {"common_mcu", "common_error", "common_config"},
     "common_design": {"common_mcu", "common_design"},
-    "common_host": {"common_mcu", "common_host"},
+    "common_host": {"common_mcu", "common_error", "common_host"},
     "firmware_app": {"common_mcu", "firmware_app"},
     "firmware_linux": HOST_COMMON | {"firmware_app", "firmware_linux"},
     "firmware_stm32": {"common_mcu", "firmware_app", "firmware_stm32"},
@@ -56,7 +59,7 @@ ALLOWED = {
 # Parts that are MCU-safe by declaration: no hosted standard header, ever.
 MCU_SAFE_PARTS = ("common_mcu", "firmware_app", "plant_emulator")
 # Parts the MCU build may never reach.
-HOST_ONLY_PARTS = ("common_config", "common_design", "common_host", "firmware_linux",
+HOST_ONLY_PARTS = ("common_error", "common_config", "common_design", "common_host", "firmware_linux",
                    "plant_run", "plant_process", "plant_sim", "plant_sweep", "plant_mcu_header")
 
 # The MCU's SIL image may use the plant's MCU-safe emulator (its one exception).
@@ -88,7 +91,7 @@ def part_of(rel):
     if p[0] == "common" and len(p) > 2:
         if p[1] in MCU_SAFE_COMMON:
             return "common_mcu"
-        return {"config": "common_config", "design": "common_design",
+        return {"error": "common_error", "config": "common_config", "design": "common_design",
                 "host": "common_host"}.get(p[1])
     if p[0] == "firmware" and len(p) > 2:
         if p[1] == "app":

@@ -68,6 +68,11 @@ class ArchitectureTest(unittest.TestCase):
              ["firmware_stm32 may not include common/design/design_check.hpp"]),
             ("common/design/design_check.hpp", '#include "hil_plant/run/run_log.hpp"\n',
              ["common_design may not include hil_plant/run/run_log.hpp"]),
+            # The host error type includes no other part; MCU-safe code never includes it.
+            ("common/error/error.hpp", '#include "common/host/exit_codes.hpp"\n',
+             ["common_error may not include common/host/exit_codes.hpp"]),
+            ("firmware/app/control_task.hpp", '#include "common/error/error.hpp"\n',
+             ["firmware_app may not include common/error/error.hpp"]),
             ("hil_plant/process/CMakeLists.txt",
              "target_link_libraries(hil_plant_node PUBLIC hil_firmware_app)\n",
              ["hil_plant_node may not link hil_firmware_app"]),

@@ -202,12 +202,12 @@ void BM_HilSimLogOverhead(benchmark::State& state) {
     auto t1 = std::chrono::steady_clock::now();
     plant::RunMetrics m2;
     plant::LogStream log(std::size_t{1} << 15, false, plant::LogStream::WhenFull::kWait);
-    std::string err;
-    bool ok = log.Start(log_path, &err) &&
-              plant::RunClosedLoop<double>(*loaded.value, opt, m2, &log);
+    host::Status s = log.Start(log_path);
+    const bool ran = s && plant::RunClosedLoop<double>(*loaded.value, opt, m2, &log);
     const auto t_finish = std::chrono::steady_clock::now();
-    ok = log.Finish(&err) && ok;
-    if (!ok) state.SkipWithError(("log run failed: " + err).c_str());
+    const host::Status finished = log.Finish();
+    if (s) s = finished;
+    if (!s || !ran) state.SkipWithError(("log run failed: " + s.Message()).c_str());
     auto t2 = std::chrono::steady_clock::now();
     engine_s += std::chrono::duration<double>(t1 - t0).count();
     with_log_s += std::chrono::duration<double>(t2 - t1).count();

@@ -1,4 +1,4 @@
-# SocketCAN transport (firmware/platform/linux/socketcan_bus).
+# SocketCAN transport (common/host/socketcan_bus).
 # socketcan_open_test runs anywhere (error values, closed bus); the vcan tests
 # need a vcan0: tools/vcan exec -- build/host/tests/socketcan/socketcan_vcan_test
 # (they skip without one, or fail if HIL_REQUIRE_VCAN=1).

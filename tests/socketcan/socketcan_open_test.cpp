@@ -16,17 +16,17 @@ TEST(SocketCanOpenTest, MissingInterfaceOrMissingCanGivesAClearMessage) {
   SocketCanBus bus;
   SocketCanOptions options;
   options.interface = "nosuchcan7";
-  const SocketCanError error = bus.Open(options);
+  const Status error = bus.Open(options);
   ASSERT_FALSE(error.ok());
   EXPECT_FALSE(bus.is_open());
-  const std::string message = error.what();
-  if (error.code == SocketCanErrc::kNoCanSupport) {
-    EXPECT_EQ(error.sys_errno, EAFNOSUPPORT) << message;
+  const std::string message = error.Message();
+  if (bus.open_error() == SocketCanErrc::kNoCanSupport) {
+    EXPECT_EQ(bus.open_errno(), EAFNOSUPPORT) << message;
     EXPECT_NE(message.find("this kernel has no CAN"), std::string::npos) << message;
     EXPECT_NE(message.find("tools/vcan"), std::string::npos) << message;
   } else {
-    EXPECT_EQ(error.code, SocketCanErrc::kNoSuchInterface) << message;
-    EXPECT_EQ(error.sys_errno, ENODEV) << message;
+    EXPECT_EQ(bus.open_error(), SocketCanErrc::kNoSuchInterface) << message;
+    EXPECT_EQ(bus.open_errno(), ENODEV) << message;
     EXPECT_NE(message.find("nosuchcan7"), std::string::npos) << message;
   }
 }
@@ -35,26 +35,28 @@ TEST(SocketCanOpenTest, NonCanInterfaceIsRefused) {
   SocketCanBus bus;
   SocketCanOptions options;
   options.interface = "lo";
-  const SocketCanError error = bus.Open(options);
+  const Status error = bus.Open(options);
   ASSERT_FALSE(error.ok());
-  if (error.code == SocketCanErrc::kNoCanSupport) GTEST_SKIP() << error.what();
-  EXPECT_EQ(error.code, SocketCanErrc::kNotCanInterface) << error.what();
+  if (bus.open_error() == SocketCanErrc::kNoCanSupport) GTEST_SKIP() << error.Message();
+  EXPECT_EQ(bus.open_error(), SocketCanErrc::kNotCanInterface) << error.Message();
 }
 
 TEST(SocketCanOpenTest, BadArgumentsAreRefusedBeforeAnySocket) {
   SocketCanBus bus;
   SocketCanOptions options;
   options.interface = "";
-  EXPECT_EQ(bus.Open(options).code, SocketCanErrc::kBadArgument);
+  EXPECT_FALSE(bus.Open(options).ok());
+  EXPECT_EQ(bus.open_error(), SocketCanErrc::kBadArgument);
   options.interface = "a_name_longer_than_ifnamsiz";
-  EXPECT_EQ(bus.Open(options).code, SocketCanErrc::kBadArgument);
+  EXPECT_FALSE(bus.Open(options).ok());
+  EXPECT_EQ(bus.open_error(), SocketCanErrc::kBadArgument);
   options.interface = "vcan0";
   options.filter_count = SocketCanBus::kMaxFilters + 1;
   bus::IdFilter filters[SocketCanBus::kMaxFilters + 1] = {};
   options.filters = filters;
-  const SocketCanError error = bus.Open(options);
-  EXPECT_EQ(error.code, SocketCanErrc::kBadArgument);
-  EXPECT_STRNE(error.what(), "");
+  const Status error = bus.Open(options);
+  EXPECT_EQ(bus.open_error(), SocketCanErrc::kBadArgument);
+  EXPECT_NE(error.Message(), "");
 }
 
 TEST(SocketCanOpenTest, ClosedBusNeitherReceivesNorSendsAndCountsTheFailedSend) {

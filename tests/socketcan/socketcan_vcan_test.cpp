@@ -39,15 +39,15 @@ bool RequireVcan() {
 // Opens bus on the test interface, or skips/fails the test if there is none.
 #define OPEN_OR_SKIP(bus, options)                              \
   do {                                                          \
-    const SocketCanError open_error = (bus).Open(options);      \
+    const Status open_error = (bus).Open(options);              \
     if (!open_error.ok()) {                                     \
-      if (RequireVcan()) FAIL() << open_error.what();           \
-      if (open_error.code == SocketCanErrc::kNoCanSupport ||    \
-          open_error.code == SocketCanErrc::kNoSuchInterface || \
-          open_error.code == SocketCanErrc::kInterfaceDown) {   \
-        GTEST_SKIP() << open_error.what();                      \
+      if (RequireVcan()) FAIL() << open_error.Message();        \
+      if ((bus).open_error() == SocketCanErrc::kNoCanSupport || \
+          (bus).open_error() == SocketCanErrc::kNoSuchInterface || \
+          (bus).open_error() == SocketCanErrc::kInterfaceDown) { \
+        GTEST_SKIP() << open_error.Message();                   \
       }                                                         \
-      FAIL() << open_error.what();                              \
+      FAIL() << open_error.Message();                           \
     }                                                           \
   } while (0)
 
@@ -331,7 +331,8 @@ TEST(SocketCanVcanTest, FramesTheKernelDroppedForAFullQueueAreCountedAsOverruns)
 TEST(SocketCanVcanTest, ReopeningAnOpenBusIsRefused) {
   SocketCanBus bus;
   OPEN_OR_SKIP(bus, OptionsWith(nullptr, 0));
-  EXPECT_EQ(bus.Open(OptionsWith(nullptr, 0)).code, SocketCanErrc::kAlreadyOpen);
+  EXPECT_FALSE(bus.Open(OptionsWith(nullptr, 0)).ok());
+  EXPECT_EQ(bus.open_error(), SocketCanErrc::kAlreadyOpen);
   bus.Close();
   EXPECT_FALSE(bus.is_open());
 }

@@ -1,7 +1,8 @@
 // hil-firmware: the Linux build of the firmware. Runs the control task on a
 // SocketCAN interface against hil-plant, in lockstep (the plant owns time) or
 // real time (clock_nanosleep on CLOCK_MONOTONIC, TIMER_ABSTIME). The process
-// itself is firmware_process.hpp; this file is its command line.
+// itself is firmware_process.hpp; this file is its command line
+// (common/host/process_main.hpp: flags -> load -> run -> exit code).
 //
 //   hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep | --realtime] [--rt]
 //                [--priority N] [--scalar double|float|fixed] [--rate HZ] [--out DIR]
@@ -16,26 +17,30 @@
 // mismatch, 5 the record is incomplete or (real time) more than
 // --max-safe-share of the periods were in the safe state, 130 SIGINT/SIGTERM
 // (outputs complete).
-#include <cstdio>
 #include <map>
 #include <string>
 
 #include "common/config/scenario.hpp"
 #include "common/host/cli.hpp"
-#include "common/host/exit_codes.hpp"
+#include "common/host/process_main.hpp"
 #include "common/host/scalar_kind.hpp"
 #include "firmware/platform/linux/firmware_process.hpp"
 
 namespace {
 
 using hil::host::ExitCode;
-using hil::host::ToInt;
 
 constexpr double kMaxRateHz = 1e6;    // [Hz]
 constexpr double kMaxPhaseUs = 1e6;   // [µs]
 
-void DefineFlags(CLI::App& app, hil::firmware::FirmwareOptions& o, double& phase_us) {
+struct Args {
+  hil::firmware::FirmwareOptions o;
+  double phase_us = hil::firmware::FirmwareOptions{}.phase_s * 1e6;  // --phase-us [µs]
+};
+
+void DefineFlags(CLI::App& app, Args& a) {
   using hil::host::FiniteIn;
+  hil::firmware::FirmwareOptions& o = a.o;
   app.add_option("scenario", o.scenario, "scenario file (TOML; only its controller side is read)")
       ->required();
   hil::host::AddBusNodeFlags(app, o.bus);
@@ -43,7 +48,7 @@ void DefineFlags(CLI::App& app, hil::firmware::FirmwareOptions& o, double& phase
   app.add_option("--rate", o.rate_hz, "control rate [Hz] instead of the scenario's")
       ->check(FiniteIn(0.0, kMaxRateHz, false));
   app.add_option("--out", o.out, "directory for firmware.csv/json and timing.csv");
-  app.add_option("--phase-us", phase_us,
+  app.add_option("--phase-us", a.phase_us,
                  "real time: first wake this long after the start frame [us]")
       ->check(FiniteIn(0.0, kMaxPhaseUs))
       ->capture_default_str();
@@ -62,35 +67,35 @@ void DefineFlags(CLI::App& app, hil::firmware::FirmwareOptions& o, double& phase
       "real time: do not enter the safe state after consecutive overruns");
 }
 
-}  // namespace
+// The scenario's controller side; --rate is checked exactly as the scenario
+// key it overrides.
+hil::config::Loaded<hil::config::ControllerSide> Load(const Args& a) {
+  auto loaded = hil::config::LoadControllerSide(a.o.scenario);
+  if (!loaded || a.o.rate_hz <= 0) return loaded;
+  hil::config::RunSettings run = loaded->run;
+  hil::config::RunOrigin origin;
+  run.control_rate_hz = a.o.rate_hz;
+  origin.rate = hil::config::RunOrigin::Flag("--rate", origin.rate);
+  if (run.log_rate_hz > run.control_rate_hz) run.log_rate_hz = run.control_rate_hz;
+  if (auto e = hil::config::CheckRun(run, a.o.scenario, origin)) {
+    return hil::config::Loaded<hil::config::ControllerSide>::Fail(*e);
+  }
+  return loaded;
+}
 
-int main(int argc, char** argv) {
-  hil::firmware::FirmwareOptions o;
-  double phase_us = o.phase_s * 1e6;
-  CLI::App app{"hil-firmware: the control task on a SocketCAN interface"};
-  DefineFlags(app, o, phase_us);
-  if (const int rc = hil::host::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
-  o.phase_s = phase_us * 1e-6;
-  auto loaded = hil::config::LoadControllerSide(o.scenario);
-  if (!loaded) {
-    std::fprintf(stderr, "hil-firmware: %s\n", loaded.error.Message().c_str());
-    return ToInt(ExitCode::kBadInput);
-  }
-  const hil::config::ControllerSide& c = *loaded.value;
-  if (o.rate_hz > 0) {  // checked exactly as the scenario key it overrides
-    hil::config::RunSettings run = c.run;
-    hil::config::RunOrigin origin;
-    run.control_rate_hz = o.rate_hz;
-    origin.rate = hil::config::RunOrigin::Flag("--rate", origin.rate);
-    if (run.log_rate_hz > run.control_rate_hz) run.log_rate_hz = run.control_rate_hz;
-    if (auto e = hil::config::CheckRun(run, o.scenario, origin)) {
-      std::fprintf(stderr, "hil-firmware: %s\n", e->Message().c_str());
-      return ToInt(ExitCode::kBadInput);
-    }
-  }
-  return ToInt(hil::host::WithScalar(o.scalar, [&](auto tag) {
+ExitCode Run(const Args& a, const hil::config::ControllerSide& c) {
+  hil::firmware::FirmwareOptions o = a.o;
+  o.phase_s = a.phase_us * 1e-6;
+  return hil::host::WithScalar(o.scalar, [&](auto tag) {
     using S = typename decltype(tag)::type;
     hil::firmware::FirmwareProcess<S> process(o, c);
     return process.Run();
-  }));
+  });
 }
+
+constexpr hil::host::Program<Args> kProgram{
+    "hil-firmware", "hil-firmware: the control task on a SocketCAN interface", DefineFlags};
+
+}  // namespace
+
+int main(int argc, char** argv) { return hil::host::ProcessMain(kProgram, argc, argv, Load, Run); }

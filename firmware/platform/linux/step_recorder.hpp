@@ -46,9 +46,10 @@ class StepRecorder final : public app::StepObserver {
 
   /// Opens DIR/firmware.csv(.part) and starts the writer; without a Start
   /// nothing is recorded (no --out) and nothing counts as dropped.
-  [[nodiscard]] bool Start(const std::string& path, std::string* error) {
-    started_ = writer_.Start(path, kStepCsvHeader, error);
-    return started_;
+  [[nodiscard]] host::Status Start(const std::string& path) {
+    host::Status s = writer_.Start(path, kStepCsvHeader);
+    started_ = s.ok();
+    return s;
   }
 
   void OnStep(uint32_t step, const control::ControlLawOutput& out, bool safe) override {
@@ -58,8 +59,8 @@ class StepRecorder final : public app::StepObserver {
          {out.theta_hat[0], out.theta_hat[1], out.theta_hat[2], out.theta_hat[3]}, safe});
   }
 
-  /// Writes the queued rows and renames the file; false + reason on error.
-  [[nodiscard]] bool Finish(std::string* error) { return writer_.Finish(error); }
+  /// Writes the queued rows and renames the file; the I/O error if any.
+  [[nodiscard]] host::Status Finish() { return writer_.Finish(); }
 
   [[nodiscard]] uint64_t rows() const { return writer_.rows(); }
   [[nodiscard]] uint64_t dropped() const { return writer_.dropped(); }
