@@ -46,7 +46,7 @@ struct Result {
 /// Success, or an Error: the result of a step that returns no value.
 class [[nodiscard]] Status {
  public:
-  Status() = default;  // success
+  Status() = default;                        // success
   Status(Error e) : error_(std::move(e)) {}  // NOLINT: an Error is a failed Status
 
   [[nodiscard]] static Status Fail(std::string file, std::string reason) {

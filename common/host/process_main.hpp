@@ -5,17 +5,17 @@
 //   }
 //
 // ProcessMain parses the command line (Program::define's flags; --help is
-// exit 0, a bad argument exit 2 with CLI11's message), checks what CLI11
+// exit 0 and ends with Program::exit_codes, a bad argument exit 2 with
+// CLI11's message), checks what CLI11
 // cannot (Program::check: a combination of flags), loads the input
 // (Load(args) -> Result<T>; its error is exit 2, printed as
 // "PROGRAM: FILE: KEY: REASON") and returns Run(args, value)'s exit code.
 // HOST-ONLY.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "common/error/error.hpp"
 #include "common/host/cli.hpp"
@@ -27,6 +27,7 @@ template <typename Args>
 struct Program {
   const char* name;                  // "hil-sim": the prefix of every message
   const char* title;                 // --help's first line
+  const char* exit_codes;            // --help's last lines: every exit code and its meaning
   void (*define)(CLI::App&, Args&);  // the flags
   // A combination of flags CLI11 cannot check: the reason, "" when fine.
   std::string (*check)(const Args&) = nullptr;
@@ -43,6 +44,7 @@ template <typename Args, typename Load, typename Run>
 [[nodiscard]] int ProcessMain(const Program<Args>& p, int argc, char** argv, Load load, Run run) {
   Args a{};
   CLI::App app{p.title};
+  app.footer(p.exit_codes);
   p.define(app, a);
   if (p.usage != nullptr) {
     const std::string usage = p.usage;

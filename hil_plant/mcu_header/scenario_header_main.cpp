@@ -26,12 +26,12 @@
 #include "common/config/law_config.hpp"
 #include "common/host/exit_codes.hpp"
 #include "common/host/output_files.hpp"
+#include "common/host/process_main.hpp"
 #include "hil_plant/run/run_plan.hpp"
 
 namespace {
 
 using hil::host::ExitCode;
-using hil::host::ToInt;
 
 // The shortest "%.Ng" (N = 15..17) that reads back as the same double, as a
 // C++ floating literal ("75.0", not "75"). The loader admits finite numbers
@@ -277,24 +277,38 @@ bool Holds(const std::string& path, const std::string& content) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: hil-scenario-header SCENARIO.toml OUT.hpp\n");
-    return ToInt(ExitCode::kBadInput);
-  }
-  const std::string scenario_path = argv[1];
-  const std::string out_path = argv[2];
-  const auto loaded = hil::config::LoadScenario(scenario_path);
-  if (!loaded) {
-    std::fprintf(stderr, "hil-scenario-header: %s\n", loaded.error.Message().c_str());
-    return ToInt(ExitCode::kBadInput);
-  }
-  const std::string text = HeaderText(*loaded.value, scenario_path);
-  if (Holds(out_path, text + "\n")) return ToInt(ExitCode::kOk);
-  std::string error;
-  if (!hil::host::WriteTextFile(out_path, text, &error)) {
-    std::fprintf(stderr, "hil-scenario-header: %s\n", error.c_str());
-    return ToInt(ExitCode::kIoError);
-  }
-  return ToInt(ExitCode::kOk);
+// The command line: flags -> load -> run -> exit code (common/host/process_main.hpp).
+namespace {
+
+struct Args {
+  std::string scenario_path, out_path;
+};
+
+void DefineFlags(CLI::App& app, Args& a) {
+  app.add_option("scenario", a.scenario_path, "scenario file (TOML)")->required();
+  app.add_option("out", a.out_path, "the header to write (C++)")->required();
 }
+
+hil::config::Loaded<hil::config::Scenario> Load(const Args& a) {
+  return hil::config::LoadScenario(a.scenario_path);
+}
+
+// OUT is rewritten only when its text changes.
+ExitCode Run(const Args& a, const hil::config::Scenario& s) {
+  const std::string text = HeaderText(s, a.scenario_path);
+  if (Holds(a.out_path, text + "\n")) return ExitCode::kOk;
+  if (const hil::host::Status written = hil::host::WriteTextFile(a.out_path, text); !written) {
+    hil::host::PrintError("hil-scenario-header", written.Message());
+    return ExitCode::kIoError;
+  }
+  return ExitCode::kOk;
+}
+
+constexpr hil::host::Program<Args> kProgram{
+    "hil-scenario-header", "hil-scenario-header: a scenario as the C++ header the MCU images compile",
+    "Exit codes: 0 ok, 1 OUT could not be written, 2 bad arguments or scenario (nothing written).",
+    DefineFlags, nullptr, "usage: hil-scenario-header SCENARIO.toml OUT.hpp"};
+
+}  // namespace
+
+int main(int argc, char** argv) { return hil::host::ProcessMain(kProgram, argc, argv, Load, Run); }

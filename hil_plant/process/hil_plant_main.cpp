@@ -9,10 +9,7 @@
 //             [--rate HZ] [--duration S] [--latency S] [--rt] [--priority N]
 //             [--start-timeout S] [--peer-timeout S] [--quiet]
 //
-// Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error, 2 bad
-// arguments/scenario, 3 bus error, 4 firmware timeout or protocol mismatch,
-// 5 log.csv is incomplete (rows dropped), 130 SIGINT/SIGTERM (outputs
-// complete).
+// Exit codes: kExitCodes below (common/host/exit_codes.hpp; --help lists them).
 #include "common/host/cli.hpp"
 #include "common/host/process_main.hpp"
 #include "hil_plant/process/plant_process.hpp"
@@ -36,8 +33,13 @@ void DefineFlags(CLI::App& app, hil::plant::PlantProcessOptions& a) {
       ->check(FiniteIn(0.0, kMaxLatencyS));
 }
 
+constexpr const char* kExitCodes =
+    "Exit codes: 0 ok, 1 I/O error, 2 bad arguments/scenario, 3 bus error, 4 firmware timeout\n"
+    "or protocol mismatch, 5 log.csv is incomplete (rows dropped), 130 SIGINT/SIGTERM (outputs\n"
+    "complete).";
+
 constexpr hil::host::Program<hil::plant::PlantProcessOptions> kProgram{
-    "hil-plant", "hil-plant: the plant emulator on a SocketCAN interface", DefineFlags};
+    "hil-plant", "hil-plant: the plant emulator on a SocketCAN interface", kExitCodes, DefineFlags};
 
 }  // namespace
 

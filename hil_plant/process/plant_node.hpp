@@ -1,6 +1,6 @@
 // hil-plant's bus side: the plant emulator as a node on a CAN bus, shaped
 // like the firmware's ControlTask — a non-blocking class the process shell
-// (hil_plant_main.cpp) drives, unit-tested over bus::MemoryBus:
+// (plant_process.cpp) drives, unit-tested over bus::MemoryBus:
 //   Poll()                 read and validate every queued frame
 //   ServiceStart(...)      wait for the firmware's hello, check its protocol
 //                          version, send the RunControl start

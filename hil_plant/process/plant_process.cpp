@@ -20,14 +20,14 @@ namespace {
 
 using host::ExitCode;
 
-constexpr int kReceiveBufferBytes = 1 << 20;   // receive everything: unknown ids are counted
+constexpr int kReceiveBufferBytes = 1 << 20;  // receive everything: unknown ids are counted
 constexpr std::size_t kRtStackBytes = 256 * 1024;
 
 // This run's RunControl nonce: fresh per run (clock and pid), never 0, so a
 // stop left on the bus by another run, or forged, does not end this one.
 uint16_t RunNonce() {
-  uint64_t z = static_cast<uint64_t>(host::MonotonicNs()) ^
-               (static_cast<uint64_t>(::getpid()) << 32);
+  uint64_t z =
+      static_cast<uint64_t>(host::MonotonicNs()) ^ (static_cast<uint64_t>(::getpid()) << 32);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
   z ^= z >> 31;
@@ -39,7 +39,7 @@ uint16_t RunNonce() {
 // Lockstep may simulate a command latency (as hil-sim does); in real time the
 // latency is physical, measured, and nothing is added.
 config::RunSettings RunFor(const config::Scenario& s, const PlantProcessOptions& a,
-                                config::RunOrigin* origin) {
+                           config::RunOrigin* origin) {
   config::RunSettings run = ApplyOverrides(
       s.controller.run, {a.rate_hz, a.duration_s, a.bus.lockstep ? a.latency_s : -1, 0}, origin);
   if (!a.bus.lockstep) run.command_latency_s = 0.0;
@@ -63,8 +63,7 @@ PlantNodeOptions OptionsFor(const config::Scenario& s, const PlantProcessOptions
 // the period clock (real time), until it is done or a signal arrives.
 // `loop_wall_s`: wall time from the start to the end of the run loop (two
 // clock reads, outside the periods).
-void Drive(PlantNode& node, bus::CanBus& bus,
-           const PlantNodeOptions& o, double& loop_wall_s) {
+void Drive(PlantNode& node, bus::CanBus& bus, const PlantNodeOptions& o, double& loop_wall_s) {
   const int64_t slice_ns = static_cast<int64_t>(o.wait_slice_s * 1e9);
   while (!node.done() && !node.started()) {
     if (host::StopSignalled()) node.Interrupt();
@@ -108,8 +107,7 @@ void Drive(PlantNode& node, bus::CanBus& bus,
   loop_wall_s = 1e-9 * static_cast<double>(host::MonotonicNs() - loop_began_ns);
 }
 
-host::Json TimingJson(const PlantNodeStats& st,
-                           const host::SocketCanBus& bus, bool lockstep) {
+host::Json TimingJson(const PlantNodeStats& st, const host::SocketCanBus& bus, bool lockstep) {
   const bus::BusStats bs = bus.Stats();
   using protocol::E2eResult;
   host::Json timing;
@@ -123,29 +121,31 @@ host::Json TimingJson(const PlantNodeStats& st,
     // (Command received, bound to it) before the next State was due.
     timing["states_in_period"] = st.states_in_period;
     timing["states_unanswered_in_period"] = st.states_unanswered_in_period;
-    timing["plant_wake_latency"] = host::Json{
-        {"count", st.wake_samples},          {"p50_us", st.wake_p50_s * 1e6},
-        {"p99_us", st.wake_p99_s * 1e6},     {"p999_us", st.wake_p999_s * 1e6},
-        {"max_us", st.wake_max_s * 1e6},     {"overruns", st.plant_overruns},
-        {"late_ticks_integrated", st.late_ticks_integrated}};
+    timing["plant_wake_latency"] = host::Json{{"count", st.wake_samples},
+                                              {"p50_us", st.wake_p50_s * 1e6},
+                                              {"p99_us", st.wake_p99_s * 1e6},
+                                              {"p999_us", st.wake_p999_s * 1e6},
+                                              {"max_us", st.wake_max_s * 1e6},
+                                              {"overruns", st.plant_overruns},
+                                              {"late_ticks_integrated", st.late_ticks_integrated}};
   }
   timing["bus_system_calls"] = bus.system_calls();
-  timing["bus"] = host::Json{
-      {"states_sent", st.states_sent},
-      {"states_resent", st.states_resent},
-      {"commands_applied", st.commands_applied},
-      {"commands_stale", st.commands_stale},
-      {"commands_rejected", st.command_e2e.Rejected()},
-      {"commands_bad_crc", st.command_e2e.Of(E2eResult::kBadCrc)},
-      {"commands_bad_length", st.command_e2e.Of(E2eResult::kBadLength)},
-      {"commands_wrong_sequence", st.command_e2e.Of(E2eResult::kWrongSequence)},
-      {"commands_repeated", st.command_e2e.Of(E2eResult::kRepeated)},
-      {"fault_frames_applied", st.fault_frames_applied},
-      {"fault_frames_rejected", st.fault_e2e.Rejected()},
-      {"unknown_ids", st.unknown_ids},
-      {"frames_other", st.frames_other},
-      {"send_failures", st.send_failures},
-      {"plant_overruns", st.plant_overruns}};
+  timing["bus"] =
+      host::Json{{"states_sent", st.states_sent},
+                 {"states_resent", st.states_resent},
+                 {"commands_applied", st.commands_applied},
+                 {"commands_stale", st.commands_stale},
+                 {"commands_rejected", st.command_e2e.Rejected()},
+                 {"commands_bad_crc", st.command_e2e.Of(E2eResult::kBadCrc)},
+                 {"commands_bad_length", st.command_e2e.Of(E2eResult::kBadLength)},
+                 {"commands_wrong_sequence", st.command_e2e.Of(E2eResult::kWrongSequence)},
+                 {"commands_repeated", st.command_e2e.Of(E2eResult::kRepeated)},
+                 {"fault_frames_applied", st.fault_frames_applied},
+                 {"fault_frames_rejected", st.fault_e2e.Rejected()},
+                 {"unknown_ids", st.unknown_ids},
+                 {"frames_other", st.frames_other},
+                 {"send_failures", st.send_failures},
+                 {"plant_overruns", st.plant_overruns}};
   host::AddBusStats(timing["bus"], bs, "");
   // The Command stream's E2E receive state machine, every result, and the binding.
   host::Json e2e;
@@ -161,21 +161,23 @@ host::Json TimingJson(const PlantNodeStats& st,
   e2e["states_reordered_by_fault_stage"] = st.states_reordered_by_stage;
   e2e["commands_reordered_by_fault_stage"] = st.commands_reordered_by_stage;
   timing["e2e_commands"] = e2e;
-  timing["supervision"] = host::Json{
-      {"periods_without_command", st.periods_without_command},
-      {"safe_periods", st.safe_periods},
-      {"safe_entries", st.safe_entries},
-      {"first_safe_step", st.first_safe_step},
-      {"last_command_step", st.last_command_step}};
+  timing["supervision"] = host::Json{{"periods_without_command", st.periods_without_command},
+                                     {"safe_periods", st.safe_periods},
+                                     {"safe_entries", st.safe_entries},
+                                     {"first_safe_step", st.first_safe_step},
+                                     {"last_command_step", st.last_command_step}};
   timing["run_nonce"] = st.run_nonce;
   return timing;
 }
 
 ExitCode ExitFor(PlantRunStatus s) {
   switch (s) {
-    case PlantRunStatus::kOk: return ExitCode::kOk;
-    case PlantRunStatus::kInterrupted: return ExitCode::kInterrupted;
-    default: return ExitCode::kPeerTimeout;
+    case PlantRunStatus::kOk:
+      return ExitCode::kOk;
+    case PlantRunStatus::kInterrupted:
+      return ExitCode::kInterrupted;
+    default:
+      return ExitCode::kPeerTimeout;
   }
 }
 
@@ -192,7 +194,8 @@ ExitCode OpenBus(host::SocketCanBus& bus, const PlantProcessOptions& a) {
   host::InstallStopSignal();
   if (a.bus.rt) {
     const host::RtReport rt = host::SetUpRealTime(a.bus.priority, kRtStackBytes);
-    if (!a.bus.quiet && !rt.notes.empty()) std::fprintf(stderr, "hil-plant: rt: %s\n", rt.notes.c_str());
+    if (!a.bus.quiet && !rt.notes.empty())
+      std::fprintf(stderr, "hil-plant: rt: %s\n", rt.notes.c_str());
   }
   return ExitCode::kOk;
 }
@@ -212,10 +215,14 @@ host::Status WriteRecords(const config::Scenario& s, const PlantProcessOptions& 
                           const MetricsSummary& m, double loop_wall_s) {
   host::Json timing = TimingJson(st, bus, o.lockstep);
   timing["loop_wall_s"] = loop_wall_s;
-  timing["loop_periods_per_s"] = loop_wall_s > 0 ? static_cast<double>(st.periods) / loop_wall_s : 0.0;
-  const RunDescription run{o.lockstep ? "lockstep" : "realtime", "",
-                           o.sim.control_rate_hz, o.sim.command_latency_s,
-                           o.sim.duration_s, ToString(status)};
+  timing["loop_periods_per_s"] =
+      loop_wall_s > 0 ? static_cast<double>(st.periods) / loop_wall_s : 0.0;
+  const RunDescription run{o.lockstep ? "lockstep" : "realtime",
+                           "",
+                           o.sim.control_rate_hz,
+                           o.sim.command_latency_s,
+                           o.sim.duration_s,
+                           ToString(status)};
   host::Status done = log.Finish();
   if (done) done = WriteRunDirectory(a.out, s, run, m, log.counts(), &timing);
   return done;
@@ -228,11 +235,12 @@ void PrintSummary(const config::Scenario& s, const PlantNodeStats& st, const Met
   std::printf("command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us (%llu)\n",
               st.latency_p50_s * 1e6, st.latency_p99_s * 1e6, st.latency_p999_s * 1e6,
               st.latency_max_s * 1e6, static_cast<unsigned long long>(st.latency_samples));
-  std::printf("plant wake latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; %llu "
-              "overruns, %llu late ticks integrated over the elapsed time\n",
-              st.wake_p50_s * 1e6, st.wake_p99_s * 1e6, st.wake_p999_s * 1e6,
-              st.wake_max_s * 1e6, static_cast<unsigned long long>(st.plant_overruns),
-              static_cast<unsigned long long>(st.late_ticks_integrated));
+  std::printf(
+      "plant wake latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; %llu "
+      "overruns, %llu late ticks integrated over the elapsed time\n",
+      st.wake_p50_s * 1e6, st.wake_p99_s * 1e6, st.wake_p999_s * 1e6, st.wake_max_s * 1e6,
+      static_cast<unsigned long long>(st.plant_overruns),
+      static_cast<unsigned long long>(st.late_ticks_integrated));
 }
 
 // The run's status as an exit code; a run that completed but whose log.csv
@@ -240,7 +248,8 @@ void PrintSummary(const config::Scenario& s, const PlantNodeStats& st, const Met
 ExitCode Verdict(PlantRunStatus status, const LogCounts& counts) {
   const ExitCode code = ExitFor(status);
   if (code == ExitCode::kOk && counts.dropped > 0) {
-    std::fprintf(stderr, "hil-plant: log.csv is incomplete: %llu of %llu rows dropped (queue full)\n",
+    std::fprintf(stderr,
+                 "hil-plant: log.csv is incomplete: %llu of %llu rows dropped (queue full)\n",
                  static_cast<unsigned long long>(counts.dropped),
                  static_cast<unsigned long long>(counts.dropped + counts.rows));
     return ExitCode::kRunFailed;
@@ -268,7 +277,8 @@ ExitCode RunPlantProcess(const PlantProcessOptions& a, const config::Scenario& s
   if (!a.bus.quiet) {
     std::fprintf(stderr, "hil-plant: %s on %s, %s, %.0f Hz, %.1f s; waiting for hil-firmware\n",
                  s.controller.name.c_str(), a.bus.iface.c_str(),
-                 a.bus.lockstep ? "lockstep" : "real time", o.sim.control_rate_hz, o.sim.duration_s);
+                 a.bus.lockstep ? "lockstep" : "real time", o.sim.control_rate_hz,
+                 o.sim.duration_s);
   }
   RunMetrics metrics;
   // log.csv streams from a preallocated queue through a writer thread (the
@@ -291,7 +301,8 @@ ExitCode RunPlantProcess(const PlantProcessOptions& a, const config::Scenario& s
                  static_cast<unsigned long long>(st.periods), ToString(node.status()));
   }
   const MetricsSummary m = metrics.Summary();
-  if (const host::Status written = WriteRecords(s, a, o, st, node.status(), bus, log, m, loop_wall_s);
+  if (const host::Status written =
+          WriteRecords(s, a, o, st, node.status(), bus, log, m, loop_wall_s);
       !written) {
     std::fprintf(stderr, "hil-plant: %s\n", written.Message().c_str());
     return ExitCode::kIoError;

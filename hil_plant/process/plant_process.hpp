@@ -24,9 +24,9 @@ namespace hil::plant {
 struct PlantProcessOptions {
   std::string scenario, out;
   host::BusNodeFlags bus;
-  double rate_hz = 0;      // --rate [Hz]; 0: the scenario's
-  double duration_s = 0;   // --duration [s]; 0: the scenario's
-  double latency_s = -1;   // --latency [s] (lockstep); < 0: the scenario's
+  double rate_hz = 0;     // --rate [Hz]; 0: the scenario's
+  double duration_s = 0;  // --duration [s]; 0: the scenario's
+  double latency_s = -1;  // --latency [s] (lockstep); < 0: the scenario's
 };
 
 /// The scenario of `o`, with --rate/--duration/--latency checked as the

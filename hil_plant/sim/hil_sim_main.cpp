@@ -7,12 +7,12 @@
 //   hil-sim SCENARIO.toml --check [--json] [--rate HZ] [--latency S]
 //   hil-sim SCENARIO.toml --sweep --rates HZ,HZ,... --latencies S,S,... --out DIR
 //
-// Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error, 2 bad arguments
-// or scenario (nothing written), 5 the loop did not complete.
+// Exit codes: kExitCodes below (common/host/exit_codes.hpp; --help lists them).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +21,7 @@
 #include "common/host/cli.hpp"
 #include "common/host/exit_codes.hpp"
 #include "common/host/output_files.hpp"
+#include "common/host/process_main.hpp"
 #include "common/host/progress.hpp"
 #include "common/host/scalar_kind.hpp"
 #include "hil_plant/run/run_output.hpp"
@@ -30,7 +31,6 @@
 namespace {
 
 using hil::host::ExitCode;
-using hil::host::ToInt;
 
 // Bounds of the command-line numbers (the scenario loader applies its own).
 constexpr double kMaxRateHz = 1e6;        // [Hz]
@@ -103,12 +103,12 @@ hil::config::RunSettings RunFor(const hil::config::Scenario& s, const Args& a,
 }
 
 // Every run the command line asks for passes the scenario's rules; the
-// first that does not is the error ("" when all do).
-std::string CheckRuns(const hil::config::Scenario& s, const Args& a) {
+// first that does not is the error (none when all do).
+std::optional<hil::config::ConfigError> CheckRuns(const hil::config::Scenario& s, const Args& a) {
   hil::config::RunOrigin origin;
   const hil::config::RunSettings run = RunFor(s, a, &origin);
-  if (auto e = hil::config::CheckOverrides(s, run, origin)) return e->Message();
-  if (!a.sweep) return "";
+  if (auto e = hil::config::CheckOverrides(s, run, origin)) return e;
+  if (!a.sweep) return std::nullopt;
   for (double rate : a.rates) {
     for (double lat : a.latencies) {
       hil::config::RunSettings r = run;
@@ -118,10 +118,10 @@ std::string CheckRuns(const hil::config::Scenario& s, const Args& a) {
       if (r.log_rate_hz > rate) r.log_rate_hz = rate;
       o.rate = hil::config::RunOrigin::Flag("--rates", "run.control_rate_hz");
       o.latency = hil::config::RunOrigin::Flag("--latencies", "run.command_latency_s");
-      if (auto e = hil::config::CheckOverrides(s, r, o)) return e->Message();
+      if (auto e = hil::config::CheckOverrides(s, r, o)) return e;
     }
   }
-  return "";
+  return std::nullopt;
 }
 
 hil::plant::SimOptions OptionsFor(const hil::config::Scenario& s, const Args& a) {
@@ -144,7 +144,7 @@ hil::config::Scenario WithCompensation(const hil::config::Scenario& s, const Arg
   return c;
 }
 
-int RunSweep(const hil::config::Scenario& scenario, const Args& a) {
+ExitCode RunSweep(const hil::config::Scenario& scenario, const Args& a) {
   const hil::config::Scenario& s = scenario;  // --compensate applied per cell
   std::string rows = "rate_hz,latency_s,rms_error_after_5s_rad,peak_abs_tau_Nm,saturated_fraction\n";
   std::printf("%10s %12s %14s %12s %10s %s\n", "rate_hz", "latency_ms", "rms_after_5s",
@@ -159,7 +159,7 @@ int RunSweep(const hil::config::Scenario& scenario, const Args& a) {
       if (!hil::plant::RunWithScalar(a.scalar, WithCompensation(s, a, lat), opt, metrics, nullptr,
                                      {})) {
         std::fprintf(stderr, "hil-sim: the loop failed at %g Hz, %g s\n", rate, lat);
-        return ToInt(ExitCode::kRunFailed);
+        return ExitCode::kRunFailed;
       }
       const hil::plant::MetricsSummary m = metrics.Summary();
       const auto d =
@@ -182,34 +182,34 @@ int RunSweep(const hil::config::Scenario& scenario, const Args& a) {
                                                                                          : "warn");
     }
   }
-  std::string err;
   const hil::host::Json j{{"scenario", s.controller.name}, {"T_Nm", s.plant.params.torque_limit_Nm}};
-  if (!hil::host::MakeDirectory(a.out, &err) ||
-      !hil::host::WriteTextFile(a.out + "/sweep.csv", rows.substr(0, rows.size() - 1), &err) ||
-      !hil::host::WriteJsonFile(a.out + "/metrics.json", j, &err)) {
-    std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
-    return ToInt(ExitCode::kIoError);
+  hil::host::Status w = hil::host::MakeDirectory(a.out);
+  if (w) w = hil::host::WriteTextFile(a.out + "/sweep.csv", rows.substr(0, rows.size() - 1));
+  if (w) w = hil::host::WriteJsonFile(a.out + "/metrics.json", j);
+  if (!w) {
+    hil::host::PrintError("hil-sim", w.Message());
+    return ExitCode::kIoError;
   }
   std::printf("hil-sim: wrote %s/sweep.csv (plot: tools/plot --sweep %s)\n", a.out.c_str(),
               a.out.c_str());
-  return ToInt(ExitCode::kOk);
+  return ExitCode::kOk;
 }
 
 constexpr std::size_t kLogQueueRows = std::size_t{1} << 15;  // ~4 MiB of rows
 
-int RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimOptions& opt) {
+ExitCode RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimOptions& opt) {
   hil::plant::RunMetrics metrics;
   // log.csv streams as the run goes (as log.csv.part, renamed at the end):
   // constant memory whatever the duration, and a killed run keeps its rows
   // but the last ~50 ms. Rows are formatted by a writer thread (another
   // core), and the engine waits when it is kLogQueueRows rows ahead.
   hil::plant::LogStream log(kLogQueueRows, false, hil::plant::LogStream::WhenFull::kWait);
-  std::string err;
-  if (!hil::host::MakeDirectory(a.out, &err) ||
-      !hil::host::ClearOutputs(a.out, hil::plant::RunDirectoryFiles(), &err) ||
-      !log.Start(a.out + "/log.csv", &err)) {
-    std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
-    return ToInt(ExitCode::kIoError);
+  hil::host::Status w = hil::host::MakeDirectory(a.out);
+  if (w) w = hil::host::ClearOutputs(a.out, hil::plant::RunDirectoryFiles());
+  if (w) w = log.Start(a.out + "/log.csv");
+  if (!w) {
+    hil::host::PrintError("hil-sim", w.Message());
+    return ExitCode::kIoError;
   }
   hil::host::ProgressLine progress("hil-sim", a.quiet);
   const auto t0 = std::chrono::steady_clock::now();
@@ -222,18 +222,18 @@ int RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimO
                  "hil-sim: the control task did not answer a State: run cut (%s/log.csv.part "
                  "holds its rows; no metrics.json)\n",
                  a.out.c_str());
-    return ToInt(ExitCode::kRunFailed);
+    return ExitCode::kRunFailed;
   }
-  if (!log.Finish(&err)) {
-    std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
-    return ToInt(ExitCode::kIoError);
+  if (w = log.Finish(); !w) {
+    hil::host::PrintError("hil-sim", w.Message());
+    return ExitCode::kIoError;
   }
   const hil::plant::MetricsSummary m = metrics.Summary();
   const hil::plant::RunDescription run{"sim", hil::host::ToString(a.scalar), opt.control_rate_hz,
                                        opt.command_latency_s, opt.duration_s};
-  if (!hil::plant::WriteRunDirectory(a.out, s, run, m, log.counts(), nullptr, &err)) {
-    std::fprintf(stderr, "hil-sim: %s\n", err.c_str());
-    return ToInt(ExitCode::kIoError);
+  if (w = hil::plant::WriteRunDirectory(a.out, s, run, m, log.counts(), nullptr); !w) {
+    hil::host::PrintError("hil-sim", w.Message());
+    return ExitCode::kIoError;
   }
   std::printf("hil-sim: %s (%s, %s) at %.0f Hz, latency %.3g ms, %.1f s simulated in %.2f s\n",
               s.controller.name.c_str(), hil::control::ToString(s.controller.kind),
@@ -241,30 +241,20 @@ int RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimO
               opt.duration_s, wall_s);
   std::fputs(hil::plant::MetricsText(m, s.plant.params.torque_limit_Nm).c_str(), stdout);
   std::printf("hil-sim: wrote %s/log.csv, %s/metrics.json\n", a.out.c_str(), a.out.c_str());
-  return ToInt(ExitCode::kOk);
+  return ExitCode::kOk;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Args a;
-  CLI::App app{"hil-sim: the closed loop (firmware control task + plant) in one process"};
-  DefineFlags(app, a);
-  if (const int rc = hil::host::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
-  if (const std::string bad = CheckFlags(a); !bad.empty()) {
-    std::fprintf(stderr, "hil-sim: %s\nRun with --help for more information.\n", bad.c_str());
-    return ToInt(ExitCode::kBadInput);
-  }
+// The scenario, and every run the flags ask for checked as the scenario keys
+// they override.
+hil::config::Loaded<hil::config::Scenario> Load(const Args& a) {
   auto loaded = hil::config::LoadScenario(a.scenario);
-  if (!loaded) {
-    std::fprintf(stderr, "hil-sim: %s\n", loaded.error.Message().c_str());
-    return ToInt(ExitCode::kBadInput);
-  }
-  const hil::config::Scenario& as_loaded = *loaded.value;
-  if (const std::string bad = CheckRuns(as_loaded, a); !bad.empty()) {
-    std::fprintf(stderr, "hil-sim: %s\n", bad.c_str());
-    return ToInt(ExitCode::kBadInput);
-  }
+  if (!loaded) return loaded;
+  if (auto e = CheckRuns(*loaded, a)) return hil::config::Loaded<hil::config::Scenario>::Fail(*e);
+  return loaded;
+}
+
+// The design check, then (unless --check) one run or the sweep.
+ExitCode Run(const Args& a, const hil::config::Scenario& as_loaded) {
   const hil::plant::SimOptions opt = OptionsFor(as_loaded, a);
   const hil::config::Scenario s = WithCompensation(as_loaded, a, opt.command_latency_s);
 
@@ -275,10 +265,22 @@ int main(int argc, char** argv) {
     j["scenario"] = s.controller.name;
     j["scenario_file"] = s.file;
     std::printf("%s\n", j.dump(2).c_str());
-    return ToInt(ExitCode::kOk);
+    return ExitCode::kOk;
   }
   if (!a.quiet || a.check) std::fputs(hil::plant::DesignText(d).c_str(), stdout);
-  if (a.check) return ToInt(ExitCode::kOk);
+  if (a.check) return ExitCode::kOk;
   if (a.sweep) return RunSweep(s, a);
   return RunOne(s, a, opt);
 }
+
+constexpr const char* kExitCodes =
+    "Exit codes: 0 ok, 1 I/O error, 2 bad arguments or scenario (nothing written), 5 the loop\n"
+    "did not complete.";
+
+constexpr hil::host::Program<Args> kProgram{
+    "hil-sim", "hil-sim: the closed loop (firmware control task + plant) in one process",
+    kExitCodes, DefineFlags, CheckFlags};
+
+}  // namespace
+
+int main(int argc, char** argv) { return hil::host::ProcessMain(kProgram, argc, argv, Load, Run); }

@@ -9,10 +9,7 @@
 //             [--time T] [--cpus-per-task C] [--array-limit M] [--slurm-dry-run]
 //   hil-sweep SPEC.toml --list                           the runs and their values
 //
-// Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error (or sbatch
-// failed), 2 bad arguments or spec (nothing written), 5 the merge found a
-// missing or incomplete shard (named by its array index), or a run's scenario
-// failed to load.
+// Exit codes: kExitCodes below (common/host/exit_codes.hpp; --help lists them).
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -21,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -29,13 +27,13 @@
 #include "common/host/cli.hpp"
 #include "common/host/exit_codes.hpp"
 #include "common/host/output_files.hpp"
+#include "common/host/process_main.hpp"
 #include "hil_plant/sweep/sweep_spec.hpp"
 #include "hil_plant/sweep/sweep_table.hpp"
 
 namespace {
 
 using hil::host::ExitCode;
-using hil::host::ToInt;
 namespace sweep = hil::plant::sweep;
 
 struct Args {
@@ -168,14 +166,13 @@ class Progress {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
-int RunRange(const sweep::Expander& ex, const Args& a) {
+ExitCode RunRange(const sweep::Expander& ex, const Args& a) {
   const uint64_t runs = ex.spec().runs();
   const sweep::Range range = a.chunk >= 0 ? sweep::ChunkRange(runs, a.chunk, a.chunks)
                                           : sweep::Range{0, runs};
-  std::string err;
-  if (!hil::host::MakeDirectory(a.out, &err)) {
-    std::fprintf(stderr, "hil-sweep: %s\n", err.c_str());
-    return ToInt(ExitCode::kIoError);
+  if (const hil::host::Status made = hil::host::MakeDirectory(a.out); !made) {
+    hil::host::PrintError("hil-sweep", made.Message());
+    return ExitCode::kIoError;
   }
   const int workers = Workers(a);
   Progress progress(range.last - range.first, a.quiet);
@@ -186,15 +183,15 @@ int RunRange(const sweep::Expander& ex, const Args& a) {
   const double cpu_s = CpuSeconds() - cpu0_s;
   if (!r.error.empty()) {
     std::fprintf(stderr, "hil-sweep: %s\n", r.error.c_str());
-    return ToInt(ExitCode::kRunFailed);
+    return ExitCode::kRunFailed;
   }
   std::string table = sweep::Header(ex.spec()) + "\n";
   for (const std::string& row : r.rows) table += row + "\n";
   const std::string path =
       a.chunk >= 0 ? sweep::ShardPath(a.out, a.chunk) : a.out + "/sweep.csv";
-  if (!sweep::WriteAtomically(path, table, &err)) {
+  if (std::string err; !sweep::WriteAtomically(path, table, &err)) {
     std::fprintf(stderr, "hil-sweep: %s\n", err.c_str());
-    return ToInt(ExitCode::kIoError);
+    return ExitCode::kIoError;
   }
   // CPU time against wall time: how many cores the sweep had on average (a
   // speed-up below the worker count with fewer cores than workers busy means
@@ -212,10 +209,10 @@ int RunRange(const sweep::Expander& ex, const Args& a) {
                 static_cast<unsigned long long>(r.failed_runs));
   }
   std::printf("hil-sweep: wrote %s\n", path.c_str());
-  return ToInt(ExitCode::kOk);
+  return ExitCode::kOk;
 }
 
-int Merge(const sweep::Expander& ex, const Args& a) {
+ExitCode Merge(const sweep::Expander& ex, const Args& a) {
   const sweep::MergeResult m = sweep::MergeShards(ex, a.merge, static_cast<uint64_t>(a.chunks));
   if (!m.bad.empty()) {
     std::string list;
@@ -230,25 +227,26 @@ int Merge(const sweep::Expander& ex, const Args& a) {
                  "  j=$(sbatch --parsable --array=%s %s) && sbatch --dependency=afterok:${j%%%%;*} %s\n",
                  m.bad.size(), static_cast<long long>(a.chunks), list.c_str(), list.c_str(),
                  Quote(a.merge + "/job.sh").c_str(), Quote(a.merge + "/merge.sh").c_str());
-    return ToInt(ExitCode::kRunFailed);
+    return ExitCode::kRunFailed;
   }
   std::string err;
   const std::string path = a.merge + "/sweep.csv";
   if (!sweep::WriteAtomically(path, m.table, &err)) {
     std::fprintf(stderr, "hil-sweep: %s\n", err.c_str());
-    return ToInt(ExitCode::kIoError);
+    return ExitCode::kIoError;
   }
   std::printf("hil-sweep: merged %lld shards (%llu runs) into %s\n",
               static_cast<long long>(a.chunks),
               static_cast<unsigned long long>(ex.spec().runs()), path.c_str());
-  return ToInt(ExitCode::kOk);
+  return ExitCode::kOk;
 }
 
-int Slurm(const sweep::Expander& ex, const Args& a) {
-  std::string err;
-  if (!hil::host::MakeDirectory(a.out, &err) || !hil::host::MakeDirectory(a.out + "/logs", &err)) {
-    std::fprintf(stderr, "hil-sweep: %s\n", err.c_str());
-    return ToInt(ExitCode::kIoError);
+ExitCode Slurm(const sweep::Expander& ex, const Args& a) {
+  hil::host::Status made = hil::host::MakeDirectory(a.out);
+  if (made) made = hil::host::MakeDirectory(a.out + "/logs");
+  if (!made) {
+    hil::host::PrintError("hil-sweep", made.Message());
+    return ExitCode::kIoError;
   }
   const std::string dir = Absolute(a.out);
   const std::string exe = SelfExe(), spec = Absolute(a.spec);
@@ -257,7 +255,7 @@ int Slurm(const sweep::Expander& ex, const Args& a) {
   if (static_cast<uint64_t>(k) > runs) {
     std::fprintf(stderr, "hil-sweep: --array-chunks %lld is more than the %llu runs\n", k,
                  static_cast<unsigned long long>(runs));
-    return ToInt(ExitCode::kBadInput);
+    return ExitCode::kBadInput;
   }
   std::string common = "#SBATCH --job-name=hil-sweep\n";
   if (!a.partition.empty()) common += "#SBATCH --partition=" + a.partition + "\n";
@@ -283,10 +281,11 @@ int Slurm(const sweep::Expander& ex, const Args& a) {
       "set -eu\n"
       "exec " + Quote(exe) + " " + Quote(spec) + " --merge " + Quote(dir) + " --chunks " +
       std::to_string(k) + "\n";
-  if (!hil::host::WriteTextFile(dir + "/job.sh", job, &err) ||
-      !hil::host::WriteTextFile(dir + "/merge.sh", merge, &err)) {
-    std::fprintf(stderr, "hil-sweep: %s\n", err.c_str());
-    return ToInt(ExitCode::kIoError);
+  hil::host::Status written = hil::host::WriteTextFile(dir + "/job.sh", job);
+  if (written) written = hil::host::WriteTextFile(dir + "/merge.sh", merge);
+  if (!written) {
+    hil::host::PrintError("hil-sweep", written.Message());
+    return ExitCode::kIoError;
   }
   std::string array = "0-" + std::to_string(k - 1);
   if (a.array_limit) array += "%" + std::to_string(a.array_limit);
@@ -297,12 +296,12 @@ int Slurm(const sweep::Expander& ex, const Args& a) {
     std::printf("hil-sweep: dry run; submit with:\n  j=$(%s) && sbatch --parsable "
                 "--dependency=afterok:${j%%%%;*} %s\n",
                 submit.c_str(), Quote(dir + "/merge.sh").c_str());
-    return ToInt(ExitCode::kOk);
+    return ExitCode::kOk;
   }
   std::string out;
   if (!Capture(submit, &out) || JobId(out).empty()) {
     std::fprintf(stderr, "hil-sweep: %s failed: %s\n", submit.c_str(), out.c_str());
-    return ToInt(ExitCode::kIoError);
+    return ExitCode::kIoError;
   }
   const std::string array_id = JobId(out);
   const std::string submit_merge = "sbatch --parsable --dependency=afterok:" + array_id + " " +
@@ -310,58 +309,56 @@ int Slurm(const sweep::Expander& ex, const Args& a) {
   if (!Capture(submit_merge, &out) || JobId(out).empty()) {
     std::fprintf(stderr, "hil-sweep: %s failed: %s (array job %s is queued)\n",
                  submit_merge.c_str(), out.c_str(), array_id.c_str());
-    return ToInt(ExitCode::kIoError);
+    return ExitCode::kIoError;
   }
   const std::string merge_id = JobId(out);
   std::printf("hil-sweep: array job %s, merge job %s (afterok); follow: squeue -j %s,%s; "
               "table: %s/sweep.csv\n",
               array_id.c_str(), merge_id.c_str(), array_id.c_str(), merge_id.c_str(), dir.c_str());
   std::printf("array_job=%s\nmerge_job=%s\n", array_id.c_str(), merge_id.c_str());
-  return ToInt(ExitCode::kOk);
+  return ExitCode::kOk;
 }
 
-int List(const sweep::Expander& ex) {
+ExitCode List(const sweep::Expander& ex) {
   const sweep::Spec& s = ex.spec();
   std::printf("run,point,seed,controller");
   for (const auto& axis : s.axes) std::printf(",%s", axis.name.c_str());
   std::printf("\n");
   for (uint64_t i = 0; i < s.runs(); ++i) std::printf("%s\n", sweep::RowKey(s, i).c_str());
-  return ToInt(ExitCode::kOk);
+  return ExitCode::kOk;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Args a;
-  CLI::App app{"hil-sweep: closed-loop runs over a sweep specification, in process or on Slurm"};
-  DefineFlags(app, a);
-  if (const int rc = hil::host::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
-  if (const std::string bad = CheckFlags(a); !bad.empty()) {
-    std::fprintf(stderr, "hil-sweep: %s\nRun with --help for more information.\n", bad.c_str());
-    return ToInt(ExitCode::kBadInput);
-  }
+// Every run's scenario passes the scenario loader before anything runs or
+// is submitted: a bad value is exit 2 here, not a failed task later.
+hil::config::Loaded<std::shared_ptr<const sweep::Expander>> Load(const Args& a) {
   auto spec = sweep::LoadSpec(a.spec);
-  if (!spec) {
-    std::fprintf(stderr, "hil-sweep: %s\n", spec.error.Message().c_str());
-    return ToInt(ExitCode::kBadInput);
-  }
+  if (!spec) return {std::nullopt, spec.error};
   auto ex = sweep::Expander::Make(*spec.value);
-  if (!ex) {
-    std::fprintf(stderr, "hil-sweep: %s\n", ex.error.Message().c_str());
-    return ToInt(ExitCode::kBadInput);
+  if (!ex) return ex;
+  for (uint64_t i = 0; i < (*ex)->spec().runs(); ++i) {
+    auto plan = (*ex)->Plan(i);
+    if (!plan) return {std::nullopt, plan.error};
   }
-  const sweep::Expander& expander = **ex.value;
-  // Every run's scenario passes the scenario loader before anything runs or
-  // is submitted: a bad value is exit 2 here, not a failed task later.
-  for (uint64_t i = 0; i < expander.spec().runs(); ++i) {
-    auto plan = expander.Plan(i);
-    if (!plan) {
-      std::fprintf(stderr, "hil-sweep: %s\n", plan.error.Message().c_str());
-      return ToInt(ExitCode::kBadInput);
-    }
-  }
+  return ex;
+}
+
+ExitCode Run(const Args& a, const std::shared_ptr<const sweep::Expander>& ex) {
+  const sweep::Expander& expander = *ex;
   if (a.list) return List(expander);
   if (!a.merge.empty()) return Merge(expander, a);
   if (a.slurm) return Slurm(expander, a);
   return RunRange(expander, a);
 }
+
+constexpr const char* kExitCodes =
+    "Exit codes: 0 ok, 1 I/O error (or sbatch failed), 2 bad arguments or spec (nothing\n"
+    "written), 5 the merge found a missing or incomplete shard (named by its array index), or\n"
+    "a run's scenario failed to load.";
+
+constexpr hil::host::Program<Args> kProgram{
+    "hil-sweep", "hil-sweep: closed-loop runs over a sweep specification, in process or on Slurm",
+    kExitCodes, DefineFlags, CheckFlags};
+
+}  // namespace
+
+int main(int argc, char** argv) { return hil::host::ProcessMain(kProgram, argc, argv, Load, Run); }

@@ -1,4 +1,4 @@
-# Issue 10 without vcan0: E2E state machine, Command binding and limit,
+# Without vcan0: the E2E state machine, Command binding and limit,
 # RunControl nonce, every single-bit flip detected, duplicates, the seeded
 # fault stage and hil-sim's loop through it, the plant's supervision.
 hil_add_gtest(link_faults_test

@@ -45,18 +45,23 @@ using Writer = hil::host::RowWriter<Row, RowFormat>;
 
 class CsvStream : public hil::testing::TempDirTest {};
 
+// Success, or the error's message as the failure.
+::testing::AssertionResult Ok(const hil::host::Status& s) {
+  if (s.ok()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << s.Message();
+}
+
 TEST_F(CsvStream, RowsStreamAsPartThenRenamedAndReadBackExactly) {
   const std::string path = dir_ + "/rows.csv";
   Writer w(1 << 14, RowFormat{});
-  std::string err;
-  ASSERT_TRUE(w.Start(path, "k,v", &err)) << err;
+  ASSERT_TRUE(Ok(w.Start(path, "k,v")));
   EXPECT_TRUE(fs::exists(path + ".part"));
   EXPECT_FALSE(fs::exists(path));
   const uint64_t allocs_before = hil::host::AllocationCount();
   const int n = 10000;
   for (int k = 0; k < n; ++k) ASSERT_TRUE(w.Push({static_cast<uint64_t>(k), std::sin(k) / 3.0}));
   EXPECT_EQ(hil::host::AllocationCount() - allocs_before, 0u) << "Push allocated";
-  ASSERT_TRUE(w.Finish(&err)) << err;
+  ASSERT_TRUE(Ok(w.Finish()));
   EXPECT_FALSE(fs::exists(path + ".part"));
   std::istringstream in(ReadText(path));
   std::string line;
@@ -78,8 +83,7 @@ TEST_F(CsvStream, RowsStreamAsPartThenRenamedAndReadBackExactly) {
 TEST_F(CsvStream, RowsReachTheFileWithinTheFlushIntervalWhileRunning) {
   const std::string path = dir_ + "/live.csv";
   Writer w(1024, RowFormat{});
-  std::string err;
-  ASSERT_TRUE(w.Start(path, "k,v", &err)) << err;
+  ASSERT_TRUE(Ok(w.Start(path, "k,v")));
   for (uint64_t k = 0; k < 100; ++k) ASSERT_TRUE(w.Push({k, 1.5}));
   // The writer flushes at least every kFlushEveryNs; give it 10 intervals.
   std::string text;
@@ -88,7 +92,7 @@ TEST_F(CsvStream, RowsReachTheFileWithinTheFlushIntervalWhileRunning) {
     text = ReadText(path + ".part");
   }
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 101) << "rows not on disk while running";
-  ASSERT_TRUE(w.Finish(&err)) << err;
+  ASSERT_TRUE(Ok(w.Finish()));
 }
 
 TEST_F(CsvStream, FullQueueCountsTheRowDroppedNeverBlocks) {
@@ -96,12 +100,11 @@ TEST_F(CsvStream, FullQueueCountsTheRowDroppedNeverBlocks) {
   // Not started: every push is dropped and counted (nothing blocks).
   for (uint64_t k = 0; k < 5; ++k) EXPECT_FALSE(w.Push({k, 0.0}));
   EXPECT_EQ(w.dropped(), 5u);
-  std::string err;
-  ASSERT_TRUE(w.Start(dir_ + "/q.csv", "k,v", &err)) << err;
+  ASSERT_TRUE(Ok(w.Start(dir_ + "/q.csv", "k,v")));
   // A burst far beyond the queue, faster than the 5 ms writer: some drop.
   uint64_t accepted = 0;
   for (uint64_t k = 0; k < 100000; ++k) accepted += w.Push({k, 0.0}) ? 1 : 0;
-  ASSERT_TRUE(w.Finish(&err)) << err;
+  ASSERT_TRUE(Ok(w.Finish()));
   EXPECT_GT(w.dropped(), 5u);
   EXPECT_EQ(w.rows(), accepted);
   EXPECT_EQ(accepted + w.dropped(), 100005u);
@@ -114,11 +117,10 @@ TEST_F(CsvStream, PushWaitingLosesNoRowThroughASmallRingAndPeriodicSyncs) {
   const std::string path = dir_ + "/wait.csv";
   Writer w(64, RowFormat{});
   w.SyncAsItGrows(true);
-  std::string err;
-  ASSERT_TRUE(w.Start(path, "k,v", &err)) << err;
+  ASSERT_TRUE(Ok(w.Start(path, "k,v")));
   const uint64_t n = 200000;
   for (uint64_t k = 0; k < n; ++k) ASSERT_TRUE(w.PushWaiting({k, std::cos(k) * 1e-3}));
-  ASSERT_TRUE(w.Finish(&err)) << err;
+  ASSERT_TRUE(Ok(w.Finish()));
   EXPECT_EQ(w.dropped(), 0u);
   EXPECT_EQ(w.rows(), n);
   const std::string text = ReadText(path);
@@ -141,8 +143,7 @@ TEST_F(CsvStream, ClearOutputsRemovesTheRunsFilesOnly) {
   for (const char* f : {"log.csv", "metrics.json.tmp", "log.csv.part", "candump.log"}) {
     std::ofstream(dir_ + "/" + f) << "old";
   }
-  std::string err;
-  ASSERT_TRUE(hil::host::ClearOutputs(dir_, {"log.csv", "metrics.json"}, &err)) << err;
+  ASSERT_TRUE(Ok(hil::host::ClearOutputs(dir_, {"log.csv", "metrics.json"})));
   EXPECT_FALSE(fs::exists(dir_ + "/log.csv"));
   EXPECT_FALSE(fs::exists(dir_ + "/log.csv.part"));
   EXPECT_FALSE(fs::exists(dir_ + "/metrics.json.tmp"));
@@ -172,13 +173,14 @@ class FullDisk : public hil::testing::TempDirTest {
 TEST_F(FullDisk, WriteErrorNamesFileAndErrnoCutsToCompleteRowsNoFinalName) {
   const std::string path = mnt_ + "/rows.csv";
   Writer w(1 << 16, RowFormat{});
-  std::string err;
-  ASSERT_TRUE(w.Start(path, "k,v", &err)) << err;
+  ASSERT_TRUE(Ok(w.Start(path, "k,v")));
   for (uint64_t k = 0; k < 20000; ++k) {
     (void)w.Push({k, 0.1 * static_cast<double>(k)});
     if (k % 1000 == 0) usleep(1000);
   }
-  EXPECT_FALSE(w.Finish(&err));
+  const hil::host::Status finished = w.Finish();
+  EXPECT_FALSE(finished.ok());
+  const std::string err = finished.Message();
   EXPECT_NE(err.find(path + ".part"), std::string::npos) << err;
   EXPECT_NE(err.find("No space left on device"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(path)) << "a partial file under the final name";

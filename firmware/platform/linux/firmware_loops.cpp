@@ -4,8 +4,8 @@
 #include <cstdio>
 
 #include "common/host/linux_clock.hpp"
-#include "firmware/app/loop_timing.hpp"
 #include "common/host/stop_signal.hpp"
+#include "firmware/app/loop_timing.hpp"
 
 namespace hil::firmware {
 
@@ -180,7 +180,7 @@ void RunLoops<S>::EventTriggered(const LoopParts<S>& l, LoopReport& r) {
     }
     if (l.trace.size() < l.trace.capacity()) {
       l.trace.push_back({static_cast<uint64_t>(k), rx - sampled, served_ns,
-                        prev_rx >= 0 ? rx - prev_rx : p, skipped > 0 ? 1u : 0u, l.task.safe()});
+                         prev_rx >= 0 ? rx - prev_rx : p, skipped > 0 ? 1u : 0u, l.task.safe()});
     }
     prev_rx = rx;
     ++r.periods;
@@ -188,7 +188,6 @@ void RunLoops<S>::EventTriggered(const LoopParts<S>& l, LoopReport& r) {
   r.safe_state_entries = l.task.counters().safe_entries;
   r.first_wake_ns = t0;
 }
-
 
 template struct RunLoops<double>;
 template struct RunLoops<float>;

@@ -65,13 +65,13 @@ struct LoopReport {
   uint64_t overrun_periods = 0, skipped_periods = 0, safe_state_entries = 0;
   uint32_t longest_streak = 0;
   int64_t first_wake_ns = 0, next_wake_ns = 0, last_done_ns = 0;
-  uint64_t allocations = 0;  // heap allocations inside the loop
-  long page_faults = 0;      // page faults inside the loop
-  uint64_t stale_waits = 0;  // event-triggered: waits of 1.5 T that ended without a State
+  uint64_t allocations = 0;         // heap allocations inside the loop
+  long page_faults = 0;             // page faults inside the loop
+  uint64_t stale_waits = 0;         // event-triggered: waits of 1.5 T that ended without a State
   int64_t latency_estimate_ns = 0;  // event-triggered: the last L the compensation used
   uint64_t clock_samples = 0;       // event-triggered: periods whose State -> Command was timed
   uint64_t late_in_samples = 0;     // ... of which answered after the next State was due
-  uint64_t system_calls = 0;  // on the socket, inside the loop
+  uint64_t system_calls = 0;        // on the socket, inside the loop
 };
 
 // One row of timing.csv (real time only).

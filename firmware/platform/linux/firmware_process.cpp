@@ -12,9 +12,9 @@
 #include "common/host/alloc_counter.hpp"
 #include "common/host/linux_clock.hpp"
 #include "common/host/output_files.hpp"
+#include "common/host/stop_signal.hpp"
 #include "firmware/platform/linux/firmware_loops.hpp"
 #include "firmware/platform/linux/firmware_records.hpp"
-#include "common/host/stop_signal.hpp"
 
 namespace hil::firmware {
 namespace {
@@ -133,7 +133,8 @@ ExitCode FirmwareProcess<S>::WaitForStart() {
       if (task_.counters().starts_refused > 0) {
         const protocol::RunControlMsg& rc = task_.refused_start();
         std::fprintf(stderr,
-                     "hil-firmware: %" PRIu64 " other RunControl frame(s) refused; the last: "
+                     "hil-firmware: %" PRIu64
+                     " other RunControl frame(s) refused; the last: "
                      "command %u, period %u ns (this firmware: %s, %lld ns)\n",
                      task_.counters().starts_refused, static_cast<unsigned>(rc.command),
                      rc.period_ns, o_.bus.lockstep ? "lockstep" : "real time",
@@ -199,8 +200,10 @@ void FirmwareProcess<S>::PrintSummary(const LoopReport& r) const {
                  o_.bus.peer_timeout_s);
   }
   const app::TaskCounters& k = task_.counters();
-  Say("%" PRIu64 " steps, %" PRIu64 " commands, %" PRIu64 " repeats answered, %u frames "
-      "rejected, %" PRIu64 " stale periods, %" PRIu64 " safe periods, heap allocations in "
+  Say("%" PRIu64 " steps, %" PRIu64 " commands, %" PRIu64
+      " repeats answered, %u frames "
+      "rejected, %" PRIu64 " stale periods, %" PRIu64
+      " safe periods, heap allocations in "
       "loop %" PRIu64 ", page faults %ld\n",
       k.steps, k.commands_sent, k.states_repeated, task_.rejected_frames(), k.stale_periods,
       k.safe_periods, r.allocations, r.page_faults);
@@ -213,9 +216,8 @@ void FirmwareProcess<S>::PrintSummary(const LoopReport& r) const {
         r.periods, r.overrun_periods, r.skipped_periods, r.stale_waits, r.safe_state_entries,
         r.periods ? static_cast<double>(r.system_calls) / static_cast<double>(r.periods) : 0.0);
     const auto line = [this](const char* what, const HostTiming::Histogram& h) {
-      Say("%s p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n", what,
-          h.Quantile(0.5) / 1e3, h.Quantile(0.99) / 1e3, h.Quantile(0.999) / 1e3,
-          h.max() / 1e3);
+      Say("%s p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n", what, h.Quantile(0.5) / 1e3,
+          h.Quantile(0.99) / 1e3, h.Quantile(0.999) / 1e3, h.max() / 1e3);
     };
     line("state -> command", t.compute);
     line("sample age at receipt", t.wake_latency);
@@ -277,9 +279,11 @@ ExitCode FirmwareProcess<S>::Verdict(const LoopReport& r) const {
   if (!o_.bus.lockstep && r.periods > 0 &&
       static_cast<double>(safe) > o_.max_safe_share * static_cast<double>(r.periods)) {
     std::fprintf(stderr,
-                 "hil-firmware: %" PRIu64 " of %" PRIu64 " periods (%.1f %%) in the safe state, "
+                 "hil-firmware: %" PRIu64 " of %" PRIu64
+                 " periods (%.1f %%) in the safe state, "
                  "more than the %.1f %% allowed (--max-safe-share): the run failed\n",
-                 safe, r.periods, 100.0 * static_cast<double>(safe) / static_cast<double>(r.periods),
+                 safe, r.periods,
+                 100.0 * static_cast<double>(safe) / static_cast<double>(r.periods),
                  100.0 * o_.max_safe_share);
     return ExitCode::kRunFailed;
   }

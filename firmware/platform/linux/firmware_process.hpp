@@ -32,7 +32,7 @@ class FirmwareProcess {
  public:
   FirmwareProcess(const FirmwareOptions& o, const config::ControllerSide& c);
 
-  /// Every stage in order; the process's exit code (firmware_main's list).
+  /// Every stage in order; the process's exit code (hil_firmware_main.cpp's list).
   [[nodiscard]] ExitCode Run();
 
  private:

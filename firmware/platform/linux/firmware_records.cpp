@@ -108,25 +108,24 @@ host::Json EventTimingJson(const FirmwareFacts& f, const LoopReport& r) {
 // Timer-triggered real time: wake-ups on the firmware's own period grid.
 host::Json TimerTimingJson(const FirmwareFacts& f, const LoopReport& r) {
   const HostTiming& t = f.timing;
-  return host::Json{
-      {"wake_latency", HistogramJson(t.wake_latency)},
-      {"compute", HistogramJson(t.compute)},
-      {"period", HistogramJson(t.period)},
-      {"period_jitter", HistogramJson(t.jitter)},
-      {"round_trip", HistogramJson(t.round_trip)},
-      {"period_target_us", static_cast<double>(f.period_ns) / 1e3},
-      {"period_target_ns", f.period_ns},
-      {"periods", r.periods},
-      {"overrun_periods", r.overrun_periods},
-      {"skipped_periods", r.skipped_periods},
-      {"longest_overrun_streak", r.longest_streak},
-      {"safe_state_after_overruns", app::kSafeStateAfterOverruns},
-      {"safe_state_entries", r.safe_state_entries},
-      // Grid accounting: next_planned = first_planned + (periods + skipped)·T
-      // and next_planned − T ≤ last_done < next_planned (no drift).
-      {"first_planned_wake_ns", r.first_wake_ns},
-      {"next_planned_wake_ns", r.next_wake_ns},
-      {"last_done_ns", r.last_done_ns}};
+  return host::Json{{"wake_latency", HistogramJson(t.wake_latency)},
+                    {"compute", HistogramJson(t.compute)},
+                    {"period", HistogramJson(t.period)},
+                    {"period_jitter", HistogramJson(t.jitter)},
+                    {"round_trip", HistogramJson(t.round_trip)},
+                    {"period_target_us", static_cast<double>(f.period_ns) / 1e3},
+                    {"period_target_ns", f.period_ns},
+                    {"periods", r.periods},
+                    {"overrun_periods", r.overrun_periods},
+                    {"skipped_periods", r.skipped_periods},
+                    {"longest_overrun_streak", r.longest_streak},
+                    {"safe_state_after_overruns", app::kSafeStateAfterOverruns},
+                    {"safe_state_entries", r.safe_state_entries},
+                    // Grid accounting: next_planned = first_planned + (periods + skipped)·T
+                    // and next_planned − T ≤ last_done < next_planned (no drift).
+                    {"first_planned_wake_ns", r.first_wake_ns},
+                    {"next_planned_wake_ns", r.next_wake_ns},
+                    {"last_done_ns", r.last_done_ns}};
 }
 
 }  // namespace

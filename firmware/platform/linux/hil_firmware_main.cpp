@@ -12,11 +12,7 @@
 // Real time is event-triggered by default (--trigger state: each fresh State
 // is answered at once); --trigger timer keeps the firmware's own period timer.
 //
-// Exit codes (common/host/exit_codes.hpp): 0 ok, 1 I/O error writing
-// outputs, 2 bad arguments/scenario, 3 bus error, 4 peer timeout or protocol
-// mismatch, 5 the record is incomplete or (real time) more than
-// --max-safe-share of the periods were in the safe state, 130 SIGINT/SIGTERM
-// (outputs complete).
+// Exit codes: kExitCodes below (common/host/exit_codes.hpp; --help lists them).
 #include <map>
 #include <string>
 
@@ -30,8 +26,8 @@ namespace {
 
 using hil::host::ExitCode;
 
-constexpr double kMaxRateHz = 1e6;    // [Hz]
-constexpr double kMaxPhaseUs = 1e6;   // [µs]
+constexpr double kMaxRateHz = 1e6;   // [Hz]
+constexpr double kMaxPhaseUs = 1e6;  // [µs]
 
 struct Args {
   hil::firmware::FirmwareOptions o;
@@ -55,9 +51,8 @@ void DefineFlags(CLI::App& app, Args& a) {
   app.add_option("--trigger", o.trigger,
                  "real time: what starts a period: state (each fresh State, at once) or timer "
                  "(the firmware's own clock_nanosleep grid)")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, hil::firmware::Trigger>{{"state", hil::firmware::Trigger::kState},
-                                                        {"timer", hil::firmware::Trigger::kTimer}}));
+      ->transform(CLI::CheckedTransformer(std::map<std::string, hil::firmware::Trigger>{
+          {"state", hil::firmware::Trigger::kState}, {"timer", hil::firmware::Trigger::kTimer}}));
   app.add_option("--max-safe-share", o.max_safe_share,
                  "real time: exit 5 when more than this share of periods were in the safe state")
       ->check(FiniteIn(0.0, 1.0))
@@ -93,8 +88,15 @@ ExitCode Run(const Args& a, const hil::config::ControllerSide& c) {
   });
 }
 
+constexpr const char* kExitCodes =
+    "Exit codes: 0 ok, 1 I/O error writing outputs, 2 bad arguments/scenario, 3 bus error,\n"
+    "4 peer timeout or protocol mismatch, 5 firmware.csv is incomplete or (real time) more than\n"
+    "--max-safe-share of the periods were in the safe state, 130 SIGINT/SIGTERM (outputs\n"
+    "complete).";
+
 constexpr hil::host::Program<Args> kProgram{
-    "hil-firmware", "hil-firmware: the control task on a SocketCAN interface", DefineFlags};
+    "hil-firmware", "hil-firmware: the control task on a SocketCAN interface", kExitCodes,
+    DefineFlags};
 
 }  // namespace
 
