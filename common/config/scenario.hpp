@@ -13,23 +13,17 @@
 #include <optional>
 #include <string>
 
+#include "common/config/config_error.hpp"
 #include "common/control/pd_controller.hpp"
 #include "common/control/spsd_controller.hpp"
 #include "common/control/types.hpp"
 #include "common/control/z00_controller.hpp"
-#include "common/error/error.hpp"
 #include "common/model/actuator_model.hpp"
 #include "common/model/fault_schedule.hpp"
 #include "common/model/link_faults.hpp"
 #include "common/model/reference.hpp"
 
 namespace hil::config {
-
-// The host's one error type (common/error), its key a dotted path, e.g.
-// "controller.spsd.k1", empty for syntax errors.
-struct ConfigError : host::Error {
-  [[nodiscard]] std::string Message() const;  // "FILE: KEY: REASON"
-};
 
 struct RunSettings {
   double duration_s = 0.0;
@@ -120,9 +114,6 @@ struct RunOrigin {
 /// CheckIntegration with the scenario's plant.
 [[nodiscard]] std::optional<ConfigError> CheckOverrides(const Scenario& s, const RunSettings& run,
                                                         const RunOrigin& origin);
-
-template <typename T>
-using Loaded = host::Result<T, ConfigError>;
 
 [[nodiscard]] Loaded<Scenario> LoadScenario(const std::string& path);
 [[nodiscard]] Loaded<ControllerSide> LoadControllerSide(const std::string& path);
