@@ -4,6 +4,7 @@
 #   firmware_process.*     the stages of a run (open, wait for start, loop, stop)
 #   firmware_loops.*       the three run loops (lockstep, timer, event-triggered)
 #   firmware_records.*     firmware.json and timing.csv
+# SIGINT/SIGTERM: common/host/stop_signal (shared with hil-plant).
 # The templates are instantiated for double, float and ControlFixed here, once.
 add_library(hil_firmware_linux STATIC firmware_process.cpp firmware_loops.cpp
             firmware_records.cpp)
