@@ -27,6 +27,7 @@
 
 #include "common/math/portable_float.hpp"
 #include "common/math/round_half_away.hpp"
+#include "common/math/tanh_from_expm1.hpp"
 
 namespace hil::math {
 
@@ -69,7 +70,10 @@ struct IeeeScalarTraits {
 };
 
 template <>
-struct ScalarTraits<double> : IeeeScalarTraits<double> {};
+struct ScalarTraits<double> : IeeeScalarTraits<double> {
+  // std::tanh's value, inline (tanh_from_expm1.hpp).
+  [[nodiscard]] static double Tanh(double x) { return TanhFromExpm1(x); }
+};
 // float: the project's own sin/cos/tanh (portable_float.hpp), so the host
 // and the Cortex-M4F compute the same bits (lockstep PIL = hil-sim).
 template <>

@@ -10,6 +10,7 @@
 
 #include <cmath>
 
+#include "common/math/tanh_from_expm1.hpp"
 #include "common/model/restoring_force.hpp"
 
 namespace hil::model {
@@ -46,7 +47,7 @@ struct PlantState {
 [[nodiscard]] inline double Acceleration(const PlantParams& p, const PlantState& s,
                                          double tau_Nm) {
   const double friction = p.viscous_Nm_s_rad * s.velocity_rad_s +
-                          p.coulomb_Nm * std::tanh(p.beta_s_rad * s.velocity_rad_s);
+                          p.coulomb_Nm * math::TanhFromExpm1(p.beta_s_rad * s.velocity_rad_s);
   return (tau_Nm - friction - p.alpha_Nm * p.g(s.position_rad)) / p.inertia_kg_m2;
 }
 

@@ -2,7 +2,7 @@
 # and (own binary, global new/malloc replaced) the no-allocation check.
 hil_add_gtest(control_unit_test
   SOURCES saturation_test.cpp controllers_test.cpp latency_predictor_test.cpp
-          portable_float_test.cpp reference_sampler_test.cpp
+          portable_float_test.cpp reference_sampler_test.cpp tanh_from_expm1_test.cpp
   LABELS unit
   LIBS hil_common)
 
