@@ -21,6 +21,10 @@
 #include <utility>
 #include <vector>
 
+#include "common/config/field_reader.hpp"
+#include "common/config/key_reference.hpp"
+#include "common/protocol/messages.hpp"
+
 namespace hil::config {
 
 std::string ConfigError::Message() const {
@@ -235,227 +239,224 @@ class Table {
   std::set<std::string> used_;
 };
 
-control::Saturation<double> ParseSaturation(Table& t, bool allow_zero) {
-  control::Saturation<double> s;
-  const std::string shape = t.String("shape", {"tanh", "linear_tanh"}, "tanh");
-  s.shape = shape == "tanh" ? control::SaturationShape::kTanh
-                            : control::SaturationShape::kLinearTanh;
-  s.bound = allow_zero ? t.NonNegative("bound") : t.Positive("bound");
-  if (s.shape == control::SaturationShape::kLinearTanh) {
-    s.knee = t.Number("knee", 0.5);
-    if (!(s.knee > 0.0 && s.knee < 1.0)) t.Fail("knee", "must be in (0, 1)");
-  } else if (t.Has("knee")) {
-    t.Fail("knee", "only meaningful for shape = \"linear_tanh\"");
-  }
-  t.RejectUnknown();
-  return s;
-}
-
-control::Saturation<double> ReadSaturation(Table& parent, const std::string& key) {
-  Table t = parent.Sub(key, true);
-  return ParseSaturation(t, false);
-}
-
-model::RestoringForce<double> ReadRestoring(Table& t) {
-  model::RestoringForce<double> g;
-  const std::string shape = t.String("restoring", {"none", "linear", "sin", "saturating"}, "none");
-  if (shape == "none") g.shape = model::RestoringShape::kNone;
-  if (shape == "linear") g.shape = model::RestoringShape::kLinear;
-  if (shape == "sin") g.shape = model::RestoringShape::kSine;
-  if (shape == "saturating") {
-    g.shape = model::RestoringShape::kSaturating;
-    g.x_scale_rad = t.Positive("restoring_scale_rad");
-  } else if (t.Has("restoring_scale_rad")) {
-    t.Fail("restoring_scale_rad", "only meaningful for restoring = \"saturating\"");
-  }
-  return g;
-}
-
-control::Vec4<double> ToVec4(const std::vector<double>& v) {
-  control::Vec4<double> out;
-  for (int j = 0; j < 4; ++j) out(j) = v[static_cast<std::size_t>(j)];
-  return out;
-}
-
 // Longest latency the compensation may predict over [s]: 10 ms, ten periods
 // at 1 kHz; beyond it a kinematic prediction is no longer a small correction.
 constexpr double kMaxCompensationS = 0.01;
 
+// The position the State frame carries [rad] (±134.217727): a reference
+// beyond it can never be tracked over the bus.
+constexpr double kMaxReferenceRad =
+    static_cast<double>(protocol::kPositionRawMax) / protocol::kPositionScale;
+
+// [controller]: the keys of the table itself and the selected law's table.
+struct ControllerTable {
+  control::ControllerKind kind = control::ControllerKind::kSpsd;
+  double beta_s_rad = 0.0;
+  model::RestoringForce<double> g{};
+  control::SpsdConfig<double> spsd{};
+  control::Z00Config<double> z00{};
+  control::PdConfig<double> pd{};
+  control::LatencyCompensation compensation = control::LatencyCompensation::kOff;
+  double compensation_latency_s = 0.0;
+
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Optional;
+    using fields::Range;
+    using fields::Required;
+    v(Required("kind", "", Range::Any(), "the law: spsd, z00 or pd"), s.kind...);
+    v(Required("beta_s_rad", "s/rad", Range::NonNegative(), "β of tanh(β ẋ), known to the law"),
+      s.beta_s_rad...);
+    v(Optional("g", "", Range::Any(), "shape of g(x), known to the law").Inline(), s.g...);
+    v(Required("spsd", "", Range::Any(), "SP-SD gains")
+          .When(fields::KeyOf(control::ControllerKind::kSpsd)),
+      s.spsd...);
+    v(Required("z00", "", Range::Any(), "Z00 gains")
+          .When(fields::KeyOf(control::ControllerKind::kZ00)),
+      s.z00...);
+    v(Required("pd", "", Range::Any(), "PD gains")
+          .When(fields::KeyOf(control::ControllerKind::kPd)),
+      s.pd...);
+    v(Optional("compensation", "", Range::Any(), "latency compensation: off, fixed or measured")
+          .Key("latency_compensation"),
+      s.compensation...);
+    v(Optional("compensation_latency_s", "s", Range::Closed(0.0, kMaxCompensationS),
+               "L: the latency compensated (fixed: required, > 0)")
+          .Key("latency_compensation_s"),
+      s.compensation_latency_s...);
+  }
+};
+
+// The rules between [controller]'s fields.
+void CheckController(Table& t, const ControllerTable& c) {
+  using control::LatencyCompensation;
+  if (c.compensation == LatencyCompensation::kFixed && !(c.compensation_latency_s > 0.0)) {
+    t.Fail("latency_compensation_s",
+           t.Has("latency_compensation_s")
+               ? "must be > 0 with latency_compensation = \"fixed\""
+               : "missing (required with latency_compensation = \"fixed\")");
+  }
+  if (c.compensation == LatencyCompensation::kOff && c.compensation_latency_s > 0.0) {
+    t.Fail("latency_compensation_s", "set, but latency_compensation = \"off\"");
+  }
+  // σ_1 and σ_2 bound their terms (> 0); a σ_aj bound of 0 switches estimate j off.
+  const auto positive_bounds = [&t](const char* law, const control::Saturation<double>& s1,
+                                    const control::Saturation<double>& s2) {
+    if (!(s1.bound > 0.0)) t.Fail(std::string(law) + ".sigma1.bound", "must be > 0");
+    if (!(s2.bound > 0.0)) t.Fail(std::string(law) + ".sigma2.bound", "must be > 0");
+  };
+  if (c.kind == control::ControllerKind::kSpsd)
+    positive_bounds("spsd", c.spsd.sigma1, c.spsd.sigma2);
+  if (c.kind == control::ControllerKind::kPd) positive_bounds("pd", c.pd.sigma1, c.pd.sigma2);
+  if (c.kind == control::ControllerKind::kZ00 && (c.z00.phi0 < 0.0 || c.z00.phi0 > c.z00.phi_max)) {
+    t.Fail("z00.phi0", "must be in [0, phi_max]");
+  }
+}
+
 void ReadController(Table& root, ControllerSide& c) {
   Table t = root.Sub("controller", true);
-  const std::string kind = t.String("kind", {"spsd", "z00", "pd"});
-  c.kind = kind == "spsd" ? control::ControllerKind::kSpsd
-           : kind == "z00" ? control::ControllerKind::kZ00
-                           : control::ControllerKind::kPd;
-  // β and the shape of g are known to the controller (they enter X).
-  const double beta = t.NonNegative("beta_s_rad");
-  const model::RestoringForce<double> g = ReadRestoring(t);
-
-  if (c.kind == control::ControllerKind::kSpsd) {
-    Table s = t.Sub("spsd", true);
-    c.spsd.k1 = s.Positive("k1");
-    c.spsd.k2 = s.Positive("k2");
-    c.spsd.epsilon = s.Positive("epsilon");
-    c.spsd.sigma1 = ReadSaturation(s, "sigma1");
-    c.spsd.sigma2 = ReadSaturation(s, "sigma2");
-    const toml::array* sa = s.Array("sigma_a");
-    if (!sa) {
-      s.Fail("sigma_a", "missing (required): array of 4 saturation tables");
-    } else if (sa->size() != 4) {
-      s.Fail("sigma_a", "must have 4 entries (one per estimate)");
-    } else {
-      for (std::size_t j = 0; j < 4; ++j) {
-        // A bound of 0 switches estimate j off (Example 1: no restoring term).
-        const std::string key = "sigma_a[" + std::to_string(j) + "]";
-        const toml::table* e = sa->get(j)->as_table();
-        if (!e) s.Fail(key, "must be a table {shape, bound}");
-        Table entry = s.Entry(key, e);
-        c.spsd.sigma_a[j] = ParseSaturation(entry, true);
-      }
-    }
-    c.spsd.k_a = ToVec4(s.Numbers("k_a", 4));
-    for (int j = 0; j < 4; ++j) {
-      if (c.spsd.k_a(j) < 0.0) s.Fail("k_a", "entries must be >= 0");
-    }
-    c.spsd.phi0 = s.Has("phi0") ? ToVec4(s.Numbers("phi0", 4)) : control::Vec4<double>::Zero();
-    c.spsd.beta = beta;
-    c.spsd.g = g;
-    s.RejectUnknown();
-  } else if (c.kind == control::ControllerKind::kZ00) {
-    Table z = t.Sub("z00", true);
-    c.z00.k1 = z.Positive("k1");
-    c.z00.k2 = z.Positive("k2");
-    c.z00.k_a = z.Positive("k_a");
-    c.z00.epsilon = z.Positive("epsilon");
-    c.z00.phi_max = z.Positive("phi_max");
-    c.z00.phi0 = z.Number("phi0", 0.0);
-    if (c.z00.phi0 < 0.0 || c.z00.phi0 > c.z00.phi_max) z.Fail("phi0", "must be in [0, phi_max]");
-    c.z00.beta = beta;
-    z.RejectUnknown();
-  } else {
-    Table p = t.Sub("pd", true);
-    c.pd.k1 = p.Positive("k1");
-    c.pd.k2 = p.Positive("k2");
-    c.pd.sigma1 = ReadSaturation(p, "sigma1");
-    c.pd.sigma2 = ReadSaturation(p, "sigma2");
-    c.pd.theta_nominal = p.Has("theta_nominal") ? ToVec4(p.Numbers("theta_nominal", 4))
-                                                : control::Vec4<double>::Zero();
-    c.pd.beta = beta;
-    c.pd.g = g;
-    p.RejectUnknown();
-  }
-  // Latency compensation (beyond the paper; control/latency_predictor.hpp).
-  const std::string comp = t.String("latency_compensation", {"off", "fixed", "measured"}, "off");
-  c.compensation = comp == "off"     ? control::LatencyCompensation::kOff
-                   : comp == "fixed" ? control::LatencyCompensation::kFixed
-                                     : control::LatencyCompensation::kMeasured;
-  if (c.compensation == control::LatencyCompensation::kFixed) {
-    c.compensation_latency_s = t.Positive("latency_compensation_s");
-  } else {
-    c.compensation_latency_s = t.NonNegative("latency_compensation_s", 0.0);
-    if (c.compensation == control::LatencyCompensation::kOff && t.Has("latency_compensation_s") &&
-        c.compensation_latency_s > 0.0) {
-      t.Fail("latency_compensation_s", "set, but latency_compensation = \"off\"");
-    }
-  }
-  if (c.compensation_latency_s > kMaxCompensationS) {
-    t.Fail("latency_compensation_s", "must be <= " + Table::Str(kMaxCompensationS) + " s");
-  }
   // Only the selected controller's table may be present: a stray table is
   // more likely a mistake than an intent.
-  for (const char* other : {"spsd", "z00", "pd"}) {
-    if (std::string(other) != kind && t.Has(other)) {
-      t.Fail(other, std::string("table present but controller.kind = \"") + kind + "\"");
+  const toml::node* kind_node = t.present() ? t.Node("kind") : nullptr;
+  const std::string kind = kind_node ? kind_node->value_or(std::string()) : std::string();
+  const auto& laws = fields::EnumTable<control::ControllerKind>::kNames;
+  const bool known = std::any_of(std::begin(laws), std::end(laws),
+                                 [&kind](const auto& law) { return kind == law.key; });
+  for (const auto& law : laws) {
+    if (known && kind != law.key && t.Has(law.key)) {
+      t.Fail(law.key, "table present but controller.kind = \"" + kind + "\"");
     }
   }
+  ControllerTable ct;
+  ReadFields(t, ct);
+  CheckController(t, ct);
   t.RejectUnknown();
+  c.kind = ct.kind;
+  if (c.kind == control::ControllerKind::kSpsd) {
+    c.spsd = ct.spsd;
+    c.spsd.beta = ct.beta_s_rad;
+    c.spsd.g = ct.g;
+  } else if (c.kind == control::ControllerKind::kZ00) {
+    c.z00 = ct.z00;
+    c.z00.beta = ct.beta_s_rad;
+  } else {
+    c.pd = ct.pd;
+    c.pd.beta = ct.beta_s_rad;
+    c.pd.g = ct.g;
+  }
+  c.compensation = ct.compensation;
+  c.compensation_latency_s = ct.compensation_latency_s;
+}
+
+// The rules between [reference]'s fields, and its range against the State's.
+void CheckReference(Table& t, model::ReferenceTrajectory<double>& r) {
+  const std::string limit = " must lie within the position the State frame carries (+-" +
+                            NumberText(kMaxReferenceRad) + " rad)";
+  if (r.shape == model::ReferenceShape::kSinusoid) {
+    const bool hz = t.Has("frequency_hz");
+    if (hz == t.Has("angular_frequency_rad_s")) {
+      t.Fail("frequency_hz", "give exactly one of frequency_hz, angular_frequency_rad_s");
+    }
+    if (hz) r.angular_frequency_rad_s = 2.0 * M_PI * t.NonNegative("frequency_hz");
+    const double reach = r.amplitude_rad + std::fabs(r.offset_rad);
+    if (!(reach <= kMaxReferenceRad)) {
+      t.Fail("amplitude_rad",
+             "amplitude_rad + |offset_rad| = " + NumberText(reach) + " rad" + limit);
+    }
+    return;
+  }
+  if (!(std::fabs(r.start_rad) <= kMaxReferenceRad)) {
+    t.Fail("start_rad", NumberText(r.start_rad) + " rad" + limit);
+  }
+  if (!(std::fabs(r.goal_rad) <= kMaxReferenceRad)) {
+    t.Fail("goal_rad", NumberText(r.goal_rad) + " rad" + limit);
+  }
 }
 
 void ReadReference(Table& root, ControllerSide& c) {
   Table t = root.Sub("reference", true);
-  const std::string shape = t.String("shape", {"sinusoid", "minimum_jerk"});
-  auto& r = c.reference;
-  if (shape == "sinusoid") {
-    r.shape = model::ReferenceShape::kSinusoid;
-    r.offset_rad = t.Number("offset_rad", 0.0);
-    r.amplitude_rad = t.NonNegative("amplitude_rad");
-    const bool hz = t.Has("frequency_hz");
-    const bool rad = t.Has("angular_frequency_rad_s");
-    if (hz == rad) {
-      t.Fail("frequency_hz", "give exactly one of frequency_hz, angular_frequency_rad_s");
-    }
-    r.angular_frequency_rad_s =
-        hz ? 2.0 * M_PI * t.NonNegative("frequency_hz") : t.NonNegative("angular_frequency_rad_s");
-    r.phase_rad = t.Number("phase_rad", 0.0);
-  } else {
-    r.shape = model::ReferenceShape::kMinimumJerk;
-    r.start_rad = t.Number("start_rad");
-    r.goal_rad = t.Number("goal_rad");
-    r.t_start_s = t.NonNegative("t_start_s", 0.0);
-    r.duration_s = t.Positive("duration_s");
-  }
+  model::ReferenceTrajectory<double> r;
+  ReadFields(t, r);
+  CheckReference(t, r);
   t.RejectUnknown();
+  c.reference = r;
 }
 
 void ReadRun(Table& root, RunSettings& run) {
   Table t = root.Sub("run", true);
-  run.duration_s = t.Positive("duration_s");
-  run.control_rate_hz = t.Positive("control_rate_hz");
-  run.command_latency_s = t.NonNegative("command_latency_s", 0.0);
-  run.max_substep_s = t.Positive("max_substep_s", 2.5e-4);
-  run.log_rate_hz = t.Positive("log_rate_hz", std::min(1000.0, run.control_rate_hz));
-  const double node = t.Number("node_id", 0.0);
-  if (node != std::floor(node) || node < 0 || node > 15) {
-    t.Fail("node_id", "must be an integer in 0..15");
-  } else {
-    run.node_id = static_cast<int>(node);
-  }
+  ReadFields(t, run);
+  if (!t.Has("log_rate_hz")) run.log_rate_hz = std::min(1000.0, run.control_rate_hz);
   t.RejectUnknown();
   if (run.control_rate_hz > 0.0) {  // else already reported
     if (auto e = CheckRun(run, t.file())) t.Record(*e);
   }
 }
 
-// Physically meaningful ranges of the plant (a bench actuator, SI units):
-// beyond them the emulator's numbers mean nothing (or turn to NaN).
-constexpr double kMinInertiaKgM2 = 1e-7, kMaxInertiaKgM2 = 1e3;
-constexpr double kMaxFrictionNm = 1e4;  // [N·m] (f_v in N·m·s/rad, f_c, α)
-constexpr double kMaxBetaSRad = 1e6;    // [s/rad]
-constexpr double kMaxTorqueNm = 1e5;    // [N·m]
-constexpr double kMaxPositionRad = 1e6, kMaxVelocityRadS = 1e6;
+// [plant]: the plant's parameters and its initial state.
+struct PlantTable {
+  model::PlantParams params{};
+  model::PlantState initial{};
+
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Optional;
+    using fields::Range;
+    v(fields::Required("params", "", Range::Any(), "the plant of eq. (1)").Inline(), s.params...);
+    v(Optional("initial_position_rad", "rad", Range::Closed(-1e6, 1e6), "x(0)"),
+      s.initial.position_rad...);
+    v(Optional("initial_velocity_rad_s", "rad/s", Range::Closed(-1e6, 1e6), "ẋ(0)"),
+      s.initial.velocity_rad_s...);
+  }
+};
 
 void ReadPlant(Table& root, PlantSide& p) {
   Table t = root.Sub("plant", true);
-  p.params.inertia_kg_m2 = t.InRange("inertia_kg_m2", kMinInertiaKgM2, kMaxInertiaKgM2);
-  p.params.viscous_Nm_s_rad = t.Positive("viscous_Nm_s_rad");
-  if (p.params.viscous_Nm_s_rad > kMaxFrictionNm) {
-    t.Fail("viscous_Nm_s_rad", "must be <= " + Table::Str(kMaxFrictionNm));
-  }
-  p.params.coulomb_Nm = t.InRange("coulomb_Nm", 0.0, kMaxFrictionNm);
-  p.params.beta_s_rad = t.InRange("beta_s_rad", 0.0, kMaxBetaSRad);
-  p.params.alpha_Nm = t.InRange("alpha_Nm", 0.0, kMaxFrictionNm, 0.0);
-  p.params.g = ReadRestoring(t);
-  p.params.torque_limit_Nm = t.Positive("torque_limit_Nm");
-  if (p.params.torque_limit_Nm > kMaxTorqueNm) {
-    t.Fail("torque_limit_Nm", "must be <= " + Table::Str(kMaxTorqueNm));
-  }
-  p.initial.position_rad = t.InRange("initial_position_rad", -kMaxPositionRad, kMaxPositionRad, 0.0);
-  p.initial.velocity_rad_s =
-      t.InRange("initial_velocity_rad_s", -kMaxVelocityRadS, kMaxVelocityRadS, 0.0);
+  PlantTable plant;
+  ReadFields(t, plant);
   t.RejectUnknown();
+  p.params = plant.params;
+  p.initial = plant.initial;
 }
+
+// One segment of [fault] schedule: Δ = delta from t_s on.
+struct SegmentTable {
+  double t_s = 0.0;
+  double delta = 0.0;
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    v(fields::Required("t_s", "s", fields::Range::NonNegative(), "start of the segment"), s.t_s...);
+    v(fields::Required("delta", "", fields::Range::Any(), "Δ from t_s on, in [delta_min, 1]"),
+      s.delta...);
+  }
+};
+
+// [fault]'s settings of the Δ schedule (Assumption 3).
+struct ScheduleTable {
+  double delta_min = 1.0;
+  double min_dwell_s = 0.0;
+  double max_jump = 1.0;
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Optional;
+    using fields::Range;
+    v(Optional("delta_min", "", Range::AboveUpTo(0.0, 1.0), "δ_m: the lowest Δ allowed")
+          .DefaultText("the smallest delta of the schedule"),
+      s.delta_min...);
+    v(Optional("min_dwell_s", "s", Range::NonNegative(), "τ_d: minimum dwell between switches"),
+      s.min_dwell_s...);
+    v(Optional("max_jump", "", Range::Positive(), "c: largest jump between segments"),
+      s.max_jump...);
+  }
+};
 
 void ReadFault(Table& root, PlantSide& p) {
   Table t = root.Sub("fault", false);
-  if (!t.present()) {
-    p.schedule = model::FaultSchedule::Healthy();
-    return;
-  }
+  p.schedule = model::FaultSchedule::Healthy();
+  if (!t.present()) return;
   // [fault.bus] and [fault.sensor]: ReadLinkFaults. Without them the Δ schedule is required.
   const bool link_faults = t.Node("bus") != nullptr;
   const bool sensor_faults = t.Node("sensor") != nullptr;
   if ((link_faults || sensor_faults) && !t.Has("schedule")) {
-    p.schedule = model::FaultSchedule::Healthy();
     t.RejectUnknown();
     return;
   }
@@ -465,24 +466,25 @@ void ReadFault(Table& root, PlantSide& p) {
     t.Fail("schedule", "missing: array of {t_s, delta} tables");
     return;
   }
-  double min_value = 1.0;
+  ScheduleTable settings;
   for (std::size_t i = 0; i < a->size(); ++i) {
     const std::string key = "schedule[" + std::to_string(i) + "]";
     const toml::table* e = a->get(i)->as_table();
     if (!e) t.Fail(key, "must be a table {t_s, delta}");
-    Table seg = t.Entry(key, e);
-    const double ts = seg.NonNegative("t_s");
-    const double d = seg.Number("delta");
-    seg.RejectUnknown();
-    min_value = std::min(min_value, d);
-    if (!s.Add(ts, d)) {
+    Table entry = t.Entry(key, e);
+    SegmentTable seg;
+    ReadFields(entry, seg);
+    entry.RejectUnknown();
+    settings.delta_min = std::min(settings.delta_min, seg.delta);
+    if (!s.Add(seg.t_s, seg.delta)) {
       t.Fail("schedule", "more than 32 segments");
       return;
     }
   }
-  s.set_delta_min(t.Number("delta_min", min_value));
-  s.set_min_dwell_s(t.NonNegative("min_dwell_s", 0.0));
-  s.set_max_jump(t.Positive("max_jump", 1.0));
+  ReadFields(t, settings);
+  s.set_delta_min(settings.delta_min);
+  s.set_min_dwell_s(settings.min_dwell_s);
+  s.set_max_jump(settings.max_jump);
   std::size_t bad = 0;
   const model::ScheduleError e = s.Validate(&bad);
   if (e == model::ScheduleError::kDeltaMinOutOfRange) {
@@ -499,44 +501,15 @@ void ReadLinkFaults(Table& root, PlantSide& p) {
   Table fault = root.Sub("fault", false);
   Table b = fault.Sub("bus", false);
   if (b.present()) {
-    model::BusFaultConfig& c = p.bus_faults;
-    const double seed = b.NonNegative("seed", 1.0);
-    if (seed != std::floor(seed) || seed > 9007199254740992.0) {
-      b.Fail("seed", "must be a whole number in [0, 2^53]");
+    ReadFields(b, p.bus_faults);
+    if (p.bus_faults.delay_s + p.bus_faults.jitter_s > 1.0) {
+      b.Fail("delay_s", "delay_s + jitter_s must be <= 1 s");
     }
-    c.seed = static_cast<uint64_t>(seed);
-    const auto share = [&b](const char* k) {
-      const double v = b.NonNegative(k, 0.0);
-      if (v > 1.0) b.Fail(k, "must be a share in [0, 1] (got " + Table::Str(v) + ")");
-      return v;
-    };
-    c.loss_share = share("loss_share");
-    c.burst_share = share("burst_share");
-    const double burst = b.Positive("burst_periods", 1.0);
-    if (burst != std::floor(burst) || burst > 1e6) {
-      b.Fail("burst_periods", "must be a whole number of periods in [1, 1e6]");
-    }
-    c.burst_periods = static_cast<uint32_t>(std::min(burst, 1e6));
-    c.outage_start_s = b.NonNegative("outage_start_s", 0.0);
-    c.outage_s = b.NonNegative("outage_s", 0.0);
-    c.duplicate_share = share("duplicate_share");
-    c.corrupt_share = share("corrupt_share");
-    c.reorder_share = share("reorder_share");
-    c.delay_s = b.NonNegative("delay_s", 0.0);
-    c.jitter_s = b.NonNegative("jitter_s", 0.0);
-    if (c.delay_s + c.jitter_s > 1.0) b.Fail("delay_s", "delay_s + jitter_s must be <= 1 s");
     b.RejectUnknown();
   }
   Table s = fault.Sub("sensor", false);
   if (s.present()) {
-    model::SensorFaultConfig& c = p.sensor;
-    c.stuck_from_s = s.NonNegative("stuck_from_s", 0.0);
-    c.stuck_s = s.NonNegative("stuck_s", 0.0);
-    c.spike_at_s = s.Has("spike_at_s") ? s.NonNegative("spike_at_s") : -1.0;
-    c.spike_rad = s.Number("spike_rad", 0.0);
-    if (std::fabs(c.spike_rad) > 100.0) s.Fail("spike_rad", "must be within +-100 rad");
-    c.nan_from_s = s.NonNegative("nan_from_s", 0.0);
-    c.nan_s = s.NonNegative("nan_s", 0.0);
+    ReadFields(s, p.sensor);
     s.RejectUnknown();
   }
 }
@@ -548,20 +521,10 @@ void ReadSupervision(Table& root, PlantSide& p) {
   c.command_limit_Nm = 10.0 * p.params.torque_limit_Nm;  // default: 10 T
   c.max_torque_Nm = 0.25 * p.params.torque_limit_Nm;     // default: T / 4
   if (!t.present()) return;
-  const double n = t.Positive("timeout_periods", 3.0);
-  if (n != std::floor(n) || n > 1000.0) {
-    t.Fail("timeout_periods", "must be a whole number of periods in [1, 1000]");
-  }
-  c.timeout_periods = static_cast<uint32_t>(std::min(n, 1000.0));
-  const std::string r = t.String("reaction", {"torque_off", "damping"}, "torque_off");
-  c.reaction = r == "damping" ? model::SupervisionReaction::kDamping
-                              : model::SupervisionReaction::kTorqueOff;
-  c.damping_Nm_s_rad = t.NonNegative("damping_Nm_s_rad", c.damping_Nm_s_rad);
-  c.max_torque_Nm = t.NonNegative("max_torque_Nm", c.max_torque_Nm);
+  ReadFields(t, c);
   if (c.max_torque_Nm > p.params.torque_limit_Nm) {
     t.Fail("max_torque_Nm", "must not exceed [plant] torque_limit_Nm");
   }
-  c.command_limit_Nm = t.Positive("command_limit_Nm", c.command_limit_Nm);
   t.RejectUnknown();
 }
 
@@ -569,13 +532,57 @@ void ReadSupervision(Table& root, PlantSide& p) {
 void ReadE2e(Table& root, E2eSettings& e) {
   Table t = root.Sub("e2e", false);
   if (!t.present()) return;
-  const double g = t.Positive("max_counter_gap", 2.0);
-  if (g != std::floor(g) || g < 1.0 || g > 3.0) {
-    t.Fail("max_counter_gap", "must be 1, 2 or 3 (the largest accepted counter step)");
-  }
-  e.max_counter_gap = static_cast<int>(std::min(std::max(g, 1.0), 3.0));
+  ReadFields(t, e);
   t.RejectUnknown();
 }
+
+}  // namespace
+
+std::vector<KeyRow> ScenarioKeys() {
+  std::vector<KeyRow> rows = {
+      {"scenario", "", "table", "optional", "the scenario's name and description"},
+      {"scenario.name", "", "string", "the file's stem", "the scenario's name"},
+      {"scenario.description", "", "string", "optional", "free text"},
+      {"controller", "", "table", "required", "the control law (what the firmware knows)"}};
+  AppendKeys(&rows, "controller", ControllerTable{});
+  rows.push_back({"reference", "", "table", "required", "x_d(t), known to the firmware"});
+  AppendKeys(&rows, "reference", model::ReferenceTrajectory<double>{});
+  rows.push_back({"reference.frequency_hz", "Hz", ">= 0", "optional",
+                  "ω / 2π (exactly one of this and angular_frequency_rad_s) (only when sinusoid)"});
+  rows.push_back({"run", "", "table", "required", "rates, length and latency of the run"});
+  AppendKeys(&rows, "run", RunSettings{});
+  rows.push_back({"e2e", "", "table", "optional", "the receive state machine (both ends)"});
+  AppendKeys(&rows, "e2e", E2eSettings{});
+  rows.push_back({"plant", "", "table", "required", "the plant's truth (the emulator only)"});
+  AppendKeys(&rows, "plant", PlantTable{});
+  rows.push_back({"fault", "", "table", "optional", "the Δ schedule and the link faults"});
+  rows.push_back({"fault.schedule", "", "array of tables",
+                  "required unless [fault.bus] or "
+                  "[fault.sensor] only",
+                  "Δ(t), piecewise constant (at most 32 segments)"});
+  AppendKeys(&rows, "fault.schedule[]", SegmentTable{});
+  AppendKeys(&rows, "fault", ScheduleTable{});
+  rows.push_back({"fault.bus", "", "table", "optional", "seeded faults of the link"});
+  AppendKeys(&rows, "fault.bus", model::BusFaultConfig{});
+  rows.push_back({"fault.sensor", "", "table", "optional", "faults of the position sensor"});
+  AppendKeys(&rows, "fault.sensor", model::SensorFaultConfig{});
+  rows.push_back({"supervision", "", "table", "optional", "the drive's command timeout"});
+  AppendKeys(&rows, "supervision", model::SupervisionConfig{});
+  return rows;
+}
+
+std::string KeyReferenceDocument() {
+  return "# Scenario keys\n\n"
+         "Generated from the config structs' field lists (common/model/fields.hpp) by\n"
+         "tests/config/field_list_test.cpp (`HIL_UPDATE_DOCS=1` rewrites it); the loader\n"
+         "reads exactly these keys and refuses any other. A key marked \"only when X\" is\n"
+         "read only when its table's selector (shape, restoring, kind) is X. Rules between\n"
+         "keys are in common/config/scenario.cpp (e.g. the reference within the State's\n"
+         "position range, +-" +
+         NumberText(kMaxReferenceRad) + " rad).\n\n" + KeyTable(ScenarioKeys());
+}
+
+namespace {
 
 // The text of the scenario file at `path`, or why there is none to parse.
 // An empty file or a directory would otherwise parse as an empty table and be

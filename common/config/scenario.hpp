@@ -19,6 +19,7 @@
 #include "common/control/z00_controller.hpp"
 #include "common/model/actuator_model.hpp"
 #include "common/model/fault_schedule.hpp"
+#include "common/model/fields.hpp"
 #include "common/model/link_faults.hpp"
 #include "common/model/reference.hpp"
 
@@ -31,6 +32,16 @@ struct ConfigError {
   [[nodiscard]] std::string Message() const;  // "FILE: KEY: REASON"
 };
 
+// Limits of [run] (and of every command-line flag that overrides a [run]
+// value: the programs apply the flag, then call CheckRun, so a flag can never
+// reach a value the scenario file could not).
+inline constexpr double kMinRunPeriods = 10;          // a run covers at least this many periods
+inline constexpr double kMaxRunPeriods = 5e6;         // what the record holds (~1.4 h at 1 kHz)
+inline constexpr double kMaxCommandLatencyS = 0.1;    // [s]
+inline constexpr double kMaxSubstepsPerPeriod = 1e4;  // RK4 substeps per control period
+inline constexpr double kMaxSubstepS = 1.0;           // [s]
+inline constexpr double kMaxRk4StepStiffness = 2.5;   // h·λ bound (RK4 is stable to ~2.78)
+
 struct RunSettings {
   double duration_s = 0.0;
   double control_rate_hz = 1000.0;     // firmware task rate
@@ -39,11 +50,38 @@ struct RunSettings {
   double log_rate_hz = 1000.0;         // log.csv decimation (metrics use every period)
   int node_id = 0;                     // CAN node id (0..15); the DBC describes node 0
   [[nodiscard]] double period_s() const { return 1.0 / control_rate_hz; }
+
+  // [run]; the limits between fields are CheckRun's.
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Optional;
+    using fields::Range;
+    v(fields::Required("duration_s", "s", Range::Positive(), "length of the run"), s.duration_s...);
+    v(fields::Required("control_rate_hz", "Hz", Range::Positive(), "the firmware task's rate"),
+      s.control_rate_hz...);
+    v(Optional("command_latency_s", "s", Range::Closed(0.0, kMaxCommandLatencyS),
+               "hil-sim: command applied this long after sampling"),
+      s.command_latency_s...);
+    v(Optional("max_substep_s", "s", Range::Positive(), "the plant's RK4 step bound"),
+      s.max_substep_s...);
+    v(Optional("log_rate_hz", "Hz", Range::Positive(), "log.csv rows per second")
+          .DefaultText("min(1000, control_rate_hz)"),
+      s.log_rate_hz...);
+    v(Optional("node_id", "", Range::Closed(0.0, 15.0), "CAN node id").Integer(), s.node_id...);
+  }
 };
 
 // [e2e] (both ends read it): the receive state machine's tolerated counter step.
 struct E2eSettings {
   int max_counter_gap = 2;  // largest accepted counter step, 1..3 (2: one lost frame)
+
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    v(fields::Optional("max_counter_gap", "", fields::Range::Closed(1.0, 3.0),
+                       "largest accepted counter step (2: one lost frame)")
+          .Integer(),
+      s.max_counter_gap...);
+  }
 };
 
 struct ControllerSide {
@@ -74,16 +112,6 @@ struct Scenario {
   ControllerSide controller;
   PlantSide plant;
 };
-
-// Limits of [run] (and of every command-line flag that overrides a [run]
-// value: the programs apply the flag, then call CheckRun, so a flag can never
-// reach a value the scenario file could not).
-inline constexpr double kMinRunPeriods = 10;          // a run covers at least this many periods
-inline constexpr double kMaxRunPeriods = 5e6;         // what the record holds (~1.4 h at 1 kHz)
-inline constexpr double kMaxCommandLatencyS = 0.1;    // [s]
-inline constexpr double kMaxSubstepsPerPeriod = 1e4;  // RK4 substeps per control period
-inline constexpr double kMaxSubstepS = 1.0;           // [s]
-inline constexpr double kMaxRk4StepStiffness = 2.5;   // h·λ bound (RK4 is stable to ~2.78)
 
 // Where each [run] value came from: its scenario key, or the flag that
 // overrode it (named in the error, e.g. "--rate (overrides run.control_rate_hz)").

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "common/math/scalar_math.hpp"
+#include "common/model/fields.hpp"
 
 namespace hil::control {
 
@@ -20,6 +21,19 @@ enum class SaturationShape : uint8_t {
   // when a linear PD region is wanted for small errors.
   kLinearTanh = 1,
 };
+
+}  // namespace hil::control
+
+template <>
+struct hil::fields::EnumTable<hil::control::SaturationShape> {
+  static constexpr const char* kType = "control::SaturationShape";
+  static constexpr EnumName<control::SaturationShape> kNames[] = {
+      {control::SaturationShape::kTanh, "tanh", "kTanh"},
+      {control::SaturationShape::kLinearTanh, "linear_tanh", "kLinearTanh"},
+  };
+};
+
+namespace hil::control {
 
 template <typename S>
 struct Saturation {
@@ -42,10 +56,21 @@ struct Saturation {
   // sup σ'(s): both shapes have slope M at their steepest.
   [[nodiscard]] S MaxSlope() const { return bound; }
 
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Range;
+    v(fields::Optional("shape", "", Range::Any(), "tanh: M·tanh(s); linear_tanh: linear up to c·M"),
+      s.shape...);
+    // > 0 for σ_1 and σ_2 (checked by the loader); 0 switches an estimate σ_aj off.
+    v(fields::Required("bound", "N·m", Range::NonNegative(), "M: the bound of σ"), s.bound...);
+    v(fields::Optional("knee", "", Range::Open(0.0, 1.0), "c: the knee")
+          .When(fields::KeyOf(SaturationShape::kLinearTanh)),
+      s.knee...);
+  }
+
   template <typename To>
   [[nodiscard]] Saturation<To> Cast() const {
-    return Saturation<To>{shape, math::FromDouble<To>(math::ToDouble(bound)),
-                          math::FromDouble<To>(math::ToDouble(knee))};
+    return fields::CastFields<Saturation<To>>(*this);
   }
 };
 
@@ -64,8 +89,6 @@ struct Saturation {
   return sat.bound * (0.5 * c * c + c * (a - c) + tail * tail * log_cosh((a - c) / tail));
 }
 
-[[nodiscard]] inline const char* ToString(SaturationShape s) {
-  return s == SaturationShape::kTanh ? "tanh" : "linear_tanh";
-}
+[[nodiscard]] inline const char* ToString(SaturationShape s) { return fields::KeyOf(s); }
 
 }  // namespace hil::control

@@ -26,6 +26,7 @@
 #include "common/control/saturation.hpp"
 #include "common/control/types.hpp"
 #include "common/math/scalar_math.hpp"
+#include "common/model/fields.hpp"
 #include "common/model/restoring_force.hpp"
 
 namespace hil::control {
@@ -46,23 +47,28 @@ struct SpsdConfig {
   model::RestoringForce<S> g;         // shape of g(x), known
   Vec4<S> phi0 = Vec4<S>::Zero();     // φ̂(0)
 
+  // [controller.spsd]; β and g are the [controller] table's (shared by the laws).
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Range;
+    using fields::Required;
+    v(Required("k1", "1/rad", Range::Positive(), "K_1: σ_1 argument gain"), s.k1...);
+    v(Required("k2", "s/rad", Range::Positive(), "K_2: σ_2 argument gain"), s.k2...);
+    v(Required("epsilon", "", Range::Positive(), "ε of the adaptation law (6b)"), s.epsilon...);
+    v(Required("sigma1", "", Range::Any(), "σ_1: position term, bound M_1 > 0"), s.sigma1...);
+    v(Required("sigma2", "", Range::Any(), "σ_2: velocity term, bound M_2 > 0"), s.sigma2...);
+    v(Required("sigma_a", "", Range::Any(), "σ_aj: bounds of the 4 estimates (bound 0: off)"),
+      s.sigma_a...);
+    v(Required("k_a", "", Range::NonNegative(), "diag(K_a): the 4 adaptation gains"), s.k_a...);
+    v(fields::Optional("phi0", "", Range::Any(), "φ̂(0): the 4 initial estimates"), s.phi0...);
+    v(fields::FromParent("beta", "beta_s_rad", "s/rad", "β of the Coulomb model, known"),
+      s.beta...);
+    v(fields::FromParent("g", "restoring", "", "shape of g(x), known"), s.g...);
+  }
+
   template <typename To>
   [[nodiscard]] SpsdConfig<To> Cast() const {
-    SpsdConfig<To> c;
-    auto cv = [](S v) { return math::FromDouble<To>(math::ToDouble(v)); };
-    c.k1 = cv(k1);
-    c.k2 = cv(k2);
-    c.sigma1 = sigma1.template Cast<To>();
-    c.sigma2 = sigma2.template Cast<To>();
-    for (int j = 0; j < 4; ++j) {
-      c.sigma_a[j] = sigma_a[j].template Cast<To>();
-      c.k_a(j) = cv(k_a(j));
-      c.phi0(j) = cv(phi0(j));
-    }
-    c.epsilon = cv(epsilon);
-    c.beta = cv(beta);
-    c.g = g.template Cast<To>();
-    return c;
+    return fields::CastFields<SpsdConfig<To>>(*this);
   }
 };
 

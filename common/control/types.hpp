@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "common/math/scalar_math.hpp"
+#include "common/model/fields.hpp"
 #include "common/model/reference_sample.hpp"
 
 namespace hil::control {
@@ -33,15 +34,6 @@ inline constexpr double kMaxPeriodS = 0.05;
 
 enum class ControllerKind : uint8_t { kSpsd = 0, kZ00 = 1, kPd = 2 };
 
-[[nodiscard]] inline const char* ToString(ControllerKind k) {
-  switch (k) {
-    case ControllerKind::kSpsd: return "spsd";
-    case ControllerKind::kZ00: return "z00";
-    case ControllerKind::kPd: return "pd";
-  }
-  return "?";
-}
-
 // Latency compensation of the law (control_law.hpp, latency_predictor.hpp).
 enum class LatencyCompensation : uint8_t {
   kOff = 0,
@@ -49,14 +41,32 @@ enum class LatencyCompensation : uint8_t {
   kMeasured = 2,  // L = the platform's running estimate (starts at compensation_latency_s)
 };
 
-[[nodiscard]] inline const char* ToString(LatencyCompensation c) {
-  switch (c) {
-    case LatencyCompensation::kOff: return "off";
-    case LatencyCompensation::kFixed: return "fixed";
-    case LatencyCompensation::kMeasured: return "measured";
-  }
-  return "?";
-}
+}  // namespace hil::control
+
+template <>
+struct hil::fields::EnumTable<hil::control::ControllerKind> {
+  static constexpr const char* kType = "control::ControllerKind";
+  static constexpr EnumName<control::ControllerKind> kNames[] = {
+      {control::ControllerKind::kSpsd, "spsd", "kSpsd"},
+      {control::ControllerKind::kZ00, "z00", "kZ00"},
+      {control::ControllerKind::kPd, "pd", "kPd"},
+  };
+};
+
+template <>
+struct hil::fields::EnumTable<hil::control::LatencyCompensation> {
+  static constexpr const char* kType = "control::LatencyCompensation";
+  static constexpr EnumName<control::LatencyCompensation> kNames[] = {
+      {control::LatencyCompensation::kOff, "off", "kOff"},
+      {control::LatencyCompensation::kFixed, "fixed", "kFixed"},
+      {control::LatencyCompensation::kMeasured, "measured", "kMeasured"},
+  };
+};
+
+namespace hil::control {
+
+[[nodiscard]] inline const char* ToString(ControllerKind k) { return fields::KeyOf(k); }
+[[nodiscard]] inline const char* ToString(LatencyCompensation c) { return fields::KeyOf(c); }
 
 /// The guard every Step() applies first (PX4 style: a NaN from the bus never
 /// reaches an integrator): finite measurement, reference and dt, and dt in

@@ -10,6 +10,7 @@
 
 #include "common/control/types.hpp"
 #include "common/math/scalar_math.hpp"
+#include "common/model/fields.hpp"
 
 namespace hil::control {
 
@@ -23,10 +24,24 @@ struct Z00Config {
   S phi_max;            // B: projection bound on φ̂ [N·m]
   S phi0 = math::FromDouble<S>(0.0);
 
+  // [controller.z00]; β is the [controller] table's. Rule: phi0 in [0, phi_max].
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Range;
+    using fields::Required;
+    v(Required("k1", "N·m", Range::Positive(), "K_1: gain of tanh(x̄)"), s.k1...);
+    v(Required("k2", "N·m", Range::Positive(), "K_2: gain of tanh(ẋ)"), s.k2...);
+    v(Required("k_a", "", Range::Positive(), "K_a: adaptation gain"), s.k_a...);
+    v(Required("epsilon", "", Range::Positive(), "ε of (15c)"), s.epsilon...);
+    v(Required("phi_max", "N·m", Range::Positive(), "B: projection bound on φ̂"), s.phi_max...);
+    v(fields::Optional("phi0", "N·m", Range::Any(), "φ̂(0), in [0, phi_max]"), s.phi0...);
+    v(fields::FromParent("beta", "beta_s_rad", "s/rad", "β of the Coulomb model, known"),
+      s.beta...);
+  }
+
   template <typename To>
   [[nodiscard]] Z00Config<To> Cast() const {
-    auto cv = [](S v) { return math::FromDouble<To>(math::ToDouble(v)); };
-    return Z00Config<To>{cv(k1), cv(k2), cv(k_a), cv(epsilon), cv(beta), cv(phi_max), cv(phi0)};
+    return fields::CastFields<Z00Config<To>>(*this);
   }
 };
 

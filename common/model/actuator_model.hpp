@@ -22,6 +22,24 @@ struct PlantParams {
   double alpha_Nm;               // α ≥ 0: restoring force magnitude
   RestoringForce<double> g;      // shape of g(x)
   double torque_limit_Nm;        // T > 0
+
+  // [plant] (its physically meaningful ranges: beyond them the emulator's
+  // numbers mean nothing, or turn to NaN).
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Range;
+    using fields::Required;
+    v(Required("inertia_kg_m2", "kg·m²", Range::Closed(1e-7, 1e3), "m"), s.inertia_kg_m2...);
+    v(Required("viscous_Nm_s_rad", "N·m·s/rad", Range::AboveUpTo(0.0, 1e4), "f_v"),
+      s.viscous_Nm_s_rad...);
+    v(Required("coulomb_Nm", "N·m", Range::Closed(0.0, 1e4), "f_c"), s.coulomb_Nm...);
+    v(Required("beta_s_rad", "s/rad", Range::Closed(0.0, 1e6), "β of tanh(β ẋ)"), s.beta_s_rad...);
+    v(fields::Optional("alpha_Nm", "N·m", Range::Closed(0.0, 1e4), "α: restoring force magnitude"),
+      s.alpha_Nm...);
+    v(fields::Optional("g", "", Range::Any(), "shape of g(x)").Inline(), s.g...);
+    v(Required("torque_limit_Nm", "N·m", Range::AboveUpTo(0.0, 1e5), "T: actuator limit"),
+      s.torque_limit_Nm...);
+  }
 };
 
 struct PlantState {

@@ -14,6 +14,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "common/model/fields.hpp"
+
 namespace hil::model {
 
 /// Which way a frame travels.
@@ -37,6 +39,31 @@ struct BusFaultConfig {
   double jitter_s = 0.0;         ///< plus a uniform [0, jitter_s) per Command [s]
   double reorder_share = 0.0;    ///< frames held back and delivered after the next frame
                                  ///< of their direction (so they arrive out of order)
+
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Optional;
+    using fields::Range;
+    constexpr Range kShare = Range::Closed(0.0, 1.0);
+    v(Optional("seed", "", Range::Closed(0.0, 9007199254740992.0), "seed of every fate").Integer(),
+      s.seed...);
+    v(Optional("loss_share", "", kShare, "frames lost at random"), s.loss_share...);
+    v(Optional("burst_share", "", kShare, "share of bursts of burst_periods lost"),
+      s.burst_share...);
+    v(Optional("burst_periods", "periods", Range::Closed(1.0, 1e6), "length of one burst")
+          .Integer(),
+      s.burst_periods...);
+    v(Optional("outage_start_s", "s", Range::NonNegative(), "start of a total outage"),
+      s.outage_start_s...);
+    v(Optional("outage_s", "s", Range::NonNegative(), "its length; 0: none"), s.outage_s...);
+    v(Optional("duplicate_share", "", kShare, "frames delivered twice"), s.duplicate_share...);
+    v(Optional("corrupt_share", "", kShare, "frames with one bit flipped"), s.corrupt_share...);
+    v(Optional("reorder_share", "", kShare, "frames delivered after the next one"),
+      s.reorder_share...);
+    v(Optional("delay_s", "s", Range::NonNegative(), "extra delay of every Command"), s.delay_s...);
+    v(Optional("jitter_s", "s", Range::NonNegative(), "plus uniform [0, jitter_s) per Command"),
+      s.jitter_s...);
+  }
 
   [[nodiscard]] bool active() const {
     return loss_share > 0 || burst_share > 0 || outage_s > 0 || duplicate_share > 0 ||
@@ -119,6 +146,22 @@ struct SensorFaultConfig {
   double nan_s = 0.0;          ///< ... for this long [s]; 0: never. The State says
                                ///< "not available"; the firmware must not step on it.
 
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Optional;
+    using fields::Range;
+    v(Optional("stuck_from_s", "s", Range::NonNegative(), "the reading freezes here"),
+      s.stuck_from_s...);
+    v(Optional("stuck_s", "s", Range::NonNegative(), "for this long; 0: never"), s.stuck_s...);
+    v(Optional("spike_at_s", "s", Range::NonNegative(), "one reading off by spike_rad")
+          .DefaultText("none"),
+      s.spike_at_s...);
+    v(Optional("spike_rad", "rad", Range::Closed(-100.0, 100.0), "the spike"), s.spike_rad...);
+    v(Optional("nan_from_s", "s", Range::NonNegative(), "no valid reading from here"),
+      s.nan_from_s...);
+    v(Optional("nan_s", "s", Range::NonNegative(), "for this long; 0: never"), s.nan_s...);
+  }
+
   [[nodiscard]] bool active() const { return stuck_s > 0 || spike_at_s >= 0 || nan_s > 0; }
 };
 
@@ -128,6 +171,19 @@ enum class SupervisionReaction : uint8_t {
   kTorqueOff = 0,  ///< STO: u := 0, so τ = 0
   kDamping = 1,    ///< u := clamp(−damping · ẋ, ±max_torque), from the plant's own state
 };
+
+}  // namespace hil::model
+
+template <>
+struct hil::fields::EnumTable<hil::model::SupervisionReaction> {
+  static constexpr const char* kType = "model::SupervisionReaction";
+  static constexpr EnumName<model::SupervisionReaction> kNames[] = {
+      {model::SupervisionReaction::kTorqueOff, "torque_off", "kTorqueOff"},
+      {model::SupervisionReaction::kDamping, "damping", "kDamping"},
+  };
+};
+
+namespace hil::model {
 
 /// [plant.supervision]: the drive's command timeout.
 struct SupervisionConfig {
@@ -139,6 +195,28 @@ struct SupervisionConfig {
   double max_torque_Nm = 1.0;     ///< [N·m] bound of the damping torque
   /// Commands with |u| above this are rejected and counted, never applied [N·m].
   double command_limit_Nm = 1000.0;
+
+  // [supervision]. Rule: max_torque_Nm <= [plant] torque_limit_Nm.
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Optional;
+    using fields::Range;
+    v(Optional("timeout_periods", "periods", Range::Closed(1.0, 1000.0),
+               "periods without a valid Command before the reaction")
+          .Integer(),
+      s.timeout_periods...);
+    v(Optional("reaction", "", Range::Any(), "torque_off (STO) or damping"), s.reaction...);
+    v(Optional("damping_Nm_s_rad", "N·m·s/rad", Range::NonNegative(),
+               "damping of the damping reaction"),
+      s.damping_Nm_s_rad...);
+    v(Optional("max_torque_Nm", "N·m", Range::NonNegative(), "bound of the damping torque")
+          .DefaultText("plant.torque_limit_Nm / 4"),
+      s.max_torque_Nm...);
+    v(Optional("command_limit_Nm", "N·m", Range::Positive(),
+               "commands beyond ±this are rejected, counted")
+          .DefaultText("10 * plant.torque_limit_Nm"),
+      s.command_limit_Nm...);
+  }
 };
 
 /// The torque the drive applies on its own in the safe reaction [N·m].

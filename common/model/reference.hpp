@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "common/math/scalar_math.hpp"
+#include "common/model/fields.hpp"
 #include "common/model/reference_sample.hpp"
 
 namespace hil::model {
@@ -17,6 +18,19 @@ enum class ReferenceShape : uint8_t {
   // held before and after: x_d = x0 + (x1 − x0)(10s³ − 15s⁴ + 6s⁵), s = (t − t0)/D.
   kMinimumJerk = 1,
 };
+
+}  // namespace hil::model
+
+template <>
+struct hil::fields::EnumTable<hil::model::ReferenceShape> {
+  static constexpr const char* kType = "model::ReferenceShape";
+  static constexpr EnumName<model::ReferenceShape> kNames[] = {
+      {model::ReferenceShape::kSinusoid, "sinusoid", "kSinusoid"},
+      {model::ReferenceShape::kMinimumJerk, "minimum_jerk", "kMinimumJerk"},
+  };
+};
+
+namespace hil::model {
 
 struct ReferenceBounds {
   double position_rad;      // B_dp
@@ -73,20 +87,36 @@ struct ReferenceTrajectory {
     return {p, d * 30.0 / 16.0 / dur, d * 10.0 / std::sqrt(3.0) / (dur * dur)};
   }
 
+  // [reference]. The sinusoid's frequency may instead be given as
+  // frequency_hz (the loader: exactly one of the two).
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Optional;
+    using fields::Range;
+    using fields::Required;
+    constexpr const char* kSine = fields::KeyOf(ReferenceShape::kSinusoid);
+    constexpr const char* kJerk = fields::KeyOf(ReferenceShape::kMinimumJerk);
+    v(Required("shape", "", Range::Any(), "sinusoid or minimum_jerk"), s.shape...);
+    v(Optional("offset_rad", "rad", Range::Any(), "offset").When(kSine), s.offset_rad...);
+    v(Required("amplitude_rad", "rad", Range::NonNegative(), "amplitude").When(kSine),
+      s.amplitude_rad...);
+    v(Optional("angular_frequency_rad_s", "rad/s", Range::NonNegative(),
+               "ω (exactly one of this and frequency_hz = ω / 2π)")
+          .DefaultText("from frequency_hz")
+          .When(kSine),
+      s.angular_frequency_rad_s...);
+    v(Optional("phase_rad", "rad", Range::Any(), "phase").When(kSine), s.phase_rad...);
+    v(Required("start_rad", "rad", Range::Any(), "start").When(kJerk), s.start_rad...);
+    v(Required("goal_rad", "rad", Range::Any(), "goal").When(kJerk), s.goal_rad...);
+    v(Optional("t_start_s", "s", Range::NonNegative(), "start of the move").When(kJerk),
+      s.t_start_s...);
+    v(Required("duration_s", "s", Range::Positive(), "length of the move").When(kJerk),
+      s.duration_s...);
+  }
+
   template <typename To>
   [[nodiscard]] ReferenceTrajectory<To> Cast() const {
-    auto c = [](R v) { return static_cast<To>(v); };
-    ReferenceTrajectory<To> r;
-    r.shape = shape;
-    r.offset_rad = c(offset_rad);
-    r.amplitude_rad = c(amplitude_rad);
-    r.angular_frequency_rad_s = c(angular_frequency_rad_s);
-    r.phase_rad = c(phase_rad);
-    r.start_rad = c(start_rad);
-    r.goal_rad = c(goal_rad);
-    r.t_start_s = c(t_start_s);
-    r.duration_s = c(duration_s);
-    return r;
+    return fields::CastFields<ReferenceTrajectory<To>>(*this);
   }
 };
 

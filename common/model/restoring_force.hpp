@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "common/math/scalar_math.hpp"
+#include "common/model/fields.hpp"
 
 namespace hil::model {
 
@@ -15,6 +16,21 @@ enum class RestoringShape : uint8_t {
   kSine = 2,        // g(x) = sin(x) (pendulum, Example 2)
   kSaturating = 3,  // g(x) = tanh(x / x_scale) (magnetic actuator)
 };
+
+}  // namespace hil::model
+
+template <>
+struct hil::fields::EnumTable<hil::model::RestoringShape> {
+  static constexpr const char* kType = "model::RestoringShape";
+  static constexpr EnumName<model::RestoringShape> kNames[] = {
+      {model::RestoringShape::kNone, "none", "kNone"},
+      {model::RestoringShape::kLinear, "linear", "kLinear"},
+      {model::RestoringShape::kSine, "sin", "kSine"},
+      {model::RestoringShape::kSaturating, "saturating", "kSaturating"},
+  };
+};
+
+namespace hil::model {
 
 template <typename S>
 struct RestoringForce {
@@ -50,20 +66,26 @@ struct RestoringForce {
     }
   }
 
+  // Keys of the enclosing table ([controller], [plant]): restoring, restoring_scale_rad.
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    v(fields::Optional("shape", "", fields::Range::Any(),
+                       "g(x): none, linear (x), sin (sin x), saturating (tanh(x / x_scale))")
+          .Key("restoring"),
+      s.shape...);
+    v(fields::Required("x_scale_rad", "rad", fields::Range::Positive(),
+                       "x_scale of the saturating g")
+          .Key("restoring_scale_rad")
+          .When(fields::KeyOf(RestoringShape::kSaturating)),
+      s.x_scale_rad...);
+  }
+
   template <typename To>
   [[nodiscard]] RestoringForce<To> Cast() const {
-    return RestoringForce<To>{shape, math::FromDouble<To>(math::ToDouble(x_scale_rad))};
+    return fields::CastFields<RestoringForce<To>>(*this);
   }
 };
 
-[[nodiscard]] inline const char* ToString(RestoringShape s) {
-  switch (s) {
-    case RestoringShape::kNone: return "none";
-    case RestoringShape::kLinear: return "linear";
-    case RestoringShape::kSine: return "sin";
-    case RestoringShape::kSaturating: return "saturating";
-  }
-  return "?";
-}
+[[nodiscard]] inline const char* ToString(RestoringShape s) { return fields::KeyOf(s); }
 
 }  // namespace hil::model

@@ -26,26 +26,16 @@
 #include "common/config/law_config.hpp"
 #include "common/host/exit_codes.hpp"
 #include "common/host/output_files.hpp"
+#include "hil_plant/mcu_header/header_fields.hpp"
 #include "hil_plant/run/run_plan.hpp"
 
 namespace {
 
 using hil::host::ExitCode;
 using hil::host::ToInt;
-
-// The shortest "%.Ng" (N = 15..17) that reads back as the same double, as a
-// C++ floating literal ("75.0", not "75"). The loader admits finite numbers
-// only, so there is no inf or NaN to spell.
-std::string Num(double v) {
-  char buf[40];
-  for (int digits = 15; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (std::strtod(buf, nullptr) == v) break;  // "%g" keeps the sign of a zero
-  }
-  std::string s = buf;
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
-}
+using hil::mcu_header::AppendAssignments;
+using hil::mcu_header::Num;
+using hil::mcu_header::ValueText;
 
 // A C++ string literal's contents: quotes, backslashes and control bytes
 // escaped (three-digit octal, so that a following digit cannot join it).
@@ -67,54 +57,6 @@ std::string Escaped(const std::string& text) {
   return out;
 }
 
-const char* ShapeName(hil::control::SaturationShape s) {
-  switch (s) {
-    case hil::control::SaturationShape::kTanh:
-      return "kTanh";
-    case hil::control::SaturationShape::kLinearTanh:
-      return "kLinearTanh";
-  }
-  return "?";
-}
-
-const char* ShapeName(hil::model::RestoringShape s) {
-  switch (s) {
-    case hil::model::RestoringShape::kNone:
-      return "kNone";
-    case hil::model::RestoringShape::kLinear:
-      return "kLinear";
-    case hil::model::RestoringShape::kSine:
-      return "kSine";
-    case hil::model::RestoringShape::kSaturating:
-      return "kSaturating";
-  }
-  return "?";
-}
-
-const char* ShapeName(hil::model::ReferenceShape s) {
-  switch (s) {
-    case hil::model::ReferenceShape::kSinusoid:
-      return "kSinusoid";
-    case hil::model::ReferenceShape::kMinimumJerk:
-      return "kMinimumJerk";
-  }
-  return "?";
-}
-
-std::string Saturation(const hil::control::Saturation<double>& s) {
-  return std::string("control::Saturation<double>{control::SaturationShape::") +
-         ShapeName(s.shape) + ", " + Num(s.bound) + ", " + Num(s.knee) + "}";
-}
-
-std::string Restoring(const hil::model::RestoringForce<double>& g) {
-  return std::string("model::RestoringForce<double>{model::RestoringShape::") + ShapeName(g.shape) +
-         ", " + Num(g.x_scale_rad) + "}";
-}
-
-std::string Vec4(const hil::control::Vec4<double>& v) {
-  return Num(v(0)) + ", " + Num(v(1)) + ", " + Num(v(2)) + ", " + Num(v(3));
-}
-
 // The text of the header, line by line.
 class Header {
  public:
@@ -124,6 +66,8 @@ class Header {
     Line("  c." + name + " = " + value + ";");
   }
   void Set(const std::string& name, double value) { Set(name, Num(value)); }
+  // Lines already formatted (each ends in a newline).
+  void Text(const std::string& lines) { text_ += lines; }
   [[nodiscard]] const std::string& text() const { return text_; }
 
  private:
@@ -131,81 +75,36 @@ class Header {
 };
 
 // Only the selected law is written; the others keep the value-initialised
-// defaults they have in the loader's ControllerSide too.
+// defaults they have in the loader's ControllerSide too. Each struct's
+// members from its field list.
 void WriteLaw(const hil::control::ControlLawConfig& law, Header& h) {
   using hil::control::ControllerKind;
+  h.Set("kind", ValueText(law.kind));
+  std::string lines;
   switch (law.kind) {
-    case ControllerKind::kSpsd: {
-      const auto& s = law.spsd;
-      h.Set("kind", "control::ControllerKind::kSpsd");
-      h.Set("spsd.k1", s.k1);
-      h.Set("spsd.k2", s.k2);
-      h.Set("spsd.sigma1", Saturation(s.sigma1));
-      h.Set("spsd.sigma2", Saturation(s.sigma2));
-      for (std::size_t j = 0; j < s.sigma_a.size(); ++j) {
-        h.Set("spsd.sigma_a[" + std::to_string(j) + "]", Saturation(s.sigma_a[j]));
-      }
-      h.Line("  c.spsd.k_a << " + Vec4(s.k_a) + ";");
-      h.Set("spsd.epsilon", s.epsilon);
-      h.Set("spsd.beta", s.beta);
-      h.Set("spsd.g", Restoring(s.g));
-      h.Line("  c.spsd.phi0 << " + Vec4(s.phi0) + ";");
+    case ControllerKind::kSpsd:
+      AppendAssignments(&lines, "spsd", law.spsd);
       break;
-    }
-    case ControllerKind::kZ00: {
-      const auto& z = law.z00;
-      h.Set("kind", "control::ControllerKind::kZ00");
-      h.Set("z00.k1", z.k1);
-      h.Set("z00.k2", z.k2);
-      h.Set("z00.k_a", z.k_a);
-      h.Set("z00.epsilon", z.epsilon);
-      h.Set("z00.beta", z.beta);
-      h.Set("z00.phi_max", z.phi_max);
-      h.Set("z00.phi0", z.phi0);
+    case ControllerKind::kZ00:
+      AppendAssignments(&lines, "z00", law.z00);
       break;
-    }
-    case ControllerKind::kPd: {
-      const auto& p = law.pd;
-      h.Set("kind", "control::ControllerKind::kPd");
-      h.Set("pd.k1", p.k1);
-      h.Set("pd.k2", p.k2);
-      h.Set("pd.sigma1", Saturation(p.sigma1));
-      h.Set("pd.sigma2", Saturation(p.sigma2));
-      h.Line("  c.pd.theta_nominal << " + Vec4(p.theta_nominal) + ";");
-      h.Set("pd.beta", p.beta);
-      h.Set("pd.g", Restoring(p.g));
+    case ControllerKind::kPd:
+      AppendAssignments(&lines, "pd", law.pd);
       break;
-    }
   }
   // Every field, whichever the shape: the unused ones are the loader's defaults.
-  const auto& r = law.reference;
-  h.Set("reference.shape", std::string("model::ReferenceShape::") + ShapeName(r.shape));
-  h.Set("reference.offset_rad", r.offset_rad);
-  h.Set("reference.amplitude_rad", r.amplitude_rad);
-  h.Set("reference.angular_frequency_rad_s", r.angular_frequency_rad_s);
-  h.Set("reference.phase_rad", r.phase_rad);
-  h.Set("reference.start_rad", r.start_rad);
-  h.Set("reference.goal_rad", r.goal_rad);
-  h.Set("reference.t_start_s", r.t_start_s);
-  h.Set("reference.duration_s", r.duration_s);
+  AppendAssignments(&lines, "reference", law.reference);
+  h.Text(lines);
   if (law.compensation != hil::control::LatencyCompensation::kOff) {  // off: the default
-    h.Set("compensation", std::string("control::LatencyCompensation::") +
-                              (law.compensation == hil::control::LatencyCompensation::kFixed
-                                   ? "kFixed"
-                                   : "kMeasured"));
+    h.Set("compensation", ValueText(law.compensation));
     h.Set("compensation_latency_s", law.compensation_latency_s);
   }
 }
 
 void WritePlant(const hil::plant::PlantEmulatorConfig& plant, Header& h) {
-  const auto& p = plant.params;
-  h.Set("params.inertia_kg_m2", p.inertia_kg_m2);
-  h.Set("params.viscous_Nm_s_rad", p.viscous_Nm_s_rad);
-  h.Set("params.coulomb_Nm", p.coulomb_Nm);
-  h.Set("params.beta_s_rad", p.beta_s_rad);
-  h.Set("params.alpha_Nm", p.alpha_Nm);
-  h.Set("params.g", Restoring(p.g));
-  h.Set("params.torque_limit_Nm", p.torque_limit_Nm);
+  std::string lines;
+  AppendAssignments(&lines, "params", plant.params);
+  h.Text(lines);
   h.Set("initial", "model::PlantState{" + Num(plant.initial.position_rad) + ", " +
                        Num(plant.initial.velocity_rad_s) + "}");
   const hil::model::FaultSchedule& s = plant.schedule;

@@ -319,5 +319,10 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(log.counts().dropped + log.counts().rows));
     return ToInt(ExitCode::kRunFailed);
   }
+  if (const std::string why = hil::plant::NonFiniteErrorReason(m);
+      status == ExitCode::kOk && !why.empty()) {
+    std::fprintf(stderr, "hil-plant: %s\n", why.c_str());
+    return ToInt(ExitCode::kRunFailed);
+  }
   return ToInt(status);
 }

@@ -126,7 +126,7 @@ class RunRecorder {
   /// Period `rec` under command u [N·m]; θ̂ (4 values, or nullptr: not known
   /// on this side) and the measured command latency [s] (NaN: not measured).
   void Record(const PeriodRecord& rec, double u_Nm, const double* theta_hat, double latency_s) {
-    const control::ReferenceSample<double> ref = reference_.At(rec.t_s);
+    const model::ReferenceSample<double> ref = reference_.At(rec.t_s);
     if (rec.plant_safe) u_Nm = rec.u_Nm;  // the drive's own torque, not the held command
     AddPeriod(metrics_, rec, ref.position_rad, u_Nm);
     if (!log_ || rec.step % stride_ != 0) return;

@@ -1,9 +1,12 @@
 #include "hil_plant/run/run_output.hpp"
 
+#include <cmath>
 #include <cstdio>
-#include <string>
 #include <sstream>
+#include <string>
 #include <vector>
+
+#include "hil_plant/run/field_json.hpp"
 
 namespace hil::plant {
 
@@ -346,6 +349,18 @@ std::string FigureText(const Figure& v, const char* format, const char* absent) 
 
 }  // namespace
 
+std::string NonFiniteErrorReason(const MetricsSummary& m) {
+  const auto finite = [](const Figure& f) { return !f || std::isfinite(*f); };
+  if (finite(m.rms_error_rad) && finite(m.final_abs_error_rad)) return "";
+  char b[160];
+  std::snprintf(b, sizeof b,
+                "the tracking error is not finite (rms %g rad, final %g rad): the run did not "
+                "track its reference",
+                m.rms_error_rad ? *m.rms_error_rad : 0.0,
+                m.final_abs_error_rad ? *m.final_abs_error_rad : 0.0);
+  return b;
+}
+
 std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm) {
   if (m.periods == 0) return "no period run: no figures\n";
   const char* short_run = "n/a (run shorter than 5 s)";
@@ -363,6 +378,46 @@ std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm) {
                 *m.peak_abs_tau_Nm, torque_limit_Nm, 100.0 * *m.saturated_fraction,
                 static_cast<unsigned long long>(m.periods));
   return b;
+}
+
+host::Json ScenarioJson(const config::Scenario& s) {
+  const config::ControllerSide& c = s.controller;
+  host::Json law;
+  law["kind"] = control::ToString(c.kind);
+  switch (c.kind) {
+    case control::ControllerKind::kSpsd:
+      law["spsd"] = FieldsJson(c.spsd);
+      break;
+    case control::ControllerKind::kZ00:
+      law["z00"] = FieldsJson(c.z00);
+      break;
+    case control::ControllerKind::kPd:
+      law["pd"] = FieldsJson(c.pd);
+      break;
+  }
+  law["latency_compensation"] = control::ToString(c.compensation);
+  law["latency_compensation_s"] = c.compensation_latency_s;
+  host::Json j;
+  j["scenario"] = c.name;
+  j["scenario_file"] = s.file;
+  j["controller"] = law;
+  j["reference"] = FieldsJson(c.reference);
+  j["run"] = FieldsJson(c.run);
+  j["e2e"] = FieldsJson(c.e2e);
+  j["plant"] = FieldsJson(s.plant.params);
+  j["plant"]["initial"] = {s.plant.initial.position_rad, s.plant.initial.velocity_rad_s};
+  host::Json schedule = host::Json::array();
+  for (std::size_t i = 0; i < s.plant.schedule.size(); ++i) {
+    schedule.push_back({s.plant.schedule.segment(i).start_s, s.plant.schedule.segment(i).delta});
+  }
+  j["fault"] = {{"schedule", schedule},
+                {"delta_min", s.plant.schedule.delta_min()},
+                {"min_dwell_s", s.plant.schedule.min_dwell_s()},
+                {"max_jump", s.plant.schedule.max_jump()},
+                {"bus", FieldsJson(s.plant.bus_faults)},
+                {"sensor", FieldsJson(s.plant.sensor)}};
+  j["supervision"] = FieldsJson(s.plant.supervision);
+  return j;
 }
 
 bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
@@ -387,7 +442,8 @@ bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
   j["design"] = DesignJson(
       control::CheckDesign(DesignInputsFor(s, run.control_rate_hz, run.command_latency_s)));
   if (timing) j["timing"] = *timing;
-  return host::WriteJsonFile(dir + "/metrics.json", j, error);
+  return host::WriteJsonFile(dir + "/scenario.json", ScenarioJson(s), error) &&
+         host::WriteJsonFile(dir + "/metrics.json", j, error);
 }
 
 }  // namespace hil::plant

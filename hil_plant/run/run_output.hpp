@@ -1,4 +1,4 @@
-// Writing a run directory (log.csv + metrics.json) and the design report, in
+// Writing a run directory (log.csv, metrics.json, scenario.json) and the design report, in
 // the one format shared by hil-sim and hil-plant.
 #pragma once
 
@@ -36,16 +36,26 @@ struct RunDescription {
 // The files a run directory of hil-sim / hil-plant holds (ClearOutputs
 // removes them, and their .part/.tmp, before a run).
 inline const std::vector<std::string>& RunDirectoryFiles() {
-  static const std::vector<std::string> files = {"log.csv", "metrics.json"};
+  static const std::vector<std::string> files = {"log.csv", "metrics.json", "scenario.json"};
   return files;
 }
 
-// Writes metrics.json (tmp + rename) beside the log.csv streamed during the
-// run, with a "timing" block if given. False + reason on error.
+// The scenario as it was loaded (every field of each table, defaults filled
+// in, from the structs' field lists): the run directory's scenario.json.
+[[nodiscard]] host::Json ScenarioJson(const config::Scenario& s);
+
+// Writes scenario.json and metrics.json (tmp + rename) beside the log.csv
+// streamed during the run, with a "timing" block if given. False + reason on
+// error.
 [[nodiscard]] bool WriteRunDirectory(const std::string& dir, const config::Scenario& s,
                                      const RunDescription& run, const MetricsSummary& m,
                                      const LogCounts& log, const host::Json* timing,
                                      std::string* error);
+
+// Why the run's tracking error is not a number it can report ("" when its
+// RMS and final errors are finite): such a run did not do what its record
+// says, and its program exits kRunFailed.
+[[nodiscard]] std::string NonFiniteErrorReason(const MetricsSummary& m);
 
 [[nodiscard]] std::string MetricsText(const MetricsSummary& m, double torque_limit_Nm);
 

@@ -241,6 +241,10 @@ int RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimO
               opt.duration_s, wall_s);
   std::fputs(hil::plant::MetricsText(m, s.plant.params.torque_limit_Nm).c_str(), stdout);
   std::printf("hil-sim: wrote %s/log.csv, %s/metrics.json\n", a.out.c_str(), a.out.c_str());
+  if (const std::string why = hil::plant::NonFiniteErrorReason(m); !why.empty()) {
+    std::fprintf(stderr, "hil-sim: %s\n", why.c_str());
+    return ToInt(ExitCode::kRunFailed);
+  }
   return ToInt(ExitCode::kOk);
 }
 

@@ -21,3 +21,12 @@ target_compile_definitions(bad_input_test PRIVATE
   HIL_PLANT_PATH="$<TARGET_FILE:hil-plant>"
   HIL_FIRMWARE_PATH="$<TARGET_FILE:hil-firmware>")
 add_dependencies(bad_input_test hil-sim hil-plant hil-firmware)
+
+# The field lists drive the reader, Cast, JSON, the MCU header and the key
+# reference; every scenario key is listed; docs/scenario_keys.md is generated.
+hil_add_gtest(field_list_test
+  SOURCES field_list_test.cpp
+  LABELS unit
+  LIBS hil_plant_run hil_config hil_host)
+target_include_directories(field_list_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(field_list_test PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

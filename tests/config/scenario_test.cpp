@@ -498,14 +498,45 @@ TEST_F(CompensationConfig, OffByDefaultAndReadWhenGiven) {
   EXPECT_EQ(measured.value->controller.compensation, control::LatencyCompensation::kMeasured);
 }
 
+// The reference must stay within the position the State frame carries
+// (±134.217727 rad): beyond it no run can track it.
+TEST_F(ScenarioFiles, ReferenceBeyondTheStatesPositionRangeIsRefused) {
+  ExpectError(Edited("huge_amplitude", "amplitude_rad = 1.0", "amplitude_rad = 1e300"),
+              "reference.amplitude_rad", "the position the State frame carries");
+  ExpectError(Edited("edge", "amplitude_rad = 1.0", "amplitude_rad = 133.5"),
+              "reference.amplitude_rad", "amplitude_rad + |offset_rad| = 134.285");
+  EXPECT_TRUE(LoadScenario(Edited("inside", "amplitude_rad = 1.0", "amplitude_rad = 133.4")));
+  const std::string jerk =
+      "shape = \"minimum_jerk\"\nstart_rad = 0.0\ngoal_rad = 200.0\n"
+      "duration_s = 1.0\n";
+  std::string text = ReadText(PaperScenario("example1"));
+  const auto from = text.find("shape = \"sinusoid\"");
+  const auto to = text.find("[fault]");
+  ASSERT_NE(from, std::string::npos);
+  text.replace(from, to - from, jerk + "\n");
+  ExpectError(Write("far_goal", text), "reference.goal_rad", "200 rad must lie within");
+}
+
+TEST_F(ScenarioFiles, HilSimRefusesAnUntrackableReferenceWithExit2) {
+  const std::string bad = Edited("huge", "amplitude_rad = 1.0", "amplitude_rad = 1e300");
+  const std::string out_dir = (fs::path(dir_) / "out").string();
+  std::string output;
+  const int rc = RunCommand(
+      std::string("'") + HIL_SIM_PATH + "' '" + bad + "' --out '" + out_dir + "'", &output);
+  EXPECT_EQ(rc, 2) << output;
+  EXPECT_NE(output.find("reference.amplitude_rad"), std::string::npos) << output;
+  EXPECT_FALSE(fs::exists(fs::path(out_dir) / "metrics.json"));
+}
+
 TEST_F(CompensationConfig, BadValuesNameTheKey) {
   ExpectError(WithKeys("bogus", "latency_compensation = \"smith\"\n"),
               "controller.latency_compensation", "");
   ExpectError(WithKeys("fixed_no_l", "latency_compensation = \"fixed\"\n"),
               "controller.latency_compensation_s", "missing");
-  ExpectError(WithKeys("too_long", "latency_compensation = \"fixed\"\n"
-                                   "latency_compensation_s = 0.5\n"),
-              "controller.latency_compensation_s", "must be <=");
+  ExpectError(WithKeys("too_long",
+                       "latency_compensation = \"fixed\"\n"
+                       "latency_compensation_s = 0.5\n"),
+              "controller.latency_compensation_s", "must be in [0, 0.01]");
   ExpectError(WithKeys("l_but_off", "latency_compensation_s = 0.0007\n"),
               "controller.latency_compensation_s", "latency_compensation = \"off\"");
 }
