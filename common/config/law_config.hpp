@@ -15,14 +15,9 @@ namespace hil::config {
 [[nodiscard]] inline control::ControlLawConfig LawConfigFor(const ControllerSide& c,
                                                             double period_s) {
   control::ControlLawConfig l;
-  l.kind = c.kind;
-  l.spsd = c.spsd;
-  l.z00 = c.z00;
-  l.pd = c.pd;
-  l.reference = c.reference;
+  // Every listed member, by name (ControllerSide has the same members).
+  control::ControlLawConfig::Fields(fields::CastVisitor{}, l, c);
   l.period_s = period_s;
-  l.compensation = c.compensation;
-  l.compensation_latency_s = c.compensation_latency_s;
   return l;
 }
 

@@ -84,6 +84,8 @@ struct E2eSettings {
   }
 };
 
+// The law's members have ControlLawConfig's names (config::LawConfigFor
+// copies them by its field list).
 struct ControllerSide {
   std::string name;                    // scenario name (file stem unless [scenario].name)
   control::ControllerKind kind = control::ControllerKind::kSpsd;

@@ -34,6 +34,25 @@ struct ControlLawConfig {
   double period_s = 1e-3;
   LatencyCompensation compensation = LatencyCompensation::kOff;
   double compensation_latency_s = 0.0;  // L [s]
+
+  // What a scenario sets (period_s is the driver's: the scenario's rate or an
+  // override). Only the selected law's table is read; the others keep their
+  // value-initialised defaults.
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    using fields::Optional;
+    using fields::Range;
+    v(fields::Required("kind", "", Range::Any(), "the law"), s.kind...);
+    v(Optional("spsd", "", Range::Any(), "SP-SD").When(fields::KeyOf(ControllerKind::kSpsd)),
+      s.spsd...);
+    v(Optional("z00", "", Range::Any(), "Z00").When(fields::KeyOf(ControllerKind::kZ00)),
+      s.z00...);
+    v(Optional("pd", "", Range::Any(), "PD").When(fields::KeyOf(ControllerKind::kPd)), s.pd...);
+    v(fields::Required("reference", "", Range::Any(), "x_d(t)"), s.reference...);
+    v(Optional("compensation", "", Range::Any(), "latency compensation"), s.compensation...);
+    v(Optional("compensation_latency_s", "s", Range::NonNegative(), "L"),
+      s.compensation_latency_s...);
+  }
 };
 
 struct ControlLawOutput {

@@ -1,12 +1,13 @@
 // The MCU header's assignments of a config struct, written by walking its
 // field list (common/model/fields.hpp): "  c.PREFIX.NAME = VALUE;" for every
-// member, nested structs and arrays member by member, enums by their C++
-// enumerator from the enum's name table. Doubles are printed so that they
+// member (those of another selector value aside), nested structs and arrays
+// member by member, enums by their C++ enumerator from the enum's name table. Doubles are printed so that they
 // read back bit for bit. Host-only.
 #pragma once
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <type_traits>
 
@@ -61,11 +62,22 @@ void AppendMember(std::string* out, const std::string& path, const M& m) {
   }
 }
 
-/// Appends "  c.PREFIX.NAME = VALUE;" for every listed member of `s`.
+/// Appends "  c.PREFIX.NAME = VALUE;" for every listed member of `s` (no
+/// prefix: "  c.NAME = VALUE;"). A member for one value of the struct's
+/// selector (its first enum member) only for that value: otherwise it keeps
+/// its default, as in the loader, which did not read it.
 template <typename T>
 void AppendAssignments(std::string* out, const std::string& prefix, const T& s) {
+  const char* selector = nullptr;
   T::Fields(
-      [&](const fields::Info& f, const auto& m) { AppendMember(out, prefix + "." + f.name, m); },
+      [&](const fields::Info& f, const auto& m) {
+        using M = std::remove_const_t<std::remove_reference_t<decltype(m)>>;
+        if constexpr (std::is_enum_v<M>) {
+          if (selector == nullptr) selector = fields::KeyOf(m);
+        }
+        if (f.when != nullptr && !(selector != nullptr && std::strcmp(selector, f.when) == 0)) return;
+        AppendMember(out, prefix.empty() ? std::string(f.name) : prefix + "." + f.name, m);
+      },
       s);
 }
 

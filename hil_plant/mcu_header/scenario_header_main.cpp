@@ -35,7 +35,6 @@ using hil::host::ExitCode;
 using hil::host::ToInt;
 using hil::mcu_header::AppendAssignments;
 using hil::mcu_header::Num;
-using hil::mcu_header::ValueText;
 
 // A C++ string literal's contents: quotes, backslashes and control bytes
 // escaped (three-digit octal, so that a following digit cannot join it).
@@ -74,31 +73,12 @@ class Header {
   std::string text_;
 };
 
-// Only the selected law is written; the others keep the value-initialised
-// defaults they have in the loader's ControllerSide too. Each struct's
-// members from its field list.
+// The law from its field list: the selected law's table, the reference and
+// the compensation; what the loader did not read keeps its default here too.
 void WriteLaw(const hil::control::ControlLawConfig& law, Header& h) {
-  using hil::control::ControllerKind;
-  h.Set("kind", ValueText(law.kind));
   std::string lines;
-  switch (law.kind) {
-    case ControllerKind::kSpsd:
-      AppendAssignments(&lines, "spsd", law.spsd);
-      break;
-    case ControllerKind::kZ00:
-      AppendAssignments(&lines, "z00", law.z00);
-      break;
-    case ControllerKind::kPd:
-      AppendAssignments(&lines, "pd", law.pd);
-      break;
-  }
-  // Every field, whichever the shape: the unused ones are the loader's defaults.
-  AppendAssignments(&lines, "reference", law.reference);
+  AppendAssignments(&lines, "", law);
   h.Text(lines);
-  if (law.compensation != hil::control::LatencyCompensation::kOff) {  // off: the default
-    h.Set("compensation", ValueText(law.compensation));
-    h.Set("compensation_latency_s", law.compensation_latency_s);
-  }
 }
 
 void WritePlant(const hil::plant::PlantEmulatorConfig& plant, Header& h) {
