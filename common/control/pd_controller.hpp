@@ -24,18 +24,11 @@ struct PdConfig {
   // [controller.pd]; β and g are the [controller] table's (shared by the laws).
   template <typename V, typename... Self>
   static constexpr void Fields(V&& v, Self&... s) {
-    using fields::Range;
-    using fields::Required;
-    v(Required("k1", "1/rad", Range::Positive(), "K_1: σ_1 argument gain"), s.k1...);
-    v(Required("k2", "s/rad", Range::Positive(), "K_2: σ_2 argument gain"), s.k2...);
-    v(Required("sigma1", "", Range::Any(), "σ_1: position term, bound M_1 > 0"), s.sigma1...);
-    v(Required("sigma2", "", Range::Any(), "σ_2: velocity term, bound M_2 > 0"), s.sigma2...);
-    v(fields::Optional("theta_nominal", "", Range::Any(),
+    SaturatedPdFields(v, s...);
+    v(fields::Optional("theta_nominal", "", fields::Range::Any(),
                        "θ_nominal: [m kg·m², f_v N·m·s/rad, f_c N·m, α N·m] of the feedforward"),
       s.theta_nominal...);
-    v(fields::FromParent("beta", "beta_s_rad", "s/rad", "β of the Coulomb model, known"),
-      s.beta...);
-    v(fields::FromParent("g", "restoring", "", "shape of g(x), known"), s.g...);
+    KnownPlantFields(v, s...);
   }
 
   template <typename To>

@@ -34,6 +34,24 @@ namespace hil::control {
 template <typename S>
 using Vec4 = Eigen::Matrix<S, 4, 1>;
 
+/// The saturated PD part of SP-SD and PD: K_1, K_2, σ_1, σ_2.
+template <typename V, typename... Self>
+constexpr void SaturatedPdFields(V&& v, Self&... s) {
+  using fields::Range;
+  using fields::Required;
+  v(Required("k1", "1/rad", Range::Positive(), "K_1: σ_1 argument gain"), s.k1...);
+  v(Required("k2", "s/rad", Range::Positive(), "K_2: σ_2 argument gain"), s.k2...);
+  v(Required("sigma1", "", Range::Any(), "σ_1: position term, bound M_1 > 0"), s.sigma1...);
+  v(Required("sigma2", "", Range::Any(), "σ_2: velocity term, bound M_2 > 0"), s.sigma2...);
+}
+
+/// β and g of SP-SD and PD: known to the law, set from [controller].
+template <typename V, typename... Self>
+constexpr void KnownPlantFields(V&& v, Self&... s) {
+  v(fields::FromParent("beta", "beta_s_rad", "s/rad", "β of the Coulomb model, known"), s.beta...);
+  v(fields::FromParent("g", "restoring", "", "shape of g(x), known"), s.g...);
+}
+
 template <typename S>
 struct SpsdConfig {
   S k1;                               // K_1 [1/rad]: σ_1 argument gain
@@ -52,18 +70,13 @@ struct SpsdConfig {
   static constexpr void Fields(V&& v, Self&... s) {
     using fields::Range;
     using fields::Required;
-    v(Required("k1", "1/rad", Range::Positive(), "K_1: σ_1 argument gain"), s.k1...);
-    v(Required("k2", "s/rad", Range::Positive(), "K_2: σ_2 argument gain"), s.k2...);
+    SaturatedPdFields(v, s...);
     v(Required("epsilon", "", Range::Positive(), "ε of the adaptation law (6b)"), s.epsilon...);
-    v(Required("sigma1", "", Range::Any(), "σ_1: position term, bound M_1 > 0"), s.sigma1...);
-    v(Required("sigma2", "", Range::Any(), "σ_2: velocity term, bound M_2 > 0"), s.sigma2...);
     v(Required("sigma_a", "", Range::Any(), "σ_aj: bounds of the 4 estimates (bound 0: off)"),
       s.sigma_a...);
     v(Required("k_a", "", Range::NonNegative(), "diag(K_a): the 4 adaptation gains"), s.k_a...);
     v(fields::Optional("phi0", "", Range::Any(), "φ̂(0): the 4 initial estimates"), s.phi0...);
-    v(fields::FromParent("beta", "beta_s_rad", "s/rad", "β of the Coulomb model, known"),
-      s.beta...);
-    v(fields::FromParent("g", "restoring", "", "shape of g(x), known"), s.g...);
+    KnownPlantFields(v, s...);
   }
 
   template <typename To>
