@@ -30,3 +30,11 @@ hil_add_gtest(field_list_test
   LIBS hil_plant_run hil_config hil_host)
 target_include_directories(field_list_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(field_list_test PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The TOML layer itself: getters' file/key/reason errors, unknown keys, the
+# character guard's refused and kept characters.
+hil_add_gtest(toml_reader_test
+  SOURCES toml_reader_test.cpp
+  LABELS unit
+  LIBS hil_config)
+target_compile_definitions(toml_reader_test PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,10 +5,7 @@
 // scenarios/ (the sweep specs aside: their own format) is a listed key, and
 // docs/scenario_keys.md is the reference the lists generate. A non-finite
 // tracking error is a failed run.
-#define TOML_HEADER_ONLY 1
-#define TOML_EXCEPTIONS 0
 #include <gtest/gtest.h>
-#include <toml++/toml.h>
 
 #include <cmath>
 #include <filesystem>
@@ -21,6 +18,7 @@
 
 #include "common/config/field_reader.hpp"
 #include "common/config/key_reference.hpp"
+#include "common/config/toml_reader.hpp"
 #include "common/control/pd_controller.hpp"
 #include "hil_plant/mcu_header/header_fields.hpp"
 #include "hil_plant/run/field_json.hpp"
@@ -52,65 +50,16 @@ struct PdPlusConfig : control::PdConfig<S> {
   }
 };
 
-// The reader interface ReadFields needs, over a toml++ table: the methods
-// the loader's table reader has, keeping the first error.
-class TestTable {
- public:
-  TestTable(std::string* error, std::string prefix, const toml::table* t)
-      : error_(error), prefix_(std::move(prefix)), t_(t) {}
-  bool present() const { return t_ != nullptr; }
-  bool Has(const std::string& k) const { return t_ && t_->contains(k); }
-  void Fail(const std::string& k, const std::string& reason) const {
-    if (error_->empty()) *error_ = Key(k) + ": " + reason;
-  }
-  const toml::node* Node(const std::string& k) { return t_ ? t_->get(k) : nullptr; }
-  double Number(const std::string& k) {
-    const toml::node* n = Node(k);
-    if (!n) Fail(k, "missing (required)");
-    return n ? n->value_or(0.0) : 0.0;
-  }
-  double Number(const std::string& k, double fallback) { return Has(k) ? Number(k) : fallback; }
-  double NonNegative(const std::string& k) { return Number(k); }
-  std::string String(const std::string& k, const std::vector<std::string>& allowed,
-                     const std::string& fallback) {
-    const toml::node* n = Node(k);
-    if (!n && fallback.empty()) Fail(k, "missing (required)");
-    return n ? n->value_or(allowed.front()) : (fallback.empty() ? allowed.front() : fallback);
-  }
-  std::vector<double> Numbers(const std::string& k, std::size_t size) {
-    std::vector<double> out(size, 0.0);
-    const toml::array* a = Array(k);
-    for (std::size_t i = 0; a && i < size && i < a->size(); ++i) out[i] = a->get(i)->value_or(0.0);
-    return out;
-  }
-  TestTable Sub(const std::string& k, bool required) {
-    const toml::node* n = Node(k);
-    if (!n && required) Fail(k, "missing table (required)");
-    return TestTable(error_, Key(k), n ? n->as_table() : nullptr);
-  }
-  const toml::array* Array(const std::string& k) {
-    const toml::node* n = Node(k);
-    return n ? n->as_array() : nullptr;
-  }
-  TestTable Entry(const std::string& k, const toml::table* t) const {
-    return TestTable(error_, Key(k), t);
-  }
-  void RejectUnknown() const {}
-
- private:
-  std::string Key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
-  std::string* error_;
-  std::string prefix_;
-  const toml::table* t_;
-};
-
 // `text` read as a PdPlusConfig; the first error in *error.
 PdPlusConfig<double> ReadPdPlus(const std::string& text, std::string* error) {
   toml::parse_result parsed = toml::parse(text);
   EXPECT_TRUE(parsed) << "bad test TOML";
   PdPlusConfig<double> c{};
-  TestTable t(error, "controller.pd", &parsed.table());
+  FirstError errors("test.toml");
+  Table t(&errors, "controller.pd", &parsed.table());
   ReadFields(t, c);
+  t.RejectUnknown();
+  *error = errors.error() ? errors.error()->key + ": " + errors.error()->reason : "";
   return c;
 }
 
