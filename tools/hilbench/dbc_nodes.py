@@ -84,7 +84,8 @@ def for_nodes(lines, nodes, rename):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="dbc", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="tools/dbc", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     which = ap.add_mutually_exclusive_group(required=True)
     which.add_argument("--node", type=int, metavar="N", help="node id 0..15")
     which.add_argument("--all-nodes", action="store_true", help="nodes 0..15 in one file")

@@ -48,7 +48,10 @@ def format_value(value):
 
 def parse_args(argv):
     ap = argparse.ArgumentParser(
-        description="Decode a candump -L log of the hil_bench protocol with its DBC.")
+        prog="tools/decode-candump",
+        description="Decode a candump -L log of the hil_bench protocol with its DBC.",
+        epilog="exit codes: 0 decoded (invalid frames are counted, not fatal); 2 bad arguments "
+               "or an unreadable DBC/log; 3 --fail-on-invalid and at least one invalid frame")
     ap.add_argument("log", help="candump -L / -l log file ('-' for stdin)")
     ap.add_argument("--dbc", default=codec.DEFAULT_DBC, help="DBC file (default: %(default)s)")
     ap.add_argument("-o", "--output", help="CSV of every frame (default: stdout)")

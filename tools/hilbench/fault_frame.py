@@ -44,12 +44,21 @@ def build(delta, node=0, counter=0, dbc=None, loss=None):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="tools/fault-frame", description="FaultInject frame for cansend")
-    p.add_argument("delta", nargs="?", type=float)
-    p.add_argument("--clear", action="store_true")
-    p.add_argument("--loss", type=float, metavar="SHARE")
-    p.add_argument("--node", type=int, default=0)
-    p.add_argument("--counter", type=int, default=0)
+    p = argparse.ArgumentParser(
+        prog="tools/fault-frame", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=__doc__.split("\n", 1)[1].rsplit("(The code of", 1)[0],
+        epilog="exit codes: 0 the frame printed, 2 bad arguments (the message says which)")
+    p.add_argument("delta", nargs="?", type=float, metavar="DELTA",
+                   help="override the loss of effectiveness: Δ := DELTA in (0, 1]")
+    p.add_argument("--clear", action="store_true",
+                   help="back to the scenario (its Δ schedule and [fault.bus] loss share)")
+    p.add_argument("--loss", type=float, metavar="SHARE",
+                   help="override the link loss share: drop State/Command frames at SHARE in [0, 1]")
+    p.add_argument("--node", type=int, default=0, metavar="N",
+                   help="the bench's node id 0..15 (default 0)")
+    p.add_argument("--counter", type=int, default=0, metavar="C",
+                   help="the 4-bit rolling counter 0..15 (default 0); successive frames need "
+                        "successive counters, a repeat is ignored")
     a = p.parse_args(argv)
     if sum([a.clear, a.delta is not None, a.loss is not None]) != 1:
         p.error("give one of DELTA, --loss SHARE, --clear")

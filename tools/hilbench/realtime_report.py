@@ -153,18 +153,29 @@ def plot(run_dir, png):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="realtime-report")
-    ap.add_argument("dir")
-    ap.add_argument("--lockstep")
-    ap.add_argument("--pingpong")
-    ap.add_argument("--png")
-    ap.add_argument("--json")
-    ap.add_argument("--max-saturated", type=float)
-    ap.add_argument("--max-rms-ratio", type=float)
-    ap.add_argument("--max-overrun", type=float)
-    ap.add_argument("--max-latency-ratio", type=float)
-    ap.add_argument("--max-latency-p99-ratio", type=float)
-    ap.add_argument("--rms-below", action="append", default=[])
+    ap = argparse.ArgumentParser(
+        prog="tools/realtime-report", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=__doc__.split("\n", 2)[2].split("\nGates")[0],
+        epilog="exit codes: 0 ok (every gate given held), 1 a gate failed, 2 missing/bad input")
+    ap.add_argument("dir", metavar="DIR", help="the real-time run directory (tools/run-hil --realtime)")
+    ap.add_argument("--lockstep", metavar="SIM_DIR",
+                    help="a hil-sim or lockstep run of the same scenario and rate: RMS reference")
+    ap.add_argument("--pingpong", metavar="JSON",
+                    help="vcan-pingpong --json of the same boot: the minimal round trip")
+    ap.add_argument("--png", metavar="FILE", help="write the timing figure here")
+    ap.add_argument("--json", metavar="FILE", help="write the figures and failed gates here")
+    ap.add_argument("--max-saturated", type=float, metavar="SHARE",
+                    help="gate: saturated share of periods <= SHARE")
+    ap.add_argument("--max-rms-ratio", type=float, metavar="R",
+                    help="gate: RMS x_err after 5 s <= R x --lockstep's")
+    ap.add_argument("--max-overrun", type=float, metavar="SHARE",
+                    help="gate: overrun share of periods <= SHARE")
+    ap.add_argument("--max-latency-ratio", type=float, metavar="R",
+                    help="gate: latency p50 and p99 <= R x --pingpong's (needs --pingpong)")
+    ap.add_argument("--max-latency-p99-ratio", type=float, metavar="R2",
+                    help="with --max-latency-ratio: p99's own bound")
+    ap.add_argument("--rms-below", action="append", default=[], metavar="DIR:FACTOR",
+                    help="gate: RMS after 5 s <= FACTOR x DIR's (repeatable)")
     a = ap.parse_args(argv)
     f = figures(a.dir)
     lockstep_rms = rms_after_5s(a.lockstep) if a.lockstep else None

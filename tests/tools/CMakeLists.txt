@@ -1,0 +1,8 @@
+# tests/tools: every file directly under tools/ answers --help (exit 0, a usage with its
+# options and exit codes, nothing written to the tree) and refuses --no-such-flag (exit 2,
+# a usage line on stderr). The commands are found by listing tools/.
+add_test(NAME tools_every_command_has_help_and_refuses_unknown_flags
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tool_help_test.py
+                 --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools_every_command_has_help_and_refuses_unknown_flags
+                     PROPERTIES LABELS unit TIMEOUT 300)
