@@ -96,3 +96,11 @@ foreach(_mode lockstep realtime)
                        hil_records_sigterm_sigint_${_mode}_complete_outputs
                        PROPERTIES LABELS vcan TIMEOUT 300)
 endforeach()
+# Off vcan0: tools/run-hil --iface vcan1 in lockstep (tools/vcan brings vcan1 up in the
+# same kernel) is byte-identical to hil-sim, with nothing on vcan0 meanwhile.
+add_test(NAME hil_lockstep_on_vcan1_bit_identical_nothing_on_vcan0
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/iface_test.py
+                 --bin ${PROJECT_BINARY_DIR}/bin --root ${PROJECT_SOURCE_DIR}
+                 ${_paper}/example2_spsd.toml 2)
+set_tests_properties(hil_lockstep_on_vcan1_bit_identical_nothing_on_vcan0
+                     PROPERTIES LABELS vcan TIMEOUT 600)
