@@ -9,8 +9,7 @@ set_tests_properties(architecture_dependencies_point_one_way PROPERTIES LABELS u
 # hil_plant/; Python in tools/ and tests/' support code), the five longest
 # printed; and the checker reporting long functions injected into a copy.
 add_test(NAME architecture_functions_at_most_80_lines
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py
-                 --allowlist ${CMAKE_CURRENT_SOURCE_DIR}/function_length_allowlist.txt)
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py)
 add_test(NAME architecture_function_length_check_reports_long_functions
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_function_length.py)
 set_tests_properties(architecture_functions_at_most_80_lines

@@ -24,9 +24,9 @@ files (test_*.py, *_test.py) and Python functions named test_*. Support code
 under tests/ (check_architecture.py, tests/qemu's drivers, fixture builders)
 is not test code and is measured.
 
-The allowlist (tests/architecture/function_length_allowlist.txt for the real
-tree) names, one "path:function" per line, functions that may stay over the
-limit for now; each is still printed. An entry that is no longer over the
+An optional allowlist (--allowlist FILE; the tree's own test uses none)
+names, one "path:function" per line, functions that may stay over the limit
+while a branch splits them; each is still printed. An entry that is no longer over the
 limit, or no longer found, is an error: the list only shrinks.
 
 Prints the longest functions (five unless --top), then one line per function

@@ -15,7 +15,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import check_function_length as length  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-ALLOWLIST = os.path.join(ROOT, "tests", "architecture", "function_length_allowlist.txt")
 
 
 def copy_tree(dst):
@@ -43,9 +42,9 @@ NOISE = ('  // } } {\n  /* { */\n  const char* s = "}{\\"}";\n  char c = \'}\';\
 class FunctionLengthTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.allowlist = length.read_allowlist(ALLOWLIST)
+        cls.allowlist = []  # the real tree has no exemption
 
-    def test_tree_has_no_function_over_80_lines_outside_the_allowlist(self):
+    def test_tree_has_no_function_over_80_lines(self):
         report, problems = length.check(ROOT, allowlist=self.allowlist)
         self.assertEqual(problems, 0, "\n".join(report))
         self.assertEqual(len([r for r in report if r.startswith("  ")]), 5, "five longest")
