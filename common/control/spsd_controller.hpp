@@ -1,5 +1,5 @@
 // SP-SD adaptive controller, paper eqs. (4)–(6), read as in
-// shared/paper-notes.md:
+// docs/paper_notes.md:
 //
 //   X     = [ẍ_d, ẋ_d, tanh(β ẋ_d), g(x)]                    regressor
 //   θ̂     = s_a(φ̂) = [σ_a1(φ̂_1) … σ_a4(φ̂_4)]                  bounded estimate

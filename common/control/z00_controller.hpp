@@ -1,4 +1,4 @@
-// Z00 baseline (paper ref. [12], eq. (15)), read as in shared/paper-notes.md:
+// Z00 baseline (paper ref. [12], eq. (15)), read as in docs/paper_notes.md:
 //
 //   τ     = Y φ̂ − K_1 tanh(x̄) − K_2 tanh(ẋ)         (15a)  note: absolute ẋ
 //   dφ̂/dt = proj(Ω),  Ω = −K_a Y (ẋ + ε tanh(x̄))     (15b), (15c)

@@ -30,7 +30,7 @@ namespace hil::app {
 // Consecutive overrunning periods before the safe state. 3: one late period
 // is noise on a shared host, two can be a burst; three in a row at 1 kHz
 // means the controller has been blind for > 3 ms, beyond which the examples'
-// sampled-data margins (paper-notes.md, ~0.7 ms of extra lag) are gone.
+// sampled-data margins (docs/paper_notes.md, ~0.7 ms of extra lag) are gone.
 inline constexpr uint32_t kSafeStateAfterOverruns = 3;
 
 // Histogram of durations [ns] with kBins bins of kBinNs each; the last bin

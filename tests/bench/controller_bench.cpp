@@ -172,7 +172,7 @@ BENCHMARK_TEMPLATE(BM_HilSimExample1, float)->Unit(benchmark::kMillisecond)->Use
 // and the final rename), alternating so both see the same
 // machine. Counters: engine_s and with_log_s per iteration, finish_s (of
 // with_log_s, LogStream::Finish: the rows still queued, the fsync, the
-// rename), and log_over_engine, the ratio issue 13 asks to keep within 1.3.
+// rename), and log_over_engine (the goal: at most 1.1).
 void BM_HilSimLogOverhead(benchmark::State& state) {
   const bool ex1 = state.range(0) == 1;
   const std::string path = std::string(HIL_SOURCE_DIR) + "/scenarios/paper/" +

@@ -1,4 +1,4 @@
-// Scenario files: the paper's three load with the values of paper-notes.md;
+// Scenario files: the paper's three load with the values of docs/paper_notes.md;
 // every kind of bad file gives an error naming the file, the dotted key and
 // the reason; the controller-side loader never reads [plant]; hil-sim exits
 // with 2 on a bad file and writes nothing.
@@ -273,12 +273,12 @@ TEST_F(ScenarioFiles, NonAsciiOutsideCommentsAndStringsIsRefusedBeforeParsing) {
     const char* where;
   };
   const Case cases[] = {
-      {"a = [1, \u03c0]\n", "line 1, column 9"},      // the fuzzer's finding, reduced
+      {"a = [1, \u03c0]\n", "line 1, column 9"},      // a Greek letter in a bare value
       {"\u03c0 = 1\n", "line 1, column 1"},            // a bare key
       {"[run]\nx = 1 \u00b0\n", "line 2, column 7"},  // after a value
       {"a = \"x\\\"y\" # \u03c0\nb = {\u03b8 = 1}\n", "line 2, column 6"},  // escape, comment
       {"a = \"\"\"x\"\"\"\"\u03c0\n", "line 1, column 13"},  // a 4-quote close
-      // A quote inside a bare value opens no string (the fuzzer's second finding).
+      // A quote inside a bare value opens no string.
       {"mb_Nm = 0tttt::'\ufef8,", "line 1, column 17"},
       {"a = 1'\u03c0'\n", "line 1, column 7"},
       {"a = 3\"\".\"x\u03c0\"\n", "line 1, column 11"},  // '.' in a bare value
@@ -306,8 +306,7 @@ TEST_F(ScenarioFiles, NonAsciiOutsideCommentsAndStringsIsRefusedBeforeParsing) {
   const std::string ok2 = Write("ascii_ok2",
                                 "tags = [ \"\u2264\",\n  '\u2014' ]\nt = { \"k\u2264\" = 1 }\n"
                                 "a.\"\u2264\" = 1\n");
-  // After a line-ending backslash in a multi-line basic string (the fuzzer's
-  // third finding): toml++ asks about the next character as whitespace.
+  // After a line-ending backslash in a multi-line basic string toml++ asks about the next character as whitespace.
   const std::string trim = Write("nonascii_trim", "a = \"\"\"x \\  \n\n  \ufcff\"\"\"\n");
   EXPECT_EQ(LoadScenario(trim).error.Message(),
             trim + ": line 3, column 3: non-ASCII character right after a line-ending "
@@ -476,7 +475,7 @@ TEST_F(ScenarioFiles, HilSimExitsWithTwoOnMissingFile) {
 namespace hil::config {
 namespace {
 
-// [controller] latency_compensation (issue 9): off by default, validated.
+// [controller] latency_compensation: off by default, validated.
 class CompensationConfig : public ScenarioFiles {
  protected:
   std::string WithKeys(const std::string& name, const std::string& keys) {

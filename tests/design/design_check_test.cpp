@@ -1,7 +1,7 @@
 // The design checker: eq. (7) term by term against the paper's formula
 // computed here by hand, the input bound of the proof ("Bounded Input"),
 // whether a configuration is inside Proposition 1, and the sampled-data
-// bandwidth / rate / latency warnings of paper-notes.md.
+// bandwidth / rate / latency warnings of docs/paper_notes.md.
 #include "common/design/design_check.hpp"
 
 #include <gtest/gtest.h>
@@ -93,7 +93,7 @@ TEST(DesignCheck, Example1InputBoundIsNotGuaranteedAgainstT) {
 }
 
 TEST(DesignCheck, Example2EstimateBoundDoesNotCoverAlphaOverDeltaMin) {
-  // paper-notes.md: α/δ_m = 1.62/0.5 = 3.24 > 2, the PD part carries the rest.
+  // docs/paper_notes.md: α/δ_m = 1.62/0.5 = 3.24 > 2, the PD part carries the rest.
   const DesignReport r = CheckDesign(Example2());
   EXPECT_FALSE(r.estimate_covers[3]);
   EXPECT_TRUE(r.estimate_covers[0] && r.estimate_covers[1] && r.estimate_covers[2]);
@@ -137,7 +137,7 @@ TEST(DesignCheck, Example2WarnsWithPointEightMillisecondLatencyButNotPointSix) {
   EXPECT_FALSE(bad.sampling_ok);
   EXPECT_GT(ok.max_latency_s, 0.6e-3);
   EXPECT_LT(ok.max_latency_s, 0.8e-3);
-  // One period of latency is fine again from 1.25 kHz on (paper-notes.md).
+  // One period of latency is fine again from 1.25 kHz on (docs/paper_notes.md).
   EXPECT_TRUE(CheckDesign(Example2(1250.0, 0.8e-3)).sampling_ok);
 }
 
@@ -156,7 +156,7 @@ TEST(DesignCheck, ConfigurationSatisfyingBothConditionsIsGuaranteed) {
   c.epsilon = 0.9 * h.Min();
   const DesignReport r = CheckDesign(in);
   EXPECT_NEAR(r.epsilon_max, h.Min(), 1e-15);
-  EXPECT_NEAR(r.epsilon_max, 0.00242 / 0.9, 2e-5);  // paper-notes: 0.9 × bound = 0.00242
+  EXPECT_NEAR(r.epsilon_max, 0.00242 / 0.9, 2e-5);  // docs/paper_notes.md: 0.9 × bound = 0.00242
   EXPECT_TRUE(r.epsilon_ok);
   EXPECT_TRUE(r.input_bound_ok) << "input bound " << r.input_bound_Nm;
   EXPECT_LT(r.input_bound_Nm, 12.0);

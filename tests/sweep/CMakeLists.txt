@@ -1,4 +1,4 @@
-# tests/sweep/: hil-sweep (issue 13). unit: spec parsing and expansion, the
+# tests/sweep/: hil-sweep. unit: spec parsing and expansion, the
 # pool, shards and merge, the program's exit codes; bench: the 2-worker
 # speed-up; slurm: a sweep through a one-node Slurm started by the test.
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The robustness maps reproduce the known points (issue 13), from real hil-sweep runs:
+"""The robustness maps reproduce the known points, from real hil-sweep runs:
 
 1. Example 2 SP-SD, latency x rate (no compensation): at 1 kHz certified (never saturated,
    RMS after 5 s < 0.01 rad) at 0.6 ms and not at 0.7 ms (the sampled-data edge near
