@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A sweep through a real one-node Slurm cluster (issue 13, item 5): brings up
+# A sweep through a real one-node Slurm cluster: brings up
 # munged + slurmctld + slurmd on localhost in a temporary folder (own key,
 # socket, ports, state), submits a small sweep with hil-sweep --slurm (a job
 # array and an afterok merge job), and checks:
