@@ -21,18 +21,19 @@ struct PdConfig {
   S beta;
   model::RestoringForce<S> g;
 
+  // [controller.pd]; β and g are the [controller] table's (shared by the laws).
+  template <typename V, typename... Self>
+  static constexpr void Fields(V&& v, Self&... s) {
+    SaturatedPdFields(v, s...);
+    v(fields::Optional("theta_nominal", "", fields::Range::Any(),
+                       "θ_nominal: [m kg·m², f_v N·m·s/rad, f_c N·m, α N·m] of the feedforward"),
+      s.theta_nominal...);
+    KnownPlantFields(v, s...);
+  }
+
   template <typename To>
   [[nodiscard]] PdConfig<To> Cast() const {
-    auto cv = [](S v) { return math::FromDouble<To>(math::ToDouble(v)); };
-    PdConfig<To> c;
-    c.k1 = cv(k1);
-    c.k2 = cv(k2);
-    c.sigma1 = sigma1.template Cast<To>();
-    c.sigma2 = sigma2.template Cast<To>();
-    for (int j = 0; j < 4; ++j) c.theta_nominal(j) = cv(theta_nominal(j));
-    c.beta = cv(beta);
-    c.g = g.template Cast<To>();
-    return c;
+    return fields::CastFields<PdConfig<To>>(*this);
   }
 };
 
