@@ -94,11 +94,37 @@ if(TARGET hil-sim)
   endforeach()
 endif()
 
-# The controller image boots, starts bxCAN and, QEMU having no CAN model,
-# reports the initialisation timeout (INAK never set) and exits with 3.
+# The controller image boots, names its compiled-in node and rate (Example 1:
+# node 0, 10 kHz), finds no RCC (QEMU leaves it unimplemented: HSERDY never
+# sets, the clock tree stays on HSI), starts bxCAN with the bit timing of a
+# 16 MHz APB1 and, QEMU having no CAN model, reports the initialisation
+# timeout (INAK never set) and exits with 3. The same on the F205 (mcu-m3).
+set(_firmware_expect
+  "^\\[hil\\] hil-mcu-firmware: example1, node 0, 10000 Hz$"
+  "^\\[hil\\] clock: HSI HCLK 16 MHz, APB1 16 MHz, APB2 16 MHz \\(HSE not ready\\)$"
+  "^\\[hil\\] bxCAN init failed: status 1 "
+  "^\\[hil\\] stack high-water: [0-9]+ of 8192 bytes; exit 3$")
 hil_add_qemu_test(qemu_firmware_image_reports_missing_can_controller 3 hil-mcu-firmware.elf
-  EXPECT "^\\[hil\\] bxCAN init failed: status 1 "
-         "^\\[hil\\] stack high-water: [0-9]+ of 8192 bytes; exit 3$")
+  EXPECT ${_firmware_expect})
+hil_add_qemu_test(qemu_m3_firmware_image_reports_missing_can_controller 3 hil-mcu-firmware.elf
+  IMAGES ${_m3_images} EXPECT ${_firmware_expect})
+
+# Beside every .elf the build writes the .bin and .hex a flashing tool takes,
+# with exactly the .elf's flash contents (objcopy again, cmp), in both trees.
+add_test(NAME mcu_images_bin_and_hex_match_elf
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bin_hex_match_elf.sh arm-none-eabi-objcopy ${HIL_MCU_BUILD_DIR})
+add_test(NAME mcu_m3_images_bin_and_hex_match_elf
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bin_hex_match_elf.sh arm-none-eabi-objcopy
+          ${HIL_MCU_M3_BUILD_DIR})
+set_tests_properties(mcu_images_bin_and_hex_match_elf mcu_m3_images_bin_and_hex_match_elf
+  PROPERTIES LABELS qemu TIMEOUT 120)
+# tools/flash without a probe (a serial number no probe has): exit 4 and a
+# message within its timeout, never a hang; its --help and a bogus flag. No
+# image needed (label unit).
+add_test(NAME flash_tool_without_probe_fails_fast_with_message
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/flash_without_probe.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(flash_tool_without_probe_fails_fast_with_message
+  PROPERTIES LABELS unit TIMEOUT 180)
 
 # Processor in the loop (tools/run-pil: QEMU's USART as an SLCAN line, slcanpty
 # or slcand + cangw, and hil-plant on vcan0 inside User-Mode Linux). Short

@@ -32,9 +32,10 @@ TEST_F(BxCanTest, InitLeavesSleepPassesThroughInitModeAndEndsInNormalMode) {
 
 TEST_F(BxCanTest, InitProgramsOneMegabitFrom42MHzWithDocumentedOptions) {
   ASSERT_EQ(can.Init(BxCanConfig{}), BxCanStatus::kOk);
-  // BRP 3, TS1 11 tq, TS2 2 tq, SJW 2 tq, fields hold value - 1.
-  EXPECT_EQ(fake.regs.btr, (2U << 24) - (1U << 24) + (1U << 20) + (10U << 16) + 2U);
-  EXPECT_EQ(fake.regs.btr, 0x011A0002U);
+  // BRP 3, TS1 10 tq, TS2 3 tq, SJW 3 tq (CiA's 75-80 % at 1 Mbit/s: 11/14),
+  // fields hold value - 1.
+  EXPECT_EQ(fake.regs.btr, (2U << 24) + (2U << 20) + (9U << 16) + 2U);
+  EXPECT_EQ(fake.regs.btr, 0x02290002U);
   EXPECT_NE(fake.regs.mcr & kMcrAbom, 0U);
   EXPECT_NE(fake.regs.mcr & kMcrTxfp, 0U);
   EXPECT_EQ(fake.regs.mcr & (kMcrAwum | kMcrNart | kMcrRflm | kMcrTtcm), 0U);
@@ -75,12 +76,70 @@ TEST_F(BxCanTest, InitRefusesBitrateTheClockCannotDivide) {
   EXPECT_EQ(fake.regs.mcr, kMcrResetValue);  // untouched
 }
 
-TEST(BxCanBitTimingTest, FindsSplitsForCommonRates) {
-  const auto t500 = ComputeBitTiming(42'000'000, 500'000, 875);
-  ASSERT_TRUE(t500.has_value());
-  EXPECT_EQ(42'000'000U / (t500->prescaler * (1U + t500->seg1_tq + t500->seg2_tq)), 500'000U);
-  EXPECT_GE(1000U * (1U + t500->seg1_tq) / (1U + t500->seg1_tq + t500->seg2_tq), 850U);
-  EXPECT_FALSE(ComputeBitTiming(42'000'000, 0, 875).has_value());
+struct CiaCase {
+  std::uint32_t clock_hz;
+  std::uint32_t bitrate_bps;
+  std::uint32_t btr;        // CAN_BTR without LBKM/SILM
+  std::uint32_t quanta;     // 1 + TS1 + TS2
+  std::uint32_t sample_tq;  // 1 + TS1: the sample point is sample_tq / quanta
+};
+
+class BxCanCiaTimingTest : public ::testing::TestWithParam<CiaCase> {};
+
+TEST_P(BxCanCiaTimingTest, HitsBitRateExactlyWithCiaSamplePoint) {
+  const CiaCase c = GetParam();
+  const auto t = ComputeCiaBitTiming(c.clock_hz, c.bitrate_bps);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_EQ(EncodeBitTiming(*t), c.btr);
+  EXPECT_EQ(1U + t->seg1_tq + t->seg2_tq, c.quanta);
+  EXPECT_EQ(1U + t->seg1_tq, c.sample_tq);
+  // Exactly the bit rate: the clock is a whole multiple of rate × quanta.
+  EXPECT_EQ(std::uint64_t{t->prescaler} * c.quanta * c.bitrate_bps, c.clock_hz);
+  EXPECT_EQ(BitRateOf(*t, c.clock_hz), c.bitrate_bps);
+  const SamplePointWindow w = CiaSamplePointWindow(c.bitrate_bps);
+  EXPECT_GE(1000U * c.sample_tq, w.min * c.quanta);
+  EXPECT_LE(1000U * c.sample_tq, w.max * c.quanta);
+  EXPECT_LE(t->sjw_tq, t->seg2_tq);
+}
+
+// 42 MHz: the F405's APB1 at 168 MHz; 30 MHz: the F205's at 120 MHz.
+INSTANTIATE_TEST_SUITE_P(Apb1Clocks, BxCanCiaTimingTest,
+                         ::testing::Values(
+                             // 500 k @ 42 MHz: BRP 6, 14 tq, TS1 11, TS2 2, SJW 2: 12/14 = 85.7 %.
+                             CiaCase{42'000'000, 500'000, 0x011A0005U, 14, 12},
+                             // 1 M @ 42 MHz: BRP 3, 14 tq, TS1 10, TS2 3, SJW 3: 11/14 = 78.6 %.
+                             CiaCase{42'000'000, 1'000'000, 0x02290002U, 14, 11},
+                             // 500 k @ 30 MHz: BRP 4, 15 tq, TS1 12, TS2 2, SJW 2: 13/15 = 86.7 %.
+                             CiaCase{30'000'000, 500'000, 0x011B0003U, 15, 13},
+                             // 1 M @ 30 MHz: BRP 2, 15 tq, TS1 11, TS2 3, SJW 3: 12/15 = 80.0 %.
+                             CiaCase{30'000'000, 1'000'000, 0x022A0001U, 15, 12},
+                             // 1 M @ 16 MHz (HSI fallback, APB1 undivided): 16 tq, 12/16 = 75 %.
+                             CiaCase{16'000'000, 1'000'000, 0x033A0000U, 16, 12}));
+
+TEST(BxCanBitTimingTest, RefusesRatesItCannotHitExactly) {
+  // 42e6 / 800e3 = 52.5 quanta·prescaler: no integer split.
+  EXPECT_FALSE(ComputeCiaBitTiming(42'000'000, 800'000).has_value());
+  EXPECT_FALSE(ComputeCiaBitTiming(30'000'000, 800'000).has_value());
+  // 7 MHz at 1 Mbit/s: 7 tq, below the minimum of 8.
+  EXPECT_FALSE(ComputeCiaBitTiming(7'000'000, 1'000'000).has_value());
+  EXPECT_FALSE(ComputeCiaBitTiming(42'000'000, 0).has_value());
+}
+
+TEST(BxCanBitTimingTest, RefusesExactRateWhoseSamplePointIsOutsideCiaWindow) {
+  // 1.1 MHz at 100 kbit/s: 11 tq, prescaler 1; the sample points nearest
+  // 87.5 % are 9/11 = 81.8 % and 10/11 = 90.9 %, both outside 85-90 %.
+  EXPECT_FALSE(ComputeCiaBitTiming(1'100'000, 100'000).has_value());
+  // The same rate with a chosen sample point is accepted (nearest split).
+  EXPECT_TRUE(ComputeBitTiming(1'100'000, 100'000, 875).has_value());
+  EXPECT_TRUE(ComputeCiaBitTiming(8'000'000, 500'000).has_value());
+}
+
+TEST_F(BxCanTest, InitRefusesRateOutsideCiaWindowWithoutTouchingRegisters) {
+  BxCanConfig config;
+  config.apb1_clock_hz = 1'100'000;
+  config.bitrate_bps = 100'000;
+  EXPECT_EQ(can.Init(config), BxCanStatus::kBitTimingUnreachable);
+  EXPECT_EQ(fake.regs.mcr, kMcrResetValue);
 }
 
 TEST_F(BxCanTest, ListFilterHoldsFourStandardIdsInFifo0) {

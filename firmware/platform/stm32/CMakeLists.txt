@@ -30,9 +30,9 @@ add_library(hil_stm32_runtime OBJECT
   instruction_counter.cpp)
 target_link_libraries(hil_stm32_runtime PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
-# Board bring-up (clock enables, pin functions for CAN1 and USART1), used by
-# both drivers below.
-add_library(hil_stm32_board STATIC board.cpp)
+# Board bring-up (clock tree, clock enables, pin functions for CAN1 and
+# USART1), used by both drivers below.
+add_library(hil_stm32_board STATIC board.cpp clock_tree.cpp)
 target_link_libraries(hil_stm32_board PUBLIC hil_firmware_app PRIVATE hil_warnings)
 
 # bxCAN driver and the control task's CanBus on it.
@@ -45,7 +45,9 @@ target_link_libraries(hil_stm32_usart PUBLIC hil_firmware_app hil_stm32_board PR
 
 # hil_stm32_image(NAME SOURCES... [LIBS...] [STACK_SIZE bytes])
 # An .elf image with the platform's linker script, a map file and the no-heap
-# check (tools/internal/check-no-heap) run after every link.
+# check (tools/internal/check-no-heap) run after every link, and beside it
+# NAME.bin (raw flash contents from 0x08000000) and NAME.hex (Intel HEX) for
+# flashing tools (tools/flash).
 function(hil_stm32_image name)
   cmake_parse_arguments(I "" "STACK_SIZE" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${I_SOURCES})
@@ -61,8 +63,12 @@ function(hil_stm32_image name)
   if(I_STACK_SIZE)
     target_link_options(${name} PRIVATE -Wl,--defsym=HIL_STACK_SIZE=${I_STACK_SIZE})
   endif()
+  set(_stem $<TARGET_FILE_DIR:${name}>/${name})
   add_custom_command(TARGET ${name} POST_BUILD
     COMMAND ${PROJECT_SOURCE_DIR}/tools/internal/check-no-heap $<TARGET_FILE:${name}>
+    COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:${name}> ${_stem}.bin
+    COMMAND ${CMAKE_OBJCOPY} -O ihex $<TARGET_FILE:${name}> ${_stem}.hex
+    BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/${name}.bin ${CMAKE_CURRENT_BINARY_DIR}/${name}.hex
     VERBATIM)
 endfunction()
 

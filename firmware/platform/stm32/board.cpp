@@ -34,6 +34,12 @@ void SetAlternateHigh(std::uintptr_t port, unsigned pin, std::uint32_t af) {
 
 }  // namespace
 
+ClockState ConfigureBoardClocks() {
+  return ConfigureClockTree(*reinterpret_cast<clock::RccRegisters*>(clock::kRccBase),
+                            *reinterpret_cast<clock::FlashRegisters*>(clock::kFlashBase),
+                            kBoardClockPlan);
+}
+
 void EnableCan1() {
   Register(kRccAhb1Enr) |= kGpioBEn;
   Register(kRccApb1Enr) |= kCan1En;

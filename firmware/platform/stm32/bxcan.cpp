@@ -36,8 +36,10 @@ bool BxCan::WaitForInak(bool set, std::uint32_t polls) {
 }
 
 BxCanStatus BxCan::Init(const BxCanConfig& config) {
-  const auto timing =
-      ComputeBitTiming(config.apb1_clock_hz, config.bitrate_bps, config.sample_point_permille);
+  const auto timing = config.sample_point_permille == 0
+                          ? ComputeCiaBitTiming(config.apb1_clock_hz, config.bitrate_bps)
+                          : ComputeBitTiming(config.apb1_clock_hz, config.bitrate_bps,
+                                             config.sample_point_permille);
   if (!timing) return BxCanStatus::kBitTimingUnreachable;
 
   // Out of sleep (the reset state) into initialisation mode (RM0090 32.4.1).

@@ -32,7 +32,7 @@ enum class BxCanStatus : std::uint8_t {
   kOk = 0,
   kEnterInitTimeout = 1,      ///< INAK never set after INRQ (no clock? held in reset?)
   kLeaveInitTimeout = 2,      ///< INAK never cleared: no 11 recessive bits on RX
-  kBitTimingUnreachable = 3,  ///< clock/bitrate has no BRP × (1 + TS1 + TS2) split
+  kBitTimingUnreachable = 3,  ///< no exact BRP × (1 + TS1 + TS2) split (in CiA's window)
   kInvalidFilterBank = 4,     ///< bank ≥ CAN2SB (not CAN1's) or ≥ 28
   kInvalidId = 5,             ///< identifier > 0x7FF
   kInvalidDlc = 6,            ///< dlc > 8
@@ -89,17 +89,55 @@ constexpr std::uint32_t EncodeBitTiming(const BxCanBitTiming& t) {
          (static_cast<std::uint32_t>(t.sjw_tq - 1U) << bxcan::kBtrSjwShift);
 }
 
-// 1 Mbit/s from the 42 MHz APB1 clock (HCLK 168 MHz / 4): 3 × 14 tq,
-// sample point 12/14 = 85.7 % (CiA 301 recommends 87.5 %; 81 % and 85.7 %
-// are the splits 42 MHz allows, the closer is taken).
-static_assert(ComputeBitTiming(42'000'000, 1'000'000, 875)->prescaler == 3);
-static_assert(ComputeBitTiming(42'000'000, 1'000'000, 875)->seg1_tq == 11);
-static_assert(ComputeBitTiming(42'000'000, 1'000'000, 875)->seg2_tq == 2);
+/// Bit rate `t` gives from `clock_hz` [bit/s] (exact when ComputeBitTiming found it).
+constexpr std::uint32_t BitRateOf(const BxCanBitTiming& t, std::uint32_t clock_hz) {
+  return clock_hz / (t.prescaler * (1U + t.seg1_tq + t.seg2_tq));
+}
+
+/// Sample point of `t` [permille of the bit, rounded down].
+constexpr std::uint32_t SamplePointOf(const BxCanBitTiming& t) {
+  return 1000U * (1U + t.seg1_tq) / (1U + t.seg1_tq + t.seg2_tq);
+}
+
+/// Sample points CiA 301 recommends [permille]: 87.5 % up to 800 kbit/s, 75-80 %
+/// at 1 Mbit/s (a shorter bit leaves less of it for the propagation delay).
+struct SamplePointWindow {
+  std::uint32_t target;
+  std::uint32_t min;
+  std::uint32_t max;
+};
+constexpr SamplePointWindow CiaSamplePointWindow(std::uint32_t bitrate_bps) {
+  return bitrate_bps > 800'000 ? SamplePointWindow{775, 750, 800}
+                               : SamplePointWindow{875, 850, 900};
+}
+
+/// The split for exactly `bitrate_bps` from `clock_hz` with the sample point
+/// nearest CiA's target; nullopt when the rate is not exact or the nearest
+/// sample point lies outside CiA's window.
+constexpr std::optional<BxCanBitTiming> ComputeCiaBitTiming(std::uint32_t clock_hz,
+                                                            std::uint32_t bitrate_bps) {
+  const SamplePointWindow window = CiaSamplePointWindow(bitrate_bps);
+  const auto timing = ComputeBitTiming(clock_hz, bitrate_bps, window.target);
+  if (!timing) return std::nullopt;
+  const std::uint32_t sample = SamplePointOf(*timing);
+  if (sample < window.min || sample > window.max) return std::nullopt;
+  return timing;
+}
+
+// 1 Mbit/s from the F405's 42 MHz APB1: 3 × 14 tq, sample point 11/14 = 78.6 %;
+// from the F205's 30 MHz: 2 × 15 tq, 12/15 = 80 %.
+static_assert(ComputeCiaBitTiming(42'000'000, 1'000'000)->prescaler == 3);
+static_assert(ComputeCiaBitTiming(42'000'000, 1'000'000)->seg1_tq == 10);
+static_assert(ComputeCiaBitTiming(30'000'000, 1'000'000)->prescaler == 2);
+// 800 kbit/s is not an integer number of quanta from 42 or 30 MHz.
+static_assert(!ComputeCiaBitTiming(42'000'000, 800'000).has_value());
 
 struct BxCanConfig {
   std::uint32_t apb1_clock_hz = 42'000'000;  // [Hz]
   std::uint32_t bitrate_bps = 1'000'000;     // [bit/s]
-  std::uint32_t sample_point_permille = 875;
+  /// 0: CiA's sample point for the bit rate (ComputeCiaBitTiming); else the
+  /// split nearest this sample point [permille].
+  std::uint32_t sample_point_permille = 0;
   bool automatic_bus_off_recovery = true;     // ABOM
   bool automatic_wakeup = false;              // AWUM
   bool no_automatic_retransmission = false;   // NART

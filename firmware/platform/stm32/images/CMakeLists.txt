@@ -23,12 +23,11 @@ endforeach()
 target_compile_definitions(hil-mcu-sil-fixed PRIVATE HIL_IMAGE_SCALAR_FIXED)  # image_scalar.hpp
 
 # The controller image: the control task on CAN1 (bxCAN), float controller,
-# the scenario's controller side compiled in. The size budgets are for this one.
-# Not built for the STM32F205 (mcu-m3): its bit timing is for the F405's 42 MHz APB1.
-if(HIL_MCU_CHIP STREQUAL "stm32f405")
-  hil_stm32_image(hil-mcu-firmware SOURCES firmware_main.cpp LIBS hil_stm32_bxcan)
-  list(APPEND _sil_images hil-mcu-firmware)
-endif()
+# the scenario's controller side (law, node id, control rate) compiled in.
+# The size budgets are for this one. Both chips: the clock tree and the bxCAN
+# bit timing follow the chip's plan (clock_tree.hpp).
+hil_stm32_image(hil-mcu-firmware SOURCES firmware_main.cpp LIBS hil_stm32_bxcan)
+list(APPEND _sil_images hil-mcu-firmware)
 hil_scenario_header(TARGET hil_sil_scenario_header SCENARIO ${HIL_SIL_SCENARIO}
                     DIR ${CMAKE_CURRENT_BINARY_DIR}/sil_generated FOR ${_sil_images})
 

@@ -17,13 +17,15 @@ namespace hil::stm32f4 {
 
 enum class RunTaskResult { kStopped, kUnusablePeriod };
 
+// `core_clock_hz`: SysTick's clock (HCLK) [Hz].
 template <class Task, class Service>
-RunTaskResult RunStartedTask(Task& task, const char* unusable_period_line, Service&& service) {
+RunTaskResult RunStartedTask(Task& task, const char* unusable_period_line, Service&& service,
+                             std::uint32_t core_clock_hz = kCoreClockHz) {
   const bool lockstep = task.start_command() == protocol::RunCommand::kStartLockstep;
   if (!lockstep) {
     const std::uint32_t period_ns = task.announced_period_ns();
     if (period_ns == 0 ||
-        ControlTick::Start(kCoreClockHz, 1'000'000'000U / period_ns) != TickError::kNone) {
+        ControlTick::Start(core_clock_hz, 1'000'000'000U / period_ns) != TickError::kNone) {
       PrintLine(unusable_period_line);
       return RunTaskResult::kUnusablePeriod;
     }
