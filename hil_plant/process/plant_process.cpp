@@ -244,9 +244,14 @@ void PrintSummary(const config::Scenario& s, const PlantNodeStats& st, const Met
 }
 
 // The run's status as an exit code; a run that completed but whose log.csv
-// lost rows did not do what its record reports (5).
-ExitCode Verdict(PlantRunStatus status, const LogCounts& counts) {
+// lost rows, or whose tracking error is not finite, did not do what its
+// record reports (5).
+ExitCode Verdict(PlantRunStatus status, const LogCounts& counts, const MetricsSummary& m) {
   const ExitCode code = ExitFor(status);
+  if (const std::string why = NonFiniteErrorReason(m); code == ExitCode::kOk && !why.empty()) {
+    std::fprintf(stderr, "hil-plant: %s\n", why.c_str());
+    return ExitCode::kRunFailed;
+  }
   if (code == ExitCode::kOk && counts.dropped > 0) {
     std::fprintf(stderr,
                  "hil-plant: log.csv is incomplete: %llu of %llu rows dropped (queue full)\n",
@@ -308,7 +313,7 @@ ExitCode RunPlantProcess(const PlantProcessOptions& a, const config::Scenario& s
     return ExitCode::kIoError;
   }
   if (!a.bus.quiet) PrintSummary(s, st, m, o.lockstep);
-  return Verdict(node.status(), log.counts());
+  return Verdict(node.status(), log.counts(), m);
 }
 
 }  // namespace hil::plant
