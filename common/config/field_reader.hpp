@@ -108,7 +108,10 @@ class FieldReader {
 
   template <typename M>
   void ReadNumber(const fields::Info& f, M& m) {
-    const double v = f.required() ? t_.Number(f.key) : t_.Number(f.key, static_cast<double>(m));
+    // An optional key that is absent keeps the member's initial value as it is
+    // (which may be a sentinel outside the range, e.g. spike_at_s = -1: none).
+    if (!f.required() && !t_.Has(f.key)) return;
+    const double v = t_.Number(f.key);
     if (f.integer) {
       if (v != std::floor(v) || !f.range.Contains(v)) {
         t_.Fail(f.key, "must be an integer in " + NumberText(f.range.lo) + ".." +
