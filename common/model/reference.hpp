@@ -94,8 +94,8 @@ struct ReferenceTrajectory {
     using fields::Optional;
     using fields::Range;
     using fields::Required;
-    constexpr const char* kSine = fields::KeyOf(ReferenceShape::kSinusoid);
-    constexpr const char* kJerk = fields::KeyOf(ReferenceShape::kMinimumJerk);
+    const char* const kSine = fields::KeyOf(ReferenceShape::kSinusoid);
+    const char* const kJerk = fields::KeyOf(ReferenceShape::kMinimumJerk);
     v(Required("shape", "", Range::Any(), "sinusoid or minimum_jerk"), s.shape...);
     v(Optional("offset_rad", "rad", Range::Any(), "offset").When(kSine), s.offset_rad...);
     v(Required("amplitude_rad", "rad", Range::NonNegative(), "amplitude").When(kSine),
