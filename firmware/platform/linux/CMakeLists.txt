@@ -15,3 +15,6 @@ target_link_libraries(hil_firmware_linux PUBLIC hil_firmware_app hil_host hil_co
 add_executable(hil-firmware hil_firmware_main.cpp)
 target_link_libraries(hil-firmware PRIVATE hil_firmware_linux hil_warnings)
 set_target_properties(hil-firmware PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# hil-replay (replay/): the control task on a recorded bus log.
+add_subdirectory(replay)

@@ -1,0 +1,234 @@
+#include "firmware/platform/linux/replay/replay.hpp"
+
+#include <cinttypes>
+#include <cstdio>
+#include <cstring>
+
+#include "common/bus/can_bus.hpp"
+
+namespace hil::replay {
+namespace {
+
+using protocol::CanFrame;
+using protocol::MessageId;
+
+// The control task's bus in a replay: serves the frames handed to it in
+// order, and keeps what the task sends.
+class ReplayBus final : public bus::CanBus {
+ public:
+  void Push(const CanFrame& f) { inbox_.push_back(f); }
+  std::vector<CanFrame>& sent() { return sent_; }
+
+ private:
+  bool DoReceive(CanFrame& f) override {
+    if (next_ == inbox_.size()) {
+      inbox_.clear();
+      next_ = 0;
+      return false;
+    }
+    f = inbox_[next_++];
+    ++stats_.rx;
+    return true;
+  }
+  bool DoSend(const CanFrame& f) override {
+    sent_.push_back(f);
+    ++stats_.tx;
+    return true;
+  }
+  bool DoWaitReadable(int64_t /*timeout_ns*/) override { return next_ < inbox_.size(); }
+  bus::BusStats DoStats() const override { return stats_; }
+
+  std::vector<CanFrame> inbox_;
+  std::size_t next_ = 0;
+  std::vector<CanFrame> sent_;
+  bus::BusStats stats_{};
+};
+
+enum class Role { kInput, kCommand, kSkip, kInvalid };
+
+bool Is(const CanFrame& f, MessageId m) {
+  return protocol::MessageIdOf(f.id) == static_cast<uint8_t>(m);
+}
+
+// What a frame of the record is to the node's firmware; `bad` says why an
+// invalid one is.
+Role Classify(const LoggedFrame& lf, uint8_t node, InvalidFrame& bad) {
+  const CanFrame& f = lf.frame;
+  if (protocol::NodeIdOf(f.id) != node) return Role::kSkip;
+  protocol::DecodeStatus st = protocol::DecodeStatus::kOk;
+  if (Is(f, MessageId::kState)) {
+    protocol::StateRawMsg s{};
+    st = protocol::Decode(f, s);
+    bad.message = "State";
+  } else if (Is(f, MessageId::kCommand)) {
+    protocol::CommandRawMsg c{};
+    st = protocol::Decode(f, c);
+    bad.message = "Command";
+  } else if (Is(f, MessageId::kRunControl)) {
+    protocol::RunControlMsg rc{};
+    st = protocol::Decode(f, rc);
+    bad.message = "RunControl";
+  } else {
+    return Role::kSkip;
+  }
+  if (st != protocol::DecodeStatus::kOk) {
+    bad.line = lf.line;
+    bad.reason = protocol::ToString(st);
+    return Role::kInvalid;
+  }
+  return Is(f, MessageId::kCommand) ? Role::kCommand : Role::kInput;
+}
+
+bool SameFrame(const CanFrame& a, const CanFrame& b) {
+  return a.id == b.id && a.dlc == b.dlc && std::memcmp(a.data.data(), b.data.data(), a.dlc) == 0;
+}
+
+template <typename S>
+class Replayer {
+ public:
+  Replayer(const CandumpLog& log, const ReplaySetup& setup)
+      : log_(log), node_(setup.task.node_id), task_(setup.task, bus_) {}
+
+  ReplayReport Run() {
+    for (const LoggedFrame& lf : log_.frames) {
+      if (r_.stopped) {
+        if (protocol::NodeIdOf(lf.frame.id) == node_) ++r_.after_stop;
+        continue;
+      }
+      InvalidFrame bad;
+      switch (Classify(lf, node_, bad)) {
+        case Role::kSkip:
+          ++r_.skipped;
+          break;
+        case Role::kInvalid:
+          AddInvalid(bad);
+          break;
+        case Role::kInput:
+          Feed(lf);
+          break;
+        case Role::kCommand:
+          ++r_.commands_recorded;
+          Answer(&lf);
+          break;
+      }
+    }
+    if (pending_ && !r_.stopped) Answer(nullptr);
+    r_.task = task_.counters();
+    return r_;
+  }
+
+ private:
+  void AddInvalid(const InvalidFrame& bad) {
+    if (r_.invalid.size() < kMaxListed) r_.invalid.push_back(bad);
+    ++r_.invalid_count;
+  }
+
+  void Feed(const LoggedFrame& lf) {
+    if (Is(lf.frame, MessageId::kState)) ++r_.states;
+    if (Is(lf.frame, MessageId::kRunControl)) {
+      protocol::RunControlMsg rc{};
+      (void)protocol::Decode(lf.frame, rc);  // valid: Classify decoded it
+      if (rc.command != protocol::RunCommand::kStop && !r_.start_seen) {
+        r_.start_seen = true;
+        r_.first_start = rc;
+        first_start_ = &lf;
+      }
+    }
+    bus_.Push(lf.frame);
+    pending_ = true;
+  }
+
+  // One wake of hil-firmware's lockstep loop on the batch received since the
+  // last Command; compares what it sends with `recorded` (null: none).
+  void Answer(const LoggedFrame* recorded) {
+    pending_ = false;
+    bus_.sent().clear();
+    task_.Poll();
+    if (task_.started() && !r_.started) NoteStart();
+    if (task_.e2e_fault()) {
+      r_.e2e_fault = true;
+      r_.stopped = true;
+    } else if (task_.started()) {
+      (void)task_.ServiceLockstep();
+    }
+    if (task_.stop_requested()) r_.stopped = true;
+    const CanFrame* replayed = nullptr;
+    for (const CanFrame& f : bus_.sent()) {
+      if (Is(f, MessageId::kCommand)) {
+        replayed = &f;
+        break;
+      }
+    }
+    if (recorded != nullptr || replayed != nullptr) Compare(recorded, replayed);
+  }
+
+  void NoteStart() {
+    r_.started = true;
+    r_.start.command = task_.start_command();
+    r_.start.period_ns = task_.announced_period_ns();
+    r_.start.run_nonce = task_.run_nonce();
+    if (first_start_ != nullptr) {  // the task takes the first start it expects
+      r_.start_line = first_start_->line;
+      r_.start_ns = first_start_->time_ns;
+    }
+  }
+
+  void Compare(const LoggedFrame* recorded, const CanFrame* replayed) {
+    ++r_.commands_replayed;
+    if (recorded != nullptr && replayed != nullptr && SameFrame(recorded->frame, *replayed)) {
+      ++r_.identical;
+      return;
+    }
+    ++r_.differences;
+    if (r_.first_difference) return;
+    CommandDifference d;
+    d.index = r_.commands_replayed - 1;
+    d.period = task_.step();
+    d.recorded = recorded != nullptr;
+    d.replayed = replayed != nullptr;
+    if (recorded != nullptr) {
+      d.line = recorded->line;
+      d.record_ns = recorded->time_ns - r_.start_ns;
+      d.recorded_frame = recorded->frame;
+    }
+    if (replayed != nullptr) d.replayed_frame = *replayed;
+    r_.first_difference = d;
+  }
+
+  const CandumpLog& log_;
+  uint8_t node_;
+  ReplayBus bus_;
+  app::ControlTask<S> task_;
+  ReplayReport r_{};
+  const LoggedFrame* first_start_ = nullptr;  // the record's first RunControl start
+  bool pending_ = false;                      // frames fed since the last answer
+};
+
+}  // namespace
+
+template <typename S>
+ReplayReport Replay(const CandumpLog& log, const ReplaySetup& setup) {
+  Replayer<S> replayer(log, setup);
+  return replayer.Run();
+}
+
+template ReplayReport Replay<double>(const CandumpLog&, const ReplaySetup&);
+template ReplayReport Replay<float>(const CandumpLog&, const ReplaySetup&);
+template ReplayReport Replay<fixed::ControlFixed>(const CandumpLog&, const ReplaySetup&);
+
+std::string DescribeCommand(const CanFrame& frame) {
+  protocol::CommandMsg c{};
+  const protocol::DecodeStatus st = protocol::Decode(frame, c);
+  if (st != protocol::DecodeStatus::kOk) return std::string("not a Command: ") + ToString(st);
+  protocol::CommandRawMsg raw{};
+  (void)protocol::Decode(frame, raw);
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "u = %.6f N*m (raw %" PRId32 "), counter %u, echo %u, flags 0x%02X, digest 0x%02X",
+                c.u_Nm, raw.u_raw, static_cast<unsigned>(c.counter),
+                static_cast<unsigned>(c.echo_counter), static_cast<unsigned>(c.flags),
+                static_cast<unsigned>(raw.state_digest));
+  return text;
+}
+
+}  // namespace hil::replay
