@@ -262,7 +262,9 @@ constexpr hil::host::Program<Args> kProgram{
     "hil-replay",
     "hil-replay: a recorded bus log's States fed to the firmware's control task, its Commands "
     "diffed against the recorded ones bit for bit",
-    kExitCodes, DefineFlags};
+    kExitCodes, DefineFlags, nullptr,
+    "usage: hil-replay RECORD [--scenario FILE] [--scalar double|float|fixed] [--rate HZ] "
+    "[--node N] [--compensation off|fixed|measured] [--compensation-s L]"};
 
 }  // namespace
 
