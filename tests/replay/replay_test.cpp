@@ -102,6 +102,21 @@ TEST(Replay, Example2RecordReplaysBitIdenticalInEachScalar) {
   }
 }
 
+TEST(Replay, LossyLinkRecordReplaysIdentical) {
+  // 10 % of the frames lost in the plant's fault stage: States never on the
+  // bus (gaps in the counter the task's step index follows), Commands lost
+  // after they were on the bus (the plant holds its last one).
+  const config::Scenario s =
+      Load(std::string(HIL_SOURCE_DIR) + "/scenarios/variants/example2_spsd_loss10.toml");
+  const CandumpLog log = Parse(RecordLockstep(s, {}));
+  const ReplayReport r = ReplayAs(ScalarKind::kDouble, log, SetupFor(s.controller));
+  EXPECT_LT(r.task.steps, 1950u);  // lost States are periods never stepped on
+  EXPECT_GT(r.task.state_e2e.lost_frames, 0u);
+  EXPECT_EQ(r.commands_recorded, r.task.steps);
+  EXPECT_EQ(r.commands_replayed, r.commands_recorded);
+  EXPECT_EQ(r.identical, r.commands_recorded);
+}
+
 TEST(Replay, AnotherScalarThanTheRecordsDiffers) {
   const config::Scenario s = Load(kExample2);
   RecordOptions o;
