@@ -288,7 +288,23 @@ def cmd_lockstep(a):
     if a.candump:
         compare_candump(hil)
         compare_candump_python_can(hil)
+        replay_record(hil, mh["periods"])
     shutil.rmtree(work, ignore_errors=True)
+
+
+def replay_record(out, periods):
+    """hil-replay on the run directory (its candump.log, scenario.json and firmware.json's
+    scalar): the firmware's task on the recorded States sends every recorded Command again,
+    bit for bit."""
+    t0 = time.time()
+    r = subprocess.run([binary("hil-replay"), out], capture_output=True, text=True)
+    wall = time.time() - t0
+    last = r.stdout.strip().splitlines()[-1] if r.stdout.strip() else ""
+    if r.returncode != 0:
+        print(r.stdout + r.stderr)
+    check(r.returncode == 0 and
+          last == f"{periods} Commands replayed, {periods} identical, first difference: none",
+          f"hil-replay on the record: {last!r} (exit {r.returncode}, {wall:.2f} s)")
 
 
 def with_compensation(scenario, work, latency_s):
