@@ -36,8 +36,8 @@ class Log {
   std::string text_;
 };
 
-// Frames the firmware of node 0 never receives or must reject.
-void Noise(Log& log, uint64_t k, int64_t t_ns) {
+// Frames the firmware of `node` never receives or must reject.
+void Noise(Log& log, uint64_t k, int64_t t_ns, uint8_t node) {
   CanFrame f{};
   (void)protocol::Encode(
       protocol::PlantStatusMsg{protocol::PlantMode::kLockstep, static_cast<uint32_t>(k), 0,
@@ -48,11 +48,12 @@ void Noise(Log& log, uint64_t k, int64_t t_ns) {
       protocol::FaultInjectMsg{protocol::FaultMode::kFollowSchedule, 1.0, protocol::CounterOf(k)},
       0, f);
   log.Frame(f, t_ns);
-  (void)protocol::Encode(protocol::StateMsg{0.25, -0.5, protocol::CounterOf(k)}, 3, f);
+  (void)protocol::Encode(protocol::StateMsg{0.25, -0.5, protocol::CounterOf(k)},
+                         static_cast<uint8_t>(node ^ 3U), f);
   log.Frame(f, t_ns);  // another node's State
-  (void)protocol::Encode(protocol::StateMsg{9.0, 9.0, protocol::CounterOf(k + 1)}, 0, f);
+  (void)protocol::Encode(protocol::StateMsg{9.0, 9.0, protocol::CounterOf(k + 1)}, node, f);
   f.data[0] ^= 0x40;
-  log.Frame(f, t_ns);  // node 0's State id, bad CRC: rejected
+  log.Frame(f, t_ns);  // this node's State id, bad CRC: rejected
   log.Line("(1700000000.000000) vcan0 1ABCDE00#0102");
   log.Line("(1700000000.000000) vcan0 010#R");
 }
@@ -82,7 +83,7 @@ std::string Record(const config::Scenario& s, const RecordOptions& o) {
   const auto n = static_cast<uint64_t>(std::llround(o.duration_s * rate_hz));
   for (uint64_t k = 0; k < n; ++k) {
     const int64_t t_ns = t0_ns + 1000 + static_cast<int64_t>(k) * period_ns;
-    if (o.noise && k % 100 == 50) Noise(log, k, t_ns);
+    if (o.noise && k % 100 == 50) Noise(log, k, t_ns, node);
     const plant::StateOut out = plant.StateFrames();
     for (int c = 0; c < out.copies; ++c) {
       log.Frame(out.frame, t_ns);

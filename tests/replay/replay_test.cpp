@@ -182,6 +182,26 @@ TEST(Replay, OtherFramesSkippedBadOnesReportedNotUsed) {
   EXPECT_EQ(r.states, 2000u);  // the rejected ones are not fed
 }
 
+TEST(Replay, ForgedStateUnderAUsedCounterEndsTheRunAsInTheFirmware) {
+  const config::Scenario s = Load(kExample2);
+  std::string text = RecordLockstep(s, {});
+  // After Command 99 (line 2 + 2 * 99 + 1 = 201): a State with a valid CRC
+  // under State 99's counter and other values.
+  protocol::CanFrame f{};
+  (void)protocol::Encode(protocol::StateMsg{2.0, 0.0, protocol::CounterOf(99)}, 0, f);
+  std::size_t at = 0;
+  for (int line = 0; line < 201; ++line) at = text.find('\n', at) + 1;
+  text.insert(at, "(1700000000.099500) vcan0 " + FrameText(f) + "\n");
+  const ReplayReport r = ReplayAs(ScalarKind::kDouble, Parse(text), SetupFor(s.controller));
+  EXPECT_TRUE(r.e2e_fault);
+  EXPECT_EQ(r.task.state_conflicts, 1u);
+  EXPECT_EQ(r.identical, 100u);
+  ASSERT_TRUE(r.first_difference.has_value());
+  EXPECT_EQ(r.first_difference->index, 100u);
+  EXPECT_FALSE(r.first_difference->replayed);
+  EXPECT_GT(r.after_stop, 0u);  // nothing after the fault is used
+}
+
 TEST(Replay, CutRecordEndsWithAnUnrecordedCommand) {
   const config::Scenario s = Load(kExample2);
   std::string text = RecordLockstep(s, {});

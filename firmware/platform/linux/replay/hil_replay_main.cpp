@@ -197,7 +197,7 @@ void PrintReport(const Input& in, const ReplayReport& r, double wall_s) {
               hil::host::ToString(in.scalar), in.c.run.node_id, in.rate_hz, r.start_line);
   std::printf("hil-replay: %" PRIu64 " States fed, %" PRIu64 " Commands recorded; skipped %" PRIu64
               " frames of other ids or nodes, %" PRIu64 " extended/remote/FD, %" PRIu64
-              " after the stop; %" PRIu64 " invalid\n",
+              " after the run ended; %" PRIu64 " invalid\n",
               r.states, r.commands_recorded, r.skipped, log.extended + log.remote + log.fd,
               r.after_stop, r.invalid_count);
   for (const hil::replay::InvalidFrame& f : r.invalid) {
@@ -262,7 +262,9 @@ constexpr hil::host::Program<Args> kProgram{
     "hil-replay",
     "hil-replay: a recorded bus log's States fed to the firmware's control task, its Commands "
     "diffed against the recorded ones bit for bit",
-    kExitCodes, DefineFlags, nullptr,
+    kExitCodes,
+    DefineFlags,
+    nullptr,
     "usage: hil-replay RECORD [--scenario FILE] [--scalar double|float|fixed] [--rate HZ] "
     "[--node N] [--compensation off|fixed|measured] [--compensation-s L]"};
 

@@ -66,7 +66,7 @@ struct ReplayReport {
   uint64_t identical = 0;
   uint64_t differences = 0;
   uint64_t skipped = 0;     // frames of other ids or nodes
-  uint64_t after_stop = 0;  // frames of the node after the stop (not used)
+  uint64_t after_stop = 0;  // frames of the node after the stop or an E2E fault (not used)
   uint64_t invalid_count = 0;
   std::vector<InvalidFrame> invalid;  // the first kMaxListed of them
   std::optional<CommandDifference> first_difference;
