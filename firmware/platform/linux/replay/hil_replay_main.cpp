@@ -130,6 +130,10 @@ Loaded Load(const Args& a) {
   const bool dir = IsDirectory(a.record);
   const std::string log_path = dir ? a.record + "/candump.log" : a.record;
   in.scenario_file = !a.scenario.empty() ? a.scenario : dir ? a.record + "/scenario.json" : "";
+  struct stat st {};
+  if (stat(log_path.c_str(), &st) != 0) {
+    return Fail(log_path, "", "cannot read the bus log: no such file");
+  }
   if (in.scenario_file.empty()) {
     return Fail(a.record, "--scenario", "a log file needs the scenario the firmware ran");
   }
