@@ -20,3 +20,15 @@ add_test(NAME replay_cli_exit_codes_and_first_difference
     --bin ${PROJECT_BINARY_DIR}/bin --maker $<TARGET_FILE:make_replay_log>
     --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(replay_cli_exit_codes_and_first_difference PROPERTIES LABELS unit)
+
+# --sil: the same batches on the STM32 replay image under QEMU (label qemu: the
+# mcu tree's images, HIL_MCU_BUILD_DIR of tests/qemu).
+if(NOT HIL_MCU_BUILD_DIR)
+  set(HIL_MCU_BUILD_DIR ${PROJECT_SOURCE_DIR}/build/mcu)
+endif()
+add_test(NAME replay_sil_image_commands_identical_to_host
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/replay_sil_test.py
+    --bin ${PROJECT_BINARY_DIR}/bin --maker $<TARGET_FILE:make_replay_log>
+    --images ${HIL_MCU_BUILD_DIR}/firmware/platform/stm32/images --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(replay_sil_image_commands_identical_to_host PROPERTIES LABELS qemu
+                     TIMEOUT 600)

@@ -22,6 +22,17 @@ void Write(const char* data, std::size_t size);
 /// Returns false when the host provides none or it does not fit.
 bool CommandLine(char* buffer, std::size_t size);
 
+/// Opens the host file `path` for reading (SYS_OPEN, mode "rb"): its
+/// handle, or -1.
+std::int32_t OpenForReading(const char* path);
+
+/// Reads up to `size` bytes of an open file (SYS_READ): the bytes read, 0 at
+/// its end, -1 on an error.
+std::int32_t Read(std::int32_t handle, char* buffer, std::size_t size);
+
+/// Closes a file opened by OpenForReading (SYS_CLOSE).
+void Close(std::int32_t handle);
+
 /// Ends the emulation with `code` as the host process's exit status
 /// (SYS_EXIT_EXTENDED with ADP_Stopped_ApplicationExit; QEMU passes the
 /// sub-code through, so `tools/run-qemu` sees the image's main() result).

@@ -4,6 +4,7 @@
 //
 //   hil-replay RECORD [--scenario FILE] [--scalar double|float|fixed] [--rate HZ]
 //              [--node N] [--compensation off|fixed|measured] [--compensation-s L]
+//              [--sil IMAGE.elf [--run-qemu PATH]]
 //
 // RECORD is a candump -L log or a run directory (tools/run-hil --out DIR:
 // its candump.log, scenario.json and firmware.json's scalar).
@@ -25,6 +26,7 @@
 #include "firmware/platform/linux/replay/candump_log.hpp"
 #include "firmware/platform/linux/replay/replay.hpp"
 #include "firmware/platform/linux/replay/replay_scenario.hpp"
+#include "firmware/platform/linux/replay/sil_replay.hpp"
 
 namespace {
 
@@ -42,6 +44,8 @@ struct Args {
   int node = -1;                  // -1: the scenario's
   std::string compensation;       // "": the scenario's
   double compensation_s = -1;     // < 0: the scenario's [s]
+  std::string sil;                // --sil IMAGE: also replay on the STM32 replay image
+  std::string run_qemu = HIL_RUN_QEMU;
 };
 
 void DefineFlags(CLI::App& app, Args& a) {
@@ -64,6 +68,12 @@ void DefineFlags(CLI::App& app, Args& a) {
   app.add_option("--compensation-s", a.compensation_s,
                  "the latency compensated [s] instead of the scenario's")
       ->check(FiniteIn(0.0, 0.01));
+  app.add_option("--sil", a.sil,
+                 "also replay the batches on the STM32 replay image (hil-mcu-replay-float/fixed "
+                 "of the mcu tree) under QEMU; its scenario and scalar must be the record's")
+      ->check(CLI::ExistingFile);
+  app.add_option("--run-qemu", a.run_qemu, "tools/run-qemu, which runs the --sil image")
+      ->capture_default_str();
 }
 
 bool IsDirectory(const std::string& path) {
@@ -194,6 +204,16 @@ void PrintDifference(const ReplayReport& r, double period_s) {
   side("replayed", d.replayed, d.replayed_frame);
 }
 
+void PrintSummary(const char* who, const ReplayReport& r) {
+  std::printf("%s%" PRIu64 " Commands replayed, %" PRIu64 " identical, first difference: ", who,
+              r.commands_replayed, r.identical);
+  if (r.first_difference) {
+    std::printf("period %u\n", r.first_difference->period);
+  } else {
+    std::printf("none\n");
+  }
+}
+
 void PrintReport(const Input& in, const ReplayReport& r, double wall_s) {
   const hil::replay::CandumpLog& log = in.log;
   std::printf("hil-replay: %s: %s (%s, %s), node %d, lockstep at %.6g Hz (start at line %zu)\n",
@@ -216,13 +236,7 @@ void PrintReport(const Input& in, const ReplayReport& r, double wall_s) {
   if (r.first_difference) PrintDifference(r, 1.0 / in.rate_hz);
   std::printf("hil-replay: replayed in %.3f s (%.0f Commands/s)\n", wall_s,
               wall_s > 0 ? static_cast<double>(r.commands_replayed) / wall_s : 0.0);
-  std::printf("%" PRIu64 " Commands replayed, %" PRIu64 " identical, first difference: ",
-              r.commands_replayed, r.identical);
-  if (r.first_difference) {
-    std::printf("period %u\n", r.first_difference->period);
-  } else {
-    std::printf("none\n");
-  }
+  PrintSummary("", r);
 }
 
 hil::app::ControlTaskConfig TaskConfig(const Input& in) {
@@ -235,7 +249,33 @@ hil::app::ControlTaskConfig TaskConfig(const Input& in) {
   return tc;
 }
 
-ExitCode Run(const Args& /*a*/, const Input& in) {
+// The same batches on the STM32 replay image; its own summary line last.
+ExitCode RunSil(const Args& a, const Input& in, const ReplayReport& host) {
+  const hil::replay::Batches batches =
+      hil::replay::LockstepBatches(in.log, static_cast<uint8_t>(in.c.run.node_id));
+  const auto run = hil::replay::RunSilImage(a.run_qemu, a.sil, batches);
+  if (!run) {
+    hil::host::PrintError("hil-replay", run.error.Message());
+    return ExitCode::kBadInput;
+  }
+  // The image's scalar name begins with hil-firmware's ("fixed-q16": fixed).
+  if (run->scenario != in.c.name || run->scalar.rfind(hil::host::ToString(in.scalar), 0) != 0) {
+    hil::host::PrintError("hil-replay", a.sil + ": built for " + run->scenario + " (" +
+                                            run->scalar + "), the record's firmware ran " +
+                                            in.c.name + " (" + hil::host::ToString(in.scalar) +
+                                            "): HIL_PIL_SCENARIO of the mcu tree, --scalar");
+    return ExitCode::kBadInput;
+  }
+  const ReplayReport r = hil::replay::CompareAnswers(batches, run->answers, host.start_ns);
+  std::printf("hil-replay: SIL image %s (%s, %s) under QEMU: %.2f s\n", a.sil.c_str(),
+              run->scenario.c_str(), run->scalar.c_str(), run->wall_s);
+  if (r.first_difference) PrintDifference(r, 1.0 / in.rate_hz);
+  PrintSummary("SIL: ", r);
+  const bool same = r.differences == 0 && r.commands_replayed > 0;
+  return same && host.differences == 0 ? ExitCode::kOk : ExitCode::kIoError;
+}
+
+ExitCode Run(const Args& a, const Input& in) {
   hil::replay::ReplaySetup setup;
   setup.task = TaskConfig(in);
   const auto began = std::chrono::steady_clock::now();
@@ -250,6 +290,7 @@ ExitCode Run(const Args& /*a*/, const Input& in) {
     return ExitCode::kBadInput;
   }
   PrintReport(in, r, wall_s);
+  if (!a.sil.empty()) return RunSil(a, in, r);
   const bool same = r.differences == 0 && r.commands_replayed > 0 && !r.e2e_fault;
   return same ? ExitCode::kOk : ExitCode::kIoError;  // 1: a difference (kExitCodes)
 }
@@ -260,7 +301,9 @@ constexpr const char* kExitCodes =
     "round, or conflicting States that ended the firmware's run); 2 bad input: bad arguments,\n"
     "an unreadable log or a line that is not a candump -L frame (FILE:LINE: reason), scenario\n"
     "errors (file, key, reason), no State frame of the node, no lockstep start the firmware\n"
-    "takes (a real-time record, another rate).";
+    "takes (a real-time record, another rate), a --sil image that fails or was built for\n"
+    "another scenario or scalar. With --sil the last line is the image's summary, and exit 0\n"
+    "needs both replays identical.";
 
 constexpr hil::host::Program<Args> kProgram{
     "hil-replay",
@@ -270,7 +313,7 @@ constexpr hil::host::Program<Args> kProgram{
     DefineFlags,
     nullptr,
     "usage: hil-replay RECORD [--scenario FILE] [--scalar double|float|fixed] [--rate HZ] "
-    "[--node N] [--compensation off|fixed|measured] [--compensation-s L]"};
+    "[--node N] [--compensation off|fixed|measured] [--compensation-s L] [--sil IMAGE.elf]"};
 
 }  // namespace
 

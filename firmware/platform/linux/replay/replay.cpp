@@ -83,6 +83,73 @@ bool SameFrame(const CanFrame& a, const CanFrame& b) {
   return a.id == b.id && a.dlc == b.dlc && std::memcmp(a.data.data(), b.data.data(), a.dlc) == 0;
 }
 
+}  // namespace
+
+void CompareCommand(ReplayReport& r, const LoggedFrame* recorded, const CanFrame* replayed,
+                    uint32_t period) {
+  ++r.commands_replayed;
+  if (recorded != nullptr && replayed != nullptr && SameFrame(recorded->frame, *replayed)) {
+    ++r.identical;
+    return;
+  }
+  ++r.differences;
+  if (r.first_difference) return;
+  CommandDifference d;
+  d.index = r.commands_replayed - 1;
+  d.period = period;
+  d.recorded = recorded != nullptr;
+  d.replayed = replayed != nullptr;
+  if (recorded != nullptr) {
+    d.line = recorded->line;
+    d.record_ns = recorded->time_ns - r.start_ns;
+    d.recorded_frame = recorded->frame;
+  }
+  if (replayed != nullptr) d.replayed_frame = *replayed;
+  r.first_difference = d;
+}
+
+Batches LockstepBatches(const CandumpLog& log, uint8_t node) {
+  Batches b;
+  bool pending = false;
+  for (const LoggedFrame& lf : log.frames) {
+    InvalidFrame bad;
+    switch (Classify(lf, node, bad)) {
+      case Role::kSkip:
+      case Role::kInvalid:
+        break;
+      case Role::kInput:
+        b.text += FrameText(lf.frame) + "\n";
+        pending = true;
+        break;
+      case Role::kCommand:
+        b.text += ".\n";
+        b.recorded.push_back(&lf);
+        pending = false;
+        break;
+    }
+  }
+  if (pending) {
+    b.text += ".\n";
+    b.recorded.push_back(nullptr);
+  }
+  return b;
+}
+
+ReplayReport CompareAnswers(const Batches& batches, const std::vector<Answer>& answers,
+                            int64_t start_ns) {
+  ReplayReport r;
+  r.start_ns = start_ns;
+  for (std::size_t i = 0; i < batches.recorded.size(); ++i) {
+    const Answer* a = i < answers.size() ? &answers[i] : nullptr;
+    const CanFrame* replayed = a != nullptr && a->command ? &a->frame : nullptr;
+    if (batches.recorded[i] == nullptr && replayed == nullptr) continue;
+    CompareCommand(r, batches.recorded[i], replayed, a != nullptr ? a->step : 0);
+  }
+  return r;
+}
+
+namespace {
+
 template <typename S>
 class Replayer {
  public:
@@ -174,25 +241,7 @@ class Replayer {
   }
 
   void Compare(const LoggedFrame* recorded, const CanFrame* replayed) {
-    ++r_.commands_replayed;
-    if (recorded != nullptr && replayed != nullptr && SameFrame(recorded->frame, *replayed)) {
-      ++r_.identical;
-      return;
-    }
-    ++r_.differences;
-    if (r_.first_difference) return;
-    CommandDifference d;
-    d.index = r_.commands_replayed - 1;
-    d.period = task_.step();
-    d.recorded = recorded != nullptr;
-    d.replayed = replayed != nullptr;
-    if (recorded != nullptr) {
-      d.line = recorded->line;
-      d.record_ns = recorded->time_ns - r_.start_ns;
-      d.recorded_frame = recorded->frame;
-    }
-    if (replayed != nullptr) d.replayed_frame = *replayed;
-    r_.first_difference = d;
+    CompareCommand(r_, recorded, replayed, task_.step());
   }
 
   const CandumpLog& log_;

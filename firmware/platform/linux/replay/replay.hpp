@@ -88,6 +88,32 @@ extern template ReplayReport Replay<double>(const CandumpLog&, const ReplaySetup
 extern template ReplayReport Replay<float>(const CandumpLog&, const ReplaySetup&);
 extern template ReplayReport Replay<fixed::ControlFixed>(const CandumpLog&, const ReplaySetup&);
 
+/// Counts one Command compared (recorded, replayed: null when absent) in `r`,
+/// and keeps the first difference, at `period`.
+void CompareCommand(ReplayReport& r, const LoggedFrame* recorded,
+                    const protocol::CanFrame* replayed, uint32_t period);
+
+// The record's lockstep batches for an image that replays them (hil-replay
+// --sil, firmware/platform/stm32/images/replay_main.cpp): one line per frame
+// fed ("ID#DATA"), "." where the firmware answered, and the recorded Command
+// of each "." (null: none, the end of the record).
+struct Batches {
+  std::string text;
+  std::vector<const LoggedFrame*> recorded;
+};
+[[nodiscard]] Batches LockstepBatches(const CandumpLog& log, uint8_t node);
+
+// One "." answered by the image: the Command it sent (if any) and the
+// period its task stepped on.
+struct Answer {
+  bool command = false;
+  protocol::CanFrame frame{};
+  uint32_t step = 0;
+};
+/// The image's answers compared with the recorded Commands of each batch.
+[[nodiscard]] ReplayReport CompareAnswers(const Batches& batches,
+                                          const std::vector<Answer>& answers, int64_t start_ns);
+
 /// "u = ... N·m, counter c, echo e, flags 0x.., digest 0x.." of a Command
 /// frame, or the decode status if it is not a valid one.
 [[nodiscard]] std::string DescribeCommand(const protocol::CanFrame& frame);

@@ -40,6 +40,13 @@ foreach(_scalar float fixed)
   hil_stm32_image(hil-mcu-pil-${_scalar} SOURCES pil_main.cpp LIBS hil_stm32_usart)
 endforeach()
 target_compile_definitions(hil-mcu-pil-fixed PRIVATE HIL_IMAGE_SCALAR_FIXED)  # image_scalar.hpp
+# Replay (hil-replay --sil): the control task on a recorded bus log's lockstep
+# batches read over semihosting, the same controller side as the PIL images.
+foreach(_scalar float fixed)
+  hil_stm32_image(hil-mcu-replay-${_scalar} SOURCES replay_main.cpp)
+endforeach()
+target_compile_definitions(hil-mcu-replay-fixed PRIVATE HIL_IMAGE_SCALAR_FIXED)  # image_scalar.hpp
 hil_scenario_header(TARGET hil_pil_scenario_header SCENARIO ${HIL_PIL_SCENARIO}
                     DIR ${CMAKE_CURRENT_BINARY_DIR}/pil_generated
-                    FOR hil-mcu-pil-float hil-mcu-pil-fixed)
+                    FOR hil-mcu-pil-float hil-mcu-pil-fixed hil-mcu-replay-float
+                        hil-mcu-replay-fixed)
