@@ -6,3 +6,11 @@ add_test(NAME tools_every_command_has_help_and_refuses_unknown_flags
                  --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(tools_every_command_has_help_and_refuses_unknown_flags
                      PROPERTIES LABELS unit TIMEOUT 300)
+
+# tools/results builds docs/results.md from fixture JSON, names each missing input and its
+# command, and writes nothing when no input exists (tools/internal/size-report-json too).
+add_test(NAME tools_results_page_from_fixture_json_names_missing_inputs
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/results_test.py
+                 --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools_results_page_from_fixture_json_names_missing_inputs
+                     PROPERTIES LABELS unit TIMEOUT 60)
