@@ -14,3 +14,11 @@ add_test(NAME tools_results_page_from_fixture_json_names_missing_inputs
                  --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(tools_results_page_from_fixture_json_names_missing_inputs
                      PROPERTIES LABELS unit TIMEOUT 60)
+
+# docs/outputs.md names every log.csv/firmware.csv/timing.csv column and every metrics.json,
+# scenario.json, firmware.json and bus.json key the code writes (a 1 s hil-sim run + the source).
+add_test(NAME tools_outputs_doc_names_every_column_and_key
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/outputs_doc_test.py
+                 --root ${PROJECT_SOURCE_DIR} --hil-sim $<TARGET_FILE:hil-sim>)
+set_tests_properties(tools_outputs_doc_names_every_column_and_key
+                     PROPERTIES LABELS unit TIMEOUT 60)
