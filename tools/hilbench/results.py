@@ -9,7 +9,8 @@ Each --from DIR (default: the repository's out/ and build/) is searched for thes
   DIR/demo/{spsd-lockstep,z00-lockstep,spsd-realtime}/metrics.json, DIR/demo/demo_table.txt
                                          tools/demo
   DIR/*/ and DIR/*/*/ holding firmware.json with a timing block: real-time runs
-                                         (tools/run-hil SCENARIO --realtime --out DIR/NAME)
+                                         (tools/run-hil SCENARIO --realtime --out DIR/NAME;
+                                         tools/test: DIR/host/tests/hil/realtime_out/*)
   DIR/bench-loop/timing_check.json       tools/bench-loop
   DIR/mcu/size-report.json, DIR/mcu-m3/size-report.json
                                          tools/size-report build/mcu (tools/test runs it)
@@ -48,13 +49,15 @@ SIM_RUNS = [
 ]
 DEMO_RUNS = [("spsd-lockstep", "SP-SD, lockstep"), ("z00-lockstep", "Z00, lockstep"),
              ("spsd-realtime", "SP-SD, real time (compensated)")]
+REALTIME_TESTS = os.path.join("host", "tests", "hil", "realtime_out")
 MCU_TREES = [("mcu", "STM32F405 (Cortex-M4F), build/mcu"),
              ("mcu-m3", "STM32F205 (Cortex-M3, no FPU), build/mcu-m3")]
 
 INPUTS = {
     "hil-sim": "tools/results --run-sim (hil-sim on scenarios/paper/*.toml)",
     "demo": "tools/demo (writes out/demo)",
-    "realtime": "tools/run-hil SCENARIO --realtime --out out/NAME (tools/demo runs one)",
+    "realtime": "tools/run-hil SCENARIO --realtime --out out/NAME (tools/demo runs one; "
+                "tools/test leaves build/host/tests/hil/realtime_out)",
     "bench-loop": "tools/bench-loop (writes out/bench-loop/timing_check.json)",
     "mcu": "tools/size-report build/mcu (tools/test's qemu tests run it)",
     "mcu-m3": "tools/size-report --image-args \"duration=0.5 rows=0 peer_wait=0.05\" "
@@ -119,15 +122,22 @@ def is_realtime_dir(d):
 
 
 def collect_realtime(roots):
-    """Every real-time run directory one or two levels under each DIR."""
+    """Every real-time run directory one or two levels under each DIR and under
+    DIR/host/tests/hil/realtime_out (what tools/test's real-time acceptance leaves)."""
     runs, seen = [], set()
     for r in roots:
-        for d in sorted(glob.glob(os.path.join(r, "*")) + glob.glob(os.path.join(r, "*", "*"))):
+        for d in sorted(p for base in (r, os.path.join(r, REALTIME_TESTS))
+                        for p in glob.glob(os.path.join(base, "*")) +
+                        glob.glob(os.path.join(base, "*", "*"))):
             real = os.path.realpath(d)
             if real in seen or not os.path.isdir(d) or not is_realtime_dir(d):
                 continue
             seen.add(real)
             f = realtime_figures(d)
+            m = read_json(os.path.join(d, "metrics.json"))
+            f.update({k: m.get(k) for k in ("scenario", "control_rate_hz", "duration_s")})
+            ref = read_json(os.path.join(d, "lockstep-reference", "metrics.json")) or {}
+            f["lockstep_rms_after_5s_rad"] = ref.get("rms_error_after_5s_rad")
             report = read_json(os.path.join(d, "realtime_report.json"))
             if report is not None:
                 f["gates_failed"] = report.get("gates_failed")

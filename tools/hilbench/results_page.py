@@ -104,13 +104,16 @@ def section_demo(got, root):
 def realtime_rows(f):
     def us(v):
         return "n/a" if v is None else f"{v:.0f} µs"
-    rows = [("trigger / latency compensation", f"{f['trigger']} / {f['compensation']}"),
+    rows = [("scenario, rate, duration", f"{f.get('scenario')}, {num(f.get('control_rate_hz'), 'g', 'Hz')}, "
+                                         f"{num(f.get('duration_s'), 'g', 's')}"),
+            ("trigger / latency compensation", f"{f['trigger']} / {f['compensation']}"),
             ("State → Command latency p50 / p99 / p99.9 / max",
              " / ".join(us(f[f"latency_{q}_us"]) for q in ("p50", "p99", "p999", "max"))),
             ("overruns", f"{f['overrun_periods']} of {f['overrun_base']} periods "
                          f"({pct(f['overrun_share'])}, counted by the {f['overrun_counted_by']})"),
             ("safe-state entries (periods)", f"{f['safe_state_entries']} ({f['safe_periods']})"),
-            ("RMS x̄ after 5 s", rad(f["rms_after_5s_rad"])),
+            ("RMS x̄ after 5 s (hil-sim's, same scenario and rate)",
+             f"{rad(f['rms_after_5s_rad'])} ({rad(f.get('lockstep_rms_after_5s_rad'))})"),
             ("saturated", pct(f["saturated_fraction"], ".3f"))]
     if "gates_failed" in f:
         rows.append(("realtime-report gates failed", ", ".join(f["gates_failed"]) or "none"))
