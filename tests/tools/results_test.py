@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """tools/results builds its page from fixture JSON and says what is missing:
 
-  - a tree with hil-sim, demo (one real-time run) and build/mcu inputs: exit 0, the page
+  - a tree with hil-sim, demo (one real-time run), controller_bench and build/mcu inputs: exit 0, the page
     holds their figures (RMS, latency, flash, instructions beside the budget tests/qemu
     asserts), machine / load / commit lines, and names bench-loop and mcu-m3 as missing, on
     the page and on stderr; the JSON page holds the same figures;
@@ -49,6 +49,11 @@ def fixture(d, root):
         "command_latency_p50_us": 612.0, "command_latency_p99_us": 987.0}))
     put(f"{rt}/firmware.json", {"trigger": "state", "latency_compensation": "measured",
                                 "timing": {"periods": 20000, "overrun_periods": 3}})
+    put(f"{d}/bench/controller_bench.json", {
+        "context": {"date": "2026-01-01T00:00:00", "num_cpus": 2, "load_avg": [0.5, 0.4, 0.3],
+                    "library_build_type": "release"},
+        "benchmarks": [{"name": "BM_HilSimLogOverhead/2/real_time", "real_time": 188.0,
+                        "cpu_time": 122.0, "time_unit": "ms", "log_over_engine": 1.387}]})
     put(f"{d}/demo/demo_table.txt", "run  check\nSP-SD (real time)  held: fixture verdict\n")
     records = ("image hil-mcu-sil-float 43748 6044 2656 8192\n"
                "hil-mcu-sil-float cost control_step scalar=float instructions min=347 "
@@ -75,7 +80,9 @@ def check_page(text, err):
                        ("mean ≤ 400", "the instruction budget tests/qemu asserts"),
                        ("held: fixture verdict", "the demo's own table"),
                        ("- machine: ", "machine line"), ("load average", "load line"),
-                       ("commit ", "commit"), ("3 of 20000 periods", "overruns")):
+                       ("commit ", "commit"), ("3 of 20000 periods", "overruns"),
+                       ("log_over_engine 1.387", "a benchmark counter"),
+                       ("load average 0.50, 0.40, 0.30 at the run", "the benchmark's load")):
         check(want in text, f"page shows {what} ({want!r})")
     for name in ("bench-loop", "mcu-m3"):
         check(f"| {name} |" in text and "**missing**" in text, f"page marks {name} missing")
@@ -90,7 +97,8 @@ def main():
     with tempfile.TemporaryDirectory() as d:
         fixture(f"{d}/in", root)
         r = results(root, "--from", f"{d}/in", "--out", f"{d}/page/results.md")
-        check(r.returncode == 0, f"exit 0 with inputs (got {r.returncode}: {r.stderr[-300:]})")
+        check(r.returncode == 0, "exit 0 with inputs" +
+              ("" if r.returncode == 0 else f" (got {r.returncode}: {r.stderr[-300:]})"))
         text = open(f"{d}/page/results.md").read() if r.returncode == 0 else ""
         check_page(text, r.stderr)
         if r.returncode == 0:

@@ -12,6 +12,7 @@ Each --from DIR (default: the repository's out/ and build/) is searched for thes
                                          (tools/run-hil SCENARIO --realtime --out DIR/NAME;
                                          tools/test: DIR/host/tests/hil/realtime_out/*)
   DIR/bench-loop/timing_check.json       tools/bench-loop
+  DIR/bench/controller_bench.json        controller_bench's Google Benchmark JSON (--run-bench)
   DIR/mcu/size-report.json, DIR/mcu-m3/size-report.json
                                          tools/size-report build/mcu (tools/test runs it)
 The first DIR holding an input wins. The page states the machine (uname, CPU, cores), the
@@ -21,9 +22,11 @@ writes it, on the page and on stderr.
 
 --run-sim   first runs hil-sim on the paper's scenarios into the first DIR's results-sim/
             (seconds; build/host/bin/hil-sim must exist)
+--run-bench first runs build/host/tests/bench/controller_bench into the first DIR's
+            bench/controller_bench.json (~5 s; its JSON records the date and load average)
 --strict    exit 1 when any input is missing (the page is still written)
 Exit codes: 0 the page was written; 1 no input found (nothing written), an output could not
-be written, a hil-sim run failed, or --strict and an input is missing; 2 bad arguments.
+be written, a hil-sim or benchmark run failed, or --strict and an input is missing; 2 bad arguments.
 """
 import argparse
 import glob
@@ -59,6 +62,9 @@ INPUTS = {
     "realtime": "tools/run-hil SCENARIO --realtime --out out/NAME (tools/demo runs one; "
                 "tools/test leaves build/host/tests/hil/realtime_out)",
     "bench-loop": "tools/bench-loop (writes out/bench-loop/timing_check.json)",
+    "controller-bench": "tools/results --run-bench (build/host/tests/bench/controller_bench "
+                        "--benchmark_out=out/bench/controller_bench.json "
+                        "--benchmark_out_format=json)",
     "mcu": "tools/size-report build/mcu (tools/test's qemu tests run it)",
     "mcu-m3": "tools/size-report --image-args \"duration=0.5 rows=0 peer_wait=0.05\" "
               "build/mcu-m3 (tools/test runs it)",
@@ -157,14 +163,18 @@ def collect_mcu(roots):
 def collect(roots):
     """Every input found under roots, and the names of those missing."""
     p, bench = first(roots, os.path.join("bench-loop", "timing_check.json"))
+    cp, cb = first(roots, os.path.join("bench", "controller_bench.json"))
     got = {
         "hil-sim": collect_sim(roots),
         "demo": collect_demo(roots),
         "realtime": collect_realtime(roots),
         "bench-loop": found(p, bench) if bench is not None else None,
+        "controller-bench": found(cp, cb) if isinstance(cb, dict) and cb.get("benchmarks")
+        else None,
         "mcu": collect_mcu(roots),
     }
-    missing = [k for k in ("hil-sim", "demo", "realtime", "bench-loop") if not got[k]]
+    missing = [k for k in ("hil-sim", "demo", "realtime", "bench-loop", "controller-bench")
+               if not got[k]]
     have_trees = {t["name"] for t in got["mcu"]}
     missing += [name for name, _ in MCU_TREES if name not in have_trees]
     return got, missing
@@ -183,6 +193,23 @@ def run_sim(root_dir):
         if subprocess.run(cmd, stdout=subprocess.DEVNULL).returncode != 0:
             print(f"results: {' '.join(cmd)} failed", file=sys.stderr)
             return False
+    return True
+
+
+def run_bench(root_dir):
+    """controller_bench's JSON into root_dir/bench; False when it fails."""
+    exe = os.path.join(ROOT, "build/host/tests/bench/controller_bench")
+    if not os.access(exe, os.X_OK):
+        print(f"results: {exe} not found (build it: cmake --build --preset host --target "
+              "controller_bench)", file=sys.stderr)
+        return False
+    out = os.path.join(root_dir, "bench")
+    os.makedirs(out, exist_ok=True)
+    cmd = [exe, "--benchmark_min_time=0.1", "--benchmark_out_format=json",
+           "--benchmark_out=" + os.path.join(out, "controller_bench.json")]
+    if subprocess.run(cmd, stdout=subprocess.DEVNULL).returncode != 0:
+        print(f"results: {' '.join(cmd)} failed", file=sys.stderr)
+        return False
     return True
 
 
@@ -205,6 +232,8 @@ def parse_args(argv):
                     help="the figures as JSON (default: the page's name with .json)")
     ap.add_argument("--run-sim", action="store_true",
                     help="run hil-sim on the paper's scenarios first (into DIR/results-sim)")
+    ap.add_argument("--run-bench", action="store_true",
+                    help="run controller_bench first (into DIR/bench/controller_bench.json)")
     ap.add_argument("--strict", action="store_true", help="exit 1 when an input is missing")
     return ap.parse_args(argv)
 
@@ -212,7 +241,7 @@ def parse_args(argv):
 def main(argv=None):
     a = parse_args(argv)
     roots = a.roots or [os.path.join(ROOT, "out"), os.path.join(ROOT, "build")]
-    if a.run_sim and not run_sim(roots[0]):
+    if (a.run_sim and not run_sim(roots[0])) or (a.run_bench and not run_bench(roots[0])):
         return 1
     got, missing = collect(roots)
     if all(not v for v in got.values()):

@@ -210,6 +210,33 @@ def section_bench(got, root):
     return out + table(("figure", "value"), bench_rows(b["data"])) + [""]
 
 
+STANDARD_KEYS = {"name", "family_index", "per_family_instance_index", "run_name", "run_type",
+                 "repetitions", "repetition_index", "threads", "iterations", "real_time",
+                 "cpu_time", "time_unit", "label", "aggregate_name", "aggregate_unit"}
+
+
+def counters(b):
+    return ", ".join(f"{k} {v:.4g}" for k, v in b.items()
+                     if k not in STANDARD_KEYS and isinstance(v, (int, float)))
+
+
+def section_controller_bench(got, root):
+    c = got.get("controller-bench")
+    if not c:
+        return []
+    d, ctx = c["data"], c["data"].get("context", {})
+    load = ", ".join(f"{x:.2f}" for x in ctx.get("load_avg", []))
+    out = ["## Host benchmarks (tests/bench/controller_bench)", "",
+           f"From `{shown(c['path'], root)}`: run {ctx.get('date')}, {ctx.get('num_cpus')} CPUs, "
+           f"load average {load or 'not recorded'} at the run, benchmark library built "
+           f"{ctx.get('library_build_type', '?')}. Wall-clock figures move with the load; "
+           "`log_over_engine` is hil-sim's time with log.csv over its engine alone (goal ≤ 1.3 "
+           "idle, docs/sweep.md).", ""]
+    rows = [(b["name"], f"{b['real_time']:.4g} / {b['cpu_time']:.4g} {b['time_unit']}",
+             counters(b) or "—", b.get("label", "")) for b in d["benchmarks"]]
+    return out + table(("benchmark", "time real / CPU", "counters", "what"), rows) + [""]
+
+
 def header(meta, got, missing, inputs, root):
     load = ", ".join(f"{x:.2f}" for x in meta["loadavg"])
     out = ["# Measured results", "",
@@ -250,7 +277,8 @@ def where(key, got):
 
 def render(meta, got, missing, inputs, root):
     out = header(meta, got, missing, inputs, root)
-    for section in (section_sim, section_demo, section_realtime, section_mcu, section_bench):
+    for section in (section_sim, section_demo, section_realtime, section_mcu, section_bench,
+                    section_controller_bench):
         out += section(got, root)
     return "\n".join(out).rstrip() + "\n"
 
