@@ -142,7 +142,10 @@ def collect_realtime(roots):
             f = realtime_figures(d)
             m = read_json(os.path.join(d, "metrics.json"))
             f.update({k: m.get(k) for k in ("scenario", "control_rate_hz", "duration_s")})
-            ref = read_json(os.path.join(d, "lockstep-reference", "metrics.json")) or {}
+            # run-hil --realtime writes DIR/lockstep-reference; the tests, a sibling sim-NAME.
+            ref = (read_json(os.path.join(d, "lockstep-reference", "metrics.json")) or
+                   read_json(os.path.join(os.path.dirname(d), "sim-" + os.path.basename(d),
+                                          "metrics.json")) or {})
             f["lockstep_rms_after_5s_rad"] = ref.get("rms_error_after_5s_rad")
             report = read_json(os.path.join(d, "realtime_report.json"))
             if report is not None:
