@@ -22,3 +22,9 @@ add_test(NAME tools_outputs_doc_names_every_column_and_key
                  --root ${PROJECT_SOURCE_DIR} --hil-sim $<TARGET_FILE:hil-sim>)
 set_tests_properties(tools_outputs_doc_names_every_column_and_key
                      PROPERTIES LABELS unit TIMEOUT 60)
+
+# docs/README.md lists every page under docs/ once and nothing else.
+add_test(NAME tools_docs_index_lists_every_page
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_index_test.py
+                 --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools_docs_index_lists_every_page PROPERTIES LABELS unit TIMEOUT 30)
