@@ -136,7 +136,9 @@ def collect_realtime(roots):
                         for p in glob.glob(os.path.join(base, "*")) +
                         glob.glob(os.path.join(base, "*", "*"))):
             real = os.path.realpath(d)
-            if real in seen or not os.path.isdir(d) or not is_realtime_dir(d):
+            # A bench-loop directory is its own section (timing_check.json).
+            if (real in seen or not os.path.isdir(d) or not is_realtime_dir(d) or
+                    os.path.isfile(os.path.join(d, "timing_check.json"))):
                 continue
             seen.add(real)
             f = realtime_figures(d)
@@ -163,6 +165,15 @@ def collect_mcu(roots):
     return trees
 
 
+def exit_codes(path):
+    """The run's exit_codes line beside path ("plant=N firmware=N"), or None."""
+    try:
+        with open(os.path.join(os.path.dirname(path), "exit_codes")) as f:
+            return f.read().strip() or None
+    except OSError:
+        return None
+
+
 def collect(roots):
     """Every input found under roots, and the names of those missing."""
     p, bench = first(roots, os.path.join("bench-loop", "timing_check.json"))
@@ -171,7 +182,7 @@ def collect(roots):
         "hil-sim": collect_sim(roots),
         "demo": collect_demo(roots),
         "realtime": collect_realtime(roots),
-        "bench-loop": found(p, bench) if bench is not None else None,
+        "bench-loop": found(p, bench, exit_codes=exit_codes(p)) if bench is not None else None,
         "controller-bench": found(cp, cb) if isinstance(cb, dict) and cb.get("benchmarks")
         else None,
         "mcu": collect_mcu(roots),

@@ -187,7 +187,7 @@ def section_mcu(got, root):
     return out
 
 
-def bench_rows(b):
+def bench_rows(b, with_controller_bench):
     rows = []
     fw = b.get("firmware") or {}
     for key, what in (("wake_latency", "task wake-up latency"), ("compute", "task compute"),
@@ -200,7 +200,7 @@ def bench_rows(b):
         rows.append(("cyclictest (same boot)", f"p50 {ct['p50_us']:.1f} / p99 {ct['p99_us']:.1f} µs"))
     for k, v in sorted((b.get("ratios") or {}).items()):
         rows.append((k, num(v, ".3g")))
-    for k, v in sorted((b.get("controller_bench") or {}).items()):
+    for k, v in sorted((b.get("controller_bench") or {}).items() if with_controller_bench else []):
         rows.append((f"controller step {k} (host, Google Benchmark)", f"{v:.1f} ns"))
     for c in b.get("checks", []):
         rows.append((f"gate: {c['name']}", ("ok: " if c["ok"] else "FAILED: ") + c["detail"]))
@@ -214,7 +214,16 @@ def section_bench(got, root):
     out = ["## Loop timing (tools/bench-loop)", "",
            f"From `{shown(b['path'], root)}` (file date {utc(b['mtime'])}; docs/timing.md says "
            "what each figure is).", ""]
-    return out + table(("figure", "value"), bench_rows(b["data"])) + [""]
+    if b.get("exit_codes"):
+        ok = all(part.endswith("=0") for part in b["exit_codes"].split())
+        out += [f"The real-time run's exit codes: `{b['exit_codes']}`" +
+                ("." if ok else " — the run failed (README, exit codes: 5 is a firmware "
+                 "in its safe state for more than `--max-safe-share` of its periods, or an "
+                 "incomplete record); its figures are those of a failed run."), ""]
+    # One figure per quantity: the controller steps come from the controller-bench input
+    # when there is one.
+    rows = bench_rows(b["data"], not got.get("controller-bench"))
+    return out + table(("figure", "value"), rows) + [""]
 
 
 STANDARD_KEYS = {"name", "family_index", "per_family_instance_index", "run_name", "run_type",
