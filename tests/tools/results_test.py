@@ -1,10 +1,10 @@
 #!/usr/bin/python3
 """tools/results builds its page from fixture JSON and says what is missing:
 
-  - a tree with hil-sim, demo (one real-time run), controller_bench and build/mcu inputs: exit 0, the page
-    holds their figures (RMS, latency, flash, instructions beside the budget tests/qemu
-    asserts), machine / load / commit lines, and names bench-loop and mcu-m3 as missing, on
-    the page and on stderr; the JSON page holds the same figures;
+  - a tree with hil-sim, demo (one real-time run), controller_bench and build/mcu inputs:
+    exit 0, the page holds their figures (RMS, latency, flash, instructions beside the
+    budget tests/qemu asserts), machine / load / commit lines, and names bench-loop and
+    mcu-m3 as missing, on the page and on stderr; the JSON page holds the same figures;
   - --strict on that tree: exit 1, page still written;
   - an empty tree: exit 1, a message naming every input and its command, nothing written;
   - tools/internal/size-report-json turns size-report's record lines into the JSON it reads.

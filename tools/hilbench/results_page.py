@@ -111,8 +111,9 @@ def section_demo(got, root):
 def realtime_rows(f):
     def us(v):
         return "n/a" if v is None else f"{v:.0f} µs"
-    rows = [("scenario, rate, duration", f"{f.get('scenario')}, {num(f.get('control_rate_hz'), 'g', 'Hz')}, "
-                                         f"{num(f.get('duration_s'), 'g', 's')}"),
+    run = (f"{f.get('scenario')}, {num(f.get('control_rate_hz'), 'g', 'Hz')}, "
+           f"{num(f.get('duration_s'), 'g', 's')}")
+    rows = [("scenario, rate, duration", run),
             ("trigger / latency compensation", f"{f['trigger']} / {f['compensation']}"),
             ("State → Command latency p50 / p99 / p99.9 / max",
              " / ".join(us(f[f"latency_{q}_us"]) for q in ("p50", "p99", "p999", "max"))),
@@ -197,7 +198,8 @@ def bench_rows(b, with_controller_bench):
             rows.append((what, f"p50 {h['p50_us']:.1f} / p99 {h['p99_us']:.1f} µs"))
     ct = b.get("cyclictest")
     if ct:
-        rows.append(("cyclictest (same boot)", f"p50 {ct['p50_us']:.1f} / p99 {ct['p99_us']:.1f} µs"))
+        rows.append(("cyclictest (same boot)",
+                     f"p50 {ct['p50_us']:.1f} / p99 {ct['p99_us']:.1f} µs"))
     for k, v in sorted((b.get("ratios") or {}).items()):
         rows.append((k, num(v, ".3g")))
     for k, v in sorted((b.get("controller_bench") or {}).items() if with_controller_bench else []):
