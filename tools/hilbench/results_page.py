@@ -264,6 +264,7 @@ def header(meta, got, missing, inputs, root):
            f"- generated: {meta['date']}, at commit {meta['commit']} (each input's tree and the "
            "commit it is at now: the inputs table; a build tree does not record the commit it "
            "was built from)",
+           f"- this page: `{meta.get('command', 'tools/results')}`",
            f"- machine: {meta['uname']}, {meta['cpu']}, {meta['cores']} cores",
            f"- load average (1, 5, 15 min) when generated: {load}; the inputs do not record the "
            "load they ran under, so real-time figures are as loaded as their run was", "",
