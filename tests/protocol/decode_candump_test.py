@@ -48,15 +48,20 @@ def same_double(a, b):
     return a == b or (math.isnan(a) and math.isnan(b))
 
 
-def check_fault_frame(codec, dbc, fault_frame, make_sample, failures):
+def check_fault_frame(codec, dbc, fault_frame, make_sample, workdir, failures):
     """What tools/fault-frame emits decodes in C++ (and the same in Python)."""
-    cases = [(["0.5"], 1, 0.5, 0, 0), (["1e-4"], 1, 1e-4, 0, 0), (["1"], 1, 1.0, 0, 0),
+    # Without --counter each call takes the next counter after the last one printed (0 when
+    # the counter file is new, 15 wraps to 0); --counter C is used and recorded.
+    cases = [(["0.5"], 1, 0.5, 0, 0), (["1e-4"], 1, 1e-4, 0, 1), (["1"], 1, 1.0, 0, 2),
              (["0.33333", "--counter", "3"], 1, 0.3333, 0, 3),
              (["0.75", "--node", "15", "--counter", "15"], 1, 0.75, 15, 15),
              (["--clear"], 0, 1.0, 0, 0), (["--clear", "--node", "5", "--counter", "9"], 0, 1.0, 5, 9),
-             (["--loss", "0.1"], 2, 1.0, 0, 0), (["--loss", "0", "--counter", "4"], 2, 1.0, 0, 4),
+             (["--loss", "0.1"], 2, 1.0, 0, 10), (["--loss", "0", "--counter", "4"], 2, 1.0, 0, 4),
              (["--loss", "1", "--node", "3", "--counter", "7"], 2, 1.0, 3, 7)]
-    frames = [subprocess.run([fault_frame, *args], check=True, capture_output=True,
+    env = dict(os.environ, HIL_FAULT_COUNTER_FILE=os.path.join(workdir, "fault_frame.counter"))
+    if os.path.exists(env["HIL_FAULT_COUNTER_FILE"]):
+        os.remove(env["HIL_FAULT_COUNTER_FILE"])
+    frames = [subprocess.run([fault_frame, *args], check=True, capture_output=True, env=env,
                              text=True).stdout.strip() for args, *_ in cases]
     lines = subprocess.run([make_sample, "--decode", *frames], check=True, capture_output=True,
                            text=True).stdout.splitlines()
@@ -134,7 +139,7 @@ def main():
         failures.append(f"split Command.csv has {len(commands)} rows")
 
     encoded = check_encoder(codec, dbc, cases_path, failures)
-    faults = check_fault_frame(codec, dbc, fault_frame, make_sample, failures)
+    faults = check_fault_frame(codec, dbc, fault_frame, make_sample, workdir, failures)
 
     for failure in failures[:50]:
         print("FAIL:", failure)
