@@ -104,3 +104,12 @@ add_test(NAME hil_lockstep_on_vcan1_bit_identical_nothing_on_vcan0
                  ${_paper}/example2_spsd.toml 2)
 set_tests_properties(hil_lockstep_on_vcan1_bit_identical_nothing_on_vcan0
                      PROPERTIES LABELS vcan TIMEOUT 600)
+# Live faults through tools/run-hil's own hook, inside the run's boot: --fault-at 3:0.5 and
+# --fault-at 6:--clear over 10 s of lockstep, both seen in log.csv's Δ, in the bus record
+# and in the plant's applied count; bad requests exit 2 before anything runs.
+add_test(NAME hil_live_fault_at_delta_then_clear_in_log
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/live_fault_test.py
+                 --bin ${PROJECT_BINARY_DIR}/bin --root ${PROJECT_SOURCE_DIR}
+                 ${_paper}/example2_spsd.toml 10)
+set_tests_properties(hil_live_fault_at_delta_then_clear_in_log
+                     PROPERTIES LABELS vcan TIMEOUT 600)
