@@ -113,3 +113,8 @@ add_test(NAME hil_live_fault_at_delta_then_clear_in_log
                  ${_paper}/example2_spsd.toml 10)
 set_tests_properties(hil_live_fault_at_delta_then_clear_in_log
                      PROPERTIES LABELS vcan TIMEOUT 600)
+# The fault hook's logic without a bus: request checks, timed sends, counters, the inbox.
+add_test(NAME hil_live_fault_hook_requests_counters_inbox
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/live_fault_unit_test.py
+                 --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(hil_live_fault_hook_requests_counters_inbox PROPERTIES LABELS unit)

@@ -158,10 +158,14 @@ class Hook:
             self.stopped = self.stopped or int(values["Mode"]) == PLANT_MODE_STOPPED
 
     def send(self, source, request, args):
-        """Sends the frame of fault-frame `args` (a Namespace) or of a ID#DATA text."""
+        """Sends the frame of fault-frame `args` (a Namespace) or of a ID#DATA text. A text
+        frame whose counter repeats the last FaultInject on the bus (one printed by another
+        user's counter file: root's inside User-Mode Linux) is sent with a fresh counter."""
         if isinstance(args, str):
             can_id, data = codec.parse_cansend_text(args)
-        else:
+            if data[1] & 0x0F == self.last_counter.get(can_id & codec.NODE_MASK):
+                args = self.request_of(can_id, data)
+        if not isinstance(args, str):
             node = self.node if args.node is None else args.node
             counter = fault_frame.take_counter(args.counter)
             if args.counter is None and counter == self.last_counter.get(node):
@@ -173,6 +177,19 @@ class Hook:
         self.sent.append({"source": source, "request": request,
                           "frame": codec.cansend_text(can_id, data), "plant_step": self.step,
                           "t_s": round(self.step * self.period_s, 9)})
+
+    def request_of(self, can_id, data):
+        """The fault-frame arguments (a Namespace, no counter) of a valid FaultInject frame;
+        the frame text itself when it does not decode (the plant then counts it)."""
+        name, status, v = codec.decode(self.dbc, can_id, data)
+        if name != "FaultInject" or status != "ok":
+            return codec.cansend_text(can_id, data)
+        mode = int(v["Mode"])
+        return argparse.Namespace(
+            delta=v["Delta"] if mode == fault_frame.MODE_OVERRIDE_DELTA else None,
+            loss=v["LossShare"] if mode == fault_frame.MODE_OVERRIDE_LINK_LOSS else None,
+            clear=mode == fault_frame.MODE_FOLLOW_SCHEDULE, node=can_id & codec.NODE_MASK,
+            counter=None)
 
     def fire_due(self):
         while self.pending and self.step * self.period_s >= self.pending[0][0]:
