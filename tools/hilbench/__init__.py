@@ -4,7 +4,9 @@ Modules:
   codec           the CAN protocol: message table from hil_bench.dbc, scaling, CRC-8,
                   E2E counter and checker, candump/cansend text, frame bits (bus load)
   decode_candump  tools/decode-candump: a candump -L log decoded and checked per frame
-  fault_frame     tools/fault-frame: a FaultInject frame for cansend
+  fault_frame     tools/fault-frame: a FaultInject frame for cansend (counter advancing)
+  fault_hook      tools/internal/fault-hook: run-hil's --fault-at / --fault-inbox, live
+                  FaultInject frames sent inside the run's boot
   plotting        tools/plot: figures of run, sweep and timing directories
   hil_report      tools/internal/hil-report: finishes a HIL run directory
   timing_check    tools/internal/timing-check: timing figures and CI gates of a run
