@@ -11,6 +11,8 @@ Modules:
   hil_report      tools/internal/hil-report: finishes a HIL run directory
   timing_check    tools/internal/timing-check: timing figures and CI gates of a run
   compare_sil     tools/internal/compare-sil: an on-target SIL run against a host run
+  results         tools/results: docs/results.md from the JSON runs leave behind (inputs);
+  results_page    its page and JSON text; results_sizes: tools/size-report --json
 
 The commands are thin entries (tools/NAME, tools/internal/NAME) that put tools/ on
 sys.path and call the module's main(); all run with Debian's /usr/bin/python3.
