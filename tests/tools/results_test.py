@@ -3,8 +3,9 @@
 
   - a tree with hil-sim, demo (one real-time run), controller_bench and build/mcu inputs:
     exit 0, the page holds their figures (RMS, latency, flash, instructions beside the
-    budget tests/qemu asserts), machine / load / commit lines, and names bench-loop and
-    mcu-m3 as missing, on the page and on stderr; the JSON page holds the same figures;
+    budget tests/qemu asserts), machine / load / commit lines, and names bench-loop,
+    mcu-m3 and hil-tests as missing, on the page and on stderr; the JSON page holds the
+    same figures;
   - --strict on that tree: exit 1, page still written;
   - an empty tree: exit 1, a message naming every input and its command, nothing written;
   - tools/internal/size-report-json turns size-report's record lines into the JSON it reads.
@@ -84,7 +85,7 @@ def check_page(text, err):
                        ("log_over_engine 1.387", "a benchmark counter"),
                        ("load average 0.50, 0.40, 0.30 at the run", "the benchmark's load")):
         check(want in text, f"page shows {what} ({want!r})")
-    for name in ("bench-loop", "mcu-m3"):
+    for name in ("bench-loop", "mcu-m3", "hil-tests"):
         check(f"| {name} |" in text and "**missing**" in text, f"page marks {name} missing")
         check(f"missing input {name}" in err, f"stderr names {name} as missing")
     check("missing input demo" not in err, "stderr does not call a found input missing")
@@ -103,7 +104,8 @@ def main():
         check_page(text, r.stderr)
         if r.returncode == 0:
             doc = json.load(open(f"{d}/page/results.json"))
-            check(set(doc["missing"]) == {"bench-loop", "mcu-m3"}, "JSON lists the missing")
+            check(set(doc["missing"]) == {"bench-loop", "mcu-m3", "hil-tests"},
+                  "JSON lists the missing")
             check(doc["inputs"]["hil-sim"][0]["data"]["rms_error_after_5s_rad"] == 5.711e-3,
                   "JSON holds the hil-sim figure")
         r = results(root, "--from", f"{d}/in", "--out", f"{d}/strict/results.md", "--strict")

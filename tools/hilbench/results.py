@@ -11,14 +11,15 @@ Each --from DIR (default: the repository's out/ and build/) is searched for thes
   DIR/*/ and DIR/*/*/ holding firmware.json with a timing block: real-time runs
                                          (tools/run-hil SCENARIO --realtime --out DIR/NAME;
                                          tools/test: DIR/host/tests/hil/realtime_out/*)
+  DIR/host/hil_test_report.txt           the HIL tests' own figures (tools/test's vcan step)
   DIR/bench-loop/timing_check.json       tools/bench-loop
   DIR/bench/controller_bench.json        controller_bench's Google Benchmark JSON (--run-bench)
   DIR/mcu/size-report.json, DIR/mcu-m3/size-report.json
                                          tools/size-report build/mcu (tools/test runs it)
 The first DIR holding an input wins. The page states the machine (uname, CPU, cores), the
-load average when it was generated (the inputs do not record theirs), each input's file
-date, the date and the git commit; every missing input is listed with the command that
-writes it, on the page and on stderr.
+load average when it was generated (of the inputs only controller_bench records its own),
+each input's file date and its tree's commit, the date and the git commit; every missing
+input is listed with the command that writes it, on the page and on stderr.
 
 --run-sim   first runs hil-sim on the paper's scenarios into the first DIR's results-sim/
             (seconds; build/host/bin/hil-sim must exist)
@@ -52,6 +53,7 @@ SIM_RUNS = [
 ]
 DEMO_RUNS = [("spsd-lockstep", "SP-SD, lockstep"), ("z00-lockstep", "Z00, lockstep"),
              ("spsd-realtime", "SP-SD, real time (compensated)")]
+HIL_REPORT = os.path.join("host", "hil_test_report.txt")
 REALTIME_TESTS = os.path.join("host", "tests", "hil", "realtime_out")
 MCU_TREES = [("mcu", "STM32F405 (Cortex-M4F), build/mcu"),
              ("mcu-m3", "STM32F205 (Cortex-M3, no FPU), build/mcu-m3")]
@@ -61,6 +63,7 @@ INPUTS = {
     "demo": "tools/demo (writes out/demo)",
     "realtime": "tools/run-hil SCENARIO --realtime --out out/NAME (tools/demo runs one; "
                 "tools/test leaves build/host/tests/hil/realtime_out)",
+    "hil-tests": "tools/test (its vcan0 step writes build/host/hil_test_report.txt)",
     "bench-loop": "tools/bench-loop (writes out/bench-loop/timing_check.json)",
     "controller-bench": "tools/results --run-bench (build/host/tests/bench/controller_bench "
                         "--benchmark_out=out/bench/controller_bench.json "
@@ -78,6 +81,11 @@ def read_json(path):
             return json.load(f)
     except (OSError, ValueError):
         return None
+
+
+def read_text(path):
+    with open(path, errors="replace") as f:
+        return f.read()
 
 
 def found(path, data, **extra):
@@ -178,16 +186,20 @@ def collect(roots):
     """Every input found under roots, and the names of those missing."""
     p, bench = first(roots, os.path.join("bench-loop", "timing_check.json"))
     cp, cb = first(roots, os.path.join("bench", "controller_bench.json"))
+    hp = next((os.path.join(r, HIL_REPORT) for r in roots
+               if os.path.isfile(os.path.join(r, HIL_REPORT))), None)
     got = {
         "hil-sim": collect_sim(roots),
         "demo": collect_demo(roots),
         "realtime": collect_realtime(roots),
+        "hil-tests": found(hp, read_text(hp)) if hp else None,
         "bench-loop": found(p, bench, exit_codes=exit_codes(p)) if bench is not None else None,
         "controller-bench": found(cp, cb) if isinstance(cb, dict) and cb.get("benchmarks")
         else None,
         "mcu": collect_mcu(roots),
     }
-    missing = [k for k in ("hil-sim", "demo", "realtime", "bench-loop", "controller-bench")
+    missing = [k for k in ("hil-sim", "demo", "realtime", "hil-tests", "bench-loop",
+                           "controller-bench")
                if not got[k]]
     have_trees = {t["name"] for t in got["mcu"]}
     missing += [name for name, _ in MCU_TREES if name not in have_trees]

@@ -140,6 +140,16 @@ def section_realtime(got, root):
     return out
 
 
+def section_hil_tests(got, root):
+    h = got.get("hil-tests")
+    if not h:
+        return []
+    return ["## The HIL tests' figures (tools/test, vcan0 step)", "",
+            f"`{shown(h['path'], root)}` (file date {utc(h['mtime'])}), as tests/hil printed "
+            "them: lockstep throughput and bit-identity, the real-time acceptance and its gates.",
+            "", "```", h["data"].rstrip(), "```", ""]
+
+
 def budgets(root):
     """{(scalar, figure): budget} from tests/qemu/CMakeLists.txt."""
     try:
@@ -267,7 +277,8 @@ def header(meta, got, missing, inputs, root):
            f"- this page: `{meta.get('command', 'tools/results')}`",
            f"- machine: {meta['uname']}, {meta['cpu']}, {meta['cores']} cores",
            f"- load average (1, 5, 15 min) when generated: {load}; the inputs do not record the "
-           "load they ran under, so real-time figures are as loaded as their run was", "",
+           "load they ran under (controller_bench's does), so real-time figures are as loaded "
+           "as their run was", "",
            "## Inputs", ""]
     rows = []
     for key, cmd in inputs.items():
@@ -304,8 +315,8 @@ def where(key, got):
 
 def render(meta, got, missing, inputs, root):
     out = header(meta, got, missing, inputs, root)
-    for section in (section_sim, section_demo, section_realtime, section_mcu, section_bench,
-                    section_controller_bench):
+    for section in (section_sim, section_demo, section_realtime, section_hil_tests,
+                    section_mcu, section_bench, section_controller_bench):
         out += section(got, root)
     return "\n".join(out).rstrip() + "\n"
 
