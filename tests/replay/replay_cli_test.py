@@ -8,7 +8,8 @@ task and the lockstep plant over the in-memory bus, logged as candump -L):
   - a record whose firmware ran other gains: exit 1, the first differing period named
     (checked against the two records' Commands, compared here independently), both
     payloads printed;
-  - bad input, exit 2 with the reason: a malformed line (FILE:LINE), an unreadable log,
+  - bad input, exit 2 with the reason: a malformed line (FILE:LINE), a record missing a
+    Command (FILE:LINE of the counter jump), an unreadable log,
     no State frame of the node (--node), a log file without --scenario, a scenario error
     (file, key), an unknown flag.
 
@@ -95,6 +96,14 @@ def main():
     rc, out, err = replay(a, bad, "--scenario", scenario)
     check(rc == 2 and f"{bad}:42:" in err and "not hexadecimal" in err,
           f"malformed line: exit 2 naming {os.path.basename(bad)}:42 ({err.strip()})")
+    gap = os.path.join(work, "gap.log")
+    command_lines = [i for i, x in enumerate(lines) if x.split()[2].startswith("020#")]
+    drop = command_lines[700]
+    with open(gap, "w") as f:
+        f.writelines(lines[:drop] + lines[drop + 1:])
+    rc, out, err = replay(a, gap, "--scenario", scenario)
+    check(rc == 2 and f"{gap}:{command_lines[701]}: the record misses Commands" in err,
+          f"a Command missing from the record: exit 2 naming the line ({err.strip()})")
     rc, _, err = replay(a, os.path.join(work, "missing.log"), "--scenario", scenario)
     check(rc == 2 and "missing.log" in err, f"unreadable log: exit 2 ({err.strip()})")
     rc, _, err = replay(a, log, "--scenario", scenario, "--node", "5")

@@ -202,6 +202,30 @@ TEST(Replay, ForgedStateUnderAUsedCounterEndsTheRunAsInTheFirmware) {
   EXPECT_GT(r.after_stop, 0u);  // nothing after the fault is used
 }
 
+TEST(Replay, RecordMissingCommandsIsNamed) {
+  const config::Scenario s = Load(kExample2);
+  std::string text = RecordLockstep(s, {});
+  // Line 1 the start, then State k on line 2 + 2k and Command k on 3 + 2k:
+  // Commands 500 and 501 (lines 1003, 1005) not recorded.
+  std::vector<std::string> lines;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = text.find('\n', at);
+    lines.push_back(text.substr(at, end - at + 1));
+    at = end + 1;
+  }
+  ASSERT_EQ(lines[1002].substr(lines[1002].find(' ') + 1, 9), "vcan0 020");
+  lines.erase(lines.begin() + 1004);
+  lines.erase(lines.begin() + 1002);
+  text.clear();
+  for (const std::string& l : lines) text += l;
+  const ReplayReport r = ReplayAs(ScalarKind::kDouble, Parse(text), SetupFor(s.controller));
+  EXPECT_EQ(r.commands_recorded, 1998u);
+  EXPECT_EQ(r.command_gaps, 1u);
+  EXPECT_EQ(r.gap_line, 1005u);                     // Command 502, now two lines earlier
+  EXPECT_EQ(r.gap_from, protocol::CounterOf(500));  // Command 499's counter: 500 mod 16
+  EXPECT_EQ(r.gap_to, protocol::CounterOf(503));
+}
+
 TEST(Replay, CutRecordEndsWithAnUnrecordedCommand) {
   const config::Scenario s = Load(kExample2);
   std::string text = RecordLockstep(s, {});

@@ -15,7 +15,7 @@
 #include <cinttypes>
 #include <cstdio>
 #include <fstream>
-#include <map>
+#include <optional>
 #include <string>
 
 #include "common/config/law_config.hpp"
@@ -170,6 +170,12 @@ std::string Unusable(const Input& in, const ReplayReport& r, int64_t period_ns) 
     return "no valid State frame of node " + std::to_string(node) + " in " +
            std::to_string(in.log.frames.size()) + " frames (the wrong node? --node)";
   }
+  if (r.command_gaps > 0) {
+    return std::to_string(r.gap_line) + ": the record misses Commands the firmware sent: the " +
+           "Command counter jumps from " + std::to_string(r.gap_from) + " to " +
+           std::to_string(r.gap_to) + " (" + std::to_string(r.command_gaps) +
+           " jump(s) in all; candump dropped frames? tools/internal/hil-report checks a record)";
+  }
   if (r.started) return "";
   if (!r.start_seen) {
     return "no RunControl start of node " + std::to_string(node) + " (candump started late?)";
@@ -286,7 +292,8 @@ ExitCode Run(const Args& a, const Input& in) {
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   if (const std::string bad = Unusable(in, r, setup.task.expected_period_ns); !bad.empty()) {
-    hil::host::PrintError("hil-replay", in.log.file + ": " + bad);
+    const char* sep = bad[0] >= '0' && bad[0] <= '9' ? ":" : ": ";  // FILE:LINE: reason
+    hil::host::PrintError("hil-replay", in.log.file + sep + bad);
     return ExitCode::kBadInput;
   }
   PrintReport(in, r, wall_s);
@@ -300,7 +307,8 @@ constexpr const char* kExitCodes =
     "(a Command that differs, one the record has and the task did not send or the other way\n"
     "round, or conflicting States that ended the firmware's run); 2 bad input: bad arguments,\n"
     "an unreadable log or a line that is not a candump -L frame (FILE:LINE: reason), scenario\n"
-    "errors (file, key, reason), no State frame of the node, no lockstep start the firmware\n"
+    "errors (file, key, reason), no State frame of the node, a record that misses Commands\n"
+    "(FILE:LINE: the counter jump), no lockstep start the firmware\n"
     "takes (a real-time record, another rate), a --sil image that fails or was built for\n"
     "another scenario or scalar. With --sil the last line is the image's summary, and exit 0\n"
     "needs both replays identical.";

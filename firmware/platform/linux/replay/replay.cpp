@@ -175,6 +175,7 @@ class Replayer {
           break;
         case Role::kCommand:
           ++r_.commands_recorded;
+          NoteCounter(lf);
           Answer(&lf);
           break;
       }
@@ -188,6 +189,21 @@ class Replayer {
   void AddInvalid(const InvalidFrame& bad) {
     if (r_.invalid.size() < kMaxListed) r_.invalid.push_back(bad);
     ++r_.invalid_count;
+  }
+
+  // In lockstep each new Command counts on by one and a re-send repeats it.
+  void NoteCounter(const LoggedFrame& lf) {
+    const uint8_t counter = protocol::E2eCounterOf(lf.frame);
+    if (have_counter_ && counter != last_counter_ &&
+        counter != protocol::NextCounter(last_counter_)) {
+      if (r_.command_gaps++ == 0) {
+        r_.gap_line = lf.line;
+        r_.gap_from = last_counter_;
+        r_.gap_to = counter;
+      }
+    }
+    have_counter_ = true;
+    last_counter_ = counter;
   }
 
   void Feed(const LoggedFrame& lf) {
@@ -251,6 +267,8 @@ class Replayer {
   ReplayReport r_{};
   const LoggedFrame* first_start_ = nullptr;  // the record's first RunControl start
   bool pending_ = false;                      // frames fed since the last answer
+  bool have_counter_ = false;                 // a recorded Command was seen
+  uint8_t last_counter_ = 0;                  // its E2E counter
 };
 
 }  // namespace

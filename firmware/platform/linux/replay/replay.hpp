@@ -70,6 +70,12 @@ struct ReplayReport {
   uint64_t invalid_count = 0;
   std::vector<InvalidFrame> invalid;  // the first kMaxListed of them
   std::optional<CommandDifference> first_difference;
+  // The record misses Commands the firmware sent: a recorded Command whose
+  // counter is neither the last one's (a re-send) nor the next (candump
+  // dropped frames). The first such line and the two counters.
+  uint64_t command_gaps = 0;
+  std::size_t gap_line = 0;
+  uint8_t gap_from = 0, gap_to = 0;
   app::TaskCounters task{};  // the replayed task's counters at the end
 };
 
