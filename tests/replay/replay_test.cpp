@@ -202,23 +202,62 @@ TEST(Replay, ForgedStateUnderAUsedCounterEndsTheRunAsInTheFirmware) {
   EXPECT_GT(r.after_stop, 0u);  // nothing after the fault is used
 }
 
-TEST(Replay, RecordMissingCommandsIsNamed) {
-  const config::Scenario s = Load(kExample2);
-  std::string text = RecordLockstep(s, {});
-  // Line 1 the start, then State k on line 2 + 2k and Command k on 3 + 2k:
-  // Commands 500 and 501 (lines 1003, 1005) not recorded.
+// The record's lines, each with its newline.
+std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines;
   for (std::size_t at = 0; at < text.size();) {
     const std::size_t end = text.find('\n', at);
     lines.push_back(text.substr(at, end - at + 1));
     at = end + 1;
   }
+  return lines;
+}
+
+std::string Join(const std::vector<std::string>& lines) {
+  std::string text;
+  for (const std::string& l : lines) text += l;
+  return text;
+}
+
+TEST(Replay, ResentStatesAnsweredAsTheRecordShows) {
+  // Line 1 the start, State k on line 2 + 2k, Command k on 3 + 2k. The plant
+  // re-sends State 100 (line 202): before the firmware's Command 100, which
+  // the firmware answered again (a); the same, drained in one wake-up with
+  // one Command (b); after Command 100, answered with the held Command (c).
+  const config::Scenario s = Load(kExample2);
+  const std::vector<std::string> lines = Lines(RecordLockstep(s, {}));
+  const std::string& state = lines[201];
+  const std::string& command = lines[202];
+  ASSERT_NE(state.find(" 010#"), std::string::npos);
+  ASSERT_NE(command.find(" 020#"), std::string::npos);
+  struct Case {
+    const char* name;
+    std::vector<std::string> inserted;  // after State 100
+    uint64_t commands, repeats;
+  };
+  const Case cases[] = {
+      {"a", {state, command}, 2001, 1}, {"b", {state}, 2000, 0}, {"c", {command, state}, 2001, 1}};
+  for (const Case& c : cases) {
+    std::vector<std::string> edited = lines;
+    edited.insert(edited.begin() + 202, c.inserted.begin(), c.inserted.end());
+    const ReplayReport r =
+        ReplayAs(ScalarKind::kDouble, Parse(Join(edited)), SetupFor(s.controller));
+    EXPECT_EQ(r.commands_recorded, c.commands) << c.name;
+    EXPECT_EQ(r.identical, c.commands) << c.name;
+    EXPECT_EQ(r.differences, 0u) << c.name;
+    EXPECT_EQ(r.task.states_repeated, c.repeats) << c.name;
+  }
+}
+
+TEST(Replay, RecordMissingCommandsIsNamed) {
+  const config::Scenario s = Load(kExample2);
+  // Line 1 the start, then State k on line 2 + 2k and Command k on 3 + 2k:
+  // Commands 500 and 501 (lines 1003, 1005) not recorded.
+  std::vector<std::string> lines = Lines(RecordLockstep(s, {}));
   ASSERT_EQ(lines[1002].substr(lines[1002].find(' ') + 1, 9), "vcan0 020");
   lines.erase(lines.begin() + 1004);
   lines.erase(lines.begin() + 1002);
-  text.clear();
-  for (const std::string& l : lines) text += l;
-  const ReplayReport r = ReplayAs(ScalarKind::kDouble, Parse(text), SetupFor(s.controller));
+  const ReplayReport r = ReplayAs(ScalarKind::kDouble, Parse(Join(lines)), SetupFor(s.controller));
   EXPECT_EQ(r.commands_recorded, 1998u);
   EXPECT_EQ(r.command_gaps, 1u);
   EXPECT_EQ(r.gap_line, 1005u);                     // Command 502, now two lines earlier

@@ -1,8 +1,10 @@
 #include "firmware/platform/linux/replay/replay.hpp"
 
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 
 #include "common/bus/can_bus.hpp"
 
@@ -85,6 +87,38 @@ bool SameFrame(const CanFrame& a, const CanFrame& b) {
 
 }  // namespace
 
+std::vector<bool> WakePoints(const CandumpLog& log, uint8_t node) {
+  constexpr std::size_t kNone = ~std::size_t{0};
+  std::vector<bool> wake(log.frames.size(), false);
+  std::vector<std::size_t> states;  // the State frames of the current inputs
+  std::size_t last_input = kNone;
+  std::size_t commands = 0;  // recorded Commands after them
+  auto close = [&] {
+    if (last_input == kNone) return;
+    // k Commands after n States: the last k States each ended a wake-up
+    // (the first of them with every frame before it).
+    const std::size_t k = std::min(commands, states.size());
+    for (std::size_t i = states.size() - k; i < states.size(); ++i) wake[states[i]] = true;
+    wake[last_input] = true;
+    states.clear();
+    last_input = kNone;
+    commands = 0;
+  };
+  for (std::size_t i = 0; i < log.frames.size(); ++i) {
+    InvalidFrame bad;
+    const Role role = Classify(log.frames[i], node, bad);
+    if (role == Role::kCommand) {
+      ++commands;
+    } else if (role == Role::kInput) {
+      if (commands > 0) close();
+      last_input = i;
+      if (Is(log.frames[i].frame, MessageId::kState)) states.push_back(i);
+    }
+  }
+  close();
+  return wake;
+}
+
 void CompareCommand(ReplayReport& r, const LoggedFrame* recorded, const CanFrame* replayed,
                     uint32_t period) {
   ++r.commands_replayed;
@@ -110,27 +144,21 @@ void CompareCommand(ReplayReport& r, const LoggedFrame* recorded, const CanFrame
 
 Batches LockstepBatches(const CandumpLog& log, uint8_t node) {
   Batches b;
-  bool pending = false;
-  for (const LoggedFrame& lf : log.frames) {
+  const std::vector<bool> wake = WakePoints(log, node);
+  for (std::size_t i = 0; i < log.frames.size(); ++i) {
+    const LoggedFrame& lf = log.frames[i];
     InvalidFrame bad;
     switch (Classify(lf, node, bad)) {
       case Role::kSkip:
       case Role::kInvalid:
         break;
       case Role::kInput:
-        b.text += FrameText(lf.frame) + "\n";
-        pending = true;
+        b.text += FrameText(lf.frame) + (wake[i] ? "\n.\n" : "\n");
         break;
       case Role::kCommand:
-        b.text += ".\n";
         b.recorded.push_back(&lf);
-        pending = false;
         break;
     }
-  }
-  if (pending) {
-    b.text += ".\n";
-    b.recorded.push_back(nullptr);
   }
   return b;
 }
@@ -139,11 +167,19 @@ ReplayReport CompareAnswers(const Batches& batches, const std::vector<Answer>& a
                             int64_t start_ns) {
   ReplayReport r;
   r.start_ns = start_ns;
-  for (std::size_t i = 0; i < batches.recorded.size(); ++i) {
-    const Answer* a = i < answers.size() ? &answers[i] : nullptr;
-    const CanFrame* replayed = a != nullptr && a->command ? &a->frame : nullptr;
-    if (batches.recorded[i] == nullptr && replayed == nullptr) continue;
-    CompareCommand(r, batches.recorded[i], replayed, a != nullptr ? a->step : 0);
+  std::size_t next = 0;  // the next answer with a Command
+  auto replayed = [&]() -> const Answer* {
+    while (next < answers.size() && !answers[next].command) ++next;
+    return next < answers.size() ? &answers[next++] : nullptr;
+  };
+  uint32_t last_step = 0;
+  for (const LoggedFrame* recorded : batches.recorded) {
+    const Answer* a = replayed();
+    if (a != nullptr) last_step = a->step;
+    CompareCommand(r, recorded, a != nullptr ? &a->frame : nullptr, last_step);
+  }
+  for (const Answer* a = replayed(); a != nullptr; a = replayed()) {
+    CompareCommand(r, nullptr, &a->frame, a->step);
   }
   return r;
 }
@@ -157,13 +193,16 @@ class Replayer {
       : log_(log), node_(setup.task.node_id), task_(setup.task, bus_) {}
 
   ReplayReport Run() {
-    for (const LoggedFrame& lf : log_.frames) {
-      if (r_.stopped) {
+    const std::vector<bool> wake = WakePoints(log_, node_);
+    for (std::size_t i = 0; i < log_.frames.size(); ++i) {
+      const LoggedFrame& lf = log_.frames[i];
+      InvalidFrame bad;
+      const Role role = Classify(lf, node_, bad);
+      if (r_.stopped && role != Role::kCommand) {
         if (protocol::NodeIdOf(lf.frame.id) == node_) ++r_.after_stop;
         continue;
       }
-      InvalidFrame bad;
-      switch (Classify(lf, node_, bad)) {
+      switch (role) {
         case Role::kSkip:
           ++r_.skipped;
           break;
@@ -172,15 +211,16 @@ class Replayer {
           break;
         case Role::kInput:
           Feed(lf);
+          if (wake[i]) Wake();
           break;
         case Role::kCommand:
           ++r_.commands_recorded;
           NoteCounter(lf);
-          Answer(&lf);
+          Match(&lf);
           break;
       }
     }
-    if (pending_ && !r_.stopped) Answer(nullptr);
+    while (!replayed_.empty()) Match(nullptr);
     r_.task = task_.counters();
     return r_;
   }
@@ -218,13 +258,11 @@ class Replayer {
       }
     }
     bus_.Push(lf.frame);
-    pending_ = true;
   }
 
-  // One wake of hil-firmware's lockstep loop on the batch received since the
-  // last Command; compares what it sends with `recorded` (null: none).
-  void Answer(const LoggedFrame* recorded) {
-    pending_ = false;
+  // One wake of hil-firmware's lockstep loop on the frames received since
+  // the last one (each State wakes it); what the task sends is queued.
+  void Wake() {
     bus_.sent().clear();
     task_.Poll();
     if (task_.started() && !r_.started) NoteStart();
@@ -235,14 +273,21 @@ class Replayer {
       (void)task_.ServiceLockstep();
     }
     if (task_.stop_requested()) r_.stopped = true;
-    const CanFrame* replayed = nullptr;
     for (const CanFrame& f : bus_.sent()) {
-      if (Is(f, MessageId::kCommand)) {
-        replayed = &f;
-        break;
-      }
+      if (Is(f, MessageId::kCommand)) replayed_.push_back({true, f, task_.step()});
     }
-    if (recorded != nullptr || replayed != nullptr) Compare(recorded, replayed);
+  }
+
+  // The recorded Commands and the replayed ones, each in order (`recorded`
+  // null: the replay sent one more than the record holds).
+  void Match(const LoggedFrame* recorded) {
+    if (replayed_.empty()) {
+      CompareCommand(r_, recorded, nullptr, task_.step());
+      return;
+    }
+    const Answer a = replayed_.front();
+    replayed_.pop_front();
+    CompareCommand(r_, recorded, &a.frame, a.step);
   }
 
   void NoteStart() {
@@ -256,17 +301,13 @@ class Replayer {
     }
   }
 
-  void Compare(const LoggedFrame* recorded, const CanFrame* replayed) {
-    CompareCommand(r_, recorded, replayed, task_.step());
-  }
-
   const CandumpLog& log_;
   uint8_t node_;
   ReplayBus bus_;
   app::ControlTask<S> task_;
   ReplayReport r_{};
   const LoggedFrame* first_start_ = nullptr;  // the record's first RunControl start
-  bool pending_ = false;                      // frames fed since the last answer
+  std::deque<Answer> replayed_;               // Commands sent, not yet matched
   bool have_counter_ = false;                 // a recorded Command was seen
   uint8_t last_counter_ = 0;                  // its E2E counter
 };

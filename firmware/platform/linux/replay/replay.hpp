@@ -4,14 +4,16 @@
 // for bit (id, length, payload bytes).
 //
 // Lockstep semantics: the plant owns time; each new State is answered by one
-// Command (the Command for period k answers State k). The record is cut into
-// batches at the node's recorded Commands: every State and RunControl frame of
-// the node logged since the previous Command is what the firmware had received
-// when it sent this one. Each batch is handed to the task (Poll, then
-// ServiceLockstep, as hil-firmware's lockstep loop does), and the Command it
-// sends is compared with the recorded one. The task steps on recorded States
-// only, so a difference does not feed back: the replay goes on and counts the
-// identical Commands after it too.
+// Command (the Command for period k answers State k), a re-sent State by the
+// held Command. The firmware's wake-ups (Poll, then ServiceLockstep, as
+// hil-firmware's lockstep loop runs them) are read off the record: the State
+// and RunControl frames of the node logged before a run of k recorded
+// Commands were received in k wake-ups, each of the last k States ending one
+// (WakePoints: frames that queued up while the firmware was slow, e.g. the
+// plant's repeated start announcements, are drained together). The Commands
+// the task sends and the recorded ones are compared in order. The task steps
+// on recorded States only, so a difference does not feed back: the replay
+// goes on and counts the identical Commands after it too.
 //
 // Every frame of the node on a State, Command or RunControl id is validated
 // first (length, CRC over the data id, ranges): one that fails is reported
@@ -99,10 +101,13 @@ extern template ReplayReport Replay<fixed::ControlFixed>(const CandumpLog&, cons
 void CompareCommand(ReplayReport& r, const LoggedFrame* recorded,
                     const protocol::CanFrame* replayed, uint32_t period);
 
+/// For each frame of the log: the firmware wakes up (Poll, ServiceLockstep)
+/// after it.
+[[nodiscard]] std::vector<bool> WakePoints(const CandumpLog& log, uint8_t node);
+
 // The record's lockstep batches for an image that replays them (hil-replay
 // --sil, firmware/platform/stm32/images/replay_main.cpp): one line per frame
-// fed ("ID#DATA"), "." where the firmware answered, and the recorded Command
-// of each "." (null: none, the end of the record).
+// fed ("ID#DATA"), "." at each wake-up, and the recorded Commands in order.
 struct Batches {
   std::string text;
   std::vector<const LoggedFrame*> recorded;
@@ -116,7 +121,7 @@ struct Answer {
   protocol::CanFrame frame{};
   uint32_t step = 0;
 };
-/// The image's answers compared with the recorded Commands of each batch.
+/// The image's Commands compared with the recorded ones, in order.
 [[nodiscard]] ReplayReport CompareAnswers(const Batches& batches,
                                           const std::vector<Answer>& answers, int64_t start_ns);
 

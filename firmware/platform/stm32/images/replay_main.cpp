@@ -1,9 +1,9 @@
 // The replay image: the firmware's control task (firmware/app/control_task.hpp,
 // the code hil-mcu-firmware runs on CAN1) on a recorded bus log, for
-// hil-replay --sil. The host writes the record's lockstep batches
+// hil-replay --sil. The host writes the record's lockstep wake-ups
 // (firmware/platform/linux/replay/replay.hpp) as a text file, one line each:
 //   ID#DATA   a frame the firmware received (State or RunControl of its node)
-//   .         the firmware answered: Poll, then ServiceLockstep
+//   .         a wake-up of the firmware: Poll, then ServiceLockstep
 // The image reads it over semihosting (in=PATH on its command line), queues
 // the frames on a replay bus and, at each ".", prints one line: "replay
 // ID#DATA STEP" of the Command the task sent (STEP: the period it stepped
