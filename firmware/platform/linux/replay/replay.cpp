@@ -261,7 +261,7 @@ class Replayer {
   }
 
   // One wake of hil-firmware's lockstep loop on the frames received since
-  // the last one (each State wakes it); what the task sends is queued.
+  // the last one (WakePoints); what the task sends is queued.
   void Wake() {
     bus_.sent().clear();
     task_.Poll();
