@@ -189,10 +189,48 @@ struct PlantTable {
   }
 };
 
+// [plant.fmu]: the FMU's file (relative to the scenario), its variable map and
+// parameters. Whether the variables exist is checked when the FMU is opened.
+void ReadFmu(Table& plant, FmuPlantSpec& fmu) {
+  Table t = plant.Sub("fmu", false);
+  if (!t.present()) return;
+  const std::string path = t.Text("path");
+  if (!path.empty()) {
+    namespace fs = std::filesystem;
+    const fs::path p = fs::path(path).is_absolute()
+                           ? fs::path(path)
+                           : fs::absolute(fs::path(t.file()).parent_path() / path);
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) t.Fail("path", "'" + p.string() + "': no such FMU file");
+    fmu.path = p.lexically_normal().string();
+  }
+  for (auto [key, out] : {std::pair{"torque_input", &fmu.torque_input},
+                          std::pair{"position_output", &fmu.position_output},
+                          std::pair{"velocity_output", &fmu.velocity_output}}) {
+    if (t.Has(key)) *out = t.Text(key);
+    if (out->empty()) t.Fail(key, "an FMU variable name (not empty)");
+  }
+  if (t.Has("plant_parameters")) {
+    const toml::node* n = t.Node("plant_parameters");
+    if (const auto b = n->value_exact<bool>()) {
+      fmu.plant_parameters = *b;
+    } else {
+      t.Fail("plant_parameters", "must be true or false");
+    }
+  }
+  Table params = t.Sub("parameters", false);
+  for (const std::string& name : params.Keys()) {
+    fmu.parameters.emplace_back(name, params.Number(name));
+  }
+  params.RejectUnknown();
+  t.RejectUnknown();
+}
+
 void ReadPlant(Table& root, PlantSide& p) {
   Table t = root.Sub("plant", true);
   PlantTable plant;
   ReadFields(t, plant);
+  ReadFmu(t, p.fmu);
   t.RejectUnknown();
   p.params = plant.params;
   p.initial = plant.initial;
@@ -335,6 +373,21 @@ std::vector<KeyRow> ScenarioKeys() {
   AppendKeys(&rows, "e2e", E2eSettings{});
   rows.push_back({"plant", "", "table", "required", "the plant's truth (the emulator only)"});
   AppendKeys(&rows, "plant", PlantTable{});
+  rows.push_back({"plant.fmu", "", "table", "optional",
+                  "an FMI 2.0 co-simulation FMU integrates the plant in place of eq. (1)"});
+  rows.push_back({"plant.fmu.path", "", "string", "required",
+                  "the .fmu file, relative to the scenario"});
+  rows.push_back({"plant.fmu.torque_input", "", "string", "u_Nm",
+                  "the input variable that receives τ [N·m]"});
+  rows.push_back({"plant.fmu.position_output", "", "string", "x_rad",
+                  "the output variable read as x [rad]"});
+  rows.push_back({"plant.fmu.velocity_output", "", "string", "v_rad_s",
+                  "the output variable read as ẋ [rad/s]"});
+  rows.push_back({"plant.fmu.plant_parameters", "", "boolean", "false",
+                  "set every [plant] key, x0_rad, v0_rad_s and max_substep_s as the FMU "
+                  "parameter of that name (an FMU exported by this bench)"});
+  rows.push_back({"plant.fmu.parameters", "", "table", "optional",
+                  "NAME = number: start values set before initialization"});
   rows.push_back({"fault", "", "table", "optional", "the Δ schedule and the link faults"});
   rows.push_back({"fault.schedule", "", "array of tables",
                   "required unless [fault.bus] or "

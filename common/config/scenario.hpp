@@ -12,6 +12,8 @@
 
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/config/config_error.hpp"
 #include "common/control/pd_controller.hpp"
@@ -94,7 +96,27 @@ struct ControllerSide {
   E2eSettings e2e{};
 };
 
+// [plant.fmu]: an FMI 2.0 co-simulation FMU integrates the plant in place of
+// eq. (1) (hil_plant/fmu). The bench still applies Δ(t), the saturation at T
+// of [plant], the link and sensor faults and the supervision outside it: the
+// torque input receives τ, the two outputs are read back after every
+// integration segment. [plant]'s parameters remain the nominal model the
+// design check reads.
+struct FmuPlantSpec {
+  std::string path;                           // absolute; the key is relative to the scenario
+  std::string torque_input = "u_Nm";          // input variable that receives τ [N·m]
+  std::string position_output = "x_rad";      // output variable: x [rad]
+  std::string velocity_output = "v_rad_s";    // output variable: ẋ [rad/s]
+  std::vector<std::pair<std::string, double>> parameters;  // [plant.fmu.parameters]
+  // plant_parameters = true: every [plant] key (and x0_rad, v0_rad_s,
+  // max_substep_s from the initial state and [run]) is also set as the FMU
+  // parameter of that name, before `parameters` (an FMU the bench exported).
+  bool plant_parameters = false;
+  [[nodiscard]] bool enabled() const { return !path.empty(); }
+};
+
 struct PlantSide {
+  FmuPlantSpec fmu;                        // [plant.fmu]; disabled: eq. (1)
   model::PlantParams params{};
   model::PlantState initial{};
   model::FaultSchedule schedule = model::FaultSchedule::Healthy();

@@ -228,6 +228,13 @@ std::vector<Table> Table::Tables(const std::string& k) {
   return out;
 }
 
+std::vector<std::string> Table::Keys() const {
+  std::vector<std::string> keys;
+  if (!t_) return keys;
+  for (const auto& [key, node] : *t_) keys.emplace_back(key.str());
+  return keys;
+}
+
 void Table::RejectUnknown() const {
   if (!t_) return;
   for (const auto& [key, node] : *t_) {

@@ -120,6 +120,9 @@ class Table {
   /// The tables of the array at `k` ("k[i]"); a non-table entry is an error.
   std::vector<Table> Tables(const std::string& k);
 
+  /// Every key of the table, in the file's order (none are marked consumed).
+  [[nodiscard]] std::vector<std::string> Keys() const;
+
   /// Call when done with a table: any key not consumed is an error.
   void RejectUnknown() const;
   /// Any key of this table not in `known` is an error now (before reading it).

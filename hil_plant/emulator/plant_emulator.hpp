@@ -21,6 +21,22 @@
 
 namespace hil::plant {
 
+// The plant's dynamics over one integration segment with τ held: eq. (1) by
+// RK4 when PlantEmulatorConfig::dynamics is null (the MCU images, and every
+// scenario without [plant.fmu]), or another model behind this interface (an
+// FMI co-simulation FMU: hil_plant/fmu). Δ, saturation at T, the link and
+// sensor faults and the drive's supervision stay in the emulator, outside it.
+class PlantDynamics {
+ public:
+  virtual ~PlantDynamics() = default;
+  // Advances `state` from t_s over duration_s [s] under τ [N·m]; false when
+  // the model failed (the emulator stops integrating; the run ends failed).
+  [[nodiscard]] virtual bool Integrate(model::PlantState& state, double tau_Nm, double t_s,
+                                       double duration_s) = 0;
+  // The model's state at t = 0 (the run starts from it).
+  [[nodiscard]] virtual model::PlantState InitialState() const = 0;
+};
+
 struct PlantEmulatorConfig {
   model::PlantParams params{};
   model::PlantState initial{};
@@ -31,6 +47,7 @@ struct PlantEmulatorConfig {
   model::SupervisionConfig supervision{};    // [plant.supervision]: the drive's timeout
   model::BusFaultConfig bus_faults{};        // [fault.bus]: the seeded link fault stage
   uint8_t max_counter_gap = 2;               // [e2e]: largest accepted counter step
+  PlantDynamics* dynamics = nullptr;         // [plant.fmu]; null: eq. (1) (not owned)
 };
 
 // What happened over one period [t_k, t_{k+1}).
@@ -65,6 +82,9 @@ class PlantEmulator {
   [[nodiscard]] const model::PlantState& state() const { return state_; }
   [[nodiscard]] const PlantEmulatorConfig& config() const { return config_; }
   [[nodiscard]] double command_Nm() const { return u_Nm_; }
+  // The plant's model failed (PlantDynamics::Integrate): the state is frozen
+  // from then on and the run must end as failed.
+  [[nodiscard]] bool dynamics_failed() const { return dynamics_failed_; }
 
   // The command u takes effect at apply_at_s (ZOH until the next one).
   // Returns false (and drops it) if the queue is full.
@@ -164,8 +184,7 @@ class PlantEmulator {
       if (t1 - next < 1e-9) next = t1;
       delta = DeltaAt(t);
       const double tau = model::ActuatorOutput(delta, u, config_.params.torque_limit_Nm);
-      state_ = model::IntegrateSegment(config_.params, state_, tau, next - t,
-                                       config_.max_substep_s);
+      Integrate(tau, t, next - t);
       t = next;
     }
     ++step_;
@@ -184,6 +203,15 @@ class PlantEmulator {
     double u_Nm;
     double at_s;
   };
+
+  void Integrate(double tau_Nm, double t_s, double duration_s) {
+    if (config_.dynamics == nullptr) {
+      state_ = model::IntegrateSegment(config_.params, state_, tau_Nm, duration_s,
+                                       config_.max_substep_s);
+    } else if (!dynamics_failed_ && duration_s > 0.0) {
+      dynamics_failed_ = !config_.dynamics->Integrate(state_, tau_Nm, t_s, duration_s);
+    }
+  }
 
   // Applies every queued command due at or before t (+1 ns).
   void ApplyDue(double t_s) {
@@ -209,6 +237,7 @@ class PlantEmulator {
   bool bus_faults_active_ = false;  // bus_faults_.active()
   bool loss_override_active_ = false;
   bool safe_reaction_ = false;
+  bool dynamics_failed_ = false;
   bool stuck_captured_ = false;
   model::PlantState stuck_value_{};
 };

@@ -6,8 +6,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(EXPAT REQUIRED)
 
-add_library(hil_fmu STATIC fmu_archive.cpp model_description.cpp fmu_instance.cpp fmu_run.cpp)
-target_link_libraries(hil_fmu PUBLIC hil_error PRIVATE PkgConfig::LIBZIP EXPAT::EXPAT
+add_library(hil_fmu STATIC fmu_archive.cpp model_description.cpp fmu_instance.cpp fmu_run.cpp
+            fmu_plant.cpp)
+target_link_libraries(hil_fmu PUBLIC hil_error hil_config hil_plant_emulator PRIVATE PkgConfig::LIBZIP EXPAT::EXPAT
                       ${CMAKE_DL_LIBS} hil_warnings)
 target_include_directories(hil_fmu PUBLIC ${PROJECT_SOURCE_DIR})
 

@@ -16,10 +16,12 @@ struct SimOptions {
   double command_latency_s = 0.0;
   double duration_s = 10.0;
   double log_rate_hz = 1000.0;
+  PlantDynamics* dynamics = nullptr;  // [plant.fmu], opened by the caller (not owned); null: eq. (1)
 };
 
 [[nodiscard]] inline SimOptions OptionsFrom(const config::RunSettings& run) {
-  return SimOptions{run.control_rate_hz, run.command_latency_s, run.duration_s, run.log_rate_hz};
+  return SimOptions{run.control_rate_hz, run.command_latency_s, run.duration_s, run.log_rate_hz,
+                    nullptr};
 }
 
 // Command-line values that replace the scenario's [run] ones (0, or -1 for
@@ -68,11 +70,15 @@ struct RunOverrides {
   return r <= 1.0 ? 1 : static_cast<uint64_t>(std::llround(r));
 }
 
+// The emulator's configuration for a scenario; with `dynamics` (the
+// scenario's [plant.fmu], opened), the run starts from its initial state.
 [[nodiscard]] inline PlantEmulatorConfig PlantConfigFor(const config::Scenario& s,
-                                                        double period_s) {
+                                                        double period_s,
+                                                        PlantDynamics* dynamics = nullptr) {
   PlantEmulatorConfig c;
   c.params = s.plant.params;
-  c.initial = s.plant.initial;
+  c.initial = dynamics ? dynamics->InitialState() : s.plant.initial;
+  c.dynamics = dynamics;
   c.schedule = s.plant.schedule;
   c.period_s = period_s;
   c.max_substep_s = s.controller.run.max_substep_s;

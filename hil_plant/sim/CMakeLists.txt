@@ -6,5 +6,5 @@ target_link_libraries(hil_sim_lib PUBLIC hil_plant_run hil_firmware_app PRIVATE 
 
 # build/host/bin/hil-sim
 add_executable(hil-sim hil_sim_main.cpp)
-target_link_libraries(hil-sim PRIVATE hil_sim_lib hil_warnings)
+target_link_libraries(hil-sim PRIVATE hil_sim_lib hil_fmu hil_warnings)
 set_target_properties(hil-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

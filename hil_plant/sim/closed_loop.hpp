@@ -36,7 +36,8 @@ class LatestStep final : public app::StepObserver {
 // Runs the scenario; fills `metrics` (every period) and `log` (every
 // LogStride-th period; may be null). `progress(k, n)` is called about every
 // 1 % of the run. False if the task failed to answer a State (never happens
-// with a healthy task: it means the loop did not run what it reports).
+// with a healthy task: it means the loop did not run what it reports), or if
+// the plant's model (opt.dynamics, an FMU) failed.
 template <typename S>
 [[nodiscard]] bool RunClosedLoop(const config::Scenario& scenario, const SimOptions& opt,
                                  RunMetrics& metrics, LogSink* log,
@@ -51,7 +52,8 @@ template <typename S>
   app::ControlTask<S> task(task_config, bus.a());
   LatestStep latest;
   task.set_observer(&latest);
-  LockstepPlant plant(PlantConfigFor(scenario, period_s), node, opt.command_latency_s);
+  LockstepPlant plant(PlantConfigFor(scenario, period_s, opt.dynamics), node,
+                      opt.command_latency_s);
 
   const uint64_t n = PeriodCount(opt);
   const uint64_t stride = LogStride(opt);
@@ -77,6 +79,7 @@ template <typename S>
     while (bus.b().Receive(f)) (void)plant.Offer(f);
     if (!plant.ready()) return false;
     const PeriodRecord rec = plant.Advance();
+    if (plant.emulator().dynamics_failed()) return false;  // the FMU plant failed (its error())
     recorder.Record(rec, plant.command_Nm(), latest.theta_hat, std::nan(""));
     if (progress && k == next_progress) {
       progress(k, n);

@@ -24,6 +24,7 @@
 #include "common/host/process_main.hpp"
 #include "common/host/progress.hpp"
 #include "common/host/scalar_kind.hpp"
+#include "hil_plant/fmu/fmu_plant.hpp"
 #include "hil_plant/run/design_report.hpp"
 #include "hil_plant/run/run_output.hpp"
 #include "hil_plant/run/run_plan.hpp"
@@ -145,6 +146,36 @@ hil::config::Scenario WithCompensation(const hil::config::Scenario& s, const Arg
   return c;
 }
 
+// The FMU plant's log: warnings and errors on stderr.
+void FmuLog(fmi2Status status, const std::string& category, const std::string& message) {
+  if (status != fmi2OK) std::fprintf(stderr, "hil-sim: plant FMU [%s] %s\n", category.c_str(), message.c_str());
+}
+
+// The scenario's [plant.fmu], opened for one run (null: eq. (1)); an error is
+// the scenario's (exit 2, printed here).
+std::optional<std::unique_ptr<hil::fmu::FmuPlant>> OpenPlant(const hil::config::Scenario& s,
+                                                             double duration_s) {
+  auto fmu = hil::fmu::OpenScenarioPlant(s, duration_s, FmuLog);
+  if (!fmu) {
+    hil::host::PrintError("hil-sim", fmu.error.Message());
+    return std::nullopt;
+  }
+  return std::move(*fmu.value);
+}
+
+// Why a run that did not complete stopped.
+void ReportCut(const hil::fmu::FmuPlant* fmu, const std::string& out) {
+  if (fmu != nullptr && !fmu->error().reason.empty()) {
+    std::fprintf(stderr, "hil-sim: the plant FMU failed: %s: run cut (%s/log.csv.part holds its "
+                 "rows; no metrics.json)\n", fmu->error().Message().c_str(), out.c_str());
+    return;
+  }
+  std::fprintf(stderr,
+               "hil-sim: the control task did not answer a State: run cut (%s/log.csv.part "
+               "holds its rows; no metrics.json)\n",
+               out.c_str());
+}
+
 ExitCode RunSweep(const hil::config::Scenario& scenario, const Args& a) {
   const hil::config::Scenario& s = scenario;  // --compensate applied per cell
   std::string rows = "rate_hz,latency_s,rms_error_after_5s_rad,peak_abs_tau_Nm,saturated_fraction\n";
@@ -156,10 +187,14 @@ ExitCode RunSweep(const hil::config::Scenario& scenario, const Args& a) {
       opt.control_rate_hz = rate;
       opt.command_latency_s = lat;
       if (opt.log_rate_hz > rate) opt.log_rate_hz = rate;
+      auto fmu = OpenPlant(s, opt.duration_s);
+      if (!fmu) return ExitCode::kBadInput;
+      opt.dynamics = fmu->get();
       hil::plant::RunMetrics metrics;
       if (!hil::plant::RunWithScalar(a.scalar, WithCompensation(s, a, lat), opt, metrics, nullptr,
                                      {})) {
-        std::fprintf(stderr, "hil-sim: the loop failed at %g Hz, %g s\n", rate, lat);
+        std::fprintf(stderr, "hil-sim: the loop failed at %g Hz, %g s%s%s\n", rate, lat,
+                     *fmu ? ": " : "", *fmu ? (*fmu)->error().Message().c_str() : "");
         return ExitCode::kRunFailed;
       }
       const hil::plant::MetricsSummary m = metrics.Summary();
@@ -198,7 +233,10 @@ ExitCode RunSweep(const hil::config::Scenario& scenario, const Args& a) {
 
 constexpr std::size_t kLogQueueRows = std::size_t{1} << 15;  // ~4 MiB of rows
 
-ExitCode RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant::SimOptions& opt) {
+ExitCode RunOne(const hil::config::Scenario& s, const Args& a, hil::plant::SimOptions opt) {
+  auto fmu = OpenPlant(s, opt.duration_s);
+  if (!fmu) return ExitCode::kBadInput;
+  opt.dynamics = fmu->get();
   hil::plant::RunMetrics metrics;
   // log.csv streams as the run goes (as log.csv.part, renamed at the end):
   // constant memory whatever the duration, and a killed run keeps its rows
@@ -219,10 +257,7 @@ ExitCode RunOne(const hil::config::Scenario& s, const Args& a, const hil::plant:
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!completed) {
-    std::fprintf(stderr,
-                 "hil-sim: the control task did not answer a State: run cut (%s/log.csv.part "
-                 "holds its rows; no metrics.json)\n",
-                 a.out.c_str());
+    ReportCut(fmu->get(), a.out);
     return ExitCode::kRunFailed;
   }
   if (w = log.Finish(); !w) {
@@ -269,10 +304,21 @@ ExitCode Run(const Args& a, const hil::config::Scenario& as_loaded) {
     hil::host::Json j = hil::plant::DesignJson(d);
     j["scenario"] = s.controller.name;
     j["scenario_file"] = s.file;
+    if (s.plant.fmu.enabled()) {
+      j["plant_fmu"] = {{"path", s.plant.fmu.path},
+                        {"checked", false},
+                        {"note", "the design check reads [plant]'s nominal parameters, not the FMU"}};
+    }
     std::printf("%s\n", j.dump(2).c_str());
     return ExitCode::kOk;
   }
   if (!a.quiet || a.check) std::fputs(hil::plant::DesignText(d).c_str(), stdout);
+  if ((!a.quiet || a.check) && s.plant.fmu.enabled()) {
+    std::printf("plant: the FMU %s integrates the plant; the checks above read [plant]'s nominal\n"
+                "  parameters, not the FMU's dynamics (its friction, restoring force and inertia\n"
+                "  are not checked against Assumptions 1-4)\n",
+                s.plant.fmu.path.c_str());
+  }
   if (a.check) return ExitCode::kOk;
   if (a.sweep) return RunSweep(s, a);
   return RunOne(s, a, opt);
