@@ -4,7 +4,7 @@
 #   plant_process.*  the process: load, bus, wait, loop, run directory, exit code
 #   hil_plant_main   its command line only
 add_library(hil_plant_node STATIC plant_node.cpp plant_process.cpp)
-target_link_libraries(hil_plant_node PUBLIC hil_plant_run hil_host PRIVATE hil_warnings)
+target_link_libraries(hil_plant_node PUBLIC hil_plant_run hil_host PRIVATE hil_fmu hil_warnings)
 
 # build/host/bin/hil-plant
 add_executable(hil-plant hil_plant_main.cpp)

@@ -16,6 +16,7 @@ const char* ToString(PlantRunStatus s) {
     case PlantRunStatus::kStartTimeout: return "firmware never answered (start timeout)";
     case PlantRunStatus::kPeerTimeout: return "firmware went silent (peer timeout)";
     case PlantRunStatus::kInterrupted: return "interrupted";
+    case PlantRunStatus::kPlantModelFailed: return "the plant's FMU failed";
     case PlantRunStatus::kVersionMismatch:
       return "the firmware speaks another protocol version (see FirmwareStatus)";
     case PlantRunStatus::kE2eDivergence:
@@ -33,8 +34,8 @@ PlantNode::PlantNode(const config::Scenario& scenario, const PlantNodeOptions& o
       node_(static_cast<uint8_t>(options.node_id)),
       n_(PeriodCount(options.sim)),
       period_ns_(std::llround(1e9 / options.sim.control_rate_hz)),
-      plant_(PlantConfigFor(scenario, 1.0 / options.sim.control_rate_hz), node_,
-             options.sim.command_latency_s),
+      plant_(PlantConfigFor(scenario, 1.0 / options.sim.control_rate_hz, options.sim.dynamics),
+             node_, options.sim.command_latency_s),
       progress_("hil-plant", options.quiet, 0.0),
       period_latency_s_(std::nan("")),
       nonce_(options.run_nonce) {
@@ -305,6 +306,10 @@ void PlantNode::ServiceLockstep(bool waited_out) {
     while (plant_.ready()) {
       const bool fresh = plant_.answered();
       const PeriodRecord rec = plant_.Advance();
+      if (plant_.emulator().dynamics_failed()) {
+        Finish(PlantRunStatus::kPlantModelFailed);
+        return;
+      }
       recorder_.Record(rec, plant_.command_Nm(), nullptr, std::nan(""));
       NoteRecord(rec, fresh);
       ++own_.periods;
@@ -383,6 +388,10 @@ void PlantNode::TickRealTime(int64_t now_ns) {
     if (safe && !plant_.emulator().safe_reaction()) ++own_.safe_entries;
     plant_.emulator().SetSafeReaction(safe);
     const PeriodRecord rec = plant_.emulator().AdvancePeriod();
+    if (plant_.emulator().dynamics_failed()) {
+      Finish(PlantRunStatus::kPlantModelFailed);
+      return;
+    }
     if (rec.plant_safe) ++own_.safe_periods;
     NoteRecord(rec, fresh);
     recorder_.Record(rec, rec.u_Nm, nullptr, period_latency_s_);

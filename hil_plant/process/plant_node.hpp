@@ -92,6 +92,7 @@ enum class PlantRunStatus {
   kInterrupted,
   kVersionMismatch,
   kE2eDivergence,  ///< lockstep: a bound Command refused by E2E: the ends disagree
+  kPlantModelFailed,  ///< the plant's model ([plant.fmu]) failed: its error says why
 };
 
 [[nodiscard]] const char* ToString(PlantRunStatus s);

@@ -11,6 +11,7 @@
 #include "common/host/rt_setup.hpp"
 #include "common/host/socketcan_bus.hpp"
 #include "common/host/stop_signal.hpp"
+#include "hil_plant/fmu/fmu_plant.hpp"
 #include "hil_plant/process/plant_node.hpp"
 #include "hil_plant/run/run_output.hpp"
 #include "hil_plant/run/run_plan.hpp"
@@ -176,6 +177,8 @@ ExitCode ExitFor(PlantRunStatus s) {
       return ExitCode::kOk;
     case PlantRunStatus::kInterrupted:
       return ExitCode::kInterrupted;
+    case PlantRunStatus::kPlantModelFailed:
+      return ExitCode::kRunFailed;
     default:
       return ExitCode::kPeerTimeout;
   }
@@ -275,8 +278,21 @@ config::Loaded<config::Scenario> LoadPlantScenario(const PlantProcessOptions& a)
   return loaded;
 }
 
+// The FMU plant's log on stderr: warnings and errors.
+void FmuLog(fmi2Status status, const std::string& category, const std::string& message) {
+  if (status != fmi2OK) {
+    std::fprintf(stderr, "hil-plant: plant FMU [%s] %s\n", category.c_str(), message.c_str());
+  }
+}
+
 ExitCode RunPlantProcess(const PlantProcessOptions& a, const config::Scenario& s) {
-  const PlantNodeOptions o = OptionsFor(s, a);
+  PlantNodeOptions o = OptionsFor(s, a);
+  auto fmu = fmu::OpenScenarioPlant(s, o.sim.duration_s, FmuLog);
+  if (!fmu) {
+    std::fprintf(stderr, "hil-plant: %s\n", fmu.error.Message().c_str());
+    return ExitCode::kBadInput;
+  }
+  o.sim.dynamics = fmu.value->get();
   host::SocketCanBus bus;
   if (const ExitCode e = OpenBus(bus, a); e != ExitCode::kOk) return e;
   if (!a.bus.quiet) {
@@ -302,8 +318,10 @@ ExitCode RunPlantProcess(const PlantProcessOptions& a, const config::Scenario& s
   Drive(node, bus, o, loop_wall_s);
   const PlantNodeStats st = node.stats();
   if (node.status() != PlantRunStatus::kOk) {
-    std::fprintf(stderr, "\nhil-plant: stopped after %llu periods: %s\n",
-                 static_cast<unsigned long long>(st.periods), ToString(node.status()));
+    std::fprintf(stderr, "\nhil-plant: stopped after %llu periods: %s%s%s\n",
+                 static_cast<unsigned long long>(st.periods), ToString(node.status()),
+                 *fmu.value && !(*fmu.value)->error().reason.empty() ? ": " : "",
+                 *fmu.value ? (*fmu.value)->error().Message().c_str() : "");
   }
   const MetricsSummary m = metrics.Summary();
   if (const host::Status written =

@@ -166,13 +166,13 @@ std::optional<std::unique_ptr<hil::fmu::FmuPlant>> OpenPlant(const hil::config::
 // Why a run that did not complete stopped.
 void ReportCut(const hil::fmu::FmuPlant* fmu, const std::string& out) {
   if (fmu != nullptr && !fmu->error().reason.empty()) {
-    std::fprintf(stderr, "hil-sim: the plant FMU failed: %s: run cut (%s/log.csv.part holds its "
-                 "rows; no metrics.json)\n", fmu->error().Message().c_str(), out.c_str());
+    std::fprintf(stderr, "hil-sim: the plant FMU failed: %s: run cut (%s/log.csv holds its rows up "
+                 "to the cut; no metrics.json)\n", fmu->error().Message().c_str(), out.c_str());
     return;
   }
   std::fprintf(stderr,
-               "hil-sim: the control task did not answer a State: run cut (%s/log.csv.part "
-               "holds its rows; no metrics.json)\n",
+               "hil-sim: the control task did not answer a State: run cut (%s/log.csv holds "
+               "its rows up to the cut; no metrics.json)\n",
                out.c_str());
 }
 

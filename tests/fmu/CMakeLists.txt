@@ -1,0 +1,58 @@
+# FMI 2.0 import and export (hil_plant/fmu, hil_plant/fmu_export): a test FMU
+# written in C (a pendulum, with knobs that make it fail on purpose) packed
+# into good and bad FMUs at build time; the importer's errors for each bad
+# one; hil-fmu run; the exported plant FMU imported back (bit-identical to the
+# native plant in hil-sim: round_trip_test.sh).
+set(_src ${CMAKE_CURRENT_SOURCE_DIR}/test_fmus)
+set(_out ${CMAKE_CURRENT_BINARY_DIR}/fmus)
+
+add_library(test_fmu_pendulum SHARED ${_src}/pendulum.c)
+add_library(test_fmu_pendulum_no_do_step SHARED ${_src}/pendulum.c)
+target_compile_definitions(test_fmu_pendulum_no_do_step PRIVATE HIL_TEST_OMIT_DO_STEP)
+foreach(_t test_fmu_pendulum test_fmu_pendulum_no_do_step)
+  target_include_directories(${_t} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${_t} PRIVATE m)
+  set_target_properties(${_t} PROPERTIES C_VISIBILITY_PRESET hidden PREFIX "" OUTPUT_NAME pendulum
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/lib/${_t})
+endforeach()
+
+# _test_fmu(NAME XML LIBRARY_TARGET PLATFORM_DIR): fmus/NAME.fmu holding XML as
+# modelDescription.xml and the library under binaries/PLATFORM_DIR/.
+set(_fmus)
+function(_test_fmu name xml lib platform)
+  set(stage ${CMAKE_CURRENT_BINARY_DIR}/stage/${name})
+  add_custom_command(
+    OUTPUT ${_out}/${name}.fmu
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${stage}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/binaries/${platform} ${_out}
+    COMMAND ${CMAKE_COMMAND} -E copy ${_src}/${xml} ${stage}/modelDescription.xml
+    COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:${lib}> ${stage}/binaries/${platform}/
+    COMMAND ${CMAKE_COMMAND} -E chdir ${stage} ${CMAKE_COMMAND} -E tar cf ${_out}/${name}.fmu
+            --format=zip modelDescription.xml binaries
+    DEPENDS ${_src}/${xml} ${lib}
+    VERBATIM)
+  set(_fmus ${_fmus} ${_out}/${name}.fmu PARENT_SCOPE)
+endfunction()
+_test_fmu(pendulum pendulum.xml test_fmu_pendulum linux64)
+_test_fmu(fmi1 pendulum_fmi1.xml test_fmu_pendulum linux64)
+_test_fmu(model_exchange pendulum_model_exchange.xml test_fmu_pendulum linux64)
+_test_fmu(truncated_xml pendulum_truncated.xml test_fmu_pendulum linux64)
+_test_fmu(windows_only pendulum.xml test_fmu_pendulum win64)
+_test_fmu(no_do_step pendulum.xml test_fmu_pendulum_no_do_step linux64)
+add_custom_target(test_fmus DEPENDS ${_fmus})
+
+hil_add_gtest(fmu_import_test SOURCES fmu_import_test.cpp LIBS hil_fmu hil_plant_run
+              LABELS unit)
+add_dependencies(fmu_import_test test_fmus plant_fmu)
+target_compile_definitions(fmu_import_test PRIVATE
+  HIL_TEST_FMU_DIR="${_out}" HIL_PLANT_FMU="${PROJECT_BINARY_DIR}/fmu/hil_plant.fmu"
+  HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+hil_add_gtest(model_description_test SOURCES model_description_test.cpp LIBS hil_fmu LABELS unit)
+
+# The exported plant imported back: hil-sim bit-identical to the native plant
+# (Examples 1 and 2, double and fixed), its cost within 1.5x of the native run.
+add_test(NAME fmu_round_trip_bit_identical_and_cost
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/round_trip_test.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(fmu_round_trip_bit_identical_and_cost PROPERTIES LABELS unit TIMEOUT 600)
