@@ -56,3 +56,32 @@ add_test(NAME fmu_round_trip_bit_identical_and_cost
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/round_trip_test.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(fmu_round_trip_bit_identical_and_cost PROPERTIES LABELS unit TIMEOUT 600)
+
+# Over vcan0 (label vcan): hil-plant with an FMU plant in lockstep, log.csv
+# bit-identical to hil-sim's with the same FMU — the test pendulum, and the
+# exported plant on Examples 1 and 2 (so, by the round trip above, to the
+# native plant). The scenarios are written here, with the FMUs' paths.
+set(_hil_test ${PROJECT_SOURCE_DIR}/tests/hil/hil_test.py --bin ${PROJECT_BINARY_DIR}/bin
+    --root ${PROJECT_SOURCE_DIR})
+function(_fmu_scenario out base fmu_lines)
+  file(READ ${PROJECT_SOURCE_DIR}/scenarios/paper/${base}.toml _text)
+  file(WRITE ${out} "${_text}\n[plant.fmu]\n${fmu_lines}\n")
+endfunction()
+_fmu_scenario(${CMAKE_CURRENT_BINARY_DIR}/pendulum_plant.toml example2_spsd
+  "path = \"${_out}/pendulum.fmu\"\ntorque_input = \"tau_Nm\"")
+foreach(_ex example1 example2_spsd)
+  _fmu_scenario(${CMAKE_CURRENT_BINARY_DIR}/${_ex}_exported_plant.toml ${_ex}
+    "path = \"${PROJECT_BINARY_DIR}/fmu/hil_plant.fmu\"\nplant_parameters = true\n[plant.fmu.parameters]\nactuator = 0")
+endforeach()
+add_test(NAME hil_lockstep_pendulum_fmu_plant_bit_identical_to_sim
+         COMMAND /usr/bin/python3 ${_hil_test} lockstep ${CMAKE_CURRENT_BINARY_DIR}/pendulum_plant.toml 10)
+add_test(NAME hil_lockstep_exported_plant_fmu_example2_bit_identical_to_sim
+         COMMAND /usr/bin/python3 ${_hil_test} lockstep
+                 ${CMAKE_CURRENT_BINARY_DIR}/example2_spsd_exported_plant.toml 10)
+add_test(NAME hil_lockstep_exported_plant_fmu_example1_bit_identical_to_sim
+         COMMAND /usr/bin/python3 ${_hil_test} lockstep
+                 ${CMAKE_CURRENT_BINARY_DIR}/example1_exported_plant.toml 3)
+set_tests_properties(hil_lockstep_pendulum_fmu_plant_bit_identical_to_sim
+                     hil_lockstep_exported_plant_fmu_example2_bit_identical_to_sim
+                     hil_lockstep_exported_plant_fmu_example1_bit_identical_to_sim
+                     PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 900)
