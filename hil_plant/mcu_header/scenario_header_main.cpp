@@ -169,7 +169,16 @@ void DefineFlags(CLI::App& app, Args& a) {
 }
 
 hil::config::Loaded<hil::config::Scenario> Load(const Args& a) {
-  return hil::config::LoadScenario(a.scenario_path);
+  auto loaded = hil::config::LoadScenario(a.scenario_path);
+  if (loaded && loaded.value->plant.fmu.enabled()) {
+    hil::config::ConfigError e;
+    e.file = a.scenario_path;
+    e.key = "plant.fmu";
+    e.reason = "an FMU plant runs on the host only (hil-sim, hil-plant): the MCU images "
+               "integrate eq. (1) from [plant]; pick a scenario without [plant.fmu]";
+    return hil::config::Loaded<hil::config::Scenario>::Fail(e);
+  }
+  return loaded;
 }
 
 // OUT is rewritten only when its text changes.

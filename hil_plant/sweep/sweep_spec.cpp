@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "common/config/toml_reader.hpp"
+#include "hil_plant/fmu/fmu_plant.hpp"
 #include "hil_plant/sweep/sweep_table.hpp"
 
 namespace hil::plant::sweep {
@@ -301,6 +302,11 @@ std::optional<std::string> BaseKind(Table& root, const std::string& key, const s
   auto loaded = config::LoadScenario(file);
   if (!loaded) {
     root.Fail(key, "cannot use \"" + file + "\": " + loaded.error.Message());
+    return std::nullopt;
+  }
+  // An FMU plant is opened once here, so that a bad FMU stops the spec, not each run.
+  if (auto fmu = fmu::OpenScenarioPlant(*loaded.value, 1.0); !fmu) {
+    root.Fail(key, "cannot use \"" + file + "\": " + fmu.error.Message());
     return std::nullopt;
   }
   return std::string(control::ToString(loaded.value->controller.kind));

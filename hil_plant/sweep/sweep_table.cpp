@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "common/design/design_check.hpp"
+#include "hil_plant/fmu/fmu_plant.hpp"
 #include "hil_plant/run/design_report.hpp"
 #include "hil_plant/run/run_plan.hpp"
 #include "hil_plant/sim/scalar_dispatch.hpp"
@@ -99,10 +100,13 @@ std::string RowKey(const Spec& spec, uint64_t run) {
 
 std::string RunRow(const Spec& spec, const RunPlan& plan, bool* completed_out) {
   const config::Scenario& s = plan.scenario;
-  const SimOptions opt = OptionsFrom(s.controller.run);
+  SimOptions opt = OptionsFrom(s.controller.run);
   RunMetrics metrics;
+  // [plant.fmu]: a fresh instance per run (checked when the spec was read).
+  auto fmu = fmu::OpenScenarioPlant(s, opt.duration_s);
+  if (fmu) opt.dynamics = fmu.value->get();
   const bool completed =
-      RunWithScalar(host::ScalarKind::kDouble, s, opt, metrics, nullptr, {});
+      fmu && RunWithScalar(host::ScalarKind::kDouble, s, opt, metrics, nullptr, {});
   if (completed_out) *completed_out = completed;
   const MetricsSummary m = metrics.Summary();
   const control::DesignReport d =

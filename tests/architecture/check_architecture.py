@@ -23,6 +23,8 @@ itself):
   plant_sim         hil_plant/sim: hil-sim
   plant_sweep       hil_plant/sweep: hil-sweep
   plant_mcu_header  hil_plant/mcu_header: hil-scenario-header
+  plant_fmu         hil_plant/fmu: the FMI 2.0 importer, an FMU as the plant, hil-fmu (host)
+  plant_fmu_export  hil_plant/fmu_export: the plant exported as an FMU (a host shared library)
 Named composition points, the only crossings between firmware/ and
 hil_plant/: hil_plant/sim links the firmware task (and hil_plant/sweep runs
 hil-sim's loop), and the MCU's SIL image
@@ -50,17 +52,22 @@ ALLOWED = {
     "firmware_stm32": {"common_mcu", "firmware_app", "firmware_stm32"},
     "plant_emulator": {"common_mcu", "plant_emulator"},
     "plant_run": HOST_COMMON | {"plant_emulator", "plant_run"},
-    "plant_process": HOST_COMMON | {"plant_emulator", "plant_run", "plant_process"},
-    "plant_sim": HOST_COMMON | {"plant_emulator", "plant_run", "plant_sim", "firmware_app"},
-    "plant_sweep": HOST_COMMON | {"plant_emulator", "plant_run", "plant_sim", "plant_sweep"},
+    "plant_process": HOST_COMMON | {"plant_emulator", "plant_run", "plant_process", "plant_fmu"},
+    "plant_sim": HOST_COMMON | {"plant_emulator", "plant_run", "plant_sim", "firmware_app",
+                                "plant_fmu"},
+    "plant_sweep": HOST_COMMON | {"plant_emulator", "plant_run", "plant_sim", "plant_sweep",
+                                  "plant_fmu"},
     "plant_mcu_header": HOST_COMMON | {"plant_emulator", "plant_run", "plant_mcu_header"},
+    "plant_fmu": HOST_COMMON | {"plant_emulator", "plant_fmu"},
+    "plant_fmu_export": {"common_mcu", "plant_emulator", "plant_fmu", "plant_fmu_export"},
 }
 
 # Parts that are MCU-safe by declaration: no hosted standard header, ever.
 MCU_SAFE_PARTS = ("common_mcu", "firmware_app", "plant_emulator")
 # Parts the MCU build may never reach.
 HOST_ONLY_PARTS = ("common_error", "common_config", "common_design", "common_host", "firmware_linux",
-                   "plant_run", "plant_process", "plant_sim", "plant_sweep", "plant_mcu_header")
+                   "plant_run", "plant_process", "plant_sim", "plant_sweep", "plant_mcu_header",
+                   "plant_fmu", "plant_fmu_export")
 
 # The MCU's SIL image may use the plant's MCU-safe emulator (its one exception).
 SIL_IMAGE = "firmware/platform/stm32/images/sil_main.cpp"
@@ -101,7 +108,8 @@ def part_of(rel):
     if p[0] == "hil_plant" and len(p) > 2:
         return {"emulator": "plant_emulator", "run": "plant_run", "process": "plant_process",
                 "sim": "plant_sim", "sweep": "plant_sweep",
-                "mcu_header": "plant_mcu_header"}.get(p[1])
+                "mcu_header": "plant_mcu_header", "fmu": "plant_fmu",
+                "fmu_export": "plant_fmu_export"}.get(p[1])
     return None
 
 
@@ -195,6 +203,9 @@ FORBIDDEN_LINKS = {
     "hil_plant/run": ("hil_firmware", "hil_stm32", "hil_sim"),
     "hil_plant/process": ("hil_firmware", "hil_stm32", "hil_sim"),
     "hil_plant/mcu_header": ("hil_firmware", "hil_stm32", "hil_sim"),
+    "hil_plant/fmu": ("hil_firmware", "hil_stm32", "hil_sim"),
+    "hil_plant/fmu_export": ("hil_firmware", "hil_stm32", "hil_sim", "hil_config", "hil_host",
+                             "hil_fmu"),
 }
 LINK = re.compile(r"target_link_libraries\s*\(([^)]*)\)", re.S)
 
