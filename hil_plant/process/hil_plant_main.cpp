@@ -29,7 +29,9 @@ void DefineFlags(CLI::App& app, hil::plant::PlantProcessOptions& a) {
       ->check(FiniteIn(0.0, kMaxRateHz, false));
   app.add_option("--duration", a.duration_s, "run length [s] instead of the scenario's")
       ->check(FiniteIn(0.0, kMaxDurationS, false));
-  app.add_option("--latency", a.latency_s, "lockstep: simulated command latency [s]")
+  app.add_option("--latency", a.latency_s,
+                 "command latency [s]: lockstep simulates it (as hil-sim); real time holds each "
+                 "received Command this long before applying it (injected latency)")
       ->check(FiniteIn(0.0, kMaxLatencyS));
 }
 

@@ -207,9 +207,11 @@ void PlantNode::ApplyRealTime(const protocol::CanFrame& f, const protocol::Comma
   const int64_t rx_ns = f.rx_timestamp_ns
                             ? static_cast<int64_t>(f.rx_timestamp_ns) - realtime_offset_ns_
                             : host::MonotonicNs();
-  // Applied at its receive time, clamped into the period about to be integrated.
-  const double at_s =
-      std::max(plant_.emulator().time_s(), static_cast<double>(rx_ns - t0_ns_) * 1e-9) + delay_s;
+  // Applied at its receive time, clamped into the period about to be integrated, plus the
+  // fault stage's delay and the injected hold (--latency): the emulator's queue holds it.
+  const double at_s = std::max(plant_.emulator().time_s(),
+                               static_cast<double>(rx_ns - t0_ns_) * 1e-9) +
+                      delay_s + o_.hold_s;
   (void)plant_.emulator().ScheduleCommand(c.u_Nm, at_s);
   fresh_command_ = true;
   // The answer to the newest State, before the next one is due: on time.

@@ -38,6 +38,9 @@ inline constexpr int kStopFrames = 3;
 struct PlantNodeOptions {
   bool lockstep = true;
   SimOptions sim{};                 // rate, duration, (lockstep) simulated latency
+  // Real time: each bound Command is held this long after its receive time
+  // before it takes effect (injected latency, hil-plant --latency) [s].
+  double hold_s = 0.0;
   double start_timeout_s = 30.0;    // waiting for the firmware's first answer [s]
   double peer_timeout_s = 10.0;     // firmware silent this long: give up [s]
   double wait_slice_s = 0.1;        // one wait of the shell; lockstep re-send interval [s]

@@ -22,6 +22,8 @@ using host::ExitCode;
 
 constexpr int kReceiveBufferBytes = 1 << 20;  // receive everything: unknown ids are counted
 constexpr std::size_t kRtStackBytes = 256 * 1024;
+// Real time: periods of the emulator's command queue kept free beside the --latency hold.
+constexpr double kHoldSparePeriods = 4.0;
 
 // This run's RunControl nonce: fresh per run (clock and pid), never 0, so a
 // stop left on the bus by another run, or forged, does not end this one.
@@ -37,7 +39,8 @@ uint16_t RunNonce() {
 
 // The scenario's [run] with the flags applied (ApplyOverrides).
 // Lockstep may simulate a command latency (as hil-sim does); in real time the
-// latency is physical, measured, and nothing is added.
+// latency is physical and measured; --latency adds a hold of each Command
+// (HoldFor), nothing else is simulated.
 config::RunSettings RunFor(const config::Scenario& s, const PlantProcessOptions& a,
                            config::RunOrigin* origin) {
   config::RunSettings run = ApplyOverrides(
@@ -46,9 +49,15 @@ config::RunSettings RunFor(const config::Scenario& s, const PlantProcessOptions&
   return run;
 }
 
+// Real time: the injected latency, each Command held this long [s] (0: none).
+double HoldFor(const PlantProcessOptions& a) {
+  return !a.bus.lockstep && a.latency_s > 0 ? a.latency_s : 0.0;
+}
+
 PlantNodeOptions OptionsFor(const config::Scenario& s, const PlantProcessOptions& a) {
   PlantNodeOptions o;
   o.lockstep = a.bus.lockstep;
+  o.hold_s = HoldFor(a);
   config::RunOrigin origin;
   o.sim = OptionsFrom(RunFor(s, a, &origin));
   o.start_timeout_s = a.bus.start_timeout_s;
@@ -107,11 +116,15 @@ void Drive(PlantNode& node, bus::CanBus& bus, const PlantNodeOptions& o, double&
   loop_wall_s = 1e-9 * static_cast<double>(host::MonotonicNs() - loop_began_ns);
 }
 
-host::Json TimingJson(const PlantNodeStats& st, const host::SocketCanBus& bus, bool lockstep) {
+host::Json TimingJson(const PlantNodeStats& st, const host::SocketCanBus& bus,
+                      const PlantNodeOptions& o) {
   const bus::BusStats bs = bus.Stats();
   using protocol::E2eResult;
   host::Json timing;
-  if (!lockstep) {
+  if (!o.lockstep) {
+    // The hold of every Command (--latency), after the latency measured below: the law's
+    // latency is their sum.
+    timing["injected_latency_s"] = o.hold_s;
     timing["command_latency_samples"] = st.latency_samples;
     timing["command_latency_p50_us"] = st.latency_p50_s * 1e6;
     timing["command_latency_p99_us"] = st.latency_p99_s * 1e6;
@@ -213,7 +226,7 @@ host::Status WriteRecords(const config::Scenario& s, const PlantProcessOptions& 
                           const PlantNodeOptions& o, const PlantNodeStats& st,
                           PlantRunStatus status, const host::SocketCanBus& bus, LogStream& log,
                           const MetricsSummary& m, double loop_wall_s) {
-  host::Json timing = TimingJson(st, bus, o.lockstep);
+  host::Json timing = TimingJson(st, bus, o);
   timing["loop_wall_s"] = loop_wall_s;
   timing["loop_periods_per_s"] =
       loop_wall_s > 0 ? static_cast<double>(st.periods) / loop_wall_s : 0.0;
@@ -271,6 +284,20 @@ config::Loaded<config::Scenario> LoadPlantScenario(const PlantProcessOptions& a)
   const config::RunSettings run = RunFor(*loaded, a, &origin);
   if (auto e = config::CheckOverrides(*loaded, run, origin)) {
     return config::Loaded<config::Scenario>::Fail(*e);
+  }
+  // The held Commands wait in the emulator's fixed queue (no allocation): a hold longer
+  // than the queue's periods (with a few to spare for the fault stage) is refused.
+  const double held_periods = HoldFor(a) * run.control_rate_hz;
+  const double max_periods = static_cast<double>(PlantEmulator::kMaxPending) - kHoldSparePeriods;
+  if (held_periods > max_periods) {
+    char reason[160];
+    std::snprintf(reason, sizeof reason,
+                  "a hold of %g s is %.1f periods at %g Hz: at most %.0f periods (%g s) in real "
+                  "time",
+                  a.latency_s, held_periods, run.control_rate_hz, max_periods,
+                  max_periods / run.control_rate_hz);
+    return config::Loaded<config::Scenario>::Fail(
+        config::ConfigError{a.scenario, "--latency", reason});
   }
   return loaded;
 }

@@ -26,7 +26,8 @@ struct PlantProcessOptions {
   host::BusNodeFlags bus;
   double rate_hz = 0;     // --rate [Hz]; 0: the scenario's
   double duration_s = 0;  // --duration [s]; 0: the scenario's
-  double latency_s = -1;  // --latency [s] (lockstep); < 0: the scenario's
+  double latency_s = -1;  // --latency [s]: lockstep simulates it, real time holds each Command
+                          // this long; < 0: the scenario's (lockstep), none (real time)
 };
 
 /// The scenario of `o`, with --rate/--duration/--latency checked as the

@@ -280,6 +280,33 @@ TEST(PlantNodeTest, RealTimeDeadFirmwareIsTimedOutWithinNPeriodsThroughALateWake
       << "N periods after the last good Command, through the late wake";
 }
 
+// Real time with an injected latency (hil-plant --latency): each Command takes effect
+// hold_s after its receipt, so the first torque comes that many periods later.
+TEST(PlantNodeTest, RealTimeHoldAppliesEachCommandThatMuchLater) {
+  const hil::config::Scenario s = Example2();
+  auto first_torque_period = [&s](double hold_s) {
+    PlantNodeOptions o = Options(s, 1.0);
+    o.lockstep = false;
+    o.hold_s = hold_s;
+    Bench bench(s, o);
+    EXPECT_TRUE(StartRealTime(bench));
+    for (int k = 0; k < 20; ++k) {
+      bench.task.Poll();
+      bench.task.TickRealTime(false);
+      bench.node.Poll();
+      bench.node.TickRealTime(bench.node.next_tick_ns());
+    }
+    const auto& rows = bench.log.rows();
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      if (rows[k].tau_Nm != 0.0) return static_cast<int>(k);
+    }
+    return -1;
+  };
+  const int now = first_torque_period(0.0);
+  ASSERT_GE(now, 0) << "the firmware's Commands move the plant";
+  EXPECT_EQ(first_torque_period(3e-3), now + 3) << "3 ms at 1 kHz: three periods later";
+}
+
 TEST(PlantNodeTest, OtherProtocolVersionIsRefused) {
   const hil::config::Scenario s = Example2();
   Bench bench(s, Options(s, 1.0));

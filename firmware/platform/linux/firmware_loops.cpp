@@ -127,6 +127,8 @@ void RunLoops<S>::EventTriggered(const LoopParts<S>& l, LoopReport& r) {
   // a count of waits would stretch with every late wake-up of a loaded host.
   const auto peer_timeout_ns = static_cast<int64_t>(l.o.bus.peer_timeout_s * 1e9);
   const bool measured = l.c.compensation == control::LatencyCompensation::kMeasured;
+  // The delay after the bus this loop cannot see (--extra-latency), added to what it measures.
+  const auto extra_ns = static_cast<int64_t>(l.o.extra_latency_s * 1e9);
   // State -> Command time is sampled: one clock read every kClockSampleEvery
   // periods (each read is a system call under UML; the steady state makes
   // only the wait and the send). Its running median moves in bigger steps to
@@ -162,7 +164,7 @@ void RunLoops<S>::EventTriggered(const LoopParts<S>& l, LoopReport& r) {
     const int64_t k = (rx - t0) / l.period_ns;
     const int64_t sampled = t0 + k * l.period_ns;  // <= rx
     if (measured) {
-      r.latency_estimate_ns = rx - sampled + compute_median.median_ns();
+      r.latency_estimate_ns = rx - sampled + compute_median.median_ns() + extra_ns;
       l.task.SetLatencyEstimate(1e-9 * static_cast<double>(r.latency_estimate_ns));
     }
     l.task.ServeState(static_cast<uint32_t>(k));

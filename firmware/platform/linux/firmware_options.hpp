@@ -56,6 +56,10 @@ struct FirmwareOptions {
   // Real time: a run with more than this share of its periods in the safe
   // state did not run the controller it reports: it exits 5 (kRunFailed).
   double max_safe_share = 0.25;
+  // Real time: a command delay after the bus that the loop cannot measure (a drive's dead
+  // time; hil-plant --latency holds each Command this long): latency compensation, when
+  // the scenario turns it on, adds it to its L. No effect with compensation off [s].
+  double extra_latency_s = 0.0;
 };
 
 // What the loop did, for the summary and the records.

@@ -171,6 +171,11 @@ void FirmwareProcess<S>::RunLoop(LoopReport& r) {
   const uint64_t allocs_before = host::AllocationCount();
   const long faults_before = host::PageFaults();
   const uint64_t calls_before = bus_.system_calls();
+  if (!o_.bus.lockstep && o_.extra_latency_s > 0 &&
+      c_.compensation != control::LatencyCompensation::kOff) {
+    // A known delay after the bus (--extra-latency): in the compensation's L from the start.
+    task_.SetLatencyEstimate(c_.compensation_latency_s + o_.extra_latency_s);
+  }
   if (o_.bus.lockstep) {
     RunLoops<S>::Lockstep(parts, r);
   } else if (o_.trigger == Trigger::kState) {

@@ -76,7 +76,8 @@ host::Json CountersJson(const FirmwareFacts& f, const LoopReport& r) {
                     {"rt_sched_fifo", f.rt.fifo},
                     {"bus_system_calls_in_loop", r.system_calls},
                     {"latency_compensation", control::ToString(f.controller.compensation)},
-                    {"latency_compensation_s", f.controller.compensation_latency_s}};
+                    {"latency_compensation_s", f.controller.compensation_latency_s},
+                    {"latency_compensation_extra_s", f.options.extra_latency_s}};
 }
 
 // Event-triggered real time: State -> Command and the sample grid.

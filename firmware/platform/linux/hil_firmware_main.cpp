@@ -7,7 +7,8 @@
 //   hil-firmware SCENARIO.toml [--iface vcan0] [--lockstep | --realtime] [--rt]
 //                [--priority N] [--scalar double|float|fixed] [--rate HZ] [--out DIR]
 //                [--start-timeout S] [--peer-timeout S] [--phase-us US]
-//                [--trigger state|timer] [--no-overrun-safe-state] [--quiet]
+//                [--trigger state|timer] [--extra-latency S] [--no-overrun-safe-state]
+//                [--quiet]
 //
 // Real time is event-triggered by default (--trigger state: each fresh State
 // is answered at once); --trigger timer keeps the firmware's own period timer.
@@ -28,6 +29,7 @@ using hil::host::ExitCode;
 
 constexpr double kMaxRateHz = 1e6;   // [Hz]
 constexpr double kMaxPhaseUs = 1e6;  // [µs]
+constexpr double kMaxExtraLatencyS = 1.0;  // [s]
 
 struct Args {
   hil::firmware::FirmwareOptions o;
@@ -57,6 +59,11 @@ void DefineFlags(CLI::App& app, Args& a) {
                  "real time: exit 5 when more than this share of periods were in the safe state")
       ->check(FiniteIn(0.0, 1.0))
       ->capture_default_str();
+  app.add_option("--extra-latency", o.extra_latency_s,
+                 "real time: a command delay after the bus the loop cannot measure (a drive's "
+                 "dead time, hil-plant --latency) [s]: latency compensation adds it to its L; "
+                 "no effect with compensation off")
+      ->check(FiniteIn(0.0, kMaxExtraLatencyS));
   app.add_flag_callback(
       "--no-overrun-safe-state", [&o] { o.overrun_safe_state = false; },
       "real time: do not enter the safe state after consecutive overruns");
