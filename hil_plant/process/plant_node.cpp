@@ -40,6 +40,7 @@ PlantNode::PlantNode(const config::Scenario& scenario, const PlantNodeOptions& o
       nonce_(options.run_nonce) {
   if (!o_.lockstep) {
     latencies_.reserve(static_cast<std::size_t>(n_) + 16);
+    effective_.reserve(static_cast<std::size_t>(n_) + 16);
     wake_latencies_.reserve(static_cast<std::size_t>(n_) + 16);
   }
 }
@@ -159,6 +160,8 @@ void PlantNode::Finish(PlantRunStatus s) {
   }
   Quantiles(latencies_, own_.latency_samples, own_.latency_p50_s, own_.latency_p99_s,
             own_.latency_p999_s, own_.latency_max_s);
+  Quantiles(effective_, own_.effective_samples, own_.effective_p50_s, own_.effective_p99_s,
+            own_.effective_p999_s, own_.effective_max_s);
   Quantiles(wake_latencies_, own_.wake_samples, own_.wake_p50_s, own_.wake_p99_s,
             own_.wake_p999_s, own_.wake_max_s);
 }
@@ -222,6 +225,10 @@ void PlantNode::ApplyRealTime(const protocol::CanFrame& f, const protocol::Comma
       static_cast<double>(rx_ns - state_sent_ns_[c.echo_counter % protocol::kCounterModulus]) *
       1e-9;
   if (lat >= 0 && latencies_.size() < latencies_.capacity()) latencies_.push_back(lat);
+  const double age_s =
+      at_s - static_cast<double>(state_sampled_ns_[c.echo_counter % protocol::kCounterModulus] -
+                                 t0_ns_) * 1e-9;
+  if (lat >= 0 && effective_.size() < effective_.capacity()) effective_.push_back(age_s);
   period_latency_s_ = lat;
   ++own_.commands_applied;
   last_command_ns_ = rx_ns;
@@ -290,6 +297,7 @@ void PlantNode::ServiceStart(bool /*waited_out*/, int64_t now_ns) {
   SendRunControl(protocol::RunCommand::kStartRealTime);
   t0_ns_ = host::MonotonicNs();
   state_sent_ns_[0] = t0_ns_;
+  state_sampled_ns_[0] = t0_ns_;
   last_command_ns_ = t0_ns_;
   SendState();
 }
@@ -404,6 +412,8 @@ void PlantNode::TickRealTime(int64_t now_ns) {
     return;
   }
   state_sent_ns_[protocol::CounterOf(state_frames_)] = now_ns;
+  state_sampled_ns_[protocol::CounterOf(state_frames_)] =
+      t0_ns_ + static_cast<int64_t>(plant_.emulator().step()) * period_ns_;
   SendState();
 }
 

@@ -81,6 +81,10 @@ struct PlantNodeStats {
   protocol::E2eCounters fault_e2e{};
   uint64_t latency_samples = 0;
   double latency_p50_s = 0, latency_p99_s = 0, latency_p999_s = 0, latency_max_s = 0;
+  // Real time: the age of a State's sample (its period's start) when its Command takes
+  // effect: the plant's wake delay + State -> Command + any hold (the design check's L) [s].
+  uint64_t effective_samples = 0;
+  double effective_p50_s = 0, effective_p99_s = 0, effective_p999_s = 0, effective_max_s = 0;
   // Real time: the plant's own wake latency (woken − planned tick) [s].
   uint64_t wake_samples = 0;
   double wake_p50_s = 0, wake_p99_s = 0, wake_p999_s = 0, wake_max_s = 0;
@@ -170,6 +174,7 @@ class PlantNode {
   int64_t last_command_ns_ = 0;
   uint32_t state_frames_ = 0;          // +1 per State sent: the E2E counter
   int64_t state_sent_ns_[protocol::kCounterModulus] = {};
+  int64_t state_sampled_ns_[protocol::kCounterModulus] = {};  // its period's start [ns]
   double period_latency_s_ = 0;        // latency of the period's Command (NaN: none)
   bool fresh_command_ = false;         // real time: a bound Command arrived this period
   bool answered_in_period_ = false;    // real time: ... and it answered the newest State
@@ -181,6 +186,7 @@ class PlantNode {
   protocol::CanFrame held_command_{};
   bool has_held_command_ = false;
   std::vector<double> latencies_;      // reserved before the run
+  std::vector<double> effective_;      // reserved before the run [s]
   std::vector<double> wake_latencies_;  // reserved before the run [s]
 };
 

@@ -130,6 +130,12 @@ host::Json TimingJson(const PlantNodeStats& st, const host::SocketCanBus& bus,
     timing["command_latency_p99_us"] = st.latency_p99_s * 1e6;
     timing["command_latency_p999_us"] = st.latency_p999_s * 1e6;
     timing["command_latency_max_us"] = st.latency_max_s * 1e6;
+    // The sample's age when its Command takes effect (wake delay + the above + hold).
+    timing["effective_latency_samples"] = st.effective_samples;
+    timing["effective_latency_p50_us"] = st.effective_p50_s * 1e6;
+    timing["effective_latency_p99_us"] = st.effective_p99_s * 1e6;
+    timing["effective_latency_p999_us"] = st.effective_p999_s * 1e6;
+    timing["effective_latency_max_us"] = st.effective_max_s * 1e6;
     // Overruns as the plant sees them: its State for a period not answered
     // (Command received, bound to it) before the next State was due.
     timing["states_in_period"] = st.states_in_period;
