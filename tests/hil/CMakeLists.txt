@@ -104,3 +104,16 @@ add_test(NAME hil_lockstep_on_vcan1_bit_identical_nothing_on_vcan0
                  ${_paper}/example2_spsd.toml 2)
 set_tests_properties(hil_lockstep_on_vcan1_bit_identical_nothing_on_vcan0
                      PROPERTIES LABELS vcan TIMEOUT 600)
+# Real time states its margin: tools/realtime-report's verdicts and words on synthetic runs,
+# hil-plant/run-hil refusing a bad --latency (unit); Example 2 in real time with a hold
+# past the design check's edge, without compensation (outside, exit 6) and with it
+# (inside at p50), 12 s each (vcan).
+add_test(NAME hil_margin_report_verdicts_and_words
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/margin_report_test.py
+                 --root ${PROJECT_SOURCE_DIR} --bin ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(hil_margin_report_verdicts_and_words PROPERTIES LABELS unit TIMEOUT 120)
+add_test(NAME hil_margin_realtime_example2_injected_latency_past_the_edge
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/margin_vcan_test.py
+                 --root ${PROJECT_SOURCE_DIR} --bin ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(hil_margin_realtime_example2_injected_latency_past_the_edge
+                     PROPERTIES LABELS vcan TIMEOUT 900)

@@ -73,6 +73,26 @@ def held(m, ms):
     return True, f"no saturation, RMS within {HELD_RMS_FACTOR:g}x hil-sim's"
 
 
+def realtime_notes(rt_dir, m):
+    """The real-time run's own counts in words: how the firmware's steps account for the
+    plant's periods (when it stepped fewer than 99 % of them), and the margin and claims
+    tools/run-hil's realtime-report stated (realtime_report.json)."""
+    from .realtime_margin import accounting_words, period_accounting
+    notes = ""
+    fw_path = os.path.join(rt_dir, "firmware.json")
+    acc = period_accounting(m, read_json(fw_path)) if os.path.isfile(fw_path) else None
+    if acc is not None and acc[0] < 0.99 * acc[1]:
+        notes += "; " + accounting_words(acc)
+    rr_path = os.path.join(rt_dir, "realtime_report.json")
+    if os.path.isfile(rr_path):
+        rr = read_json(rr_path)
+        if rr.get("margin"):
+            notes += f"; {rr['margin']['verdict']} its latency margin"
+        if rr.get("claims_failed"):
+            notes += "; claims FAILED: " + ", ".join(rr["claims_failed"])
+    return notes
+
+
 def table(rows):
     head = ("run", "RMS x̄ after 5 s", "peak |τ| vs T", "saturated", "latency p50 / p99",
             "check")
@@ -127,11 +147,7 @@ def main(argv=None):
         m, ms = read_json(os.path.join(rt_dir, "metrics.json")), read_json(
             os.path.join(sim, "metrics.json"))
         ok, why = held(m, ms)
-        fw_path = os.path.join(rt_dir, "firmware.json")
-        steps = read_json(fw_path).get("steps") if os.path.isfile(fw_path) else None
-        if steps is not None and m.get("periods") and steps < 0.99 * m["periods"]:
-            why += (f"; the firmware stepped {steps} of {m['periods']} periods (the rest in "
-                    "its safe state: deadlines missed)")
+        why += realtime_notes(rt_dir, m)
         problem = record_problem(m)
         if problem:
             failures.append(f"{name} (real time): {problem}")

@@ -1,18 +1,36 @@
-"""tools/realtime-report DIR [--lockstep SIM_DIR] [--pingpong JSON] [--png FILE] [gates]
+"""tools/realtime-report DIR [--lockstep SIM_DIR] [--pingpong JSON] [--design JSON] [--png FILE]
+                      [--expect CLAIM ...] [gates]
+       tools/realtime-report --before --design JSON --pingpong JSON [--scenario TOML]
+                      [--latency S]
 
 The end-of-run table of a real-time run (hil-plant + hil-firmware --realtime, any trigger):
 State -> Command latency p50/p99/p99.9/max (the plant's: clock read before the State is sent
--> kernel receive stamp of its Command), the firmware's overruns and safe-state entries, RMS
+-> kernel receive stamp of its Command) and any injected hold (hil-plant --latency), how the
+firmware's steps account for the plant's periods, overruns, the safe states of both ends, RMS
 x_err after 5 s against the lockstep figure of the same scenario and rate (SIM_DIR: a hil-sim
 or lockstep run directory), the saturated share; with --pingpong, the latency against a
-minimal 1 kHz-paced vcan round trip of the same boot (vcan-pingpong --json). --png writes
-the timing figure: latency histogram, and x_err over time with the safe-state periods shaded.
+minimal paced vcan round trip of the same boot (vcan-pingpong --json). --png writes the
+timing figure: latency histogram, and x_err over time with the safe-state periods shaded.
+
+The margin (with --design: hil-sim SCENARIO --check --json [--rate HZ], its max_latency_s is
+the edge, the largest latency with which the law keeps its sampling margin at this rate):
+the run's latency p50/p99 plus the hold (with latency compensation: the residual |L - L_c|)
+against the edge: inside, tail outside (p99 past it) or outside; for a law without
+compensation that is not inside, the compensated alternative is named. --before states the
+same from the minimal round trip plus the hold that will be injected, before a run.
+
+Claims (exit 6 when one fails, each printed): within its latency margin (with --design: not
+outside at p50; a run past the edge is one the design check does not cover, whatever its
+outcome); never saturates, whenever the design check's input bound is below T or the ideal
+run (--lockstep SIM_DIR) saturates in no period: a saturated period in real time fails it;
+--expect inside-margin (p99 within too) | outside-margin (instead of the first) |
+never-saturates, repeatable.
 
 Gates (exit 1 when one fails, each printed): --max-saturated SHARE, --max-rms-ratio R (vs
 --lockstep), --max-overrun SHARE, --max-latency-ratio R (p50 and p99 vs --pingpong;
 --max-latency-p99-ratio R2 sets p99's own bound),
 --rms-below DIR:FACTOR (this run's RMS after 5 s <= FACTOR x that run's, e.g. Z00's).
-Exit: 0 ok, 1 a gate failed, 2 missing/bad input.
+Exit: 0 ok, 1 a gate failed, 2 missing/bad input, 6 a claim failed (before 1).
 """
 import argparse
 import csv
@@ -21,7 +39,10 @@ import math
 import os
 import sys
 
+from . import realtime_margin as rm
 from .timing_check import load_json
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
 
 
 def fail_input(msg):
@@ -77,6 +98,18 @@ def figures(run_dir):
         "plant_periods": m.get("periods"),
         "plant_wake": t.get("plant_wake_latency", {}),
         "fw_system_calls_per_period": ft.get("system_calls_per_period"),
+        "injected_latency_s": t.get("injected_latency_s", 0.0),
+        "effective_p50_us": t.get("effective_latency_p50_us") if t.get(
+            "effective_latency_samples") else None,
+        "effective_p99_us": t.get("effective_latency_p99_us"),
+        "latency_estimate_us": ft.get("latency_estimate_us"),
+        "compensation_fixed_s": fw.get("latency_compensation_s", 0.0),
+        "compensation_extra_s": fw.get("latency_compensation_extra_s", 0.0),
+        "plant_safe_entries": t.get("supervision", {}).get("safe_entries"),
+        "plant_safe_periods": t.get("supervision", {}).get("safe_periods"),
+        "scenario": m.get("scenario"),
+        "rate_hz": m.get("control_rate_hz"),
+        "accounting": rm.period_accounting(m, fw),
     }
 
 
@@ -86,7 +119,13 @@ def table(f, lockstep_rms, pingpong):
     rows = [("trigger / compensation", f"{f['trigger']} / {f['compensation']}")]
     lat = (f"p50 {us(f['latency_p50_us'])}  p99 {us(f['latency_p99_us'])}  "
            f"p99.9 {us(f['latency_p999_us'])}  max {us(f['latency_max_us'])} us")
+    if f["injected_latency_s"]:
+        lat += f"  + injected hold {1e6 * f['injected_latency_s']:.0f} us (hil-plant --latency)"
     rows.append(("State -> Command latency", lat))
+    if f["effective_p50_us"] is not None:
+        rows.append(("the law's latency L", f"p50 {us(f['effective_p50_us'])}  p99 "
+                     f"{us(f['effective_p99_us'])} us (the sample's age when its Command takes "
+                     "effect: the plant's wake delay + the above + any hold)"))
     if pingpong:
         pp = pingpong.get("rtt", pingpong.get("rtt_user"))
         rows.append(("minimal paced round trip", f"p50 {pp['p50_us']:.0f}  p99 {pp['p99_us']:.0f} "
@@ -97,7 +136,13 @@ def table(f, lockstep_rms, pingpong):
     rows.append(("overruns", f"{f['overrun_periods']} of {f['overrun_base']} periods "
                  f"({100 * f['overrun_share']:.2f} %, {f['overrun_counted_by']}'s count: State "
                  f"not answered before the next was due{skipped})"))
-    rows.append(("safe-state entries", f"{f['safe_state_entries']} ({f['safe_periods']} periods)"))
+    if f["accounting"]:
+        rows.append(("periods", rm.accounting_words(f["accounting"])))
+    safe = f"firmware {f['safe_state_entries']} ({f['safe_periods']} periods)"
+    if f["plant_safe_entries"] is not None:
+        safe += (f"; plant's drive timeout {f['plant_safe_entries']} ({f['plant_safe_periods']} "
+                 "periods with the torque off)")
+    rows.append(("safe-state entries", safe))
     rms = f["rms_after_5s_rad"]
     text = "n/a" if rms is None else f"{rms:.3e} rad"
     if lockstep_rms is not None and rms is not None:
@@ -152,18 +197,32 @@ def plot(run_dir, png):
     plt.close(fig)
 
 
-def main(argv=None):
+def parser():
     ap = argparse.ArgumentParser(
         prog="tools/realtime-report", formatter_class=argparse.RawDescriptionHelpFormatter,
-        description=__doc__.split("\n", 2)[2].split("\nGates")[0],
-        epilog="exit codes: 0 ok (every gate given held), 1 a gate failed, 2 missing/bad input")
-    ap.add_argument("dir", metavar="DIR", help="the real-time run directory (tools/run-hil --realtime)")
+        description=__doc__.split("\n", 4)[4].split("\nGates")[0],
+        epilog="exit codes: 0 ok (every claim and gate held), 1 a gate failed, 2 missing/bad "
+               "input, 6 a claim failed (never saturates, --expect)")
+    ap.add_argument("dir", metavar="DIR", nargs="?",
+                    help="the real-time run directory (tools/run-hil --realtime)")
+    ap.add_argument("--before", action="store_true",
+                    help="no run yet: the margin expected from --pingpong and --latency")
     ap.add_argument("--lockstep", metavar="SIM_DIR",
-                    help="a hil-sim or lockstep run of the same scenario and rate: RMS reference")
+                    help="a hil-sim or lockstep run of the same scenario and rate: RMS "
+                         "reference and the ideal run of the never-saturate claim")
     ap.add_argument("--pingpong", metavar="JSON",
                     help="vcan-pingpong --json of the same boot: the minimal round trip")
+    ap.add_argument("--design", metavar="JSON",
+                    help="hil-sim SCENARIO --check --json [--rate HZ]: the latency edge")
+    ap.add_argument("--scenario", metavar="TOML",
+                    help="with --before: the scenario (its latency compensation)")
+    ap.add_argument("--latency", type=float, default=0.0, metavar="S",
+                    help="with --before: the hold hil-plant will inject [s]")
+    ap.add_argument("--expect", action="append", default=[], choices=rm.EXPECTATIONS,
+                    help="a claim the run must hold (repeatable): exit 6 when it does not")
     ap.add_argument("--png", metavar="FILE", help="write the timing figure here")
-    ap.add_argument("--json", metavar="FILE", help="write the figures and failed gates here")
+    ap.add_argument("--json", metavar="FILE", help="write the figures, margin, claims and "
+                    "failed gates here")
     ap.add_argument("--max-saturated", type=float, metavar="SHARE",
                     help="gate: saturated share of periods <= SHARE")
     ap.add_argument("--max-rms-ratio", type=float, metavar="R",
@@ -176,15 +235,93 @@ def main(argv=None):
                     help="with --max-latency-ratio: p99's own bound")
     ap.add_argument("--rms-below", action="append", default=[], metavar="DIR:FACTOR",
                     help="gate: RMS after 5 s <= FACTOR x DIR's (repeatable)")
-    a = ap.parse_args(argv)
-    f = figures(a.dir)
-    lockstep_rms = rms_after_5s(a.lockstep) if a.lockstep else None
-    pingpong = load_json(a.pingpong) if a.pingpong else None
-    print(f"real-time run {a.dir}:")
-    print(table(f, lockstep_rms, pingpong))
-    if a.png:
-        plot(a.dir, a.png)
-        print(f"  timing figure: {a.png}")
+    return ap
+
+
+def round_trip(pingpong):
+    return pingpong.get("rtt", pingpong.get("rtt_user"))
+
+
+def alternative_path(name):
+    """The scenario's compensated variant under scenarios/variants, relative to the root."""
+    if not name:
+        return None
+    rel = os.path.join("scenarios", "variants", f"{name}_compensated.toml")
+    return rel if os.path.isfile(os.path.join(ROOT, rel)) else None
+
+
+def scenario_compensation(path):
+    """(mode, L [s]) of a scenario's [controller] latency compensation."""
+    import tomllib
+    try:
+        with open(path, "rb") as fh:
+            c = tomllib.load(fh).get("controller", {})
+    except (OSError, ValueError) as e:
+        fail_input(f"{path}: {e}")
+    return c.get("latency_compensation", "off"), float(c.get("latency_compensation_s", 0.0))
+
+
+def before(a):
+    """--before: the margin expected from the minimal round trip plus the hold."""
+    if not (a.design and a.pingpong):
+        fail_input("--before needs --design and --pingpong")
+    if not (a.latency >= 0 and math.isfinite(a.latency)):
+        fail_input(f"--latency {a.latency}: not a finite latency >= 0")
+    design, pp = load_json(a.design), round_trip(load_json(a.pingpong))
+    mode, fixed_s = scenario_compensation(a.scenario) if a.scenario else ("off", 0.0)
+    mg = rm.before_run(design, 1e-6 * pp["p50_us"], 1e-6 * pp["p99_us"], a.latency, mode,
+                       fixed_s)
+    rate = 1.0 / design["period_s"]
+    hold = f" + injected hold {rm.us(a.latency)}" if a.latency else ""
+    print(f"margin before the run ({rate:g} Hz, latency compensation {mode}): minimal paced "
+          f"round trip p50 {pp['p50_us']:.0f} us, p99 {pp['p99_us']:.0f} us{hold} (the plant's "
+          "wake delay comes on top, measured in the run): " + rm.margin_words(mg, "before"))
+    if mg["verdict"] != rm.INSIDE and mode == "off":
+        name = os.path.basename(a.scenario)[:-5] if a.scenario else None
+        print("  " + rm.alternative_words(False, alternative_path(name)))
+    return 0
+
+
+def after_margin(f, design):
+    """The run's margin (None without --design or a latency figure)."""
+    if design is None or f["latency_p50_us"] is None or not f["latency_samples"]:
+        return None
+    hold = f["injected_latency_s"] or 0.0
+    if f["effective_p50_us"] is not None:  # the plant's own figure: wake delay and hold in it
+        p50, p99 = 1e-6 * f["effective_p50_us"], 1e-6 * f["effective_p99_us"]
+    else:
+        p50, p99 = 1e-6 * f["latency_p50_us"] + hold, 1e-6 * f["latency_p99_us"] + hold
+    est = None if f["latency_estimate_us"] is None or f["compensation"] != "measured" \
+        else 1e-6 * f["latency_estimate_us"]
+    comp = rm.compensation_latency_s(f["compensation"], f["compensation_fixed_s"],
+                                     f["compensation_extra_s"], p50, est)
+    return rm.margin(p50, p99, design["max_latency_s"], comp)
+
+
+def margin_and_claims(f, design, ideal, expect):
+    """Prints the margin, the claims and the alternative; returns (margin, claims)."""
+    mg = after_margin(f, design)
+    if mg is not None:
+        hold = f" (hold {rm.us(f['injected_latency_s'])} included)" if f["injected_latency_s"] \
+            else ""
+        if f["effective_p50_us"] is None:
+            hold += " (State -> Command: the plant's wake delay not included)"
+        print(f"  margin ({f['rate_hz']:g} Hz, latency compensation {f['compensation']}): "
+              + rm.margin_words(mg, "after") + hold)
+    elif design is None:
+        print("  margin: not stated (no --design)")
+    basis = rm.never_saturate_basis(design, ideal)
+    cl = rm.claims(f["saturated_fraction"], f["plant_periods"], basis, expect, mg)
+    for name, _, words in cl:
+        print(f"  claim {name}: {words}")
+    failed = [c for c in cl if not c[1]]
+    if (failed or (mg and mg["verdict"] != rm.INSIDE)) and f["compensation"] == "off":
+        print("  " + rm.alternative_words(False, alternative_path(f["scenario"])))
+    return mg, cl
+
+
+def gates(a, f, lockstep_rms, pingpong):
+    """The gates given; returns the names of those that failed."""
     failed = []
 
     def gate(name, ok):
@@ -206,7 +343,7 @@ def main(argv=None):
     if a.max_latency_ratio is not None:
         if not pingpong:
             fail_input("--max-latency-ratio needs --pingpong")
-        pp = pingpong.get("rtt", pingpong.get("rtt_user"))
+        pp = round_trip(pingpong)
         for q in ("p50", "p99"):
             v, ref = f[f"latency_{q}_us"], pp[f"{q}_us"]
             bound = a.max_latency_ratio
@@ -219,8 +356,37 @@ def main(argv=None):
         ref = rms_after_5s(other)
         gate(f"RMS after 5 s {rms} <= {factor} x {ref} ({other})",
              rms is not None and rms <= float(factor) * ref)
+    return failed
+
+
+def main(argv=None):
+    a = parser().parse_args(argv)
+    if a.before:
+        return before(a)
+    if not a.dir:
+        fail_input("no run directory given (DIR, or --before)")
+    f = figures(a.dir)
+    lockstep_rms = rms_after_5s(a.lockstep) if a.lockstep else None
+    ideal = load_json(os.path.join(a.lockstep, "metrics.json")) if a.lockstep else None
+    pingpong = load_json(a.pingpong) if a.pingpong else None
+    design = load_json(a.design) if a.design else None
+    print(f"real-time run {a.dir}:")
+    print(table(f, lockstep_rms, pingpong))
+    if a.png:
+        plot(a.dir, a.png)
+        print(f"  timing figure: {a.png}")
+    mg, cl = margin_and_claims(f, design, ideal, a.expect)
+    failed = gates(a, f, lockstep_rms, pingpong)
+    claims_failed = [name for name, held, _ in cl if not held]
     if a.json:
-        out = dict(f, lockstep_rms_after_5s_rad=lockstep_rms, gates_failed=failed)
+        out = dict(f, lockstep_rms_after_5s_rad=lockstep_rms, gates_failed=failed, margin=mg,
+                   margin_words=None if mg is None else rm.margin_words(mg, "after"),
+                   claims=[{"claim": n, "held": h, "words": w} for n, h, w in cl],
+                   claims_failed=claims_failed)
+        out["accounting"] = None if f["accounting"] is None else \
+            rm.accounting_words(f["accounting"])
         with open(a.json, "w") as fh:
             json.dump(out, fh, indent=1)
+    if claims_failed:
+        return rm.CLAIM_FAILED_EXIT
     return 1 if failed else 0
