@@ -183,6 +183,16 @@ class Report(unittest.TestCase):
         self.assertEqual(r.returncode, 6)
         self.assertIn("claim never saturates: FAILED", r.stdout)
 
+    def test_without_design_only_expectations_are_claims(self):
+        d = run_dir(self.base, "nodesign", 2100, 0.0005)
+        tool = os.path.join(ROOT, "tools", "realtime-report")
+        r = subprocess.run([tool, d, "--lockstep", self.ideal], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn("margin: not stated (no --design)", r.stdout)
+        r = subprocess.run([tool, d, "--lockstep", self.ideal, "--expect", "never-saturates"],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 6, r.stdout + r.stderr)
+
     def test_expect_outside_holds_on_an_outside_run(self):
         r, j = self.report(run_dir(self.base, "exp", 2100, 0.0), "--expect", "outside-margin")
         self.assertEqual(r.returncode, 0, r.stdout)

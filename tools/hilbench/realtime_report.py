@@ -19,7 +19,7 @@ against the edge: inside, tail outside (p99 past it) or outside; for a law witho
 compensation that is not inside, the compensated alternative is named. --before states the
 same from the minimal round trip plus the hold that will be injected, before a run.
 
-Claims (exit 6 when one fails, each printed): within its latency margin (with --design: not
+Claims, with --design (exit 6 when one fails, each printed): within its latency margin (not
 outside at p50; a run past the edge is one the design check does not cover, whatever its
 outcome); never saturates, whenever the design check's input bound is below T or the ideal
 run (--lockstep SIM_DIR) saturates in no period: a saturated period in real time fails it;
@@ -310,7 +310,8 @@ def margin_and_claims(f, design, ideal, expect):
               + rm.margin_words(mg, "after") + hold)
     elif design is None:
         print("  margin: not stated (no --design)")
-    basis = rm.never_saturate_basis(design, ideal)
+    # The claims go with the design check (without --design, only those --expect names).
+    basis = rm.never_saturate_basis(design, ideal) if design is not None else (False, "")
     cl = rm.claims(f["saturated_fraction"], f["plant_periods"], basis, expect, mg)
     for name, _, words in cl:
         print(f"  claim {name}: {words}")
