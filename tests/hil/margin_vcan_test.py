@@ -77,6 +77,9 @@ def main():
               f"failed {j['claims_failed']})")
 
         r, j = compensated_attempts(a, comp, work)
+        check(abs(j["compensation_extra_s"] - a.latency) < 1e-12 and
+              abs(j["injected_latency_s"] - a.latency) < 1e-12,
+              "the plant held each Command by the latency and the firmware was told it")
         mg = j["margin"]
         check(mg["verdict"] != "outside" and mg["compensation_latency_s"] is not None,
               f"with compensation: inside its margin at p50 (residual p50 "

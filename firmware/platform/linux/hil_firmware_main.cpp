@@ -27,8 +27,8 @@ namespace {
 
 using hil::host::ExitCode;
 
-constexpr double kMaxRateHz = 1e6;   // [Hz]
-constexpr double kMaxPhaseUs = 1e6;  // [µs]
+constexpr double kMaxRateHz = 1e6;         // [Hz]
+constexpr double kMaxPhaseUs = 1e6;        // [µs]
 constexpr double kMaxExtraLatencyS = 1.0;  // [s]
 
 struct Args {
