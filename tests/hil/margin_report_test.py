@@ -230,6 +230,14 @@ class PlantLatencyFlag(unittest.TestCase):
                 self.assertEqual(r.returncode, 2, f"--latency {bad}: {r.stderr}")
                 self.assertIn("--latency", r.stderr)
 
+    def test_firmware_refuses_a_bad_extra_latency(self):
+        scenario = os.path.join(ROOT, "scenarios", "paper", "example2_spsd.toml")
+        for bad in ("-0.001", "nan", "2"):
+            r = subprocess.run([os.path.join(BIN, "hil-firmware"), scenario, "--realtime",
+                                "--extra-latency", bad, "--iface", "nosuch0"],
+                               capture_output=True, text=True, timeout=30)
+            self.assertEqual(r.returncode, 2, f"--extra-latency {bad}: {r.stderr}")
+
     def test_run_hil_refuses_a_bad_latency_or_expectation(self):
         scenario = os.path.join(ROOT, "scenarios", "paper", "example2_spsd.toml")
         tool = os.path.join(ROOT, "tools", "run-hil")
