@@ -161,16 +161,20 @@ def period_accounting(m, fw):
         parts.append(f"{no_state} the plant integrated in late wakes without a State of their "
                      "own")
     if skipped:
-        parts.append(f"{skipped} States skipped in backlogs (a newer one was served)")
+        parts.append(f"{plural(skipped, 'State')} skipped in backlogs (a newer one was served)")
     if safe:
-        parts.append(f"{safe} periods in the firmware's safe state (no step)")
+        parts.append(f"{plural(safe, 'period')} in the firmware's safe state (no step)")
     rest = periods - steps - no_state - skipped - safe
     if rest > 0:
-        parts.append(f"{rest} States not served (lost on the bus, or sent after the "
+        parts.append(f"{plural(rest, 'State')} not served (lost on the bus, or sent after the "
                      "firmware stopped)")
     elif rest < 0:
         parts.append(f"{-rest} of the safe-state periods were waits without a State")
     return steps, periods, parts
+
+
+def plural(n, word):
+    return f"{n} {word}" + ("" if n == 1 else "s")
 
 
 def accounting_words(acc):
