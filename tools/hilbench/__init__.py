@@ -10,6 +10,9 @@ Modules:
   plotting        tools/plot: figures of run, sweep and timing directories
   hil_report      tools/internal/hil-report: finishes a HIL run directory
   timing_check    tools/internal/timing-check: timing figures and CI gates of a run
+  realtime_report tools/realtime-report: a real-time run's table, margin, claims and gates
+  realtime_margin its margin against the design check's edge, claims and period accounting
+  demo_report     tools/internal/demo-report: the end of tools/demo (checks, table, figures)
   compare_sil     tools/internal/compare-sil: an on-target SIL run against a host run
   results         tools/results: docs/results.md from the JSON runs leave behind (inputs);
   results_page    its page and JSON text; results_sizes: tools/size-report --json
