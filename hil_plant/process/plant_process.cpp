@@ -11,6 +11,7 @@
 #include "common/host/rt_setup.hpp"
 #include "common/host/socketcan_bus.hpp"
 #include "common/host/stop_signal.hpp"
+#include "hil_plant/fmu/fmu_plant.hpp"
 #include "hil_plant/process/plant_node.hpp"
 #include "hil_plant/run/run_output.hpp"
 #include "hil_plant/run/run_plan.hpp"
@@ -22,6 +23,8 @@ using host::ExitCode;
 
 constexpr int kReceiveBufferBytes = 1 << 20;  // receive everything: unknown ids are counted
 constexpr std::size_t kRtStackBytes = 256 * 1024;
+// Real time: periods of the emulator's command queue kept free beside the --latency hold.
+constexpr double kHoldSparePeriods = 4.0;
 
 // This run's RunControl nonce: fresh per run (clock and pid), never 0, so a
 // stop left on the bus by another run, or forged, does not end this one.
@@ -37,7 +40,8 @@ uint16_t RunNonce() {
 
 // The scenario's [run] with the flags applied (ApplyOverrides).
 // Lockstep may simulate a command latency (as hil-sim does); in real time the
-// latency is physical, measured, and nothing is added.
+// latency is physical and measured; --latency adds a hold of each Command
+// (HoldFor), nothing else is simulated.
 config::RunSettings RunFor(const config::Scenario& s, const PlantProcessOptions& a,
                            config::RunOrigin* origin) {
   config::RunSettings run = ApplyOverrides(
@@ -46,9 +50,15 @@ config::RunSettings RunFor(const config::Scenario& s, const PlantProcessOptions&
   return run;
 }
 
+// Real time: the injected latency, each Command held this long [s] (0: none).
+double HoldFor(const PlantProcessOptions& a) {
+  return !a.bus.lockstep && a.latency_s > 0 ? a.latency_s : 0.0;
+}
+
 PlantNodeOptions OptionsFor(const config::Scenario& s, const PlantProcessOptions& a) {
   PlantNodeOptions o;
   o.lockstep = a.bus.lockstep;
+  o.hold_s = HoldFor(a);
   config::RunOrigin origin;
   o.sim = OptionsFrom(RunFor(s, a, &origin));
   o.start_timeout_s = a.bus.start_timeout_s;
@@ -107,16 +117,26 @@ void Drive(PlantNode& node, bus::CanBus& bus, const PlantNodeOptions& o, double&
   loop_wall_s = 1e-9 * static_cast<double>(host::MonotonicNs() - loop_began_ns);
 }
 
-host::Json TimingJson(const PlantNodeStats& st, const host::SocketCanBus& bus, bool lockstep) {
+host::Json TimingJson(const PlantNodeStats& st, const host::SocketCanBus& bus,
+                      const PlantNodeOptions& o) {
   const bus::BusStats bs = bus.Stats();
   using protocol::E2eResult;
   host::Json timing;
-  if (!lockstep) {
+  if (!o.lockstep) {
+    // The hold of every Command (--latency), after the latency measured below: the law's
+    // latency is their sum.
+    timing["injected_latency_s"] = o.hold_s;
     timing["command_latency_samples"] = st.latency_samples;
     timing["command_latency_p50_us"] = st.latency_p50_s * 1e6;
     timing["command_latency_p99_us"] = st.latency_p99_s * 1e6;
     timing["command_latency_p999_us"] = st.latency_p999_s * 1e6;
     timing["command_latency_max_us"] = st.latency_max_s * 1e6;
+    // The sample's age when its Command takes effect (wake delay + the above + hold).
+    timing["effective_latency_samples"] = st.effective_samples;
+    timing["effective_latency_p50_us"] = st.effective_p50_s * 1e6;
+    timing["effective_latency_p99_us"] = st.effective_p99_s * 1e6;
+    timing["effective_latency_p999_us"] = st.effective_p999_s * 1e6;
+    timing["effective_latency_max_us"] = st.effective_max_s * 1e6;
     // Overruns as the plant sees them: its State for a period not answered
     // (Command received, bound to it) before the next State was due.
     timing["states_in_period"] = st.states_in_period;
@@ -176,6 +196,8 @@ ExitCode ExitFor(PlantRunStatus s) {
       return ExitCode::kOk;
     case PlantRunStatus::kInterrupted:
       return ExitCode::kInterrupted;
+    case PlantRunStatus::kPlantModelFailed:
+      return ExitCode::kRunFailed;
     default:
       return ExitCode::kPeerTimeout;
   }
@@ -213,7 +235,7 @@ host::Status WriteRecords(const config::Scenario& s, const PlantProcessOptions& 
                           const PlantNodeOptions& o, const PlantNodeStats& st,
                           PlantRunStatus status, const host::SocketCanBus& bus, LogStream& log,
                           const MetricsSummary& m, double loop_wall_s) {
-  host::Json timing = TimingJson(st, bus, o.lockstep);
+  host::Json timing = TimingJson(st, bus, o);
   timing["loop_wall_s"] = loop_wall_s;
   timing["loop_periods_per_s"] =
       loop_wall_s > 0 ? static_cast<double>(st.periods) / loop_wall_s : 0.0;
@@ -272,11 +294,38 @@ config::Loaded<config::Scenario> LoadPlantScenario(const PlantProcessOptions& a)
   if (auto e = config::CheckOverrides(*loaded, run, origin)) {
     return config::Loaded<config::Scenario>::Fail(*e);
   }
+  // The held Commands wait in the emulator's fixed queue (no allocation): a hold longer
+  // than the queue's periods (with a few to spare for the fault stage) is refused.
+  const double held_periods = HoldFor(a) * run.control_rate_hz;
+  const double max_periods = static_cast<double>(PlantEmulator::kMaxPending) - kHoldSparePeriods;
+  if (held_periods > max_periods) {
+    char reason[160];
+    std::snprintf(reason, sizeof reason,
+                  "a hold of %g s is %.1f periods at %g Hz: at most %.0f periods (%g s) in real "
+                  "time",
+                  a.latency_s, held_periods, run.control_rate_hz, max_periods,
+                  max_periods / run.control_rate_hz);
+    return config::Loaded<config::Scenario>::Fail(
+        config::ConfigError{a.scenario, "--latency", reason});
+  }
   return loaded;
 }
 
+// The FMU plant's log on stderr: warnings and errors.
+void FmuLog(fmi2Status status, const std::string& category, const std::string& message) {
+  if (status != fmi2OK) {
+    std::fprintf(stderr, "hil-plant: plant FMU [%s] %s\n", category.c_str(), message.c_str());
+  }
+}
+
 ExitCode RunPlantProcess(const PlantProcessOptions& a, const config::Scenario& s) {
-  const PlantNodeOptions o = OptionsFor(s, a);
+  PlantNodeOptions o = OptionsFor(s, a);
+  auto fmu = fmu::OpenScenarioPlant(s, o.sim.duration_s, FmuLog);
+  if (!fmu) {
+    std::fprintf(stderr, "hil-plant: %s\n", fmu.error.Message().c_str());
+    return ExitCode::kBadInput;
+  }
+  o.sim.dynamics = fmu.value->get();
   host::SocketCanBus bus;
   if (const ExitCode e = OpenBus(bus, a); e != ExitCode::kOk) return e;
   if (!a.bus.quiet) {
@@ -302,8 +351,10 @@ ExitCode RunPlantProcess(const PlantProcessOptions& a, const config::Scenario& s
   Drive(node, bus, o, loop_wall_s);
   const PlantNodeStats st = node.stats();
   if (node.status() != PlantRunStatus::kOk) {
-    std::fprintf(stderr, "\nhil-plant: stopped after %llu periods: %s\n",
-                 static_cast<unsigned long long>(st.periods), ToString(node.status()));
+    std::fprintf(stderr, "\nhil-plant: stopped after %llu periods: %s%s%s\n",
+                 static_cast<unsigned long long>(st.periods), ToString(node.status()),
+                 *fmu.value && !(*fmu.value)->error().reason.empty() ? ": " : "",
+                 *fmu.value ? (*fmu.value)->error().Message().c_str() : "");
   }
   const MetricsSummary m = metrics.Summary();
   if (const host::Status written =
