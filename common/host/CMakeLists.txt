@@ -20,3 +20,12 @@ add_library(hil_alloc_counter STATIC alloc_counter.cpp)
 target_link_libraries(hil_alloc_counter PUBLIC hil_common PRIVATE hil_warnings)
 target_link_options(hil_alloc_counter INTERFACE
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+
+# MCAP records (mcap_writer.*): the project's own writer; zstd and lz4 chunk
+# compression from Debian's libzstd and liblz4.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+add_library(hil_mcap STATIC mcap_writer.cpp)
+target_link_libraries(hil_mcap PUBLIC hil_error PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 hil_warnings)
+target_include_directories(hil_mcap PUBLIC ${PROJECT_SOURCE_DIR})
