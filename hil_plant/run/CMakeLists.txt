@@ -10,3 +10,11 @@ target_link_libraries(hil_plant_run PUBLIC hil_plant_emulator hil_design hil_con
 add_executable(hil-to-mcap to_mcap_main.cpp)
 target_link_libraries(hil-to-mcap PRIVATE hil_mcap hil_host hil_warnings)
 set_target_properties(hil-to-mcap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# build/host/bin/hil-mcap-recover: a cut MCAP file rewritten whole (docs/mcap.md).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+add_executable(hil-mcap-recover mcap_recover_main.cpp)
+target_link_libraries(hil-mcap-recover PRIVATE hil_mcap hil_host PkgConfig::ZSTD PkgConfig::LZ4
+                      hil_warnings)
+set_target_properties(hil-mcap-recover PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

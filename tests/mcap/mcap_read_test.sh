@@ -4,7 +4,8 @@
 # MCAP in zstd, lz4 and none: every channel, schema and message count as
 # written, /plant/log's values equal log.csv's exactly, summary and indexes
 # present; then the file cut mid-way (as a writer killed with -9 leaves it):
-# a streaming reader gets every message of the complete chunks before the cut.
+# a streaming reader gets every message of the complete chunks before the cut,
+# and hil-mcap-recover rewrites it into a file the indexed reader opens.
 #   mcap_read_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1 src=$2
@@ -40,3 +41,15 @@ grep -q '"footer":true' <<< "$full" || { echo "FAIL: the full file has no footer
 grep -q '"footer":false' <<< "$cut" || { echo "FAIL: the cut file reads a footer" >&2; exit 1; }
 (( n > rows / 4 && n < rows / 2 )) || { echo "FAIL: $n of $rows messages from a file cut at 40 %" >&2; exit 1; }
 echo "ok: a file cut at 40 % gives $n of $rows messages, all before the cut"
+# hil-mcap-recover rewrites the cut file whole: the indexed reader (summary,
+# chunk indexes) gets the same messages, and the statistics agree.
+"$build/bin/hil-mcap-recover" "$work/cut.mcap" --out "$work/recovered.mcap"
+rec=$(node "$reader" count "$work/recovered.mcap")
+echo "recovered: $rec"
+grep -q "\"messages\":$n,\"statistics\":$n," <<< "$rec" ||
+  { echo "FAIL: the recovered file does not hold the $n messages" >&2; exit 1; }
+head -c 100 /etc/os-release > "$work/not.mcap"
+set +e
+"$build/bin/hil-mcap-recover" "$work/not.mcap" 2>/dev/null; rc=$?
+set -e
+[[ $rc -eq 2 ]] || { echo "FAIL: a file that is not MCAP: exit $rc" >&2; exit 1; }

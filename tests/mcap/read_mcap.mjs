@@ -3,6 +3,7 @@
 // from. Usage:
 //   node read_mcap.mjs indexed FILE RUN_DIR   every channel, schema and count as the
 //        summary states; /plant/log's messages equal log.csv's rows (every number, exactly)
+//   node read_mcap.mjs count FILE             the indexed reader's message count (summary)
 //   node read_mcap.mjs stream FILE            a (possibly cut) file read as a stream:
 //        prints the messages before the cut and whether the footer was reached
 // Prints one JSON line; exit 1 on a failed check.
@@ -26,7 +27,7 @@ function fail(what) {
   process.exit(1);
 }
 
-async function indexed(file, runDir) {
+async function openIndexed(file) {
   const fh = await open(file, "r");
   const size = BigInt((await fh.stat()).size);
   const readable = {
@@ -37,7 +38,19 @@ async function indexed(file, runDir) {
       return b;
     },
   };
-  const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
+  return McapIndexedReader.Initialize({ readable, decompressHandlers });
+}
+
+async function count(file) {
+  const reader = await openIndexed(file);
+  let messages = 0;
+  for await (const m of reader.readMessages()) messages += m ? 1 : 0;
+  console.log(JSON.stringify({ messages, statistics: Number(reader.statistics.messageCount),
+    chunks: reader.chunkIndexes.length }));
+}
+
+async function indexed(file, runDir) {
+  const reader = await openIndexed(file);
   const counts = {};
   const plant = [];
   const decoder = new TextDecoder();
@@ -92,4 +105,5 @@ async function stream(file) {
 const [mode, file, runDir] = process.argv.slice(2);
 if (mode === "indexed") await indexed(file, runDir);
 else if (mode === "stream") await stream(file);
+else if (mode === "count") await count(file);
 else fail("usage: read_mcap.mjs indexed FILE RUN_DIR | stream FILE");
