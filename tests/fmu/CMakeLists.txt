@@ -85,3 +85,5 @@ set_tests_properties(hil_lockstep_pendulum_fmu_plant_bit_identical_to_sim
                      hil_lockstep_exported_plant_fmu_example2_bit_identical_to_sim
                      hil_lockstep_exported_plant_fmu_example1_bit_identical_to_sim
                      PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 900)
+# What the unit-labelled tests above run (the asan preset builds only hil_unit_tests).
+add_dependencies(hil_unit_tests hil-sim hil-fmu plant_fmu test_fmus)

@@ -6,3 +6,4 @@ add_test(NAME mcap_read_back_by_mcap_core_and_cut_file
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(mcap_read_back_by_mcap_core_and_cut_file PROPERTIES
   LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)
+add_dependencies(hil_unit_tests hil-sim hil-to-mcap hil-mcap-recover)
