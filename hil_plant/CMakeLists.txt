@@ -8,9 +8,11 @@
 #   sim/         hil-sim, the one-process loop (composition point: links firmware/app)
 #   sweep/       hil-sweep: sweep specs, the worker pool, shards, Slurm
 #   mcu_header/  hil-scenario-header, the MCU images' scenario header (composition point)
+#   test_runner/ hil-test: test files, checks, JUnit and HTML reports
 add_subdirectory(emulator)
 add_subdirectory(run)
 add_subdirectory(sim)
 add_subdirectory(sweep)
 add_subdirectory(mcu_header)
 add_subdirectory(process)
+add_subdirectory(test_runner)

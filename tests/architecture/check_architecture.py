@@ -23,6 +23,8 @@ itself):
   plant_sim         hil_plant/sim: hil-sim
   plant_sweep       hil_plant/sweep: hil-sweep
   plant_mcu_header  hil_plant/mcu_header: hil-scenario-header
+  plant_test        hil_plant/test_runner: hil-test (runs hil-sim and tools/run-hil
+                    as processes; links neither side's code)
 Named composition points, the only crossings between firmware/ and
 hil_plant/: hil_plant/sim links the firmware task (and hil_plant/sweep runs
 hil-sim's loop), and the MCU's SIL image
@@ -54,13 +56,15 @@ ALLOWED = {
     "plant_sim": HOST_COMMON | {"plant_emulator", "plant_run", "plant_sim", "firmware_app"},
     "plant_sweep": HOST_COMMON | {"plant_emulator", "plant_run", "plant_sim", "plant_sweep"},
     "plant_mcu_header": HOST_COMMON | {"plant_emulator", "plant_run", "plant_mcu_header"},
+    "plant_test": HOST_COMMON | {"plant_emulator", "plant_run", "plant_test"},
 }
 
 # Parts that are MCU-safe by declaration: no hosted standard header, ever.
 MCU_SAFE_PARTS = ("common_mcu", "firmware_app", "plant_emulator")
 # Parts the MCU build may never reach.
 HOST_ONLY_PARTS = ("common_error", "common_config", "common_design", "common_host", "firmware_linux",
-                   "plant_run", "plant_process", "plant_sim", "plant_sweep", "plant_mcu_header")
+                   "plant_run", "plant_process", "plant_sim", "plant_sweep", "plant_mcu_header",
+                   "plant_test")
 
 # The MCU's SIL image may use the plant's MCU-safe emulator (its one exception).
 SIL_IMAGE = "firmware/platform/stm32/images/sil_main.cpp"
@@ -101,7 +105,7 @@ def part_of(rel):
     if p[0] == "hil_plant" and len(p) > 2:
         return {"emulator": "plant_emulator", "run": "plant_run", "process": "plant_process",
                 "sim": "plant_sim", "sweep": "plant_sweep",
-                "mcu_header": "plant_mcu_header"}.get(p[1])
+                "mcu_header": "plant_mcu_header", "test_runner": "plant_test"}.get(p[1])
     return None
 
 
@@ -195,6 +199,7 @@ FORBIDDEN_LINKS = {
     "hil_plant/run": ("hil_firmware", "hil_stm32", "hil_sim"),
     "hil_plant/process": ("hil_firmware", "hil_stm32", "hil_sim"),
     "hil_plant/mcu_header": ("hil_firmware", "hil_stm32", "hil_sim"),
+    "hil_plant/test_runner": ("hil_firmware", "hil_stm32", "hil_sim"),
 }
 LINK = re.compile(r"target_link_libraries\s*\(([^)]*)\)", re.S)
 
