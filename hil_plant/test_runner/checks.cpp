@@ -193,16 +193,21 @@ Measured MeasureRatio(const Check& c, const Series& s, Window w, const std::stri
   return Value(Rms(s.x_err_rad, w) / rms_other, "");
 }
 
+// The drive delivers no torque: the plant's supervision reaction, or a
+// zero command (the firmware's own safe state on a reading it refuses).
+bool TorqueOff(const Series& s, std::size_t i) { return s.safe[i] || s.tau_Nm[i] == 0.0; }
+
 Measured MeasureSafety(const Check& c, const Series& s, const RunFiles& f, Window w) {
   if (c.kind == CheckKind::kSafeStateWithin) {
     for (std::size_t i = w.begin; i < w.end; ++i) {
-      if (s.safe[i]) return Value(std::round((s.t_s[i] - c.t0_s) * f.control_rate_hz), "periods");
+      if (TorqueOff(s, i)) return Value(std::round((s.t_s[i] - c.t0_s) * f.control_rate_hz), "periods");
     }
     return Value(kInf, "periods");
   }
   return Value(TimeUntilGood(s, w, c.t0_s,
                              [&](std::size_t i) {
-                               return s.safe[i] || !(std::fabs(s.x_err_rad[i]) <= c.band_rad);
+                               return TorqueOff(s, i) ||
+                                      !(std::fabs(s.x_err_rad[i]) <= c.band_rad);
                              }),
                "s");
 }

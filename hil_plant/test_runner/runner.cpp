@@ -92,9 +92,19 @@ void RunHostSide(Work& w, const RunnerOptions& o) {
   w.wall_s += Now() - t0;
 }
 
+// run-hil records the bus (candump) only for a case that checks the record:
+// under User-Mode Linux the recorder costs about as much as the run.
 std::vector<std::string> RunHilArgv(const Work& w, const RunnerOptions& o) {
-  return {o.tools_dir + "/run-hil", w.scenario, std::string("--") + ToString(o.mode), "--out",
-          w.run_dir, "--no-plot", "--quiet"};
+  std::vector<std::string> argv = {o.tools_dir + "/run-hil", w.scenario,
+                                   std::string("--") + ToString(o.mode), "--out", w.run_dir,
+                                   "--no-plot", "--quiet"};
+  const auto& checks = w.c->checks;
+  if (std::none_of(checks.begin(), checks.end(), [](const Check& k) {
+        return k.kind == CheckKind::kBusRecordComplete;
+      })) {
+    argv.push_back("--no-candump");
+  }
+  return argv;
 }
 
 // Every bus case in one tools/vcan exec session: one run-hil per case, each
@@ -259,13 +269,13 @@ void ParallelFor(std::size_t n, unsigned jobs, const std::function<void(std::siz
 }
 
 std::vector<CaseResult> RunCases(const std::vector<Case>& cases, const RunnerOptions& o) {
-  std::vector<const Case*> run;
+  std::vector<Case> run;  // each case with the checks of this mode
   for (const Case& c : cases) {
-    if (c.Runs(o.mode)) run.push_back(&c);
+    if (c.Runs(o.mode)) run.push_back(c.For(o.mode));
   }
   std::vector<Work> works(run.size());
   for (std::size_t i = 0; i < run.size(); ++i) {
-    if (host::Status s = Prepare(*run[i], o, works[i]); !s) works[i].run_error = s.Message();
+    if (host::Status s = Prepare(run[i], o, works[i]); !s) works[i].run_error = s.Message();
   }
   ParallelFor(works.size(), o.jobs, [&](std::size_t i) {
     if (works[i].run_error.empty()) RunHostSide(works[i], o);
@@ -278,6 +288,7 @@ std::vector<CaseResult> RunCases(const std::vector<Case>& cases, const RunnerOpt
   for (const Case& c : cases) {
     if (c.Runs(o.mode)) {
       out.push_back(std::move(done[k++]));
+      out.back().test = &c;  // `run` ends here
     } else {
       CaseResult r;
       r.test = &c;

@@ -178,6 +178,15 @@ bool Boundless(CheckKind k) { return RowOf(k).boundless; }
 
 bool Case::Runs(Mode m) const { return std::find(modes.begin(), modes.end(), m) != modes.end(); }
 
+Case Case::For(Mode m) const {
+  Case c = *this;
+  c.checks.clear();
+  for (const Check& k : checks) {
+    if (std::find(k.modes.begin(), k.modes.end(), m) != k.modes.end()) c.checks.push_back(k);
+  }
+  return c;
+}
+
 namespace {
 
 // A window [t0, t1] within [0, duration]: `key` of `t`, or the fallback.
@@ -229,6 +238,8 @@ void ReadKindKeys(Table& t, Check& c, double duration, const std::string& file) 
 }
 
 std::optional<Check> ReadCheck(Table& t, const Case& cs, double duration) {
+  t.RejectUnknown({"name", "claim", "kind", "modes", "window", "min", "max", "band_rad",
+                   "baseline", "against"});
   Check c;
   const std::string kind = t.String("kind", CheckKindNames());
   for (const KindRow& r : kKinds) {
@@ -237,10 +248,18 @@ std::optional<Check> ReadCheck(Table& t, const Case& cs, double duration) {
   c.name = t.Has("name") ? t.Text("name") : kind;
   if (t.ok() && !GoodName(c.name)) t.Fail("name", "letters, digits, '_', '-', '.' only");
   if (t.Has("claim")) c.claim = t.Text("claim");
-  for (const Mode m : cs.modes) {
+  c.modes = cs.modes;
+  if (t.Has("modes")) {
+    c.modes.clear();
+    for (const std::string& m : t.StringList("modes", ModeNames(), "a mode")) {
+      c.modes.push_back(*ModeFromString(m));
+      if (!cs.Runs(c.modes.back())) t.Fail("modes", "mode " + m + " is not one of the case's");
+    }
+  }
+  for (const Mode m : c.modes) {
     if (t.ok() && !Evaluable(c.kind, m)) {
       t.Fail("kind", kind + " cannot be evaluated in mode " + ToString(m) +
-                         " (drop the mode from `modes` or the check)");
+                         " (give the check `modes` without it, or drop the check)");
     }
   }
   const auto w = ReadWindow(t, "window", duration, std::make_pair(0.0, duration));

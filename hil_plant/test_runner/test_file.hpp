@@ -54,6 +54,7 @@ struct Check {
   std::string name;      // unique in the file (default: the kind)
   std::string claim;     // what requirement or claim it checks (free text)
   CheckKind kind = CheckKind::kRmsError;
+  std::vector<Mode> modes;          // where it is judged (default: the case's modes)
   double t0_s = 0, t1_s = 0;        // the window [s]
   std::optional<double> min, max;   // the bound: value >= min, value <= max
   double band_rad = 0;              // settling_time, recovered_within
@@ -72,6 +73,8 @@ struct Case {
   config::Scenario scenario;  // scenario_text, loaded and validated
   std::vector<Check> checks;
   [[nodiscard]] bool Runs(Mode m) const;
+  /// The case with only the checks judged in mode `m`.
+  [[nodiscard]] Case For(Mode m) const;
 };
 
 // Overrides from the command line (hil-test --set KEY=VALUE), applied to
