@@ -37,3 +37,5 @@ add_test(NAME claims_suite_passes_in_lockstep_over_vcan
          COMMAND ${_claims} suite --mode lockstep --out ${_out}/lockstep)
 set_tests_properties(claims_suite_passes_in_lockstep_over_vcan PROPERTIES LABELS vcan
                      TIMEOUT 900)
+# The programs the unit-labelled tests above run (the asan preset builds only these).
+add_dependencies(hil_unit_tests hil-test hil-sim)
