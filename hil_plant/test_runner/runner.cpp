@@ -104,6 +104,10 @@ std::vector<std::string> RunHilArgv(const Work& w, const RunnerOptions& o) {
       })) {
     argv.push_back("--no-candump");
   }
+  for (const std::string& f : w.c->live_faults) {
+    argv.push_back("--fault-at");
+    argv.push_back(f);
+  }
   return argv;
 }
 

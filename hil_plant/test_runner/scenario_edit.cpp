@@ -77,6 +77,7 @@ void ApplyDeltaActions(toml::table& scenario, const std::vector<Action>& actions
   };
   std::vector<Event> events;
   for (const Action& a : actions) {
+    if (a.live) continue;
     if (a.kind == ActionKind::kDelta) {
       events.push_back({a.at_s, a.value});
       if (a.until_s) events.push_back({*a.until_s, std::nullopt});
@@ -223,14 +224,32 @@ std::optional<Action> ReadAction(Table& t) {
   if (until_allowed && t.Has("until_s")) a.until_s = t.Positive("until_s");
   if (NeedsUntil(a.kind) && !a.until_s) t.Fail("until_s", "missing (required for " + kind + ")");
   if (a.until_s && !(*a.until_s > a.at_s)) t.Fail("until_s", "must be after at_s");
+  if (const toml::node* live = t.Node("live")) {
+    const bool may = a.kind == ActionKind::kDelta || a.kind == ActionKind::kLinkLoss;
+    if (!live->is_boolean()) t.Fail("live", "must be true or false");
+    else if (!may && live->value<bool>().value_or(false)) t.Fail("live", "only for delta and link_loss");
+    a.live = live->value<bool>().value_or(false);
+  }
   const ValueRule rule = ValueOf(a.kind);
   if (*rule.key != '\0') a.value = t.InRange(rule.key, rule.lo, rule.hi);
-  if (a.kind == ActionKind::kLinkLoss && a.value == 1.0 && !a.until_s) {
+  if (a.kind == ActionKind::kLinkLoss && a.value == 1.0 && !a.until_s && !a.live) {
     t.Fail("until_s", "missing (share = 1 is an outage: it needs its end)");
   }
   t.RejectUnknown();
   if (!t.ok()) return std::nullopt;
   return a;
+}
+
+std::vector<std::string> LiveFaults(const std::vector<Action>& actions) {
+  std::vector<std::string> out;
+  for (const Action& a : actions) {
+    if (!a.live) continue;
+    const std::string value = Table::Str(a.value);
+    out.push_back(Table::Str(a.at_s) + ":" +
+                  (a.kind == ActionKind::kLinkLoss ? "--loss " + value : value));
+    if (a.until_s) out.push_back(Table::Str(*a.until_s) + ":--clear");
+  }
+  return out;
 }
 
 void ApplyActions(toml::table& scenario, const std::vector<Action>& actions, double duration_s,
@@ -241,6 +260,14 @@ void ApplyActions(toml::table& scenario, const std::vector<Action>& actions, dou
       errors.Fail(a.key,
                   "past the run's duration (" + Table::Str(duration_s) + " s)");
       return;
+    }
+    if (a.live) {
+      if (!(a.at_s < duration_s) || (a.until_s && !(*a.until_s < duration_s))) {
+        errors.Fail(a.key, "a live fault is sent before the run's end (" +
+                               Table::Str(duration_s) + " s): at_s, until_s below it");
+        return;
+      }
+      continue;
     }
     const bool windowed = a.kind != ActionKind::kDelta && a.kind != ActionKind::kDeltaClear;
     if (windowed && std::find(seen.begin(), seen.end(), a.kind) != seen.end()) {

@@ -32,7 +32,12 @@ struct Action {
   double at_s = 0;
   std::optional<double> until_s;
   double value = 0;  // delta, share or spike_rad
+  bool live = false;  // sent as FaultInject frames over the bus instead (delta, link_loss)
 };
+
+/// The tools/run-hil --fault-at values ("T:ARGS") of the live actions: each
+/// override at at_s, and at until_s the frame that clears every live override.
+[[nodiscard]] std::vector<std::string> LiveFaults(const std::vector<Action>& actions);
 
 /// Sets the dotted `key` ("controller.spsd.k_a") of `scenario` to `value`,
 /// creating tables on the way; a non-table on the way is the reason returned
@@ -48,7 +53,7 @@ void ApplyOverrides(toml::table& scenario, const toml::table& o, const config::T
 /// Reads [[action]] entry `t` (its key "action[i]"); nothing on error.
 [[nodiscard]] std::optional<Action> ReadAction(config::Table& t);
 
-/// The actions written into `scenario` (duration_s: the run's); the first
+/// The actions (but the live ones) written into `scenario` (duration_s: the run's); the first
 /// failure recorded in `errors` (the test file's root table) under the
 /// action's key.
 void ApplyActions(toml::table& scenario, const std::vector<Action>& actions, double duration_s,

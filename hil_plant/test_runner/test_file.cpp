@@ -256,6 +256,9 @@ std::optional<Check> ReadCheck(Table& t, const Case& cs, double duration) {
       if (!cs.Runs(c.modes.back())) t.Fail("modes", "mode " + m + " is not one of the case's");
     }
   }
+  if (c.kind == CheckKind::kBitIdentical && !cs.live_faults.empty()) {
+    t.Fail("kind", "bit_identical: hil-sim cannot replay the case's live faults");
+  }
   for (const Mode m : c.modes) {
     if (t.ok() && !Evaluable(c.kind, m)) {
       t.Fail("kind", kind + " cannot be evaluated in mode " + ToString(m) +
@@ -292,6 +295,19 @@ void ReadChecks(Table& root, Case& cs, const Edits& edits) {
   }
 }
 
+// Live actions need a bus in every mode of the case.
+void CheckLive(Table& root, Case& cs, const std::vector<Action>& actions) {
+  for (const Action& a : actions) {
+    if (!a.live) continue;
+    if (cs.Runs(Mode::kSim)) {
+      root.Fail(a.key + ".live", "a live FaultInject needs a bus: mode sim has none (drop "
+                                 "sim from `modes`, or map the action onto the scenario)");
+      return;
+    }
+  }
+  cs.live_faults = LiveFaults(actions);
+}
+
 void FillCase(Table& root, Case& cs, const std::vector<ExtraOverride>& extra) {
   root.RejectUnknown({"name", "description", "scenario", "modes", "overrides", "action", "check"});
   cs.name = root.Has("name") ? root.Text("name")
@@ -315,6 +331,8 @@ void FillCase(Table& root, Case& cs, const std::vector<ExtraOverride>& extra) {
     if (!root.ok()) return;
     if (std::optional<Action> a = ReadAction(t)) edits.actions.push_back(*a);
   }
+  if (!root.ok()) return;
+  CheckLive(root, cs, edits.actions);
   if (!root.ok()) return;
   cs.scenario_text = Edited(root, std::move(*base), edits, true);
   if (!root.ok()) return;

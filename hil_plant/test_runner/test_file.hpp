@@ -71,6 +71,7 @@ struct Case {
   std::vector<Mode> modes;
   std::string scenario_text;  // the resolved scenario (overrides + actions) as TOML
   config::Scenario scenario;  // scenario_text, loaded and validated
+  std::vector<std::string> live_faults;  // tools/run-hil --fault-at values (a bus mode only)
   std::vector<Check> checks;
   [[nodiscard]] bool Runs(Mode m) const;
   /// The case with only the checks judged in mode `m`.

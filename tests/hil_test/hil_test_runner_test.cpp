@@ -95,6 +95,12 @@ TEST(HilTestFile, RefusalsNameTheKeyAndTheReason) {
       {"[[check]]\nkind = \"rms_error\"\nmax = 1\n[[check]]\nkind = \"rms_error\"\nmax = 2\n",
        "check[1].name", "names another check"},
       {"colour = 1\n[[check]]\nkind = \"rms_error\"\nmax = 1\n", "colour", "unknown key"},
+      {"[[action]]\nkind = \"delta\"\nat_s = 2.0\ndelta = 0.5\nlive = true\n[[check]]\n"
+       "kind = \"rms_error\"\nmax = 1\n",
+       "action[0].live", "needs a bus"},
+      {"[[action]]\nkind = \"sensor_nan\"\nat_s = 2.0\nuntil_s = 3.0\nlive = true\n[[check]]\n"
+       "kind = \"rms_error\"\nmax = 1\n",
+       "action[0].live", "only for delta and link_loss"},
   };
   for (const Bad& b : cases) {
     auto c = Load(Head() + b.body);
@@ -103,6 +109,21 @@ TEST(HilTestFile, RefusalsNameTheKeyAndTheReason) {
     EXPECT_EQ(c.error.key, b.key) << b.body << " -> " << c.error.Message();
     EXPECT_NE(c.error.reason.find(b.reason), std::string::npos) << c.error.Message();
   }
+}
+
+TEST(HilTestFile, LiveActionsBecomeFaultFramesOverTheBus) {
+  auto c = Load(Head("[\"lockstep\"]") +
+                "[[action]]\nkind = \"delta\"\nat_s = 2.0\nuntil_s = 4.0\ndelta = 0.5\nlive = true\n"
+                "[[action]]\nkind = \"link_loss\"\nat_s = 5.0\nshare = 0.2\nlive = true\n"
+                "[[check]]\nkind = \"rms_error\"\nmax = 1\n");
+  ASSERT_TRUE(c) << c.error.Message();
+  EXPECT_EQ(c->live_faults, (std::vector<std::string>{"2:0.5", "4:--clear", "5:--loss 0.2"}));
+  EXPECT_EQ(c->scenario.plant.schedule.ValueAt(3.0), 1.0);  // not in the scenario's schedule
+  auto bad = Load(Head("[\"lockstep\"]") +
+                  "[[action]]\nkind = \"delta\"\nat_s = 2.0\ndelta = 0.5\nlive = true\n"
+                  "[[check]]\nkind = \"bit_identical\"\n");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error.reason.find("cannot replay"), std::string::npos) << bad.error.Message();
 }
 
 TEST(HilTestFile, CheckModesSubsetTheCase) {
