@@ -1,7 +1,7 @@
 # tests/fuzz: libFuzzer harnesses: the frame decoders + E2E +
 # ControlTask/LockstepPlant (frame_fuzzer), the scenario loader
-# (scenario_fuzzer) and the sweep-spec loader with its expansion
-# (sweep_fuzzer), each with its committed seed corpus in corpus/NAME/.
+# (scenario_fuzzer), the sweep-spec loader with its expansion
+# (sweep_fuzzer) and hil-test's test-file reader (hil_test_fuzzer), each with its committed seed corpus in corpus/NAME/.
 #
 #  - The fuzz preset (clang-14, -fsanitize=fuzzer,address,undefined,
 #    HIL_FUZZ=ON) builds only these and registers one ~60 s run of each
@@ -12,7 +12,7 @@
 #  - Every other tree (host, asan; GCC) builds them with replay_main.cpp and
 #    replays the committed corpus once (label unit): under the asan preset
 #    that is the corpus under ASan + UBSan with GCC.
-set(_fuzzers frame scenario sweep)
+set(_fuzzers frame scenario sweep hil_test)
 set(HIL_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzz test runs (libFuzzer -max_total_time)")
 
 if(HIL_FUZZ)
@@ -49,6 +49,9 @@ foreach(_f ${_fuzzers})
   target_compile_definitions(${_t} PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(_f STREQUAL "sweep")
     target_link_libraries(${_t} PRIVATE hil_sweep_lib)
+  endif()
+  if(_f STREQUAL "hil_test")
+    target_link_libraries(${_t} PRIVATE hil_test_runner)
   endif()
 endforeach()
 
