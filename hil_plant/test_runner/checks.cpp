@@ -51,10 +51,10 @@ struct Window {
 Window Rows(const Series& s, double t0, double t1) {
   Window w;
   const double eps = 1e-9;
-  w.begin = static_cast<std::size_t>(
-      std::lower_bound(s.t_s.begin(), s.t_s.end(), t0 - eps) - s.t_s.begin());
-  w.end = static_cast<std::size_t>(
-      std::upper_bound(s.t_s.begin(), s.t_s.end(), t1 + eps) - s.t_s.begin());
+  w.begin = static_cast<std::size_t>(std::lower_bound(s.t_s.begin(), s.t_s.end(), t0 - eps) -
+                                     s.t_s.begin());
+  w.end = static_cast<std::size_t>(std::upper_bound(s.t_s.begin(), s.t_s.end(), t1 + eps) -
+                                   s.t_s.begin());
   return w;
 }
 
@@ -137,11 +137,10 @@ Measured NoValue(std::string why) { return {std::nullopt, "n/a", std::move(why)}
 Measured MeasureSignal(const Check& c, const Series& s, const RunFiles& f, Window w) {
   switch (c.kind) {
     case CheckKind::kSettlingTime:
-      return Value(TimeUntilGood(s, w, c.t0_s,
-                                 [&](std::size_t i) {
-                                   return !(std::fabs(s.x_err_rad[i]) <= c.band_rad);
-                                 }),
-                   "s");
+      return Value(
+          TimeUntilGood(s, w, c.t0_s,
+                        [&](std::size_t i) { return !(std::fabs(s.x_err_rad[i]) <= c.band_rad); }),
+          "s");
     case CheckKind::kOvershoot: {
       const double step = s.x_d_rad[w.end - 1] - s.x_d_rad[w.begin];
       if (!(std::fabs(step) > 1e-9)) return NoValue("the reference makes no step in the window");
@@ -200,14 +199,14 @@ bool TorqueOff(const Series& s, std::size_t i) { return s.safe[i] || s.tau_Nm[i]
 Measured MeasureSafety(const Check& c, const Series& s, const RunFiles& f, Window w) {
   if (c.kind == CheckKind::kSafeStateWithin) {
     for (std::size_t i = w.begin; i < w.end; ++i) {
-      if (TorqueOff(s, i)) return Value(std::round((s.t_s[i] - c.t0_s) * f.control_rate_hz), "periods");
+      if (TorqueOff(s, i))
+        return Value(std::round((s.t_s[i] - c.t0_s) * f.control_rate_hz), "periods");
     }
     return Value(kInf, "periods");
   }
   return Value(TimeUntilGood(s, w, c.t0_s,
                              [&](std::size_t i) {
-                               return TorqueOff(s, i) ||
-                                      !(std::fabs(s.x_err_rad[i]) <= c.band_rad);
+                               return TorqueOff(s, i) || !(std::fabs(s.x_err_rad[i]) <= c.band_rad);
                              }),
                "s");
 }
@@ -248,9 +247,9 @@ Measured MeasureRecords(const Check& c, const RunFiles& f) {
   }
   const host::Json* bus = FindObject(*j, {"commands_rejected", "fault_frames_rejected"});
   if (!bus) return NoValue("metrics.json has no bus counters (a run over a bus has)");
-  return Value((*bus)["commands_rejected"].get<double>() +
-                   (*bus)["fault_frames_rejected"].get<double>(),
-               "frames");
+  return Value(
+      (*bus)["commands_rejected"].get<double>() + (*bus)["fault_frames_rejected"].get<double>(),
+      "frames");
 }
 
 std::string BoundText(const Check& c) {
@@ -333,9 +332,10 @@ host::Result<Series> ReadSeries(const std::string& path) {
   while (std::getline(in, line)) {
     const std::vector<std::string> c = SplitAt(line, ',');
     if (c.size() != head.size()) {
-      return R::Fail(host::Error{path, "", "row " + std::to_string(s.size() + 2) + ": " +
-                                              std::to_string(c.size()) + " cells, the header has " +
-                                              std::to_string(head.size())});
+      return R::Fail(host::Error{path, "",
+                                 "row " + std::to_string(s.size() + 2) + ": " +
+                                     std::to_string(c.size()) + " cells, the header has " +
+                                     std::to_string(head.size())});
     }
     s.t_s.push_back(Cell(c[col["t_s"]]));
     s.x_rad.push_back(Cell(c[col["x_rad"]]));

@@ -32,15 +32,15 @@ struct Outcome {
   std::string value_text;       // the measured value with its unit
   std::string bound_text;       // "<= 0.8 s", ">= 1.1", "identical"
   Verdict verdict = Verdict::kError;
-  std::string message;          // why it failed or could not be evaluated
+  std::string message;  // why it failed or could not be evaluated
 };
 
 // What a case's checks read: its run, and the runs it is compared with.
 struct RunFiles {
-  std::string run_dir;        // log.csv, metrics.json (firmware.json over a bus)
-  std::string sim_dir;        // hil-sim's run of the same scenario (bit_identical), or ""
+  std::string run_dir;  // log.csv, metrics.json (firmware.json over a bus)
+  std::string sim_dir;  // hil-sim's run of the same scenario (bit_identical), or ""
   std::vector<std::string> against_dirs;  // per check: the against run, or ""
-  double torque_limit_Nm = 0;  // T
+  double torque_limit_Nm = 0;             // T
   double control_rate_hz = 0;
 };
 

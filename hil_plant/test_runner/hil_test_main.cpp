@@ -130,8 +130,8 @@ std::string SelfDir() {
 
 // `git describe` of the source tree, else the compile-time one.
 std::string BuildId() {
-  const std::string cmd = "git -C '" + std::string(HIL_SOURCE_DIR) +
-                          "' describe --always --dirty --tags 2>/dev/null";
+  const std::string cmd =
+      "git -C '" + std::string(HIL_SOURCE_DIR) + "' describe --always --dirty --tags 2>/dev/null";
   std::string id;
   if (FILE* p = popen(cmd.c_str(), "r")) {
     char buf[256];
@@ -173,8 +173,8 @@ ExitCode Run(const Args& a, const Suite& suite) {
     hil::host::PrintError("hil-test", s.Message());
     return ExitCode::kIoError;
   }
-  std::fprintf(stderr, "hil-test: %zu case(s), mode %s, %u job(s), into %s\n",
-               suite.cases.size(), a.mode.c_str(), o.jobs, o.out.c_str());
+  std::fprintf(stderr, "hil-test: %zu case(s), mode %s, %u job(s), into %s\n", suite.cases.size(),
+               a.mode.c_str(), o.jobs, o.out.c_str());
   const std::vector<t::CaseResult> results = t::RunCases(suite.cases, o);
   for (const t::CaseResult& r : results) {
     if (r.skipped) std::printf("SKIP  %s (not a %s case)\n", r.test->name.c_str(), a.mode.c_str());
@@ -182,10 +182,11 @@ ExitCode Run(const Args& a, const Suite& suite) {
     if (!r.bundle_dir.empty()) std::printf("      bundle: %s\n", r.bundle_dir.c_str());
   }
   const t::Totals n = t::Count(results);
-  std::printf("hil-test: %zu case(s) run, %zu skipped; %zu check(s): %zu passed, %zu failed, "
-              "%zu not evaluated\n",
-              n.cases - n.skipped, n.skipped, n.checks, n.checks - n.failures - n.errors,
-              n.failures, n.errors);
+  std::printf(
+      "hil-test: %zu case(s) run, %zu skipped; %zu check(s): %zu passed, %zu failed, "
+      "%zu not evaluated\n",
+      n.cases - n.skipped, n.skipped, n.checks, n.checks - n.failures - n.errors, n.failures,
+      n.errors);
   if (hil::host::Status s = WriteReports(a, results, o); !s) {
     hil::host::PrintError("hil-test", s.Message());
     return ExitCode::kIoError;

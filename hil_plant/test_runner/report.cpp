@@ -52,8 +52,9 @@ constexpr const char* kStyle =
     "h2{border-top:2px solid #888;padding-top:0.5em}";
 
 std::string ChecksTable(const CaseResult& r) {
-  std::string h = "<table><tr><th>check</th><th>kind</th><th>measured</th><th>bound</th>"
-                  "<th>verdict</th><th>claim / why</th></tr>\n";
+  std::string h =
+      "<table><tr><th>check</th><th>kind</th><th>measured</th><th>bound</th>"
+      "<th>verdict</th><th>claim / why</th></tr>\n";
   for (const Outcome& o : r.outcomes) {
     const char* v = ToString(o.verdict);
     const std::string note = o.message.empty() ? o.claim : o.claim + " — " + o.message;
@@ -110,8 +111,8 @@ std::string ConsoleLines(const CaseResult& r) {
   char line[512];
   for (const Outcome& o : r.outcomes) {
     std::snprintf(line, sizeof line, "%-5s %s / %s: %s (bound %s)%s%s\n", ToString(o.verdict),
-                  r.test->name.c_str(), o.name.c_str(), o.value_text.c_str(),
-                  o.bound_text.c_str(), o.message.empty() || o.verdict == Verdict::kFail ? "" : ": ",
+                  r.test->name.c_str(), o.name.c_str(), o.value_text.c_str(), o.bound_text.c_str(),
+                  o.message.empty() || o.verdict == Verdict::kFail ? "" : ": ",
                   o.verdict == Verdict::kFail ? "" : o.message.c_str());
     out += line;
   }
@@ -122,11 +123,10 @@ std::string JunitXml(const std::vector<CaseResult>& results, const std::string& 
   const Totals all = Count(results);
   double total_s = 0;
   for (const CaseResult& r : results) total_s += r.wall_s;
-  std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites" +
-                  Attr("name", "hil-test " + mode) + Attr("tests", std::to_string(all.checks)) +
-                  Attr("failures", std::to_string(all.failures)) +
-                  Attr("errors", std::to_string(all.errors)) + Attr("time", Seconds(total_s)) +
-                  ">\n";
+  std::string x =
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites" + Attr("name", "hil-test " + mode) +
+      Attr("tests", std::to_string(all.checks)) + Attr("failures", std::to_string(all.failures)) +
+      Attr("errors", std::to_string(all.errors)) + Attr("time", Seconds(total_s)) + ">\n";
   for (const CaseResult& r : results) {
     if (r.skipped) continue;
     const Totals t = Count({r});
@@ -152,13 +152,14 @@ std::string HtmlReport(const std::vector<CaseResult>& results, const std::string
                   std::to_string(t.skipped) + " skipped; " + std::to_string(t.checks) +
                   " check(s): " + std::to_string(t.checks - t.failures - t.errors) + " passed, " +
                   std::to_string(t.failures) + " failed, " + std::to_string(t.errors) +
-                  " not evaluated. Build " + Escape(build_id) + ".</p>\n<table><tr><th>case</th>"
+                  " not evaluated. Build " + Escape(build_id) +
+                  ".</p>\n<table><tr><th>case</th>"
                   "<th>verdict</th><th>checks</th></tr>\n";
   for (const CaseResult& r : results) {
     const char* v = r.skipped ? "SKIP" : r.Failed() ? "FAIL" : "PASS";
     h += "<tr><td><a href=\"#" + Escape(r.test->name) + "\">" + Escape(r.test->name) +
-         "</a></td><td class=\"" + v + "\">" + v + "</td><td>" +
-         std::to_string(r.outcomes.size()) + "</td></tr>\n";
+         "</a></td><td class=\"" + v + "\">" + v + "</td><td>" + std::to_string(r.outcomes.size()) +
+         "</td></tr>\n";
   }
   h += "</table>\n";
   for (const CaseResult& r : results) h += CaseSection(r);
@@ -166,8 +167,7 @@ std::string HtmlReport(const std::vector<CaseResult>& results, const std::string
 }
 
 std::string Base64(const std::string& bytes) {
-  static const char* kAlphabet =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
   out.reserve((bytes.size() + 2) / 3 * 4);
   std::size_t i = 0;
@@ -192,12 +192,23 @@ std::string Escape(const std::string& text) {
   std::string out;
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;

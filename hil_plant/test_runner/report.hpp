@@ -14,12 +14,12 @@ namespace hil::plant::test {
 
 struct CaseResult {
   const Case* test = nullptr;
-  bool skipped = false;            // the case does not name the mode
-  std::vector<Outcome> outcomes;   // one per check (errors when the run failed)
-  double wall_s = 0;               // the case's run and evaluation [s]
-  std::string run_dir;             // its run directory
-  std::string bundle_dir;          // failed: its reproduction bundle, else ""
-  std::vector<std::string> pngs;   // the run's figures
+  bool skipped = false;           // the case does not name the mode
+  std::vector<Outcome> outcomes;  // one per check (errors when the run failed)
+  double wall_s = 0;              // the case's run and evaluation [s]
+  std::string run_dir;            // its run directory
+  std::string bundle_dir;         // failed: its reproduction bundle, else ""
+  std::vector<std::string> pngs;  // the run's figures
   [[nodiscard]] bool Failed() const;
 };
 

@@ -23,8 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // One case's files and what was run for it.
@@ -66,8 +65,7 @@ host::Status Prepare(const Case& c, const RunnerOptions& o, Work& w) {
 // hil-sim on `scenario` into `dir`; "" or why it failed.
 std::string RunSim(Work& w, const RunnerOptions& o, const std::string& scenario,
                    const std::string& dir) {
-  const std::vector<std::string> argv = {o.bin_dir + "/hil-sim", scenario, "--out", dir,
-                                         "--quiet"};
+  const std::vector<std::string> argv = {o.bin_dir + "/hil-sim", scenario, "--out", dir, "--quiet"};
   w.commands.push_back(Joined(argv));
   const int rc = Spawn(argv, dir + ".log");
   if (rc == 0) return "";
@@ -95,13 +93,16 @@ void RunHostSide(Work& w, const RunnerOptions& o) {
 // run-hil records the bus (candump) only for a case that checks the record:
 // under User-Mode Linux the recorder costs about as much as the run.
 std::vector<std::string> RunHilArgv(const Work& w, const RunnerOptions& o) {
-  std::vector<std::string> argv = {o.tools_dir + "/run-hil", w.scenario,
-                                   std::string("--") + ToString(o.mode), "--out", w.run_dir,
-                                   "--no-plot", "--quiet"};
+  std::vector<std::string> argv = {o.tools_dir + "/run-hil",
+                                   w.scenario,
+                                   std::string("--") + ToString(o.mode),
+                                   "--out",
+                                   w.run_dir,
+                                   "--no-plot",
+                                   "--quiet"};
   const auto& checks = w.c->checks;
-  if (std::none_of(checks.begin(), checks.end(), [](const Check& k) {
-        return k.kind == CheckKind::kBusRecordComplete;
-      })) {
+  if (std::none_of(checks.begin(), checks.end(),
+                   [](const Check& k) { return k.kind == CheckKind::kBusRecordComplete; })) {
     argv.push_back("--no-candump");
   }
   for (const std::string& f : w.c->live_faults) {
@@ -142,11 +143,11 @@ void RunOverBus(std::vector<Work>& works, const RunnerOptions& o) {
     int run_rc = -1;
     double start = 0, end = 0;
     if (!(in >> run_rc >> start >> end)) {
-      w->run_error = "the bus session ended (tools/vcan exit " + std::to_string(rc) +
-                     ", " + o.out + "/vcan-session.log) before this case ran";
+      w->run_error = "the bus session ended (tools/vcan exit " + std::to_string(rc) + ", " + o.out +
+                     "/vcan-session.log) before this case ran";
     } else if (run_rc != 0) {
-      w->run_error = "tools/run-hil exited " + std::to_string(run_rc) + " (" + w->dir +
-                     "/run-hil.log)";
+      w->run_error =
+          "tools/run-hil exited " + std::to_string(run_rc) + " (" + w->dir + "/run-hil.log)";
     }
     w->wall_s += end - start;
   }
@@ -190,13 +191,17 @@ std::string Bundle(const Work& w, const RunnerOptions& o) {
 host::Json ResultJson(const CaseResult& r, const std::string& mode) {
   host::Json checks = host::Json::array();
   for (const Outcome& x : r.outcomes) {
-    checks.push_back({{"name", x.name}, {"kind", x.kind}, {"claim", x.claim},
+    checks.push_back({{"name", x.name},
+                      {"kind", x.kind},
+                      {"claim", x.claim},
                       {"value", x.value ? host::NumberOrNull(*x.value) : host::Json(nullptr)},
-                      {"value_text", x.value_text}, {"bound", x.bound_text},
-                      {"verdict", ToString(x.verdict)}, {"message", x.message}});
+                      {"value_text", x.value_text},
+                      {"bound", x.bound_text},
+                      {"verdict", ToString(x.verdict)},
+                      {"message", x.message}});
   }
-  return host::Json{{"case", r.test->name}, {"file", r.test->file}, {"mode", mode},
-                    {"failed", r.Failed()}, {"wall_s", r.wall_s}, {"run_dir", r.run_dir},
+  return host::Json{{"case", r.test->name},   {"file", r.test->file}, {"mode", mode},
+                    {"failed", r.Failed()},   {"wall_s", r.wall_s},   {"run_dir", r.run_dir},
                     {"bundle", r.bundle_dir}, {"checks", checks}};
 }
 
@@ -216,8 +221,8 @@ CaseResult Finish(Work& w, const RunnerOptions& o) {
     f.torque_limit_Nm = w.c->scenario.plant.params.torque_limit_Nm;
     f.control_rate_hz = w.c->scenario.controller.run.control_rate_hz;
     r.outcomes = Evaluate(*w.c, f);
-    if (o.plot && Spawn({o.tools_dir + "/plot", w.run_dir, "--out", w.run_dir},
-                        w.dir + "/plot.log") == 0) {
+    if (o.plot &&
+        Spawn({o.tools_dir + "/plot", w.run_dir, "--out", w.run_dir}, w.dir + "/plot.log") == 0) {
       r.pngs = Pngs(w.run_dir);
     }
   }

@@ -32,7 +32,8 @@ void Overrides(toml::table& scenario, const toml::table& o, const std::string& p
                const Table& errors) {
   for (const auto& [k, v] : o) {
     if (!errors.ok()) return;
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     const toml::table* sub = v.as_table();
     if (sub && !sub->is_inline()) {
       Overrides(scenario, *sub, key, errors);
@@ -219,15 +220,18 @@ std::optional<Action> ReadAction(Table& t) {
     if (kind == n.name) a.kind = n.kind;
   }
   a.at_s = t.NonNegative("at_s");
-  const bool until_allowed = a.kind != ActionKind::kDeltaClear && a.kind != ActionKind::kSensorSpike;
+  const bool until_allowed =
+      a.kind != ActionKind::kDeltaClear && a.kind != ActionKind::kSensorSpike;
   if (t.Has("until_s") && !until_allowed) t.Fail("until_s", "not for kind " + kind);
   if (until_allowed && t.Has("until_s")) a.until_s = t.Positive("until_s");
   if (NeedsUntil(a.kind) && !a.until_s) t.Fail("until_s", "missing (required for " + kind + ")");
   if (a.until_s && !(*a.until_s > a.at_s)) t.Fail("until_s", "must be after at_s");
   if (const toml::node* live = t.Node("live")) {
     const bool may = a.kind == ActionKind::kDelta || a.kind == ActionKind::kLinkLoss;
-    if (!live->is_boolean()) t.Fail("live", "must be true or false");
-    else if (!may && live->value<bool>().value_or(false)) t.Fail("live", "only for delta and link_loss");
+    if (!live->is_boolean())
+      t.Fail("live", "must be true or false");
+    else if (!may && live->value<bool>().value_or(false))
+      t.Fail("live", "only for delta and link_loss");
     a.live = live->value<bool>().value_or(false);
   }
   const ValueRule rule = ValueOf(a.kind);
@@ -257,22 +261,20 @@ void ApplyActions(toml::table& scenario, const std::vector<Action>& actions, dou
   std::vector<ActionKind> seen;
   for (const Action& a : actions) {
     if (a.at_s > duration_s || (a.until_s && *a.until_s > duration_s)) {
-      errors.Fail(a.key,
-                  "past the run's duration (" + Table::Str(duration_s) + " s)");
+      errors.Fail(a.key, "past the run's duration (" + Table::Str(duration_s) + " s)");
       return;
     }
     if (a.live) {
       if (!(a.at_s < duration_s) || (a.until_s && !(*a.until_s < duration_s))) {
-        errors.Fail(a.key, "a live fault is sent before the run's end (" +
-                               Table::Str(duration_s) + " s): at_s, until_s below it");
+        errors.Fail(a.key, "a live fault is sent before the run's end (" + Table::Str(duration_s) +
+                               " s): at_s, until_s below it");
         return;
       }
       continue;
     }
     const bool windowed = a.kind != ActionKind::kDelta && a.kind != ActionKind::kDeltaClear;
     if (windowed && std::find(seen.begin(), seen.end(), a.kind) != seen.end()) {
-      errors.Fail(a.key,
-                  "one action of this kind per case (the fault stage has one such window)");
+      errors.Fail(a.key, "one action of this kind per case (the fault stage has one such window)");
       return;
     }
     seen.push_back(a.kind);

@@ -31,7 +31,7 @@ struct Action {
   std::string key;  // "action[i]" (errors name it)
   double at_s = 0;
   std::optional<double> until_s;
-  double value = 0;  // delta, share or spike_rad
+  double value = 0;   // delta, share or spike_rad
   bool live = false;  // sent as FaultInject frames over the bus instead (delta, link_loss)
 };
 

@@ -106,9 +106,9 @@ std::optional<config::Scenario> LoadResolved(Table& root, const std::string& tex
                                              const std::string& file) {
   auto loaded = config::LoadScenarioText(text, file);
   if (loaded) return std::move(*loaded.value);
-  root.Record(ConfigError{{root.file(), loaded.error.key,
-                           loaded.error.reason + " (scenario " + file +
-                               " with the test's overrides and actions)"}});
+  root.Record(ConfigError{
+      {root.file(), loaded.error.key,
+       loaded.error.reason + " (scenario " + file + " with the test's overrides and actions)"}});
   return std::nullopt;
 }
 
@@ -211,8 +211,9 @@ std::pair<double, double> ReadWindow(Table& t, const std::string& key, double du
 void ReadBound(Table& t, Check& c) {
   const bool has = t.Has("min") || t.Has("max");
   if (Boundless(c.kind)) {
-    if (has) t.Fail(t.Has("min") ? "min" : "max", std::string(ToString(c.kind)) +
-                                                       " takes no bound (it says what holds)");
+    if (has)
+      t.Fail(t.Has("min") ? "min" : "max",
+             std::string(ToString(c.kind)) + " takes no bound (it says what holds)");
     return;
   }
   if (!has) {
@@ -238,8 +239,8 @@ void ReadKindKeys(Table& t, Check& c, double duration, const std::string& file) 
 }
 
 std::optional<Check> ReadCheck(Table& t, const Case& cs, double duration) {
-  t.RejectUnknown({"name", "claim", "kind", "modes", "window", "min", "max", "band_rad",
-                   "baseline", "against"});
+  t.RejectUnknown({"name", "claim", "kind", "modes", "window", "min", "max", "band_rad", "baseline",
+                   "against"});
   Check c;
   const std::string kind = t.String("kind", CheckKindNames());
   for (const KindRow& r : kKinds) {
@@ -300,8 +301,9 @@ void CheckLive(Table& root, Case& cs, const std::vector<Action>& actions) {
   for (const Action& a : actions) {
     if (!a.live) continue;
     if (cs.Runs(Mode::kSim)) {
-      root.Fail(a.key + ".live", "a live FaultInject needs a bus: mode sim has none (drop "
-                                 "sim from `modes`, or map the action onto the scenario)");
+      root.Fail(a.key + ".live",
+                "a live FaultInject needs a bus: mode sim has none (drop "
+                "sim from `modes`, or map the action onto the scenario)");
       return;
     }
   }
@@ -310,8 +312,8 @@ void CheckLive(Table& root, Case& cs, const std::vector<Action>& actions) {
 
 void FillCase(Table& root, Case& cs, const std::vector<ExtraOverride>& extra) {
   root.RejectUnknown({"name", "description", "scenario", "modes", "overrides", "action", "check"});
-  cs.name = root.Has("name") ? root.Text("name")
-                             : std::filesystem::path(root.file()).stem().string();
+  cs.name =
+      root.Has("name") ? root.Text("name") : std::filesystem::path(root.file()).stem().string();
   if (root.ok() && !GoodName(cs.name)) root.Fail("name", "letters, digits, '_', '-', '.' only");
   if (root.Has("description")) cs.description = root.Text("description");
   for (const std::string& m : root.StringList("modes", ModeNames(), "a mode")) {

@@ -25,23 +25,23 @@ enum class Mode { kSim, kLockstep, kRealtime };
 [[nodiscard]] std::vector<std::string> ModeNames();
 
 enum class CheckKind {
-  kSettlingTime,        // s from t0 until |x̄| stays within band_rad up to t1
-  kOvershoot,           // largest excursion past the step's end, share of the step
-  kSteadyStateError,    // |mean x̄| over the window [rad]
-  kRmsError,            // RMS x̄ over the window [rad]
-  kMaxAbsError,         // max |x̄| over the window [rad]
-  kNeverSaturated,      // periods with |τ| at T in the window (must be 0; no bound)
-  kSaturatedShare,      // share of the window's periods with |τ| at T
-  kMaxAbsTauOverT,      // max |τ| / T over the window
-  kUGrows,              // mean |u| over the window / mean |u| over `baseline`
-  kRmsErrorRatio,       // RMS x̄ / RMS x̄ of the `against` scenario's run (sim)
-  kSafeStateWithin,     // periods from t0 to the first period in the safe state
-  kRecoveredWithin,     // s from t0 until |x̄| ≤ band_rad, out of the safe state, to t1
-  kLatencyP99,          // Command latency p99 [s] (real time)
-  kOverrunShare,        // share of the firmware's periods that overran (real time)
-  kFramesRejected,      // frames the plant rejected (bus counters)
-  kBitIdentical,        // log.csv byte for byte equal to hil-sim's (no bound)
-  kBusRecordComplete,   // candump.log holds every frame sent (no bound)
+  kSettlingTime,       // s from t0 until |x̄| stays within band_rad up to t1
+  kOvershoot,          // largest excursion past the step's end, share of the step
+  kSteadyStateError,   // |mean x̄| over the window [rad]
+  kRmsError,           // RMS x̄ over the window [rad]
+  kMaxAbsError,        // max |x̄| over the window [rad]
+  kNeverSaturated,     // periods with |τ| at T in the window (must be 0; no bound)
+  kSaturatedShare,     // share of the window's periods with |τ| at T
+  kMaxAbsTauOverT,     // max |τ| / T over the window
+  kUGrows,             // mean |u| over the window / mean |u| over `baseline`
+  kRmsErrorRatio,      // RMS x̄ / RMS x̄ of the `against` scenario's run (sim)
+  kSafeStateWithin,    // periods from t0 to the first period in the safe state
+  kRecoveredWithin,    // s from t0 until |x̄| ≤ band_rad, out of the safe state, to t1
+  kLatencyP99,         // Command latency p99 [s] (real time)
+  kOverrunShare,       // share of the firmware's periods that overran (real time)
+  kFramesRejected,     // frames the plant rejected (bus counters)
+  kBitIdentical,       // log.csv byte for byte equal to hil-sim's (no bound)
+  kBusRecordComplete,  // candump.log holds every frame sent (no bound)
 };
 [[nodiscard]] const char* ToString(CheckKind k);
 [[nodiscard]] std::vector<std::string> CheckKindNames();
@@ -51,26 +51,26 @@ enum class CheckKind {
 [[nodiscard]] bool Boundless(CheckKind k);
 
 struct Check {
-  std::string name;      // unique in the file (default: the kind)
-  std::string claim;     // what requirement or claim it checks (free text)
+  std::string name;   // unique in the file (default: the kind)
+  std::string claim;  // what requirement or claim it checks (free text)
   CheckKind kind = CheckKind::kRmsError;
-  std::vector<Mode> modes;          // where it is judged (default: the case's modes)
-  double t0_s = 0, t1_s = 0;        // the window [s]
-  std::optional<double> min, max;   // the bound: value >= min, value <= max
-  double band_rad = 0;              // settling_time, recovered_within
+  std::vector<Mode> modes;                      // where it is judged (default: the case's modes)
+  double t0_s = 0, t1_s = 0;                    // the window [s]
+  std::optional<double> min, max;               // the bound: value >= min, value <= max
+  double band_rad = 0;                          // settling_time, recovered_within
   double baseline_t0_s = 0, baseline_t1_s = 0;  // u_grows
-  std::string against;              // rms_error_ratio: the other scenario (resolved path)
+  std::string against;       // rms_error_ratio: the other scenario (resolved path)
   std::string against_text;  // that scenario with the case's conditions, as TOML
 };
 
 struct Case {
-  std::string file;         // the test file as given
-  std::string name;         // [name] or the file's stem
+  std::string file;  // the test file as given
+  std::string name;  // [name] or the file's stem
   std::string description;
   std::string scenario_file;  // resolved against the test file's folder
   std::vector<Mode> modes;
-  std::string scenario_text;  // the resolved scenario (overrides + actions) as TOML
-  config::Scenario scenario;  // scenario_text, loaded and validated
+  std::string scenario_text;             // the resolved scenario (overrides + actions) as TOML
+  config::Scenario scenario;             // scenario_text, loaded and validated
   std::vector<std::string> live_faults;  // tools/run-hil --fault-at values (a bus mode only)
   std::vector<Check> checks;
   [[nodiscard]] bool Runs(Mode m) const;

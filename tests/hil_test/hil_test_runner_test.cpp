@@ -41,10 +41,11 @@ TEST(HilTestFile, DeltaActionsRewriteTheSchedule) {
 }
 
 TEST(HilTestFile, OverridesAndWindowsLandInTheScenario) {
-  auto c = Load(Head() + "[overrides]\nrun.duration_s = 8.0\n\"fault.bus.corrupt_share\" = 0.02\n"
-                         "[[action]]\nkind = \"sensor_nan\"\nat_s = 3.0\nuntil_s = 3.5\n"
-                         "[[action]]\nkind = \"link_loss\"\nat_s = 4.0\nuntil_s = 4.25\nshare = 1\n"
-                         "[[check]]\nkind = \"never_saturated\"\n");
+  auto c = Load(Head() +
+                "[overrides]\nrun.duration_s = 8.0\n\"fault.bus.corrupt_share\" = 0.02\n"
+                "[[action]]\nkind = \"sensor_nan\"\nat_s = 3.0\nuntil_s = 3.5\n"
+                "[[action]]\nkind = \"link_loss\"\nat_s = 4.0\nuntil_s = 4.25\nshare = 1\n"
+                "[[check]]\nkind = \"never_saturated\"\n");
   ASSERT_TRUE(c) << c.error.Message();
   EXPECT_EQ(c->scenario.controller.run.duration_s, 8.0);
   EXPECT_EQ(c->scenario.plant.bus_faults.corrupt_share, 0.02);
@@ -58,9 +59,10 @@ TEST(HilTestFile, OverridesAndWindowsLandInTheScenario) {
 }
 
 TEST(HilTestFile, InlineTableReplacesTheReference) {
-  auto c = Load(Head() + "[overrides]\nreference = { shape = \"minimum_jerk\", start_rad = 0.0, "
-                         "goal_rad = 0.5, duration_s = 0.2 }\n"
-                         "[[check]]\nkind = \"overshoot\"\nmax = 0.1\n");
+  auto c = Load(Head() +
+                "[overrides]\nreference = { shape = \"minimum_jerk\", start_rad = 0.0, "
+                "goal_rad = 0.5, duration_s = 0.2 }\n"
+                "[[check]]\nkind = \"overshoot\"\nmax = 0.1\n");
   ASSERT_TRUE(c) << c.error.Message();
   EXPECT_EQ(c->scenario.controller.reference.At(10.0).position_rad, 0.5);
 }
@@ -90,7 +92,8 @@ TEST(HilTestFile, RefusalsNameTheKeyAndTheReason) {
       {"[[action]]\nkind = \"sensor_nan\"\nat_s = 1.0\n[[check]]\nkind = \"rms_error\"\nmax = 1\n",
        "action[0].until_s", "missing"},
       {"[[action]]\nkind = \"sensor_nan\"\nat_s = 1.0\nuntil_s = 1.1\n[[action]]\n"
-       "kind = \"sensor_nan\"\nat_s = 2.0\nuntil_s = 2.1\n[[check]]\nkind = \"rms_error\"\nmax = 1\n",
+       "kind = \"sensor_nan\"\nat_s = 2.0\nuntil_s = 2.1\n[[check]]\nkind = \"rms_error\"\nmax = "
+       "1\n",
        "action[1]", "one action of this kind"},
       {"[[check]]\nkind = \"rms_error\"\nmax = 1\n[[check]]\nkind = \"rms_error\"\nmax = 2\n",
        "check[1].name", "names another check"},
@@ -112,10 +115,11 @@ TEST(HilTestFile, RefusalsNameTheKeyAndTheReason) {
 }
 
 TEST(HilTestFile, LiveActionsBecomeFaultFramesOverTheBus) {
-  auto c = Load(Head("[\"lockstep\"]") +
-                "[[action]]\nkind = \"delta\"\nat_s = 2.0\nuntil_s = 4.0\ndelta = 0.5\nlive = true\n"
-                "[[action]]\nkind = \"link_loss\"\nat_s = 5.0\nshare = 0.2\nlive = true\n"
-                "[[check]]\nkind = \"rms_error\"\nmax = 1\n");
+  auto c =
+      Load(Head("[\"lockstep\"]") +
+           "[[action]]\nkind = \"delta\"\nat_s = 2.0\nuntil_s = 4.0\ndelta = 0.5\nlive = true\n"
+           "[[action]]\nkind = \"link_loss\"\nat_s = 5.0\nshare = 0.2\nlive = true\n"
+           "[[check]]\nkind = \"rms_error\"\nmax = 1\n");
   ASSERT_TRUE(c) << c.error.Message();
   EXPECT_EQ(c->live_faults, (std::vector<std::string>{"2:0.5", "4:--clear", "5:--loss 0.2"}));
   EXPECT_EQ(c->scenario.plant.schedule.ValueAt(3.0), 1.0);  // not in the scenario's schedule
@@ -174,7 +178,8 @@ TEST(HilTestChecks, MeasuresOnASyntheticLog) {
   cs.name = "synthetic";
   auto settle = MakeCheck(t::CheckKind::kSettlingTime, 0.0, 1.9);
   settle.band_rad = 0.01;
-  cs.checks = {settle, MakeCheck(t::CheckKind::kOvershoot, 0.0, 1.9),
+  cs.checks = {settle,
+               MakeCheck(t::CheckKind::kOvershoot, 0.0, 1.9),
                MakeCheck(t::CheckKind::kSaturatedShare, 0.0, 1.999),
                MakeCheck(t::CheckKind::kNeverSaturated, 1.2, 1.9),
                MakeCheck(t::CheckKind::kSafeStateWithin, 1.5, 3.0),
