@@ -171,19 +171,21 @@ std::string CopyInto(const std::string& from, const std::string& dir) {
   return ec ? from + ": " + ec.message() : "";
 }
 
-// The reproduction bundle of a failed case.
+// The reproduction bundle of a failed case (the test file in test/: it may
+// share the resolved scenario's file name).
 std::string Bundle(const Work& w, const RunnerOptions& o) {
   const std::string b = w.dir + "/bundle";
-  if (host::Status s = host::MakeDirectory(b); !s) return s.Message();
-  std::string why;
-  for (const std::string& f : {w.scenario, w.run_dir + "/scenario.json", w.c->file,
+  host::Status s = host::MakeDirectory(b + "/test");
+  if (!s) return s.Message();
+  std::string why = CopyInto(w.c->file, b + "/test");
+  for (const std::string& f : {w.scenario, w.run_dir + "/scenario.json",
                                w.run_dir + "/candump.log", w.run_dir + "/metrics.json"}) {
     const std::string e = CopyInto(f, b);
     if (why.empty()) why = e;
   }
   std::string cmd = "# hil-test, as run:\n" + o.command + "\n# the case's runs:\n";
   for (const std::string& c : w.commands) cmd += c + "\n";
-  host::Status s = host::WriteTextFile(b + "/command.txt", cmd);
+  s = host::WriteTextFile(b + "/command.txt", cmd);
   if (s) s = host::WriteTextFile(b + "/build.txt", o.build_id);
   return why.empty() && !s ? s.Message() : why;
 }

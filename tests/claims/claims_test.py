@@ -153,6 +153,17 @@ def cmd_worse_law(args):
         seeds = json.load(open(os.path.join(b, "scenario.json")))
         if "seed" not in json.dumps(seeds):
             fail(f"{b}/scenario.json holds no seed")
+        tests = os.listdir(os.path.join(b, "test"))
+        if tests != [os.path.basename(f) for f in files if case in f]:
+            fail(f"{b}/test holds {tests}, not the case's test file")
+        # The bundle's resolved scenario reruns the case bit for bit.
+        scen = [f for f in os.listdir(b) if f.endswith(".toml")]
+        rerun = os.path.join(out, case, "rerun")
+        subprocess.run([os.path.join(args.bin, "hil-sim"), os.path.join(b, scen[0]), "--out", rerun,
+                        "--quiet"], check=True, capture_output=True)
+        if open(os.path.join(rerun, "log.csv"), "rb").read() != \
+                open(os.path.join(out, case, "run", "log.csv"), "rb").read():
+            fail(f"{b}/{scen[0]}: hil-sim's rerun differs from the case's run")
         if args.set.split("=", 1)[0] not in open(os.path.join(b, "command.txt")).read():
             fail(f"{b}/command.txt lacks the --set of the run")
     print(f"worse law: failed exactly {failed}")
