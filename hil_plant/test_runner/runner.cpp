@@ -178,8 +178,8 @@ std::string Bundle(const Work& w, const RunnerOptions& o) {
   host::Status s = host::MakeDirectory(b + "/test");
   if (!s) return s.Message();
   std::string why = CopyInto(w.c->file, b + "/test");
-  for (const std::string& f : {w.scenario, w.run_dir + "/scenario.json",
-                               w.run_dir + "/candump.log", w.run_dir + "/metrics.json"}) {
+  for (const std::string& f : {w.scenario, w.run_dir + "/scenario.json", w.run_dir + "/candump.log",
+                               w.run_dir + "/metrics.json"}) {
     const std::string e = CopyInto(f, b);
     if (why.empty()) why = e;
   }
