@@ -32,7 +32,7 @@ set_tests_properties(hil_test_html_report_renders_in_headless_chromium
                      PROPERTIES SKIP_RETURN_CODE 77)
 
 # Over vcan0 (inside tools/vcan's session under ctest-vcan: no extra boot): the cases
-# naming lockstep, 4-8 s each.
+# naming lockstep, 4-5 s each (~2.5 min under UML at a load of 5).
 add_test(NAME claims_suite_passes_in_lockstep_over_vcan
          COMMAND ${_claims} suite --mode lockstep --out ${_out}/lockstep)
 set_tests_properties(claims_suite_passes_in_lockstep_over_vcan PROPERTIES LABELS vcan
