@@ -42,6 +42,21 @@ inline std::string RangeRule(const fields::Range& r) {
   return "must be finite";
 }
 
+/// `when` ("a" or "a, b") as the loader names selector values: "\"a\"" or
+/// "\"a\", \"b\"".
+inline std::string Quoted(const char* when) {
+  std::string out = "\"";
+  for (const char* c = when; *c != '\0'; ++c) {
+    if (*c == ',') {
+      out += "\", \"";
+      while (c[1] == ' ') ++c;
+    } else {
+      out += *c;
+    }
+  }
+  return out + "\"";
+}
+
 template <typename Table, typename T>
 void ReadFields(Table& t, T& s);
 
@@ -53,10 +68,10 @@ class FieldReader {
   template <typename M>
   void operator()(const fields::Info& f, M& m) {
     if (f.presence == fields::Presence::kParent) return;
-    if (f.when != nullptr && !(selector_ != nullptr && std::strcmp(selector_, f.when) == 0)) {
+    if (!fields::Selects(f.when, selector_)) {
       if (t_.Has(f.key)) {
         t_.Fail(f.key, std::string("only meaningful for ") + (selector_key_ ? selector_key_ : "?") +
-                           " = \"" + f.when + "\"");
+                           " = " + Quoted(f.when));
       }
       return;
     }

@@ -17,6 +17,8 @@ namespace hil::config {
   control::ControlLawConfig l;
   // Every listed member, by name (ControllerSide has the same members).
   control::ControlLawConfig::Fields(fields::CastVisitor{}, l, c);
+  // A table's rows are no listed member: the view goes along (c.reference_table owns them).
+  l.reference.table = c.reference.table;
   l.period_s = period_s;
   return l;
 }

@@ -128,38 +128,102 @@ void ReadController(Table& root, ControllerSide& c) {
   c.compensation_latency_s = ct.compensation_latency_s;
 }
 
-// The rules between [reference]'s fields, and its range against the State's.
-void CheckReference(Table& t, model::ReferenceTrajectory<double>& r) {
-  const std::string limit = " must lie within the position the State frame carries (+-" +
-                            NumberText(kMaxReferenceRad) + " rad)";
-  if (r.shape == model::ReferenceShape::kSinusoid) {
-    const bool hz = t.Has("frequency_hz");
-    if (hz == t.Has("angular_frequency_rad_s")) {
-      t.Fail("frequency_hz", "give exactly one of frequency_hz, angular_frequency_rad_s");
-    }
-    if (hz) r.angular_frequency_rad_s = 2.0 * M_PI * t.NonNegative("frequency_hz");
-    const double reach = r.amplitude_rad + std::fabs(r.offset_rad);
-    if (!(reach <= kMaxReferenceRad)) {
-      t.Fail("amplitude_rad",
-             "amplitude_rad + |offset_rad| = " + NumberText(reach) + " rad" + limit);
-    }
+// Whether |x| [rad] lies within what the State frame carries (else the error).
+bool WithinState(Table& t, const char* key, const std::string& what, double x_rad) {
+  if (std::fabs(x_rad) <= kMaxReferenceRad) return true;
+  t.Fail(key, what + " = " + NumberText(x_rad) +
+                  " rad must lie within the position the State frame carries (+-" +
+                  NumberText(kMaxReferenceRad) + " rad)");
+  return false;
+}
+
+// shape = "table": table_file (relative to the scenario's folder) read and
+// checked now; its rows shared by every copy of the controller side.
+void ReadReferenceTable(Table& t, ControllerSide& c) {
+  constexpr double kDefaultMaxStepS = 0.1;
+  const double max_step_s =
+      t.Has("table_max_step_s") ? t.InRange("table_max_step_s", 1e-6, 10.0) : kDefaultMaxStepS;
+  const std::string name = t.Text("table_file");
+  if (name.empty()) {
+    if (t.ok()) t.Fail("table_file", "must name a CSV file");
     return;
   }
-  if (!(std::fabs(r.start_rad) <= kMaxReferenceRad)) {
-    t.Fail("start_rad", NumberText(r.start_rad) + " rad" + limit);
+  const std::filesystem::path p(name);
+  const std::string path =
+      p.is_absolute() ? name : (std::filesystem::path(t.file()).parent_path() / p).string();
+  auto data = std::make_shared<ReferenceTableData>();
+  if (auto why = ReadReferenceCsv(path, max_step_s, kMaxReferenceRad, data.get())) {
+    t.Fail("table_file", *why);
+    return;
   }
-  if (!(std::fabs(r.goal_rad) <= kMaxReferenceRad)) {
-    t.Fail("goal_rad", NumberText(r.goal_rad) + " rad" + limit);
+  c.reference.table = data->View();
+  c.reference_table = std::move(data);
+}
+
+// The rules between [reference]'s fields, and its range against the State's.
+void CheckReference(Table& t, ControllerSide& c) {
+  model::ReferenceTrajectory<double>& r = c.reference;
+  using model::ReferenceShape;
+  const bool table = r.shape == ReferenceShape::kTable;
+  for (const char* key : {"table_file", "table_max_step_s"}) {
+    if (!table && t.Has(key)) t.Fail(key, "only meaningful for shape = \"table\"");
+  }
+  switch (r.shape) {
+    case ReferenceShape::kSinusoid: {
+      const bool hz = t.Has("frequency_hz");
+      if (hz == t.Has("angular_frequency_rad_s")) {
+        t.Fail("frequency_hz", "give exactly one of frequency_hz, angular_frequency_rad_s");
+      }
+      if (hz) r.angular_frequency_rad_s = 2.0 * M_PI * t.NonNegative("frequency_hz");
+      (void)WithinState(t, "amplitude_rad", "amplitude_rad + |offset_rad|",
+                        r.amplitude_rad + std::fabs(r.offset_rad));
+      return;
+    }
+    case ReferenceShape::kChirp:
+      (void)WithinState(t, "amplitude_rad", "amplitude_rad + |offset_rad|",
+                        r.amplitude_rad + std::fabs(r.offset_rad));
+      return;
+    case ReferenceShape::kMinimumJerk:
+    case ReferenceShape::kTrapezoid:
+      if (WithinState(t, "start_rad", "start_rad", r.start_rad)) {
+        (void)WithinState(t, "goal_rad", "goal_rad", r.goal_rad);
+      }
+      return;
+    case ReferenceShape::kStep:
+      if (WithinState(t, "start_rad", "start_rad", r.start_rad)) {
+        (void)WithinState(t, "step_rad", "start_rad + step_rad", r.start_rad + r.step_rad);
+      }
+      return;
+    case ReferenceShape::kRamp:
+      if (!(r.t_end_s > r.t_start_s)) {
+        t.Fail("t_end_s", "must be > t_start_s (" + NumberText(r.t_start_s) + " s)");
+      } else if (WithinState(t, "start_rad", "start_rad", r.start_rad)) {
+        (void)WithinState(t, "rate_rad_s", "start_rad + rate_rad_s * (t_end_s - t_start_s)",
+                          r.start_rad + r.rate_rad_s * (r.t_end_s - r.t_start_s));
+      }
+      return;
+    case ReferenceShape::kTable:
+      ReadReferenceTable(t, c);
+      return;
   }
 }
 
 void ReadReference(Table& root, ControllerSide& c) {
   Table t = root.Sub("reference", true);
-  model::ReferenceTrajectory<double> r;
-  ReadFields(t, r);
-  CheckReference(t, r);
+  ReadFields(t, c.reference);
+  CheckReference(t, c);
   t.RejectUnknown();
-  c.reference = r;
+}
+
+// The chirp's highest frequency against the firmware's sampling (after [run]).
+void CheckChirpSampling(Table& root, const ControllerSide& c) {
+  if (c.reference.shape != model::ReferenceShape::kChirp) return;
+  const double f_max = std::max(c.reference.f0_hz, c.reference.f1_hz);
+  if (c.run.control_rate_hz > 0.0 && !(f_max < c.run.control_rate_hz / 2.0)) {
+    root.Fail("reference.f1_hz", "the chirp's highest frequency " + NumberText(f_max) +
+                                     " Hz must be below half the control rate (" +
+                                     NumberText(c.run.control_rate_hz / 2.0) + " Hz)");
+  }
 }
 
 void ReadRun(Table& root, RunSettings& run) {
@@ -329,6 +393,10 @@ std::vector<KeyRow> ScenarioKeys() {
   AppendKeys(&rows, "reference", model::ReferenceTrajectory<double>{});
   rows.push_back({"reference.frequency_hz", "Hz", ">= 0", "optional",
                   "ω / 2π (exactly one of this and angular_frequency_rad_s) (only when sinusoid)"});
+  rows.push_back({"reference.table_file", "", "string (path)", "required",
+                  "CSV of rows t_s,x_d_rad, relative to the scenario's folder (only when table)"});
+  rows.push_back({"reference.table_max_step_s", "s", "in [1e-06, 10]", "0.1",
+                  "largest step between rows; a coarser table is refused (only when table)"});
   rows.push_back({"run", "", "table", "required", "rates, length and latency of the run"});
   AppendKeys(&rows, "run", RunSettings{});
   rows.push_back({"e2e", "", "table", "optional", "the receive state machine (both ends)"});
@@ -383,6 +451,7 @@ void FillControllerSide(Table& root, ControllerSide& c, const std::string& path)
   ReadController(root, c);
   ReadReference(root, c);
   ReadRun(root, c.run);
+  CheckChirpSampling(root, c);
   ReadE2e(root, c.e2e);
 }
 

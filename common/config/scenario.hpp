@@ -10,10 +10,12 @@
 // the reason. Host-only (std::string, toml++); nothing here runs in the task.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "common/config/config_error.hpp"
+#include "common/config/reference_csv.hpp"
 #include "common/control/pd_controller.hpp"
 #include "common/control/spsd_controller.hpp"
 #include "common/control/types.hpp"
@@ -87,6 +89,9 @@ struct ControllerSide {
   control::Z00Config<double> z00{};
   control::PdConfig<double> pd{};
   model::ReferenceTrajectory<double> reference{};
+  // shape = "table": the rows reference.table points into (shared by copies,
+  // so a copy of the scenario keeps them alive); null for the other shapes.
+  std::shared_ptr<const ReferenceTableData> reference_table;
   RunSettings run{};
   // [controller] latency_compensation / latency_compensation_s (default off).
   control::LatencyCompensation compensation = control::LatencyCompensation::kOff;

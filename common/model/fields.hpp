@@ -72,6 +72,7 @@ struct Info {
   Presence presence;
   const char* doc;                     ///< one line
   const char* when = nullptr;          ///< read only when the table's selector has this value
+                                       ///< (or one of a list "a, b, c": Selects)
   const char* default_text = nullptr;  ///< a default that depends on other fields
   bool inline_keys = false;            ///< a nested struct whose keys are in this table
   bool integer = false;                ///< a whole number
@@ -116,6 +117,25 @@ struct Info {
 [[nodiscard]] constexpr Info FromParent(const char* name, const char* parent_key, const char* unit,
                                         const char* doc) {
   return Info{name, parent_key, unit, Range::Any(), Presence::kParent, doc};
+}
+
+/// Whether a field's `when` ("a" or a list "a, b, c") names `selector` (a
+/// field without `when` is for every selector value; none set: only those).
+[[nodiscard]] constexpr bool Selects(const char* when, const char* selector) {
+  if (when == nullptr) return true;
+  if (selector == nullptr) return false;
+  const char* w = when;
+  while (*w != '\0') {
+    const char* s = selector;
+    while (*s != '\0' && *w == *s) {
+      ++w;
+      ++s;
+    }
+    if (*s == '\0' && (*w == '\0' || *w == ',')) return true;
+    while (*w != '\0' && *w != ',') ++w;  // the rest of this entry
+    while (*w == ',' || *w == ' ') ++w;
+  }
+  return false;
 }
 
 /// One enumerator: its TOML spelling and its C++ name.

@@ -75,7 +75,7 @@ void AppendAssignments(std::string* out, const std::string& prefix, const T& s) 
         if constexpr (std::is_enum_v<M>) {
           if (selector == nullptr) selector = fields::KeyOf(m);
         }
-        if (f.when != nullptr && !(selector != nullptr && std::strcmp(selector, f.when) == 0)) return;
+        if (!fields::Selects(f.when, selector)) return;
         AppendMember(out, prefix.empty() ? std::string(f.name) : prefix + "." + f.name, m);
       },
       s);

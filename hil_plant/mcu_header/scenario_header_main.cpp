@@ -168,8 +168,20 @@ void DefineFlags(CLI::App& app, Args& a) {
   app.add_option("out", a.out_path, "the header to write (C++)")->required();
 }
 
+// A table reference is rows in the host's memory (a CSV read at load): the
+// header holds numbers only, so the MCU images cannot follow it.
 hil::config::Loaded<hil::config::Scenario> Load(const Args& a) {
-  return hil::config::LoadScenario(a.scenario_path);
+  hil::config::Loaded<hil::config::Scenario> s = hil::config::LoadScenario(a.scenario_path);
+  if (s && s.value->controller.reference.shape == hil::model::ReferenceShape::kTable) {
+    hil::config::Loaded<hil::config::Scenario> refused;
+    refused.error.file = a.scenario_path;
+    refused.error.key = "reference.shape";
+    refused.error.reason =
+        "\"table\" is host-only (its rows come from a CSV at load): the MCU header cannot "
+        "carry it; use an analytic shape for the MCU images";
+    return refused;
+  }
+  return s;
 }
 
 // OUT is rewritten only when its text changes.

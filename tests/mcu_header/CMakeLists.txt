@@ -6,13 +6,16 @@
 # (one executable per scenario: every header defines the same names). The
 # paper's scenarios, and two more covering the PD law, the minimum-jerk
 # reference, linear_tanh, the saturating and linear g, a Z00 initial estimate
-# and a fault schedule with max_jump. Plus the tool's exit codes.
+# and a fault schedule with max_jump; the trapezoid and chirp stimuli. Plus
+# the tool's exit codes (a table reference is refused).
 set(_scenarios
   ${PROJECT_SOURCE_DIR}/scenarios/paper/example1.toml
   ${PROJECT_SOURCE_DIR}/scenarios/paper/example2_spsd.toml
   ${PROJECT_SOURCE_DIR}/scenarios/paper/example2_z00.toml
   ${CMAKE_CURRENT_SOURCE_DIR}/data/pd_minimum_jerk.toml
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/z00_variant.toml)
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/z00_variant.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/stimuli/trapezoid.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/stimuli/chirp.toml)
 foreach(_scenario ${_scenarios})
   get_filename_component(_name ${_scenario} NAME_WE)
   hil_add_gtest(scenario_header_${_name}_test

@@ -59,6 +59,17 @@ TEST_F(ScenarioHeaderTool, BadScenarioExitsWithTwoAndWritesNothing) {
   EXPECT_EQ(ReadText(out), "// older");
 }
 
+// A table reference is rows of a CSV in the host's memory: refused, named.
+TEST_F(ScenarioHeaderTool, TableReferenceIsRefusedAsHostOnly) {
+  const std::string table = std::string(HIL_SOURCE_DIR) + "/scenarios/stimuli/table.toml";
+  const std::string out = dir_ + "/sil_scenario.hpp";
+  std::string output;
+  EXPECT_EQ(Run("'" + table + "' '" + out + "'", &output), 2) << output;
+  EXPECT_NE(output.find(table + ": reference.shape: \"table\" is host-only"), std::string::npos)
+      << output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST_F(ScenarioHeaderTool, MissingEmptyOrDirectoryScenarioExitsWithTwo) {
   const std::string out = dir_ + "/sil_scenario.hpp";
   for (const auto& [path, reason] :

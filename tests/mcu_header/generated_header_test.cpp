@@ -103,6 +103,14 @@ void ExpectSame(const control::ControlLawConfig& a, const control::ControlLawCon
   ExpectBits(ra.goal_rad, rb.goal_rad, "reference.goal_rad");
   ExpectBits(ra.t_start_s, rb.t_start_s, "reference.t_start_s");
   ExpectBits(ra.duration_s, rb.duration_s, "reference.duration_s");
+  ExpectBits(ra.step_rad, rb.step_rad, "reference.step_rad");
+  ExpectBits(ra.rate_rad_s, rb.rate_rad_s, "reference.rate_rad_s");
+  ExpectBits(ra.t_end_s, rb.t_end_s, "reference.t_end_s");
+  ExpectBits(ra.max_velocity_rad_s, rb.max_velocity_rad_s, "reference.max_velocity_rad_s");
+  ExpectBits(ra.max_acceleration_rad_s2, rb.max_acceleration_rad_s2,
+             "reference.max_acceleration_rad_s2");
+  ExpectBits(ra.f0_hz, rb.f0_hz, "reference.f0_hz");
+  ExpectBits(ra.f1_hz, rb.f1_hz, "reference.f1_hz");
   ExpectBits(a.period_s, b.period_s, "period_s");
 }
 
