@@ -98,7 +98,7 @@ constexpr double UniformOf(uint64_t seed, LinkDirection d, uint64_t index, uint6
 }
 
 enum Salt : uint64_t { kLoss = 11, kBurst = 12, kCorrupt = 13, kFlip = 14, kDup = 15,
-                      kJitter = 16, kReorder = 17 };
+                      kJitter = 16, kReorder = 17, kNoiseA = 21, kNoiseB = 22, kDropout = 23 };
 
 }  // namespace internal
 
@@ -135,8 +135,46 @@ enum Salt : uint64_t { kLoss = 11, kBurst = 12, kCorrupt = 13, kFlip = 14, kDup 
   return f;
 }
 
+/// The distribution of [fault.sensor]'s noise.
+enum class NoiseShape : uint8_t {
+  kGaussian = 0,  ///< normal, standard deviation σ (Box–Muller of two seeded draws)
+  kUniform = 1,   ///< uniform on [−√3 σ, √3 σ) (standard deviation σ)
+};
+
+}  // namespace hil::model
+
+template <>
+struct hil::fields::EnumTable<hil::model::NoiseShape> {
+  static constexpr const char* kType = "model::NoiseShape";
+  static constexpr EnumName<model::NoiseShape> kNames[] = {
+      {model::NoiseShape::kGaussian, "gaussian", "kGaussian"},
+      {model::NoiseShape::kUniform, "uniform", "kUniform"},
+  };
+};
+
+namespace hil::model {
+
+/// Which [fault.sensor] kinds changed one period's reading (bit per kind).
+enum SensorFaultBit : uint8_t {
+  kSensorStuck = 1U << 0,
+  kSensorSpike = 1U << 1,
+  kSensorNan = 1U << 2,
+  kSensorBias = 1U << 3,  ///< bias or drift
+  kSensorNoise = 1U << 4,
+  kSensorDropout = 1U << 5,
+};
+
+/// A window length that covers any run [s] (the default of the windows of
+/// the kinds a magnitude switches on: bias, noise, dropouts).
+inline constexpr double kWholeRunS = 1e12;
+
 /// [fault.sensor]: what the plant's position sensor reports instead of the
 /// truth. The State frame carries the faulty reading; the log keeps the truth.
+/// Applied in this order: stuck (both readings frozen), bias + drift, noise
+/// and the spike (the position reading), then dropouts and the NaN window
+/// (both readings "not available"). Noise and dropouts are counter-based
+/// like the bus stage: the draw of period k is a pure function of (seed, k),
+/// so a run repeats exactly and every driver sees the same readings.
 struct SensorFaultConfig {
   double stuck_from_s = 0.0;   ///< the reading freezes at its value here ...
   double stuck_s = 0.0;        ///< ... for this long [s]; 0: never
@@ -145,25 +183,101 @@ struct SensorFaultConfig {
   double nan_from_s = 0.0;     ///< the sensor has no valid reading (NaN) from here ...
   double nan_s = 0.0;          ///< ... for this long [s]; 0: never. The State says
                                ///< "not available"; the firmware must not step on it.
+  uint64_t seed = 1;           ///< seed of the noise and the dropouts
+  double bias_rad = 0.0;       ///< constant offset of the position reading [rad] ...
+  double drift_rad_s = 0.0;    ///< ... plus drift·(t − bias_from_s) [rad/s]
+  double bias_from_s = 0.0;    ///< [s] start of bias and drift
+  double bias_s = kWholeRunS;  ///< [s] their length
+  double noise_rad = 0.0;      ///< σ of the position reading's noise [rad]; 0: none
+  NoiseShape noise_shape = NoiseShape::kGaussian;
+  double noise_from_s = 0.0;      ///< [s]
+  double noise_s = kWholeRunS;    ///< [s]
+  double dropout_share = 0.0;     ///< share of blocks of dropout_periods with no reading
+  uint32_t dropout_periods = 1;   ///< length of one dropout [periods], >= 1
+  double dropout_from_s = 0.0;    ///< [s]
+  double dropout_s = kWholeRunS;  ///< [s]
 
   template <typename V, typename... Self>
   static constexpr void Fields(V&& v, Self&... s) {
     using fields::Optional;
     using fields::Range;
+    constexpr Range kMagnitude = Range::Closed(-100.0, 100.0);
+    const char* const kWhole = "the whole run";
     v(Optional("stuck_from_s", "s", Range::NonNegative(), "the reading freezes here"),
       s.stuck_from_s...);
     v(Optional("stuck_s", "s", Range::NonNegative(), "for this long; 0: never"), s.stuck_s...);
     v(Optional("spike_at_s", "s", Range::NonNegative(), "one reading off by spike_rad")
           .DefaultText("none"),
       s.spike_at_s...);
-    v(Optional("spike_rad", "rad", Range::Closed(-100.0, 100.0), "the spike"), s.spike_rad...);
+    v(Optional("spike_rad", "rad", kMagnitude, "the spike"), s.spike_rad...);
     v(Optional("nan_from_s", "s", Range::NonNegative(), "no valid reading from here"),
       s.nan_from_s...);
     v(Optional("nan_s", "s", Range::NonNegative(), "for this long; 0: never"), s.nan_s...);
+    v(Optional("seed", "", Range::Closed(0.0, 9007199254740992.0),
+               "seed of the noise and the dropouts")
+          .Integer(),
+      s.seed...);
+    v(Optional("bias_rad", "rad", kMagnitude, "constant offset of the position reading"),
+      s.bias_rad...);
+    v(Optional("drift_rad_s", "rad/s", kMagnitude, "plus drift_rad_s * (t - bias_from_s)"),
+      s.drift_rad_s...);
+    v(Optional("bias_from_s", "s", Range::NonNegative(), "bias and drift from here"),
+      s.bias_from_s...);
+    v(Optional("bias_s", "s", Range::NonNegative(), "for this long").DefaultText(kWhole),
+      s.bias_s...);
+    v(Optional("noise_rad", "rad", Range::Closed(0.0, 100.0),
+               "σ of seeded noise on the position reading; 0: none"),
+      s.noise_rad...);
+    v(Optional("noise_shape", "", Range::Any(), "gaussian (σ) or uniform (±√3 σ)"),
+      s.noise_shape...);
+    v(Optional("noise_from_s", "s", Range::NonNegative(), "noise from here"), s.noise_from_s...);
+    v(Optional("noise_s", "s", Range::NonNegative(), "for this long").DefaultText(kWhole),
+      s.noise_s...);
+    v(Optional("dropout_share", "", Range::Closed(0.0, 1.0),
+               "share of blocks of dropout_periods without a reading (NaN), seeded"),
+      s.dropout_share...);
+    v(Optional("dropout_periods", "periods", Range::Closed(1.0, 1e6), "length of one dropout")
+          .Integer(),
+      s.dropout_periods...);
+    v(Optional("dropout_from_s", "s", Range::NonNegative(), "dropouts from here"),
+      s.dropout_from_s...);
+    v(Optional("dropout_s", "s", Range::NonNegative(), "for this long").DefaultText(kWhole),
+      s.dropout_s...);
   }
 
-  [[nodiscard]] bool active() const { return stuck_s > 0 || spike_at_s >= 0 || nan_s > 0; }
+  [[nodiscard]] bool active() const {
+    return stuck_s > 0 || spike_at_s >= 0 || nan_s > 0 || bias_active() || noise_active() ||
+           dropout_active();
+  }
+  [[nodiscard]] bool bias_active() const {
+    return bias_s > 0 && (bias_rad != 0 || drift_rad_s != 0);
+  }
+  [[nodiscard]] bool noise_active() const { return noise_s > 0 && noise_rad > 0; }
+  [[nodiscard]] bool dropout_active() const { return dropout_s > 0 && dropout_share > 0; }
 };
+
+/// Whether t lies in the window [from, from + length).
+[[nodiscard]] constexpr bool InWindow(double t_s, double from_s, double length_s) {
+  return length_s > 0 && t_s >= from_s && t_s < from_s + length_s;
+}
+
+/// The noise of period k [rad]: σ times a standard draw of the shape.
+[[nodiscard]] inline double SensorNoiseOf(const SensorFaultConfig& c, uint64_t k) {
+  using internal::UniformOf;
+  const double u1 = UniformOf(c.seed, LinkDirection::kState, k, internal::kNoiseA);
+  if (c.noise_shape == NoiseShape::kUniform) return c.noise_rad * 1.7320508075688772 * (2 * u1 - 1);
+  const double u2 = UniformOf(c.seed, LinkDirection::kState, k, internal::kNoiseB);
+  // 1 − u1 ∈ (0, 1]: the logarithm is finite.
+  return c.noise_rad * std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(6.283185307179586 * u2);
+}
+
+/// Whether period k (at t_s) is in a dropout.
+[[nodiscard]] constexpr bool SensorDropoutAt(const SensorFaultConfig& c, uint64_t k, double t_s) {
+  if (!(c.dropout_share > 0) || !InWindow(t_s, c.dropout_from_s, c.dropout_s)) return false;
+  const uint64_t block = k / (c.dropout_periods ? c.dropout_periods : 1);
+  return internal::UniformOf(c.seed, LinkDirection::kState, block, internal::kDropout) <
+         c.dropout_share;
+}
 
 /// How the drive reacts when its commands stop (moteus' timeout modes,
 /// IEC 61800-5-2's STO and a damped stop).

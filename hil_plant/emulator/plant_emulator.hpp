@@ -43,6 +43,7 @@ struct PeriodRecord {
   double delta;           // Δ at the end of the period
   bool saturated;         // |Δ u| ≥ T for that command
   bool plant_safe;        // the drive's safe reaction (supervision) held this period
+  uint8_t sensor_faults;  // model::SensorFaultBit of the [fault.sensor] kinds in State k
 };
 
 class PlantEmulator {
@@ -53,7 +54,8 @@ class PlantEmulator {
       : config_(config),
         state_(config.initial),
         bus_faults_(config.bus_faults),
-        bus_faults_active_(bus_faults_.active()) {}
+        bus_faults_active_(bus_faults_.active()),
+        sensor_faults_active_(config.sensor.active()) {}
 
   // t_k = k·T_s (a product, never an accumulated sum, so every process that
   // runs the same scenario computes the same instants).
@@ -113,27 +115,47 @@ class PlantEmulator {
   void SetSafeReaction(bool on) { safe_reaction_ = on; }
   [[nodiscard]] bool safe_reaction() const { return safe_reaction_; }
 
-  // What the position sensor reports now (the truth, unless a [fault.sensor]
-  // fault is on: stuck at the value it had when the fault began, or a spike).
+  // What the position sensor reports now: the truth, unless a [fault.sensor]
+  // fault is on (stuck at the value it had when the fault began, bias and
+  // drift, seeded noise, a spike, a dropout or the NaN window). The kinds that
+  // changed it are the period's PeriodRecord::sensor_faults.
   [[nodiscard]] model::PlantState SensedState() {
     model::PlantState s = state_;
     const model::SensorFaultConfig& f = config_.sensor;
+    sensed_step_ = step_;
+    sensed_bits_ = 0;
+    if (!sensor_faults_active_) return s;
     const double t = time_s();
-    if (f.stuck_s > 0 && t >= f.stuck_from_s && t < f.stuck_from_s + f.stuck_s) {
+    uint8_t bits = 0;
+    if (model::InWindow(t, f.stuck_from_s, f.stuck_s)) {
       if (!stuck_captured_) {
         stuck_value_ = state_;
         stuck_captured_ = true;
       }
       s = stuck_value_;
+      bits |= model::kSensorStuck;
+    }
+    if (f.bias_active() && model::InWindow(t, f.bias_from_s, f.bias_s)) {
+      s.position_rad += f.bias_rad + f.drift_rad_s * (t - f.bias_from_s);
+      bits |= model::kSensorBias;
+    }
+    if (f.noise_active() && model::InWindow(t, f.noise_from_s, f.noise_s)) {
+      s.position_rad += model::SensorNoiseOf(f, step_);
+      bits |= model::kSensorNoise;
     }
     if (f.spike_at_s >= 0 && t >= f.spike_at_s && t < f.spike_at_s + config_.period_s) {
       s.position_rad += f.spike_rad;
+      bits |= model::kSensorSpike;
     }
-    if (f.nan_s > 0 && t >= f.nan_from_s && t < f.nan_from_s + f.nan_s) {
+    const bool dropout = model::SensorDropoutAt(f, step_, t);
+    if (dropout) bits |= model::kSensorDropout;
+    if (model::InWindow(t, f.nan_from_s, f.nan_s)) bits |= model::kSensorNan;
+    if (dropout || model::InWindow(t, f.nan_from_s, f.nan_s)) {
       // No valid reading: the State carries "not available" for both.
       s.position_rad = std::numeric_limits<double>::quiet_NaN();
       s.velocity_rad_s = std::numeric_limits<double>::quiet_NaN();
     }
+    sensed_bits_ = bits;
     return s;
   }
 
@@ -176,6 +198,7 @@ class PlantEmulator {
     rec.tau_Nm = model::ActuatorOutput(delta, u_end, config_.params.torque_limit_Nm);
     rec.saturated = model::IsSaturated(delta, u_end, config_.params.torque_limit_Nm);
     rec.plant_safe = safe;
+    rec.sensor_faults = sensed_step_ == rec.step ? sensed_bits_ : 0;
     return rec;
   }
 
@@ -209,8 +232,11 @@ class PlantEmulator {
   bool bus_faults_active_ = false;  // bus_faults_.active()
   bool loss_override_active_ = false;
   bool safe_reaction_ = false;
+  bool sensor_faults_active_ = false;  // config_.sensor.active()
   bool stuck_captured_ = false;
   model::PlantState stuck_value_{};
+  uint64_t sensed_step_ = UINT64_MAX;  // the step SensedState last read
+  uint8_t sensed_bits_ = 0;            // the fault kinds of that reading
 };
 
 }  // namespace hil::plant

@@ -37,6 +37,26 @@ class Figure {
 // settling time, a run without a fault) does not exist: it is absent (a default Figure),
 // never 0 (which would read as perfect tracking). The period counts say how
 // many periods each window holds.
+// Periods whose State the [fault.sensor] stage changed, per kind (a period
+// with two kinds counts in both).
+struct SensorFaultPeriods {
+  uint64_t stuck = 0;
+  uint64_t spike = 0;
+  uint64_t nan = 0;
+  uint64_t bias = 0;  // bias or drift
+  uint64_t noise = 0;
+  uint64_t dropout = 0;
+
+  void Add(uint8_t bits) {
+    stuck += (bits & model::kSensorStuck) ? 1 : 0;
+    spike += (bits & model::kSensorSpike) ? 1 : 0;
+    nan += (bits & model::kSensorNan) ? 1 : 0;
+    bias += (bits & model::kSensorBias) ? 1 : 0;
+    noise += (bits & model::kSensorNoise) ? 1 : 0;
+    dropout += (bits & model::kSensorDropout) ? 1 : 0;
+  }
+};
+
 struct MetricsSummary {
   uint64_t periods = 0;
   uint64_t periods_after_5s = 0;    // periods with t ≥ kSettleTimeS
@@ -55,6 +75,7 @@ struct MetricsSummary {
   // if never): the paper's Fig. 2 remark, u grows during the fault.
   Figure mean_abs_u_healthy_Nm;
   Figure mean_abs_u_faulty_Nm;
+  SensorFaultPeriods sensor_fault_periods;
 };
 
 class RunMetrics {
@@ -85,8 +106,14 @@ class RunMetrics {
     last_error_ = error_rad;
   }
 
+  // The [fault.sensor] kinds of one period's State (PeriodRecord::sensor_faults).
+  void AddSensorFaults(uint8_t bits) {
+    if (bits != 0) sensor_.Add(bits);
+  }
+
   [[nodiscard]] MetricsSummary Summary() const {
     MetricsSummary s;
+    s.sensor_fault_periods = sensor_;
     s.periods = n_;
     s.periods_after_5s = n_after_;
     s.periods_healthy = n_healthy_;
@@ -117,6 +144,7 @@ class RunMetrics {
   double sum_sq_ = 0.0, sum_sq_after_ = 0.0, max_after_ = 0.0;
   double peak_u_ = 0.0, peak_tau_ = 0.0, last_error_ = 0.0;
   double sum_abs_u_faulty_ = 0.0, sum_abs_u_healthy_ = 0.0;
+  SensorFaultPeriods sensor_;
 };
 
 /// Adds period `rec` as every driver records it: the sampled error against
@@ -125,6 +153,7 @@ class RunMetrics {
 inline void AddPeriod(RunMetrics& metrics, const PeriodRecord& rec, double x_d_rad, double u_Nm) {
   metrics.Add(rec.t_s, rec.start.position_rad - x_d_rad, u_Nm, rec.tau_Nm, rec.delta,
               rec.saturated);
+  metrics.AddSensorFaults(rec.sensor_faults);
 }
 
 }  // namespace hil::plant

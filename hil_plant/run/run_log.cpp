@@ -71,6 +71,9 @@ void AddMetrics(host::Json& json, const MetricsSummary& m) {
             "no period after 5 s with delta = 1");
   AddFigure(json, "mean_abs_u_faulty_Nm", m.mean_abs_u_faulty_Nm,
             "no period after 5 s with delta < 1");
+  const SensorFaultPeriods& f = m.sensor_fault_periods;
+  json["sensor_fault_periods"] = {{"stuck", f.stuck}, {"spike", f.spike}, {"nan", f.nan},
+                                  {"bias", f.bias},   {"noise", f.noise}, {"dropout", f.dropout}};
 }
 
 }  // namespace hil::plant

@@ -38,3 +38,13 @@ hil_add_gtest(toml_reader_test
   LABELS unit
   LIBS hil_config)
 target_compile_definitions(toml_reader_test PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The stimulus keys: [reference] step, ramp, trapezoid, chirp and table (the
+# CSV validated at load, errors naming its line) and the [fault.sensor]
+# bias/drift, noise and dropout keys; each good value loaded, each bad one named.
+hil_add_gtest(stimulus_config_test
+  SOURCES stimulus_config_test.cpp
+  LABELS unit
+  LIBS hil_config)
+target_include_directories(stimulus_config_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(stimulus_config_test PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
