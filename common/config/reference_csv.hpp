@@ -24,7 +24,7 @@ inline constexpr std::size_t kMaxReferenceRows = 1000000;
 inline constexpr double kMinReferenceRowStepS = 1e-6;  // [s] smallest step between rows
 
 struct ReferenceTableData {
-  std::string file;                   // the CSV, as resolved
+  std::string file;                   // the CSV (the loader: its absolute path)
   std::vector<double> time_s;         // t_i [s]
   std::vector<double> position_rad;   // x_i [rad]
   std::vector<double> velocity_rad_s; // v_i [rad/s]: central differences, 0 at both ends

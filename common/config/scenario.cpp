@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -156,6 +158,9 @@ void ReadReferenceTable(Table& t, ControllerSide& c) {
     t.Fail("table_file", *why);
     return;
   }
+  std::error_code ec;  // the record names the CSV absolutely (a run directory is elsewhere)
+  const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+  if (!ec) data->file = absolute.lexically_normal().string();
   c.reference.table = data->View();
   c.reference_table = std::move(data);
 }

@@ -74,6 +74,10 @@ host::Json ScenarioJson(const config::Scenario& s) {
   j["scenario_file"] = s.file;
   j["controller"] = law;
   j["reference"] = FieldsJson(c.reference);
+  if (c.reference_table) {  // shape = "table": the CSV as resolved, and its rows
+    j["reference"]["table_file"] = c.reference_table->file;
+    j["reference"]["table_rows"] = c.reference_table->time_s.size();
+  }
   j["run"] = FieldsJson(c.run);
   j["e2e"] = FieldsJson(c.e2e);
   j["plant"] = FieldsJson(s.plant.params);

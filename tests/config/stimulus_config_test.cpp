@@ -201,6 +201,29 @@ TEST_F(StimulusConfig, SensorFaultKeysLoadAndBadOnesAreNamed) {
   ExpectError(Example2With(base, "[fault.sensor]\nnoise = 0.1"), "fault.sensor.noise", "");
 }
 
+// The firmware's loader reads the same rows (hil-firmware evaluates the
+// reference itself); a text loaded under a name resolves against its folder.
+TEST(ReferenceTableLoaders, ControllerSideAndTextLoadersReadTheRows) {
+  const std::string file = std::string(HIL_SOURCE_DIR) + "/scenarios/stimuli/table.toml";
+  const auto c = LoadControllerSide(file);
+  ASSERT_TRUE(c) << c.error.Message();
+  ASSERT_TRUE(c.value->reference_table);
+  EXPECT_EQ(c.value->reference.table.rows, 201U);
+  EXPECT_EQ(c.value->reference_table->file,
+            fs::absolute(std::string(HIL_SOURCE_DIR) + "/scenarios/stimuli/table_move.csv")
+                .lexically_normal()
+                .string());
+  const auto t = LoadScenarioText(ReadText(file), file);
+  ASSERT_TRUE(t) << t.error.Message();
+  EXPECT_EQ(t.value->controller.reference.At(2.0).position_rad,
+            c.value->reference.At(2.0).position_rad);
+  const auto elsewhere = LoadScenarioText(ReadText(file), "/nonexistent/dir/table.toml");
+  ASSERT_FALSE(elsewhere);
+  EXPECT_NE(elsewhere.error.Message().find("/nonexistent/dir/table_move.csv: no such file"),
+            std::string::npos)
+      << elsewhere.error.Message();
+}
+
 TEST(ReferenceCsv, ParsesSpacesCrlfAndAComment) {
   ReferenceTableData d;
   ASSERT_EQ(ParseReferenceCsv(" t_s , x_d_rad\r\n# c\r\n0 , 1\r\n0.01, 2\r\n0.02,3", "f.csv", 0.1,
