@@ -47,4 +47,7 @@ hil_add_gtest(stimulus_config_test
   LABELS unit
   LIBS hil_config)
 target_include_directories(stimulus_config_test PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(stimulus_config_test PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(stimulus_config_test PRIVATE
+  HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HIL_SIM_PATH="$<TARGET_FILE:hil-sim>")
+add_dependencies(stimulus_config_test hil-sim)

@@ -12,10 +12,14 @@
 
 #include "common/config/reference_csv.hpp"
 #include "common/config/scenario.hpp"
+#include "tests/support/run_command.hpp"
 #include "tests/support/temp_dir.hpp"
 
 #ifndef HIL_SOURCE_DIR
 #error "HIL_SOURCE_DIR must be defined by CMake"
+#endif
+#ifndef HIL_SIM_PATH
+#error "HIL_SIM_PATH must be defined by CMake"
 #endif
 
 namespace hil::config {
@@ -163,6 +167,24 @@ TEST_F(StimulusConfig, BadTablesNameTheCsvLine) {
   ExpectError(Example2With("shape = \"table\""), "reference.table_file", "missing");
   ExpectError(Example2With("shape = \"table\"\ntable_file = 3"), "reference.table_file",
               "must be a string");
+}
+
+// hil-sim on a table whose CSV is bad: exit 2, the CSV's line named,
+// nothing written.
+TEST_F(StimulusConfig, HilSimRefusesABadTableWithExit2AndWritesNothing) {
+  WriteFile("rows.csv", "0,0\n0.05,0.1\n0.04,0.2\n");
+  const std::string scenario =
+      WriteFile("s.toml", Example2With("shape = \"table\"\ntable_file = \"rows.csv\""));
+  const std::string out = (fs::path(dir_) / "out").string();
+  std::string output;
+  const int rc = hil::testing::RunCommand(
+      std::string("'") + HIL_SIM_PATH + "' '" + scenario + "' --out '" + out + "'", &output);
+  EXPECT_EQ(rc, 2) << output;
+  EXPECT_NE(output.find("reference.table_file: " + (fs::path(dir_) / "rows.csv").string() +
+                        ":3: t_s = 0.04 is not after"),
+            std::string::npos)
+      << output;
+  EXPECT_FALSE(fs::exists(fs::path(out) / "metrics.json"));
 }
 
 TEST_F(StimulusConfig, SensorFaultKeysLoadAndBadOnesAreNamed) {
