@@ -45,6 +45,21 @@ set_tests_properties(
   PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1200)
 set_tests_properties(hil_realtime_example2_spsd_z00_60s
                      PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 1500)
+# Stimuli over vcan0, lockstep, 10 s each: a CSV table reference (the firmware
+# reads the rows itself; the float law), and the sensor stage's seeded dropouts and
+# noise: bit-identical to hil-sim.
+set(_stimuli ${PROJECT_SOURCE_DIR}/scenarios/stimuli)
+add_test(NAME hil_lockstep_stimuli_table_float_bit_identical_to_sim
+         COMMAND /usr/bin/python3 ${_hil} lockstep ${_stimuli}/table.toml 10 --scalar float)
+add_test(NAME hil_lockstep_stimuli_sensor_dropout_bit_identical_to_sim
+         COMMAND /usr/bin/python3 ${_hil} lockstep ${_stimuli}/sensor_dropout.toml 10)
+add_test(NAME hil_lockstep_stimuli_sensor_noise_bit_identical_to_sim
+         COMMAND /usr/bin/python3 ${_hil} lockstep ${_stimuli}/sensor_noise.toml 10)
+set_tests_properties(
+  hil_lockstep_stimuli_table_float_bit_identical_to_sim
+  hil_lockstep_stimuli_sensor_dropout_bit_identical_to_sim
+  hil_lockstep_stimuli_sensor_noise_bit_identical_to_sim
+  PROPERTIES LABELS vcan SKIP_RETURN_CODE 77 TIMEOUT 600)
 # tools/demo, short: table + comparison PNG, lockstep bit-identity, the
 # refusal of a real-time rate the environment cannot hold.
 add_test(NAME hil_demo_short_table_and_figure
