@@ -3,7 +3,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
+#include <system_error>
 
 #include "common/config/field_reader.hpp"
 #include "common/config/toml_reader.hpp"
@@ -107,6 +109,15 @@ std::optional<std::string> ParseReferenceCsv(const std::string& text, const std:
 
 std::optional<std::string> ReadReferenceCsv(const std::string& path, double max_step_s,
                                             double max_abs_rad, ReferenceTableData* out) {
+  // A FIFO or socket would block the loader: only a regular file (or a
+  // link to one) is read; ReadSpecText names the other cases.
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st) &&
+      !std::filesystem::is_directory(st) && !std::filesystem::is_character_file(st) &&
+      !std::filesystem::is_block_file(st)) {
+    return path + ": is not a regular file";
+  }
   ConfigError error;
   const std::optional<std::string> text = ReadSpecText(path, "reference table (CSV)", &error);
   if (!text) return path + ": " + error.reason;

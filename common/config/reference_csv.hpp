@@ -3,7 +3,7 @@
 // trajectory's view (model::ReferenceTableView) points into. Host-only
 // (std::vector, file I/O); the MCU header refuses the table.
 //
-// Format: one row per line, "t_s,x_d_rad" (two finite numbers, comma
+// Format (a regular file: a FIFO would block the loader): one row per line, "t_s,x_d_rad" (two finite numbers, comma
 // separated, spaces allowed); blank lines and lines starting with '#' are
 // skipped; the first other line may be the header "t_s,x_d_rad". Rules: at
 // least 2 rows, at most kMaxReferenceRows; t >= 0 and strictly increasing,

@@ -4,6 +4,7 @@
 // dropouts. Each value loads as written; each bad value is refused naming
 // the file, the dotted key and the reason.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <filesystem>
@@ -165,6 +166,12 @@ TEST_F(StimulusConfig, BadTablesNameTheCsvLine) {
   ExpectError(Example2With("shape = \"table\"\ntable_file = \"absent.csv\""),
               "reference.table_file", "absent.csv: no such file");
   ExpectError(Example2With("shape = \"table\""), "reference.table_file", "missing");
+  ExpectError(Example2With("shape = \"table\"\ntable_file = \".\""), "reference.table_file",
+              "is a directory");
+  const std::string fifo = (fs::path(dir_) / "fifo.csv").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  ExpectError(Example2With("shape = \"table\"\ntable_file = \"fifo.csv\""),
+              "reference.table_file", "fifo.csv: is not a regular file");
   ExpectError(Example2With("shape = \"table\"\ntable_file = 3"), "reference.table_file",
               "must be a string");
 }
