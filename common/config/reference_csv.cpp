@@ -48,8 +48,8 @@ std::string RowError(const std::string& line, const ReferenceTableData& d, doubl
   const double step = *t - d.time_s.back();
   if (!(step >= kMinReferenceRowStepS)) {
     return "t_s = " + NumberText(*t) + " is not after the previous row's " +
-           NumberText(d.time_s.back()) + " s (times must increase by >= " +
-           NumberText(kMinReferenceRowStepS) + " s)";
+           NumberText(d.time_s.back()) +
+           " s (times must increase by >= " + NumberText(kMinReferenceRowStepS) + " s)";
   }
   if (step > max_step_s) {
     return "step of " + NumberText(step) + " s from the previous row exceeds " +
@@ -62,8 +62,8 @@ void FillVelocities(ReferenceTableData* d) {
   const std::size_t n = d->time_s.size();
   d->velocity_rad_s.assign(n, 0.0);
   for (std::size_t i = 1; i + 1 < n; ++i) {
-    d->velocity_rad_s[i] = (d->position_rad[i + 1] - d->position_rad[i - 1]) /
-                           (d->time_s[i + 1] - d->time_s[i - 1]);
+    d->velocity_rad_s[i] =
+        (d->position_rad[i + 1] - d->position_rad[i - 1]) / (d->time_s[i + 1] - d->time_s[i - 1]);
   }
 }
 

@@ -3,9 +3,10 @@
 // trajectory's view (model::ReferenceTableView) points into. Host-only
 // (std::vector, file I/O); the MCU header refuses the table.
 //
-// Format (a regular file: a FIFO would block the loader): one row per line, "t_s,x_d_rad" (two finite numbers, comma
-// separated, spaces allowed); blank lines and lines starting with '#' are
-// skipped; the first other line may be the header "t_s,x_d_rad". Rules: at
+// Format (a regular file: a FIFO would block the loader): one row per line,
+// "t_s,x_d_rad" (two finite numbers, comma separated, spaces allowed); blank
+// lines and lines starting with '#' are skipped; the first other line may be
+// the header "t_s,x_d_rad". Rules: at
 // least 2 rows, at most kMaxReferenceRows; t >= 0 and strictly increasing,
 // each step at most the given spacing (a coarser table's velocity jumps from
 // row to row); |x_d| within the given bound. Errors name the CSV's line.
@@ -24,10 +25,10 @@ inline constexpr std::size_t kMaxReferenceRows = 1000000;
 inline constexpr double kMinReferenceRowStepS = 1e-6;  // [s] smallest step between rows
 
 struct ReferenceTableData {
-  std::string file;                   // the CSV (the loader: its absolute path)
-  std::vector<double> time_s;         // t_i [s]
-  std::vector<double> position_rad;   // x_i [rad]
-  std::vector<double> velocity_rad_s; // v_i [rad/s]: central differences, 0 at both ends
+  std::string file;                    // the CSV (the loader: its absolute path)
+  std::vector<double> time_s;          // t_i [s]
+  std::vector<double> position_rad;    // x_i [rad]
+  std::vector<double> velocity_rad_s;  // v_i [rad/s]: central differences, 0 at both ends
 
   /// The view the trajectory holds (valid while this lives, unchanged).
   [[nodiscard]] model::ReferenceTableView View() const {

@@ -97,8 +97,18 @@ constexpr double UniformOf(uint64_t seed, LinkDirection d, uint64_t index, uint6
   return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
 }
 
-enum Salt : uint64_t { kLoss = 11, kBurst = 12, kCorrupt = 13, kFlip = 14, kDup = 15,
-                      kJitter = 16, kReorder = 17, kNoiseA = 21, kNoiseB = 22, kDropout = 23 };
+enum Salt : uint64_t {
+  kLoss = 11,
+  kBurst = 12,
+  kCorrupt = 13,
+  kFlip = 14,
+  kDup = 15,
+  kJitter = 16,
+  kReorder = 17,
+  kNoiseA = 21,
+  kNoiseB = 22,
+  kDropout = 23
+};
 
 }  // namespace internal
 

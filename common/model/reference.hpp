@@ -99,7 +99,8 @@ struct ReferenceTrajectory {
         const R c = math::Cos(arg);
         return {offset_rad + amplitude_rad * s, amplitude_rad * w * c, -amplitude_rad * w * w * s};
       }
-      case ReferenceShape::kMinimumJerk: return MinimumJerkAt(t_s);
+      case ReferenceShape::kMinimumJerk:
+        return MinimumJerkAt(t_s);
       case ReferenceShape::kStep:
         return {t_s >= t_start_s ? start_rad + step_rad : start_rad, R(0), R(0)};
       case ReferenceShape::kRamp: {
@@ -107,8 +108,10 @@ struct ReferenceTrajectory {
         if (t_s >= t_end_s) return {start_rad + rate_rad_s * (t_end_s - t_start_s), R(0), R(0)};
         return {start_rad + rate_rad_s * (t_s - t_start_s), rate_rad_s, R(0)};
       }
-      case ReferenceShape::kTrapezoid: return TrapezoidAt(t_s);
-      case ReferenceShape::kChirp: return ChirpAt(t_s);
+      case ReferenceShape::kTrapezoid:
+        return TrapezoidAt(t_s);
+      case ReferenceShape::kChirp:
+        return ChirpAt(t_s);
       case ReferenceShape::kTable: {
         const ReferenceSample<double> s = table.At(static_cast<double>(t_s));
         return {static_cast<R>(s.position_rad), static_cast<R>(s.velocity_rad_s),
@@ -155,7 +158,8 @@ struct ReferenceTrajectory {
         const double wdot = kTwoPi * std::fabs(d(f1_hz - f0_hz)) / d(duration_s);
         return {std::fabs(d(offset_rad)) + a, a * w, a * (w * w + wdot)};
       }
-      case ReferenceShape::kTable: return TableBounds();
+      case ReferenceShape::kTable:
+        return TableBounds();
     }
     return {0.0, 0.0, 0.0};
   }
@@ -240,7 +244,7 @@ struct ReferenceTrajectory {
     if (!(dist > R(0)) || t_s <= t_start_s) return {start_rad, R(0), R(0)};
     const R a = max_acceleration_rad_s2;
     R v = max_velocity_rad_s;
-    R t_acc = v / a;   // time to reach V [s]
+    R t_acc = v / a;  // time to reach V [s]
     R t_cruise = R(0);
     if (dist < v * t_acc) {  // a triangle: V is never reached
       t_acc = math::Sqrt(dist / a);

@@ -48,9 +48,7 @@ class StimulusConfig : public hil::testing::TempDirTest {
     std::ofstream(path) << text;
     return path;
   }
-  Loaded<Scenario> Load(const std::string& text) {
-    return LoadScenario(WriteFile("s.toml", text));
-  }
+  Loaded<Scenario> Load(const std::string& text) { return LoadScenario(WriteFile("s.toml", text)); }
   // "ok", or the error's message.
   std::string ErrorOf(const std::string& text) {
     const Loaded<Scenario> l = Load(text);
@@ -65,7 +63,8 @@ class StimulusConfig : public hil::testing::TempDirTest {
 };
 
 TEST_F(StimulusConfig, EveryAnalyticShapeLoadsAsWritten) {
-  auto step = Load(Example2With("shape = \"step\"\nstart_rad = 0.1\nstep_rad = 0.5\nt_start_s = 2"));
+  auto step =
+      Load(Example2With("shape = \"step\"\nstart_rad = 0.1\nstep_rad = 0.5\nt_start_s = 2"));
   ASSERT_TRUE(step) << step.error.Message();
   EXPECT_EQ(step.value->controller.reference.shape, model::ReferenceShape::kStep);
   EXPECT_EQ(step.value->controller.reference.step_rad, 0.5);
@@ -74,9 +73,9 @@ TEST_F(StimulusConfig, EveryAnalyticShapeLoadsAsWritten) {
       "shape = \"ramp\"\nstart_rad = 0\nrate_rad_s = -0.2\nt_start_s = 1\nt_end_s = 3"));
   ASSERT_TRUE(ramp) << ramp.error.Message();
   EXPECT_EQ(ramp.value->controller.reference.At(10.0).position_rad, -0.4);
-  auto trap = Load(Example2With(
-      "shape = \"trapezoid\"\nstart_rad = 0\ngoal_rad = 1\nmax_velocity_rad_s = 0.5\n"
-      "max_acceleration_rad_s2 = 1"));
+  auto trap = Load(
+      Example2With("shape = \"trapezoid\"\nstart_rad = 0\ngoal_rad = 1\nmax_velocity_rad_s = 0.5\n"
+                   "max_acceleration_rad_s2 = 1"));
   ASSERT_TRUE(trap) << trap.error.Message();
   EXPECT_EQ(trap.value->controller.reference.At(100.0).position_rad, 1.0);
   auto chirp = Load(Example2With(
@@ -87,8 +86,7 @@ TEST_F(StimulusConfig, EveryAnalyticShapeLoadsAsWritten) {
 }
 
 TEST_F(StimulusConfig, BadShapeKeysNameTheKeyAndTheRule) {
-  ExpectError(Example2With("shape = \"step\"\nstart_rad = 0"), "reference.step_rad",
-              "missing");
+  ExpectError(Example2With("shape = \"step\"\nstart_rad = 0"), "reference.step_rad", "missing");
   ExpectError(Example2With("shape = \"step\"\nstart_rad = 0\nstep_rad = 1\ngoal_rad = 2"),
               "reference.goal_rad", "only meaningful for shape = \"minimum_jerk\", \"trapezoid\"");
   ExpectError(Example2With("shape = \"step\"\nstart_rad = 100\nstep_rad = 40"),
@@ -170,8 +168,8 @@ TEST_F(StimulusConfig, BadTablesNameTheCsvLine) {
               "is a directory");
   const std::string fifo = (fs::path(dir_) / "fifo.csv").string();
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  ExpectError(Example2With("shape = \"table\"\ntable_file = \"fifo.csv\""),
-              "reference.table_file", "fifo.csv: is not a regular file");
+  ExpectError(Example2With("shape = \"table\"\ntable_file = \"fifo.csv\""), "reference.table_file",
+              "fifo.csv: is not a regular file");
   ExpectError(Example2With("shape = \"table\"\ntable_file = 3"), "reference.table_file",
               "must be a string");
 }
@@ -213,8 +211,8 @@ TEST_F(StimulusConfig, SensorFaultKeysLoadAndBadOnesAreNamed) {
               "must be in [0, 100]");
   ExpectError(Example2With(base, "[fault.sensor]\nnoise_shape = \"pink\""),
               "fault.sensor.noise_shape", "");
-  ExpectError(Example2With(base, "[fault.sensor]\ndropout_share = 2"),
-              "fault.sensor.dropout_share", "must be in [0, 1]");
+  ExpectError(Example2With(base, "[fault.sensor]\ndropout_share = 2"), "fault.sensor.dropout_share",
+              "must be in [0, 1]");
   ExpectError(Example2With(base, "[fault.sensor]\ndropout_periods = 0"),
               "fault.sensor.dropout_periods", "must be an integer");
   ExpectError(Example2With(base, "[fault.sensor]\ndropout_periods = 1.5"),

@@ -79,7 +79,7 @@ TEST(PlantAllocation, SensorFaultStageMakesNoHeapAllocation) {
   hil::plant::RunMetrics metrics;
   const uint64_t before = hil::host::AllocationCount();
   for (int k = 0; k < 100000; ++k) {
-    (void)plant.StateFrames();  // State k, through the sensor stage
+    (void)plant.StateFrames();                             // State k, through the sensor stage
     const hil::plant::PeriodRecord rec = plant.Advance();  // no Command: the drive holds
     hil::plant::AddPeriod(metrics, rec, 0.0, plant.command_Nm());
   }

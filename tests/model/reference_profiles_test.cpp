@@ -60,8 +60,10 @@ Trajectory Chirp() {
 // The instants where a shape's ẋ_d or ẍ_d may jump (differences skip them).
 std::vector<double> CornersOf(const Trajectory& r) {
   switch (r.shape) {
-    case ReferenceShape::kStep: return {r.t_start_s};
-    case ReferenceShape::kRamp: return {r.t_start_s, r.t_end_s};
+    case ReferenceShape::kStep:
+      return {r.t_start_s};
+    case ReferenceShape::kRamp:
+      return {r.t_start_s, r.t_end_s};
     case ReferenceShape::kTrapezoid: {
       // Long move: 0.5 s accelerating, cruise, 0.5 s braking (V = 1, A = 2).
       const double d = std::fabs(r.goal_rad - r.start_rad);
@@ -70,8 +72,10 @@ std::vector<double> CornersOf(const Trajectory& r) {
       const double t0 = r.t_start_s;
       return {t0, t0 + ta, t0 + ta + tc, t0 + 2 * ta + tc};
     }
-    case ReferenceShape::kChirp: return {0.0, r.duration_s};
-    default: return {};
+    case ReferenceShape::kChirp:
+      return {0.0, r.duration_s};
+    default:
+      return {};
   }
 }
 

@@ -16,7 +16,6 @@
 #include <filesystem>
 #include <string>
 
-
 #include "hil_plant/sim/closed_loop.hpp"
 #include "hil_plant/sim/scalar_dispatch.hpp"
 

@@ -31,7 +31,8 @@ struct Reading {
 
 // n periods with u = 0: each period's truth, reading and fault bits; the
 // counts into `metrics`.
-std::vector<Reading> RunPeriods(const model::SensorFaultConfig& sensor, int n, RunMetrics* metrics) {
+std::vector<Reading> RunPeriods(const model::SensorFaultConfig& sensor, int n,
+                                RunMetrics* metrics) {
   PlantEmulator e(ConfigWith(sensor));
   std::vector<Reading> out;
   for (int k = 0; k < n; ++k) {
@@ -105,7 +106,9 @@ void ExpectNoiseOf(model::NoiseShape shape, double sigma) {
   EXPECT_EQ(m.Summary().sensor_fault_periods.noise, static_cast<uint64_t>(n));
 }
 
-TEST(SensorFaultStage, GaussianNoiseHasItsSigma) { ExpectNoiseOf(model::NoiseShape::kGaussian, 0.01); }
+TEST(SensorFaultStage, GaussianNoiseHasItsSigma) {
+  ExpectNoiseOf(model::NoiseShape::kGaussian, 0.01);
+}
 TEST(SensorFaultStage, UniformNoiseHasItsSigmaAndBound) {
   ExpectNoiseOf(model::NoiseShape::kUniform, 0.02);
 }
