@@ -3,7 +3,7 @@
 // record whose firmware ran other gains names the first period that differs,
 // frames of other ids are skipped and bad ones reported, malformed lines are
 // refused with file:line, and a run's scenario.json reads back as the
-// controller side it was written from.
+// controller side it was written from (a table reference with its rows).
 #include "firmware/platform/linux/replay/replay.hpp"
 
 #include <gtest/gtest.h>
@@ -345,6 +345,24 @@ TEST(ReplayScenario, ScenarioJsonReadsBackAsTheControllerSide) {
   EXPECT_EQ(ReplayAs(ScalarKind::kDouble, log, SetupFor(*c)).identical, 2000u);
   EXPECT_EQ(plant::ScenarioJson(config::Scenario{s.file, *c, s.plant}).dump(),
             plant::ScenarioJson(s).dump());
+}
+
+// A table reference: scenario.json names the CSV; the rows read back, and a
+// record of the table run replays identical from the run's scenario.json.
+TEST(ReplayScenario, TableScenarioJsonReadsItsRowsBack) {
+  const config::Scenario s = Load(std::string(HIL_SOURCE_DIR) + "/scenarios/stimuli/table.toml");
+  const host::Json j = plant::ScenarioJson(s);
+  const auto c = ControllerSideFromJson(j.dump(2), "run/scenario.json");
+  ASSERT_TRUE(c) << c.error.Message();
+  ASSERT_TRUE(c->reference_table);
+  EXPECT_EQ(c->reference.table.rows, s.controller.reference.table.rows);
+  const CandumpLog log = Parse(RecordLockstep(s, {}));
+  EXPECT_EQ(ReplayAs(ScalarKind::kDouble, log, SetupFor(*c)).identical, 2000u);
+  host::Json bad = j;
+  bad["reference"]["table_file"] = "/nonexistent/rows.csv";
+  const auto missing = ControllerSideFromJson(bad.dump(), "s.json");
+  ASSERT_FALSE(missing);
+  EXPECT_EQ(missing.error.key, "reference.table_file");
 }
 
 TEST(ReplayScenario, BadScenarioJsonNamesTheKey) {

@@ -1,11 +1,15 @@
 #include "firmware/platform/linux/replay/replay_scenario.hpp"
 
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <type_traits>
+#include <utility>
 
+#include "common/config/reference_csv.hpp"
 #include "common/host/output_files.hpp"
 #include "common/model/fields.hpp"
+#include "common/protocol/messages.hpp"
 
 namespace hil::replay {
 namespace {
@@ -123,6 +127,23 @@ KeyError LawFromJson(const Json& law, Side& c) {
   return {};
 }
 
+// shape = "table": the rows from the CSV scenario.json names (absolute; the
+// recorded run validated it, so any row step up to the loader's 10 s passes).
+KeyError TableFromJson(const Json& reference, Side& c) {
+  if (c.reference.shape != model::ReferenceShape::kTable) return {};
+  const Json& file = reference.value("table_file", Json());
+  if (!file.is_string()) return {"reference.table_file", "not a string: " + file.dump()};
+  auto data = std::make_shared<config::ReferenceTableData>();
+  const double max_abs_rad =
+      static_cast<double>(protocol::kPositionRawMax) / protocol::kPositionScale;
+  if (auto why = config::ReadReferenceCsv(file.get<std::string>(), 10.0, max_abs_rad, data.get())) {
+    return {"reference.table_file", *why};
+  }
+  c.reference.table = data->View();
+  c.reference_table = std::move(data);
+  return {};
+}
+
 KeyError SideFromJson(const Json& j, Side& c) {
   if (!j.is_object()) return {"", "not a JSON object"};
   const Json& name = j.value("scenario", Json());
@@ -133,6 +154,7 @@ KeyError SideFromJson(const Json& j, Side& c) {
       !e.ok()) {
     return e;
   }
+  if (KeyError e = TableFromJson(j.value("reference", Json()), c); !e.ok()) return e;
   if (KeyError e = StructFromJson(j.value("run", Json()), c.run, "run"); !e.ok()) return e;
   return StructFromJson(j.value("e2e", Json()), c.e2e, "e2e");
 }
