@@ -168,6 +168,9 @@ void DefineFlags(CLI::App& app, Args& a) {
   app.add_option("out", a.out_path, "the header to write (C++)")->required();
 }
 
+// An FMU plant and a table reference live in the host's memory (a shared
+// library, rows of a CSV read at load): the header holds numbers only, so
+// the MCU images cannot follow them.
 hil::config::Loaded<hil::config::Scenario> Load(const Args& a) {
   auto loaded = hil::config::LoadScenario(a.scenario_path);
   if (loaded && loaded.value->plant.fmu.enabled()) {
@@ -176,6 +179,15 @@ hil::config::Loaded<hil::config::Scenario> Load(const Args& a) {
     e.key = "plant.fmu";
     e.reason = "an FMU plant runs on the host only (hil-sim, hil-plant): the MCU images "
                "integrate eq. (1) from [plant]; pick a scenario without [plant.fmu]";
+    return hil::config::Loaded<hil::config::Scenario>::Fail(e);
+  }
+  if (loaded && loaded.value->controller.reference.shape == hil::model::ReferenceShape::kTable) {
+    hil::config::ConfigError e;
+    e.file = a.scenario_path;
+    e.key = "reference.shape";
+    e.reason =
+        "\"table\" is host-only (its rows come from a CSV at load): the MCU header cannot "
+        "carry it; use an analytic shape for the MCU images";
     return hil::config::Loaded<hil::config::Scenario>::Fail(e);
   }
   return loaded;
