@@ -85,6 +85,15 @@ std::optional<toml::table> ReadScenarioTable(Table& root, const std::string& key
     root.Fail(key, parsed.error.Message());
     return std::nullopt;
   }
+  // The files a scenario names relative to itself (an FMU plant, a reference
+  // table) made absolute: the case's resolved scenario is written elsewhere.
+  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
+  for (const char* file_key : {"plant.fmu.path", "reference.table_file"}) {
+    toml::node* n = parsed.value->at_path(file_key).node();
+    if (n == nullptr || !n->is_string()) continue;
+    const std::filesystem::path named(n->as_string()->get());
+    if (named.is_relative()) *n->as_string() = (dir / named).lexically_normal().string();
+  }
   return std::move(*parsed.value);
 }
 

@@ -85,7 +85,7 @@ TEST(HilTestFile, RefusalsNameTheKeyAndTheReason) {
       {"[[check]]\nkind = \"rms_error\"\nmin = 2\nmax = 1\n", "check[0].min", "must not exceed"},
       {"[[check]]\nkind = \"settling_time\"\nmax = 1\n", "check[0].band_rad", "missing"},
       {"[[check]]\nkind = \"u_grows\"\nmin = 1\n", "check[0].baseline", "missing"},
-      {"[overrides]\nreference.shape = \"chirp\"\n[[check]]\nkind = \"rms_error\"\nmax = 1\n",
+      {"[overrides]\nreference.shape = \"sawtooth\"\n[[check]]\nkind = \"rms_error\"\nmax = 1\n",
        "reference.shape", "unknown value"},
       {"[overrides]\nrun.duration_s.x = 1\n[[check]]\nkind = \"rms_error\"\nmax = 1\n",
        "overrides.run.duration_s.x", "not a table"},
