@@ -90,15 +90,23 @@ struct ReferenceTrajectory {
   // Table: rows owned by the loader (not in the field list: no TOML key holds it).
   ReferenceTableView table{};
 
-  [[nodiscard]] ReferenceSample<R> At(R t_s) const {
+  // The sinusoid (the paper's reference, evaluated every period by the law
+  // and the recorder) inline; every other shape through OtherShapeAt.
+  [[nodiscard, gnu::always_inline]] ReferenceSample<R> At(R t_s) const {
+    if (shape == ReferenceShape::kSinusoid) {
+      const R w = angular_frequency_rad_s;
+      const R arg = w * t_s + phase_rad;
+      const R s = math::Sin(arg);
+      const R c = math::Cos(arg);
+      return {offset_rad + amplitude_rad * s, amplitude_rad * w * c, -amplitude_rad * w * w * s};
+    }
+    return OtherShapeAt(t_s);
+  }
+
+  [[nodiscard]] ReferenceSample<R> OtherShapeAt(R t_s) const {
     switch (shape) {
-      case ReferenceShape::kSinusoid: {
-        const R w = angular_frequency_rad_s;
-        const R arg = w * t_s + phase_rad;
-        const R s = math::Sin(arg);
-        const R c = math::Cos(arg);
-        return {offset_rad + amplitude_rad * s, amplitude_rad * w * c, -amplitude_rad * w * w * s};
-      }
+      case ReferenceShape::kSinusoid:
+        break;  // At
       case ReferenceShape::kMinimumJerk:
         return MinimumJerkAt(t_s);
       case ReferenceShape::kStep:
