@@ -6,6 +6,10 @@
 //   /plant/log      every row of log.csv (the plant's truth: x, ẋ, τ, Δ, x_d, u, θ̂, ...)
 //   /firmware/step  every row of firmware.csv (u and θ̂ per step), if present
 //   /can/frames     every frame of candump.log (id, dlc, data bytes), if present
+//   /can/NAME       every frame of a catalogue message (State, Command, FaultInject,
+//                   RunControl, PlantStatus, FirmwareStatus) decoded by its field table
+//                   (common/protocol/message_catalogue.hpp, the DBC's signals): node,
+//                   e2e_crc_ok, each signal in physical units (null: not available)
 // Metadata records: "scenario" (scenario.json), "metrics" (metrics.json's
 // scalar keys), "run" (the directory and the files converted).
 // Log times: /plant/log and /firmware/step on the run's clock (t_s, and
@@ -22,6 +26,8 @@
 #include <vector>
 
 #include "common/host/mcap_writer.hpp"
+#include "common/protocol/e2e.hpp"
+#include "common/protocol/message_catalogue.hpp"
 #include "common/host/output_files.hpp"
 #include "common/host/process_main.hpp"
 
@@ -116,6 +122,73 @@ hil::host::Status WriteTable(hil::host::McapWriter& w, const std::string& topic,
   return {};
 }
 
+namespace protocol = hil::protocol;
+
+// A field's raw value out of a payload word (Intel bit numbering).
+int64_t RawOf(uint64_t word, const protocol::FieldInfo& f) {
+  const uint64_t mask = f.length >= 64 ? ~uint64_t{0} : (uint64_t{1} << f.length) - 1U;
+  uint64_t v = (word >> f.start) & mask;
+  if (f.is_signed && ((v >> (f.length - 1U)) & 1U)) v |= ~mask;
+  return static_cast<int64_t>(v);
+}
+
+// The JSON schema of a catalogue message's decoded channel.
+std::string DecodedSchema(const protocol::MessageInfo& m) {
+  Json props{{"node", {{"type", "integer"}}}, {"e2e_crc_ok", {{"type", "boolean"}}}};
+  for (const protocol::FieldInfo& f : m.fields) {
+    if (f.is_flags()) {
+      for (uint8_t b = 0; b < f.bit_count; ++b) props[f.bit_names[b]] = {{"type", "boolean"}};
+    } else {
+      props[f.name] = {{"type", Json::array({"number", "null"})}};
+    }
+  }
+  return Json{{"type", "object"}, {"title", m.name}, {"properties", props}}.dump();
+}
+
+// A frame of catalogue message `m`, decoded by its field table.
+Json Decoded(const protocol::MessageInfo& m, const protocol::CanFrame& frame) {
+  const uint64_t word = protocol::PayloadWord(frame);
+  Json j{{"node", protocol::NodeIdOf(frame.id)},
+         {"e2e_crc_ok", frame.dlc == m.dlc && protocol::E2eCrcMatches(m.data_id, frame)}};
+  for (const protocol::FieldInfo& f : m.fields) {
+    const int64_t raw = RawOf(word, f);
+    if (f.is_flags()) {
+      for (uint8_t b = 0; b < f.bit_count; ++b) j[f.bit_names[b]] = ((raw >> b) & 1) != 0;
+    } else if (f.has_not_available && raw == f.raw_min - 1) {
+      j[f.name] = nullptr;
+    } else if (f.scale == 1.0) {
+      j[f.name] = raw;  // an integer signal (counter, command, nonce)
+    } else {
+      j[f.name] = static_cast<double>(raw) / f.scale;
+    }
+  }
+  return j;
+}
+
+struct FrameChannels {
+  uint16_t raw = 0;
+  std::map<const protocol::MessageInfo*, uint16_t> decoded;  // made on first use
+};
+
+hil::host::Status WriteFrame(hil::host::McapWriter& w, FrameChannels& ch,
+                             const protocol::CanFrame& frame, const std::string& iface,
+                             uint64_t log_ns, uint64_t wall_ns) {
+  Json data = Json::array();
+  for (uint8_t i = 0; i < frame.dlc; ++i) data.push_back(frame.data[i]);
+  const std::string text =
+      Json{{"interface", iface}, {"id", frame.id}, {"dlc", frame.dlc}, {"data", data}}.dump();
+  if (auto s = w.Write(ch.raw, log_ns, wall_ns, text.data(), text.size()); !s) return s;
+  const protocol::MessageInfo* m = protocol::FindMessage(frame.id);
+  if (m == nullptr) return {};
+  auto it = ch.decoded.find(m);
+  if (it == ch.decoded.end()) {
+    const uint16_t schema = w.AddSchema(m->name, "jsonschema", DecodedSchema(*m));
+    it = ch.decoded.emplace(m, w.AddChannel(schema, std::string("/can/") + m->name, "json")).first;
+  }
+  const std::string decoded = Decoded(*m, frame).dump();
+  return w.Write(it->second, log_ns, wall_ns, decoded.data(), decoded.size());
+}
+
 // candump -L lines: "(SECONDS.MICROS) IFACE ID#HEX".
 hil::host::Status WriteFrames(hil::host::McapWriter& w, const std::string& path, int* frames) {
   std::ifstream in(path);
@@ -123,30 +196,30 @@ hil::host::Status WriteFrames(hil::host::McapWriter& w, const std::string& path,
   const std::string schema =
       R"({"type":"object","properties":{"interface":{"type":"string"},"id":{"type":"integer"},)"
       R"("dlc":{"type":"integer"},"data":{"type":"array","items":{"type":"integer"}}}})";
-  const uint16_t channel = w.AddChannel(w.AddSchema("can_frame", "jsonschema", schema),
-                                        "/can/frames", "json");
+  FrameChannels ch;
+  ch.raw = w.AddChannel(w.AddSchema("can_frame", "jsonschema", schema), "/can/frames", "json");
   double first_s = -1;
   std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
+  while (std::getline(in, line)) {
     double t_s = 0;
-    char iface[32] = {0}, frame[64] = {0};
-    if (std::sscanf(line.c_str(), "(%lf) %31s %63s", &t_s, iface, frame) != 3) continue;
-    const std::string f = frame;
+    char iface[32] = {0}, text[64] = {0};
+    if (std::sscanf(line.c_str(), "(%lf) %31s %63s", &t_s, iface, text) != 3) continue;
+    const std::string f = text;
     const auto hash = f.find('#');
-    if (hash == std::string::npos || (f.size() - hash - 1) % 2 != 0) continue;
-    Json data = Json::array();
-    for (std::size_t i = hash + 1; i + 1 < f.size() + 1 && i < f.size(); i += 2) {
-      data.push_back(std::strtol(f.substr(i, 2).c_str(), nullptr, 16));
+    if (hash == std::string::npos || (f.size() - hash - 1) % 2 != 0 ||
+        (f.size() - hash - 1) / 2 > 8) {
+      continue;
+    }
+    protocol::CanFrame frame{};
+    frame.id = static_cast<uint32_t>(std::strtoul(f.substr(0, hash).c_str(), nullptr, 16));
+    frame.dlc = static_cast<uint8_t>((f.size() - hash - 1) / 2);
+    for (uint8_t i = 0; i < frame.dlc; ++i) {
+      frame.data[i] = static_cast<uint8_t>(std::strtoul(f.substr(hash + 1 + 2 * i, 2).c_str(), nullptr, 16));
     }
     if (first_s < 0) first_s = t_s;
-    const Json j{{"interface", iface},
-                 {"id", std::strtol(f.substr(0, hash).c_str(), nullptr, 16)},
-                 {"dlc", data.size()},
-                 {"data", data}};
-    const std::string text = j.dump();
     const auto log_ns = static_cast<uint64_t>(std::llround((t_s - first_s) * 1e9));
     const auto wall_ns = static_cast<uint64_t>(std::llround(t_s * 1e9));
-    if (auto s = w.Write(channel, log_ns, wall_ns, text.data(), text.size()); !s) return s;
+    if (auto s = WriteFrame(w, ch, frame, iface, log_ns, wall_ns); !s) return s;
     ++*frames;
   }
   return {};

@@ -16,17 +16,24 @@ trap 'rm -rf "$work"' EXIT
 reader=$src/tests/mcap/read_mcap.mjs
 "$build/bin/hil-sim" "$src/scenarios/paper/example2_spsd.toml" --quiet --out "$work/run" >/dev/null
 rows=$(($(wc -l < "$work/run/log.csv") - 1))
-# A bus record and firmware steps beside it: /can/frames and /firmware/step.
-printf '(1797614380.353074) vcan0 110#7500000000000003\n(1797614380.354074) vcan0 120#2801\n' \
-  > "$work/run/candump.log"
+# A bus record (a 2 s lockstep run over the in-memory bus, logged as candump
+# -L, plus a frame no message of the catalogue has) and firmware steps beside
+# it: /can/frames, one decoded channel per message, /firmware/step.
+"$build/tests/replay/make_replay_log" "$src/scenarios/paper/example2_spsd.toml" "$work/run/candump.log" 2
+echo '(1700000009.000000) vcan0 7F0#2801' >> "$work/run/candump.log"
+frames=$(wc -l < "$work/run/candump.log")
+states=$(grep -c ' 010#' "$work/run/candump.log")
+commands=$(grep -c ' 020#' "$work/run/candump.log")
 printf 'step,u_Nm,safe\n0,1.5,0\n1,2.5,0\n2,3.5,1\n' > "$work/run/firmware.csv"
 for c in zstd lz4 none; do
   "$build/bin/hil-to-mcap" "$work/run" --compression $c --out "$work/$c.mcap" >/dev/null
   out=$(node "$reader" indexed "$work/$c.mcap" "$work/run")
   echo "$c: $out"
   grep -q "\"rows_equal\":$rows" <<< "$out" || { echo "FAIL: $c: rows" >&2; exit 1; }
-  grep -q '"/can/frames":2' <<< "$out" && grep -q '"/firmware/step":3' <<< "$out" ||
-    { echo "FAIL: $c: /can/frames or /firmware/step counts" >&2; exit 1; }
+  grep -Eq "\"/can/frames\":$frames[,}]" <<< "$out" && grep -q '"/firmware/step":3' <<< "$out" &&
+    grep -Eq "\"/can/State\":$states[,}]" <<< "$out" && grep -Eq "\"/can/Command\":$commands[,}]" <<< "$out" &&
+    grep -q '"decoded_crc_bad":0' <<< "$out" ||
+    { echo "FAIL: $c: frame, decoded or firmware counts ($frames frames, $states States, $commands Commands)" >&2; exit 1; }
 done
 # Cut at 40 %: the messages read are those of the whole chunks before the
 # cut, in order, none after it (the chunk size decides how many).

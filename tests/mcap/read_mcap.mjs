@@ -55,9 +55,13 @@ async function indexed(file, runDir) {
   const plant = [];
   const decoder = new TextDecoder();
   let last = -1n;
+  let crcBad = 0;
   for await (const m of reader.readMessages()) {
     const topic = reader.channelsById.get(m.channelId).topic;
     counts[topic] = (counts[topic] ?? 0) + 1;
+    if (topic.startsWith("/can/") && topic !== "/can/frames") {
+      if (JSON.parse(decoder.decode(m.data)).e2e_crc_ok !== true) crcBad++;
+    }
     if (topic === "/plant/log") {
       if (m.logTime < last) fail("/plant/log out of time order");
       last = m.logTime;
@@ -88,6 +92,7 @@ async function indexed(file, runDir) {
     counts, messages: Number(stats.messageCount), chunks: reader.chunkIndexes.length,
     schemas: reader.schemasById.size, metadata: reader.metadataIndexes.map((m) => m.name),
     compression: reader.chunkIndexes[0]?.compression ?? null, rows_equal: plant.length,
+    decoded_crc_bad: crcBad,
   }));
 }
 
