@@ -150,7 +150,7 @@ void Parser::DefaultExperiment(const XML_Char** attrs) {
 }
 
 void Parser::ScalarVariable(const XML_Char** attrs) {
-  in_variable = true;
+  in_variable = false;  // true only once the variable is in md.variables
   variable_typed = false;
   Variable v;
   v.line = Line();
@@ -176,11 +176,12 @@ void Parser::ScalarVariable(const XML_Char** attrs) {
   if (va < 0) return Fail(key + ".variability", std::string("'") + variability + "': unknown");
   v.variability = static_cast<Variability>(va);
   md.variables.push_back(std::move(v));
+  in_variable = true;
 }
 
 void Parser::TypeElement(const char* name, const XML_Char** attrs) {
   const int t = Lookup(kTypes, name);
-  if (t < 0 || variable_typed) return;  // e.g. <Annotations>, or a second type element
+  if (t < 0 || variable_typed || error || md.variables.empty()) return;  // e.g. <Annotations>
   variable_typed = true;
   Variable& v = md.variables.back();
   v.type = static_cast<VarType>(t);
@@ -203,6 +204,7 @@ void Parser::TypeElement(const char* name, const XML_Char** attrs) {
 
 void Parser::EndVariable() {
   in_variable = false;
+  if (error || md.variables.empty()) return;  // already refused (expat may still call us)
   if (!variable_typed) {
     Fail("ScalarVariable '" + md.variables.back().name + "'",
          "no type element (Real, Integer, Boolean, String or Enumeration)");
